@@ -1,0 +1,3 @@
+# Parameters of the form_find service node.
+/**:
+  ros__parameters: {}

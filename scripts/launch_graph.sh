@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Start a node graph, each node its own process with its parameter file from config/,
+# logs in a run folder. Ctrl-C or SIGTERM stops every node (SIGINT, then SIGKILL after 5 s).
+# Used by launch_sim.sh and launch_rig.sh; a graph file lists "executable params-file" lines.
+#
+#   scripts/launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID]
+set -uo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+GRAPH="${1:?usage: launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID]}"
+shift
+RUN_DIR="" NS="/tensegrity"
+while [[ $# -gt 0 ]]; do
+    case "$1" in
+        --run-dir) RUN_DIR="$2"; shift 2 ;;
+        --namespace) NS="$2"; shift 2 ;;
+        --domain) export ROS_DOMAIN_ID="$2"; shift 2 ;;
+        *) echo "unknown option $1" >&2; exit 2 ;;
+    esac
+done
+[[ -f "$GRAPH" ]] || { echo "no graph file $GRAPH" >&2; exit 2; }
+# shellcheck disable=SC1091
+source "$ROOT/scripts/env.sh" || exit 1
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+RUN_DIR="${RUN_DIR:-$ROOT/runs/$(date +%Y%m%d-%H%M%S)-$(basename "$GRAPH" .graph)}"
+mkdir -p "$RUN_DIR"
+export ROS_LOG_DIR="$RUN_DIR/ros-logs"
+
+PIDS=()
+NAMES=()
+stop_all() {
+    trap - INT TERM
+    echo "[launch] stopping ${#PIDS[@]} node(s)"
+    for pid in "${PIDS[@]}"; do kill -INT -- "-$pid" 2>/dev/null; done
+    local deadline=$((SECONDS + 5))
+    for pid in "${PIDS[@]}"; do
+        while kill -0 "$pid" 2>/dev/null && (( SECONDS < deadline )); do sleep 0.1; done
+        kill -KILL -- "-$pid" 2>/dev/null
+    done
+    wait 2>/dev/null
+    echo "[launch] stopped; logs in $RUN_DIR"
+    exit 0
+}
+trap stop_all INT TERM
+
+while read -r exe params rest; do
+    [[ -z "$exe" || "$exe" == \#* ]] && continue
+    args=(--ros-args -r "__ns:=$NS")
+    [[ -n "${params:-}" && "$params" != "-" ]] && args+=(--params-file "$ROOT/$params")
+    # shellcheck disable=SC2206
+    [[ -n "${rest:-}" ]] && args+=($rest)
+    setsid "$exe" "${args[@]}" > "$RUN_DIR/$exe.log" 2>&1 &
+    PIDS+=($!)
+    NAMES+=("$exe")
+    echo "[launch] $exe (pid $!) -> $RUN_DIR/$exe.log"
+done < "$GRAPH"
+echo "$RUN_DIR" > "$RUN_DIR/.run-dir"
+echo "[launch] graph up in namespace $NS, domain ${ROS_DOMAIN_ID:-0}; Ctrl-C stops it"
+# Wait; report a node that dies on its own, keep the others running.
+while true; do
+    for i in "${!PIDS[@]}"; do
+        if ! kill -0 "${PIDS[$i]}" 2>/dev/null && [[ -n "${NAMES[$i]}" ]]; then
+            echo "[launch] ${NAMES[$i]} exited; see $RUN_DIR/${NAMES[$i]}.log" >&2
+            NAMES[$i]=""
+        fi
+    done
+    sleep 0.5 &
+    wait $! 2>/dev/null
+done

@@ -1,0 +1,1 @@
+"""DAQ node for the real rig (NI-DAQmx backend), calibration and fail-safe valves (thesis ch. 5)."""

@@ -1,0 +1,66 @@
+"""``formfind_service``: the ``form_find`` service (tensegrity_msgs/srv/FormFind).
+
+Parses the request, runs :func:`tensegrity_formfind.service.solve_request` and fills the
+response. A bad request gets ``success=false`` with the reason; the node keeps serving.
+"""
+from __future__ import annotations
+
+from geometry_msgs.msg import Point, Vector3
+from rclpy.node import Node
+from tensegrity_msgs.srv import FormFind
+
+from tensegrity_tools.node_main import run_node
+
+from tensegrity_formfind.service import FormFindRequest, solve_request
+
+
+class FormFindServiceNode(Node):
+    """Offers ``form_find``."""
+
+    def __init__(self):
+        super().__init__('formfind_service')
+        self.service = self.create_service(FormFind, 'form_find', self.form_find_callback)
+        self.get_logger().info(f'serving {self.service.srv_name}')
+
+    def form_find_callback(self, request: FormFind.Request,
+                           response: FormFind.Response) -> FormFind.Response:
+        req = FormFindRequest(
+            structure_yaml=request.structure_yaml,
+            structure_path=request.structure_path,
+            actuate=dict(zip(request.actuate_members, request.actuate_fractions)),
+            loads={n: (v.x, v.y, v.z) for n, v in zip(request.load_nodes, request.loads)},
+            tolerance=request.tolerance,
+            max_iterations=request.max_iterations,
+            pin_jointed=request.pin_jointed,
+            n_actuate=(len(request.actuate_members), len(request.actuate_fractions)),
+            n_loads=(len(request.load_nodes), len(request.loads)),
+        )
+        result = solve_request(req)
+        response.success = result.success
+        response.message = result.message
+        if not result.success and result.positions is None:
+            self.get_logger().warn(f'form_find rejected: {result.message}')
+            return response
+        response.iterations = int(result.iterations)
+        response.residual = float(result.residual)
+        response.node_labels = list(result.node_labels)
+        response.node_positions = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+                                   for p in result.positions]
+        response.node_angles = [Vector3(x=float(a[0]), y=float(a[1]), z=float(a[2]))
+                                for a in result.angles]
+        response.member_labels = list(result.member_labels)
+        response.member_forces = [float(f) for f in result.forces]
+        response.member_lengths = [float(v) for v in result.lengths]
+        response.stiffness_eigenvalues = [float(v) for v in result.eigenvalues]
+        response.stable = bool(result.stable)
+        response.stability = result.stability
+        self.get_logger().info(f'form_find: {result.message}')
+        return response
+
+
+def main(args=None) -> int:
+    return run_node(FormFindServiceNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

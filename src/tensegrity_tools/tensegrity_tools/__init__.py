@@ -1,0 +1,1 @@
+"""Command-line tools without ros2cli: topic echo/pub, demands, bags."""

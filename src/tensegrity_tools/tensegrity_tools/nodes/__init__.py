@@ -1,0 +1,1 @@
+"""ROS 2 node adapters (the only modules that import rclpy)."""

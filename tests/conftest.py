@@ -1,0 +1,86 @@
+"""Shared fixtures. The ROS ones (``ros``, ``graph``) start real processes over real DDS."""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from ros_harness import Graph, unique_domain_id, wait_until  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / 'shared'
+
+# Every process of this test run, and this process, on one domain, on this host only.
+os.environ['ROS_DOMAIN_ID'] = str(unique_domain_id())
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
+
+
+@pytest.fixture(scope='session')
+def repo() -> Path:
+    return REPO
+
+
+@pytest.fixture(scope='session')
+def shared_reference() -> Path:
+    path = SHARED / 'reference'
+    if not path.is_dir():
+        raise RuntimeError(f'{path} not found: the tests need ../shared/reference')
+    return path
+
+
+class RosSession:
+    """An rclpy node in the test process, with helpers that spin it while waiting."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        rclpy.init()
+        self.rclpy = rclpy
+        self.node = rclpy.create_node('pytest_probe')
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+
+    def spin(self, seconds: float = 0.01) -> None:
+        self.executor.spin_once(timeout_sec=seconds)
+
+    def spin_for(self, seconds: float) -> None:
+        import time
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.spin(min(0.01, max(0.0, end - time.monotonic())))
+
+    def wait(self, condition, timeout: float = 15.0, what: str = 'condition') -> None:
+        wait_until(condition, timeout, self.spin, what)
+
+    def wait_for_publisher(self, topic: str, timeout: float = 15.0) -> None:
+        self.wait(lambda: self.node.count_publishers(topic) > 0, timeout, f'a publisher on {topic}')
+
+    def wait_for_subscriber(self, topic: str, timeout: float = 15.0) -> None:
+        self.wait(lambda: self.node.count_subscribers(topic) > 0, timeout,
+                  f'a subscriber on {topic}')
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown()
+
+
+@pytest.fixture(scope='session')
+def ros():
+    session = RosSession()
+    yield session
+    session.close()
+
+
+@pytest.fixture
+def graph(tmp_path):
+    """Launch node processes for one test; all are stopped (and checked gone) afterwards."""
+    g = Graph(tmp_path, dict(os.environ))
+    yield g
+    leftovers = g.shutdown()
+    assert not leftovers, f'processes left running: {leftovers}'
