@@ -1,0 +1,200 @@
+"""One step of the multi-axis dead-band controller (thesis section 4.5, Fig. 4.18).
+
+Sign conventions (those of tensegrity_msgs):
+
+- actuator displacement ``delta_a`` is POSITIVE for CONTRACTION (muscle shorter than its
+  zero, mid-stroke length) [m];
+- actuator force ``f_a`` is tension [N];
+- ``u = +1`` opens the supply valve, ``-1`` the discharge valve, ``0`` holds.
+
+Opening a supply valve contracts its muscle and raises its tension, so with
+``e = delta_r - P delta_a`` and ``u = sign(G(C e) + Gf(D (f_r - Q f_a)))`` both loops are
+negative feedback: a positive error opens the supply valve, which reduces the error.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tensegrity_control.dead_band import dead_band, sign_detect
+from tensegrity_control.transforms import Transforms, rig_transforms
+
+__all__ = ['ControllerConfig', 'ControlOutput', 'control_step', 'limit_demand', 'valve_bits']
+
+#: Muscle nominal length [m] (Festo DMSP-20-290, thesis Table 5.1).
+MUSCLE_NOMINAL_LENGTH = 0.290
+#: Usable motion each way from mid-stroke: 12.5 % of the nominal length (thesis 5.3) [m].
+RIG_MAX_DISPLACEMENT = 0.125 * MUSCLE_NOMINAL_LENGTH
+#: Default per-muscle force limit [N]; the node delaminated at 780 N (thesis 5.5.1).
+RIG_FORCE_LIMIT = 450.0
+#: Muscle operating pressure limit, gauge [Pa] (6 bar, thesis Table 5.1).
+RIG_PRESSURE_LIMIT = 6.0e5
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Settings of the multi-axis controller.
+
+    Parameters
+    ----------
+    transforms : Transforms
+        P, C, Q, D (default: the rig's, :func:`rig_transforms`).
+    position_tolerance : float
+        Dead band B of the position loops, in actuator space [m] (thesis 6.6.2: 0.4 mm).
+    force_tolerance : float
+        Dead band Bf of the force loops, in actuator space [N] (thesis: 3 N).
+    max_displacement : float
+        Largest displacement of any muscle from mid-stroke that a demand may need [m].
+    force_limit : float
+        Above this tension [N] a muscle's supply valve never opens.
+    pressure_limit : float
+        Above this gauge pressure [Pa] a muscle's supply valve never opens.
+    """
+
+    transforms: Transforms = field(default_factory=rig_transforms)
+    position_tolerance: float = 4.0e-4
+    force_tolerance: float = 3.0
+    max_displacement: float = RIG_MAX_DISPLACEMENT
+    force_limit: float = RIG_FORCE_LIMIT
+    pressure_limit: float = RIG_PRESSURE_LIMIT
+
+    def __post_init__(self):
+        for name in ('position_tolerance', 'force_tolerance'):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f'{name} must be finite and >= 0, got {value!r}')
+        for name in ('max_displacement', 'force_limit', 'pressure_limit'):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f'{name} must be finite and > 0, got {value!r}')
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """Every signal of one control step (the fields of tensegrity_msgs/ControllerState)."""
+
+    position_demand: np.ndarray       # delta_r after limiting [m], d
+    force_demand: np.ndarray          # f_r [N], a - d
+    position_feedback: np.ndarray     # delta_c = P delta_a [m], d
+    force_feedback: np.ndarray        # f_d = Q f_a [N], a - d
+    position_error: np.ndarray        # delta_r - delta_c [m], d
+    force_error: np.ndarray           # f_r - f_d [N], a - d
+    actuator_position_error: np.ndarray  # C (delta_r - delta_c) [m], a
+    actuator_force_error: np.ndarray     # D (f_r - f_d) [N], a
+    uc: np.ndarray                    # G(C e), a
+    ud: np.ndarray                    # Gf(D e_f), a
+    u: np.ndarray                     # valve command after the safety limits, a
+    demand_clamped: bool              # the position demand was scaled into range
+    supply_blocked: np.ndarray        # per muscle: supply refused (force or pressure limit)
+
+    @property
+    def supply(self) -> np.ndarray:
+        return self.u > 0
+
+    @property
+    def discharge(self) -> np.ndarray:
+        return self.u < 0
+
+
+def limit_demand(position_demand: ArrayLike, transforms: Transforms,
+                 max_displacement: float) -> tuple[np.ndarray, bool]:
+    """Scale a workspace demand so that no muscle needs more than ``max_displacement``.
+
+    The actuator displacements a demand needs are the least-norm ``P^+ delta_r`` (the
+    force loop adds a common mode that P does not see). If the largest exceeds the limit,
+    the demand is scaled down along its own direction.
+
+    Returns
+    -------
+    demand : ndarray
+        The demand, possibly scaled [m].
+    clamped : bool
+        True when it was scaled.
+
+    Examples
+    --------
+    >>> d, clamped = limit_demand([0.1, 0.0, 0.0], rig_transforms(), 0.03625)
+    >>> round(float(d[0]), 5), clamped
+    (0.0725, True)
+    """
+    demand = np.asarray(position_demand, dtype=float)
+    needed = np.max(np.abs(transforms.actuator_displacements(demand)), initial=0.0)
+    if needed <= max_displacement:
+        return demand, False
+    return demand * (max_displacement / needed), True
+
+
+def valve_bits(u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Supply and discharge valve states (True = open) for valve commands u in {-1, 0, 1}."""
+    u = np.asarray(u)
+    return u > 0, u < 0
+
+
+def _checked(name: str, value: ArrayLike, size: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.size != size:
+        raise ValueError(f'{name} needs {size} entries, got {arr.size}')
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f'{name} has NaN or infinite entries')
+    return arr
+
+
+def control_step(config: ControllerConfig, position_demand: ArrayLike, force_demand: ArrayLike,
+                 displacement: ArrayLike, force: ArrayLike,
+                 pressure: ArrayLike | None = None) -> ControlOutput:
+    """One step of the multi-axis dead-band controller. Thesis Fig. 4.18, eqs. (4.2), (4.14)-(4.17).
+
+    Parameters
+    ----------
+    config : ControllerConfig
+    position_demand : array_like, shape (d,)
+        Workspace position demand delta_r [m].
+    force_demand : array_like, shape (a - d,)
+        Virtual force demand f_r [N].
+    displacement : array_like, shape (a,)
+        Actuator displacements delta_a from mid-stroke, contraction positive [m].
+    force : array_like, shape (a,)
+        Actuator tensions f_a [N].
+    pressure : array_like, shape (a,), optional
+        Gauge pressures [Pa], for the pressure limit.
+
+    Returns
+    -------
+    ControlOutput
+
+    Raises
+    ------
+    ValueError
+        If an input has the wrong length or a NaN/inf entry.
+
+    Examples
+    --------
+    >>> out = control_step(ControllerConfig(), [0.01, 0, 0], [200.0], [0, 0, 0, 0], [200.0] * 4)
+    >>> out.u.tolist()   # bend +10 mm: contract muscles 1 and 2, extend 3 and 4
+    [1, 1, -1, -1]
+    """
+    t = config.transforms
+    a, d = t.num_actuators, t.num_dofs
+    dr, clamped = limit_demand(_checked('position_demand', position_demand, d), t,
+                               config.max_displacement)
+    fr = _checked('force_demand', force_demand, a - d)
+    da = _checked('displacement', displacement, a)
+    fa = _checked('force', force, a)
+
+    dc = t.P @ da
+    fd = t.Q @ fa
+    e = dr - dc
+    ef = fr - fd
+    ea = t.C @ e
+    efa = t.D @ ef
+    uc = dead_band(ea, config.position_tolerance)
+    ud = dead_band(efa, config.force_tolerance)
+    u = sign_detect(uc.astype(int) + ud.astype(int))
+
+    blocked = fa > config.force_limit
+    if pressure is not None:
+        blocked |= _checked('pressure', pressure, a) > config.pressure_limit
+    u = np.where(blocked & (u > 0), 0, u).astype(np.int8)
+    return ControlOutput(dr, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked)
