@@ -18,11 +18,17 @@ from scipy.optimize import brentq
 
 __all__ = ['describing_function', 'describing_function_max', 'linear_part', 'limit_cycle_frequency',
            'stability_criterion', 'minimum_tolerance', 'recommended_tolerance', 'StabilityReport',
-           'stability_report', 'DEFAULT_CRITERION_TARGET']
+           'stability_report', 'coast_distance', 'DEFAULT_CRITERION_TARGET',
+           'COAST_RATIO_LIMIT']
 
 #: Criterion value the recommended tolerance aims at. Limit cycles were found in
 #: simulation up to a criterion of 0.96 (equations.md), none below 0.8 on our grid.
 DEFAULT_CRITERION_TARGET = 0.7
+#: Largest coast-to-tolerance ratio (see :func:`coast_distance`) the recommended
+#: tolerance allows. In 924 1 ms simulations (600 random, a 324-case grid), every loop
+#: that held a limit cycle with a delay-aware criterion below 0.7 had a coast ratio of
+#: 3.1 or more; 2 keeps a margin.
+COAST_RATIO_LIMIT = 2.0
 
 
 def _positive(name: str, value: float) -> float:
@@ -124,7 +130,8 @@ def limit_cycle_frequency(mass: float, stiffness: float, damping: float,
     if tau == 0:
         disc = m * k - c ** 2
         return float(k / np.sqrt(disc)) if disc > 0 else float('inf')
-    grid = np.logspace(-3, 1, 2001) * (np.sqrt(k / m) + c / m + 1.0 / tau)
+    lo, hi = 1e-3 * np.sqrt(k / m), 1e2 * (np.sqrt(k / m) + c / m + 1.0 / tau)
+    grid = np.geomspace(lo, hi, 4001)
     below = np.flatnonzero(_phase(grid, m, k, c, tau) <= -np.pi)
     if below.size == 0:
         return float('inf')
@@ -162,16 +169,49 @@ def minimum_tolerance(mass: float, stiffness: float, damping: float, speed: floa
     return float(2.0 * _positive('speed', speed) * abs(linear_part(w, mass, stiffness, damping)) / np.pi)
 
 
+def coast_distance(mass: float, stiffness: float, damping: float, speed: float) -> float:
+    """How far the mass coasts past the base after the base stops from steady motion [m].
+
+    Moving steadily at ``v`` the mass sits at the base (``x = y``); when the valve closes
+    the relative coordinate ``z = y - x`` obeys ``m z'' + c z' + k z = 0`` with ``z(0) = 0``,
+    ``z'(0) = v``, and peaks at ``(v / w_n) exp(-zeta phi / sqrt(1 - zeta^2))`` with
+    ``phi = atan2(sqrt(1 - zeta^2), zeta)`` (the limit ``v / (e w_n)`` at ``zeta = 1``,
+    the hyperbolic form above it). Not in the thesis: it is the mechanism of the limit
+    cycles the describing function misses in heavily damped loops (a coast several times
+    the dead band throws the mass out of the band on the far side).
+
+    Examples
+    --------
+    >>> round(coast_distance(12, 1e3, 50, 0.014) * 1e3, 2)   # Table 4.2, 12 kg [mm]
+    1.12
+    """
+    m, k = _positive('mass', mass), _positive('stiffness', stiffness)
+    c, v = _non_negative('damping', damping), _positive('speed', speed)
+    wn = np.sqrt(k / m)
+    zeta = c / (2.0 * np.sqrt(k * m))
+    if np.isclose(zeta, 1.0):
+        factor = np.exp(-1.0)
+    elif zeta < 1.0:
+        root = np.sqrt(1.0 - zeta ** 2)
+        factor = np.exp(-zeta * np.arctan2(root, zeta) / root)
+    else:
+        root = np.sqrt(zeta ** 2 - 1.0)
+        factor = np.exp(-zeta * np.arccosh(zeta) / root)
+    return float(v / wn * factor)
+
+
 def recommended_tolerance(mass: float, stiffness: float, damping: float, speed: float,
                           target: float = DEFAULT_CRITERION_TARGET, delay: float = 0.0) -> float:
-    """Dead band B that puts the criterion at ``target`` (< 1, default 0.7) [m].
+    """Dead band B recommended for a stable response [m].
 
-    ``B = minimum_tolerance / target``: the margin covers the cases where the
-    describing function is optimistic (criterion 0.8-1 with a limit cycle).
+    The larger of ``minimum_tolerance / target`` (the criterion (4.13) at ``target`` < 1,
+    default 0.7, a margin for the cases where the describing function is optimistic) and
+    ``coast_distance / COAST_RATIO_LIMIT`` (the heavily damped cases it misses).
     """
     if not 0 < target <= 1:
         raise ValueError(f'target must be in (0, 1], got {target!r}')
-    return minimum_tolerance(mass, stiffness, damping, speed, delay) / target
+    return max(minimum_tolerance(mass, stiffness, damping, speed, delay) / target,
+               coast_distance(mass, stiffness, damping, speed) / COAST_RATIO_LIMIT)
 
 
 @dataclass(frozen=True)
@@ -187,8 +227,11 @@ class StabilityReport:
     linear_gain_at_wlc: float          # |D(j w_lc)| [m s/m]
     describing_function_max: float | None  # 2 / (pi B) [1/m]
     criterion: float | None            # (4.13) left side; stable when < 1
-    stable: bool | None
+    stable: bool | None                # thesis criterion (4.13) < 1
+    meets_recommendation: bool | None  # tolerance >= recommended_tolerance
     minimum_tolerance: float           # B at criterion 1 [m]
+    coast_distance: float              # see coast_distance() [m]
+    coast_ratio: float | None          # coast_distance / B
     recommended_tolerance: float       # B at criterion = target [m]
     target: float
     delay: float                       # loop dead time used [s]
@@ -213,6 +256,11 @@ def stability_report(mass: float, stiffness: float, damping: float, speed: float
         linear_gain_at_wlc=gain,
         describing_function_max=None if tolerance is None else describing_function_max(tolerance),
         criterion=crit, stable=None if crit is None else crit < 1.0,
+        meets_recommendation=None if tolerance is None else
+        tolerance >= recommended_tolerance(mass, stiffness, damping, speed, target, delay),
         minimum_tolerance=minimum_tolerance(mass, stiffness, damping, speed, delay),
+        coast_distance=coast_distance(mass, stiffness, damping, speed),
+        coast_ratio=None if tolerance is None else
+        coast_distance(mass, stiffness, damping, speed) / tolerance,
         recommended_tolerance=recommended_tolerance(mass, stiffness, damping, speed, target, delay),
         target=target, delay=float(delay))

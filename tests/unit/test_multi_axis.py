@@ -1,0 +1,110 @@
+import numpy as np
+import pytest
+
+from tensegrity_control.multi_axis import (RIG_MAX_DISPLACEMENT, ControllerConfig, control_step,
+                                           limit_demand, valve_bits)
+from tensegrity_control.transforms import rig_transforms
+
+CFG = ControllerConfig()
+F200 = [200.0] * 4
+
+
+def test_at_demand_everything_holds():
+    out = control_step(CFG, [0, 0, 0], [200.0], [0, 0, 0, 0], F200)
+    np.testing.assert_array_equal(out.u, 0)
+
+
+@pytest.mark.parametrize('dof, pattern', [(0, [1, 1, -1, -1]), (1, [1, -1, -1, 1]),
+                                          (2, [1, -1, 1, -1])])
+def test_each_dof_drives_its_antagonistic_pattern(dof, pattern):
+    demand = np.zeros(3)
+    demand[dof] = 0.01
+    out = control_step(CFG, demand, [200.0], np.zeros(4), F200)
+    np.testing.assert_array_equal(out.u, pattern)
+    np.testing.assert_allclose(out.actuator_position_error, 0.005 * np.array(pattern))
+
+
+def test_force_loop_moves_all_muscles_together():
+    low = control_step(CFG, [0, 0, 0], [200.0], np.zeros(4), [190.0] * 4)
+    high = control_step(CFG, [0, 0, 0], [200.0], np.zeros(4), [210.0] * 4)
+    np.testing.assert_array_equal(low.u, 1)
+    np.testing.assert_array_equal(high.u, -1)
+
+
+def test_position_dead_band_is_in_actuator_space():
+    # 0.7 mm bend error is 0.35 mm per muscle: inside B = 0.4 mm.
+    out = control_step(CFG, [0.7e-3, 0, 0], [200.0], np.zeros(4), F200)
+    np.testing.assert_array_equal(out.u, 0)
+    out = control_step(CFG, [0.9e-3, 0, 0], [200.0], np.zeros(4), F200)
+    np.testing.assert_array_equal(out.u, [1, 1, -1, -1])
+
+
+def test_negative_feedback_with_a_static_plant():
+    # A plant in which u = +1 contracts a muscle (and raises its force): iterating the
+    # controller must converge into the dead bands, from any start.
+    rng = np.random.default_rng(0)
+    stiffness = 2.0e4   # N/m per muscle
+    for _ in range(20):
+        da = rng.uniform(-0.02, 0.02, 4)
+        demand = rng.uniform(-0.01, 0.01, 3)
+        for _ in range(4000):
+            fa = 200.0 + stiffness * da.mean() + 0.1 * stiffness * (da - da.mean())
+            out = control_step(CFG, demand, [200.0], da, fa)
+            if not out.u.any():
+                break
+            da = da + 2e-5 * out.u
+        assert not out.u.any()
+        assert np.all(np.abs(out.actuator_position_error) <= CFG.position_tolerance + 1e-12)
+
+
+def test_demand_clamped_to_stroke():
+    t = rig_transforms()
+    dr, clamped = limit_demand([0.1, 0.05, 0.0], t, RIG_MAX_DISPLACEMENT)
+    assert clamped
+    assert np.max(np.abs(t.C @ dr)) == pytest.approx(RIG_MAX_DISPLACEMENT)
+    np.testing.assert_allclose(dr[1] / dr[0], 0.5)   # direction kept
+    out = control_step(CFG, [0.1, 0, 0], [200.0], np.zeros(4), F200)
+    assert out.demand_clamped
+    dr, clamped = limit_demand([0.01, 0.0, 0.0], t, RIG_MAX_DISPLACEMENT)
+    assert not clamped and dr[0] == 0.01
+
+
+def test_force_and_pressure_limits_block_supply_only():
+    cfg = ControllerConfig(force_limit=250.0)
+    forces = [190.0, 260.0, 180.0, 170.0]   # mean 200 N: the force loop is satisfied
+    out = control_step(cfg, [0.01, 0, 0], [200.0], np.zeros(4), forces)
+    np.testing.assert_array_equal(out.u, [1, 0, -1, -1])
+    np.testing.assert_array_equal(out.supply_blocked, [False, True, False, False])
+    out = control_step(CFG, [0.01, 0, 0], [200.0], np.zeros(4), F200,
+                       pressure=[6.1e5, 1e5, 1e5, 1e5])
+    np.testing.assert_array_equal(out.u, [0, 1, -1, -1])
+    # A discharge command is still allowed above the limit.
+    out = control_step(CFG, [-0.01, 0, 0], [200.0], np.zeros(4), [460.0] * 4)
+    np.testing.assert_array_equal(out.u, [-1, -1, 0, 0])
+
+
+@pytest.mark.parametrize('kwargs, match', [
+    (dict(position_demand=[0.0, 0.0]), 'position_demand needs 3'),
+    (dict(force=[1.0, np.nan, 1.0, 1.0]), 'force has NaN'),
+    (dict(displacement=[0.0] * 5), 'displacement needs 4'),
+])
+def test_bad_inputs_raise(kwargs, match):
+    args = dict(position_demand=[0.0] * 3, force_demand=[200.0], displacement=[0.0] * 4,
+                force=F200)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        control_step(CFG, **args)
+
+
+def test_config_validation():
+    with pytest.raises(ValueError, match='position_tolerance'):
+        ControllerConfig(position_tolerance=-1e-3)
+    with pytest.raises(ValueError, match='force_limit'):
+        ControllerConfig(force_limit=float('nan'))
+
+
+def test_valve_bits_never_both_open():
+    supply, discharge = valve_bits([-1, 0, 1])
+    np.testing.assert_array_equal(supply, [False, False, True])
+    np.testing.assert_array_equal(discharge, [True, False, False])
+    assert not np.any(supply & discharge)
