@@ -1,0 +1,189 @@
+"""The controller node as a real process: stepping, safety and parameters over DDS."""
+from __future__ import annotations
+
+import signal
+import time
+
+import numpy as np
+import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
+
+NS = '/ctl_test'
+
+
+class Rig:
+    """The controller's peers, played by the test process."""
+
+    def __init__(self, ros):
+        self.ros = ros
+        node = ros.node
+        self.sensors = node.create_publisher(MuscleSensors, f'{NS}/muscle/sensors', 10)
+        self.forces = node.create_publisher(MuscleForces, f'{NS}/muscle/forces', 10)
+        self.demand = node.create_publisher(Demand, f'{NS}/demand', 10)
+        self.commands: list[ValveCommand] = []
+        self.states: list[ControllerState] = []
+        self.arrivals: list[float] = []
+        self.subs = [node.create_subscription(ValveCommand, f'{NS}/valve/command',
+                                              self.command_callback, 100),
+                     node.create_subscription(ControllerState, f'{NS}/controller/state',
+                                              self.states.append, 100)]
+        self.stamp = 1000
+
+    def command_callback(self, msg: ValveCommand):
+        self.commands.append(msg)
+        self.arrivals.append(time.monotonic())
+
+    def wait_connected(self):
+        for pub in (self.sensors, self.forces, self.demand):
+            self.ros.wait(lambda pub=pub: pub.get_subscription_count() > 0, 20, 'controller subscriptions')
+        self.ros.wait_for_publisher(f'{NS}/valve/command')
+        self.ros.spin_for(0.3)
+
+    def sample(self, displacement=(0, 0, 0, 0), force=(200.0,) * 4, send_force=True,
+               status=(0,) * 8, flag=(0,) * 4):
+        self.stamp += 1
+        s = MuscleSensors(pressure=[2e5] * 4, displacement=[float(x) for x in displacement],
+                          voltage=[2.0] * 4 + [5.0] * 4, channel_status=list(status))
+        s.header.stamp.sec, s.header.stamp.nanosec = self.stamp, 5
+        self.sensors.publish(s)
+        if send_force:
+            f = MuscleForces(force=[float(x) for x in force], flag=list(flag))
+            f.header = s.header
+            self.forces.publish(f)
+        return self.stamp
+
+    def answer(self, stamp, timeout=5.0) -> ValveCommand:
+        def found():
+            return any(c.header.stamp.sec == stamp for c in self.commands)
+        self.ros.wait(found, timeout, f'the command for sample {stamp}')
+        return [c for c in self.commands if c.header.stamp.sec == stamp][-1]
+
+    def state_for(self, stamp) -> ControllerState:
+        self.ros.wait(lambda: any(s.header.stamp.sec == stamp for s in self.states), 5, 'state')
+        return [s for s in self.states if s.header.stamp.sec == stamp][-1]
+
+    def close(self):
+        for e in (self.sensors, self.forces, self.demand):
+            self.ros.node.destroy_publisher(e)
+        for s in self.subs:
+            self.ros.node.destroy_subscription(s)
+
+
+@pytest.fixture
+def rig(ros, graph):
+    proc = graph.launch(['controller', '--ros-args', '-r', f'__ns:={NS}',
+                         '-p', 'stale_samples:=3', '-p', 'sample_period:=0.01'])
+    r = Rig(ros)
+    r.wait_connected()
+    r.proc = proc
+    yield r
+    r.close()
+
+
+def test_holds_before_demand_then_controls(rig):
+    stamp = rig.sample()
+    assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
+    assert rig.state_for(stamp).holding and 'no demand' in rig.state_for(stamp).hold_reason
+    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
+    rig.ros.spin_for(0.2)
+    stamp = rig.sample()
+    assert list(rig.answer(stamp).command) == [1, 1, -1, -1]
+    state = rig.state_for(stamp)
+    assert not state.holding
+    np.testing.assert_allclose(state.position_error, [0.01, 0.0, 0.0])
+    np.testing.assert_allclose(state.actuator_position_error, [0.005, 0.005, -0.005, -0.005])
+    # At the demand, inside the dead bands: hold.
+    stamp = rig.sample(displacement=[0.005, 0.005, -0.005, -0.005])
+    assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
+
+
+def test_bad_demand_rejected_and_last_kept(rig):
+    rig.demand.publish(Demand(position=[-0.01, 0.0, 0.0], force=[200.0]))
+    rig.ros.spin_for(0.2)
+    for bad in (Demand(position=[float('nan'), 0.0, 0.0], force=[200.0]),
+                Demand(position=[0.01, 0.0], force=[200.0])):
+        rig.demand.publish(bad)
+    rig.ros.spin_for(0.2)
+    stamp = rig.sample()
+    assert list(rig.answer(stamp).command) == [-1, -1, 1, 1]
+
+
+def test_faults_hold_all_valves(rig):
+    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
+    rig.ros.spin_for(0.2)
+    # A faulty sensor channel (e.g. a broken wire seen by the DAQ node).
+    stamp = rig.sample(status=(0, 0, 0, 0, 0, 1, 0, 0))
+    assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
+    assert 'channel' in rig.state_for(stamp).hold_reason
+    # An invalid force.
+    stamp = rig.sample(flag=(0, 2, 0, 0), force=(200.0, float('nan'), 200.0, 200.0))
+    assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
+    # A sample whose force never comes: hold once 3 samples have passed.
+    missing = rig.sample(send_force=False)
+    for _ in range(3):
+        rig.sample(send_force=False)
+    rig.ros.wait(lambda: any(s.holding and 'no force' in s.hold_reason for s in rig.states), 5,
+                 'a hold for the missing force')
+    # Recovery.
+    stamp = rig.sample()
+    assert list(rig.answer(stamp).command) == [1, 1, -1, -1]
+    assert missing < stamp
+
+
+def test_stale_feedback_holds_within_three_samples(rig):
+    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
+    rig.ros.spin_for(0.2)
+    stamp = rig.sample()
+    assert list(rig.answer(stamp).command) == [1, 1, -1, -1]
+    n = len(rig.commands)
+    rig.ros.wait(lambda: any(list(c.command) == [0, 0, 0, 0] for c in rig.commands[n:]), 1.0,
+                 'an all-hold command after the feedback stopped')
+    first_hold = next(i for i in range(n, len(rig.commands)) if not any(rig.commands[i].command))
+    # 3 samples of 10 ms, plus at most one watchdog period and the transport.
+    assert rig.arrivals[first_hold] - rig.arrivals[n - 1] < 0.060
+    rig.ros.wait(lambda: any('older than 3 samples' in s.hold_reason for s in rig.states), 1.0,
+                 'the stale-feedback reason in controller/state')
+
+
+def _set(ros, name, value: ParameterValue):
+    client = ros.node.create_client(SetParameters, f'{NS}/controller/set_parameters')
+    try:
+        ros.wait(client.service_is_ready, 10, 'set_parameters')
+        future = client.call_async(SetParameters.Request(
+            parameters=[ParameterMsg(name=name, value=value)]))
+        ros.wait(future.done, 10, 'set_parameters reply')
+        return future.result().results[0]
+    finally:
+        ros.node.destroy_client(client)
+
+
+def test_parameters_validated_at_run_time(rig):
+    ros = rig.ros
+    bad = _set(ros, 'position_tolerance', ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                         double_value=-1e-3))
+    assert not bad.successful
+    bad = _set(ros, 'P', ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY,
+                                        double_array_value=[1.0, 2.0]))
+    assert not bad.successful and 'P' in bad.reason
+    good = _set(ros, 'position_tolerance', ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                          double_value=0.02))
+    assert good.successful
+    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
+    rig.ros.spin_for(0.2)
+    stamp = rig.sample()   # 5 mm per muscle is inside B = 20 mm now
+    assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
+
+
+def test_final_all_hold_on_shutdown(rig):
+    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
+    rig.ros.spin_for(0.2)
+    stamp = rig.sample()
+    assert list(rig.answer(stamp).command) == [1, 1, -1, -1]
+    n = len(rig.commands)
+    rig.proc.send_signal(signal.SIGTERM)
+    rig.proc.popen.wait(timeout=5)
+    rig.ros.spin_for(0.5)
+    assert rig.commands[n:] and list(rig.commands[-1].command) == [0, 0, 0, 0]
