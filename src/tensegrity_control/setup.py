@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'controller = tensegrity_control.nodes.controller:main',
             'tensegrity-stability = tensegrity_control.stability_cli:main',
+            'tensegrity-stability-plots = tensegrity_control.stability_plots:main',
         ],
     },
 )
