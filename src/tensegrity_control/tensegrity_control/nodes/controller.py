@@ -109,11 +109,12 @@ class ControllerNode(Node):
 
         self.diagnostics = DiagnosticsReporter(self)
         self.diagnostics.set('control', WARN, 'holding: no demand yet')
-        self.command_pub = self.create_publisher(ValveCommand, 'valve/command', 10)
+        self.command_pub = self.create_publisher(ValveCommand, 'valve/command', 100)
         self.state_pub = self.create_publisher(ControllerState, 'controller/state', 10)
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
-        self.create_subscription(MuscleSensors, 'muscle/sensors', self.sensors_callback, 10)
-        self.create_subscription(MuscleForces, 'muscle/forces', self.forces_callback, 10)
+        # Deep queues: no sample may be dropped at 1 kHz while a callback runs.
+        self.create_subscription(MuscleSensors, 'muscle/sensors', self.sensors_callback, 100)
+        self.create_subscription(MuscleForces, 'muscle/forces', self.forces_callback, 100)
         self.watchdog = self.create_timer(self.values['sample_period'], self.watchdog_callback)
         self.get_logger().info(
             f'a={self.config.transforms.num_actuators}, d={self.config.transforms.num_dofs}, '

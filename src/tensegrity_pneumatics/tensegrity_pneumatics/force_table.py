@@ -1,0 +1,235 @@
+"""The 2-D muscle force lookup table: (gauge pressure, contraction) -> tension.
+
+Thesis sections 5.5.2 and 6.2.1: the rig estimates each muscle's force from its pressure
+and displacement with a table measured on an Instron machine; the force is never
+negative (a muscle only pulls).
+
+Axes: gauge pressure [Pa] and relative contraction ``kappa = 1 - L / L_nominal`` (0 at the
+nominal, unpressurised length; 0.25 is the DMSP's maximum). Interpolation is bilinear
+(:class:`scipy.interpolate.RegularGridInterpolator`); a point outside the table is clamped
+to its edge and flagged.
+
+CSV format (``ForceTable.from_csv`` / ``to_csv``)::
+
+    # any comment lines
+    # axis: contraction            <- or 'displacement_m' (then the columns are lengths
+    #                                 change from nominal, positive = contraction) [m]
+    # nominal_length_m: 0.290      <- needed with 'displacement_m'
+    pressure_pa,0.0,0.05,0.10,...  <- header: column axis values
+    0,0,0,0,...                    <- one row per pressure [Pa gauge]: forces [N]
+    100000,150.0,90.0,...
+
+Rows and columns strictly increasing, every force finite and >= 0.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.interpolate import RegularGridInterpolator
+
+__all__ = ['ForceTable', 'LookupResult', 'default_table', 'convert_dmsp20_300_map',
+           'contraction_from_displacement', 'DEFAULT_TABLE_FILE']
+
+DEFAULT_TABLE_FILE = Path(__file__).parent / 'data' / 'dmsp20_290_force_table.csv'
+#: Zero-contraction length of the published DMSP-20-300 map [m] (see the CSV's header).
+DMSP20_300_ZERO_LENGTH = 0.296
+
+
+def contraction_from_displacement(displacement: ArrayLike, zero_length: ArrayLike,
+                                  nominal_length: float) -> np.ndarray:
+    """Relative contraction of a muscle displaced from its zero length.
+
+    ``L = zero_length - displacement`` (displacement positive = contraction, as in
+    MuscleSensors) and ``kappa = 1 - L / nominal_length``.
+
+    Examples
+    --------
+    >>> float(contraction_from_displacement(0.0, 0.25375, 0.29))   # mid-stroke: 12.5 %
+    0.125
+    """
+    L = np.asarray(zero_length, dtype=float) - np.asarray(displacement, dtype=float)
+    return 1.0 - L / nominal_length
+
+
+@dataclass(frozen=True)
+class LookupResult:
+    """Forces [N] and, per point, whether it was clamped to the table's edge."""
+
+    force: np.ndarray
+    clamped: np.ndarray
+
+
+class ForceTable:
+    """A rectangular force table on (gauge pressure, contraction).
+
+    Parameters
+    ----------
+    pressures : array_like, shape (n,)
+        Gauge pressures [Pa], strictly increasing.
+    contractions : array_like, shape (m,)
+        Relative contractions [-], strictly increasing.
+    forces : array_like, shape (n, m)
+        Tensions [N], finite and >= 0.
+    source : str
+        Where the data came from (kept in the CSV's comments).
+
+    Raises
+    ------
+    ValueError
+        On a shape mismatch, unsorted axes, or a negative or non-finite force.
+    """
+
+    def __init__(self, pressures: ArrayLike, contractions: ArrayLike, forces: ArrayLike,
+                 source: str = ''):
+        p = np.asarray(pressures, dtype=float)
+        c = np.asarray(contractions, dtype=float)
+        f = np.asarray(forces, dtype=float)
+        for name, axis in (('pressures', p), ('contractions', c)):
+            if axis.ndim != 1 or axis.size < 2:
+                raise ValueError(f'{name} needs at least 2 values')
+            if not np.all(np.isfinite(axis)) or np.any(np.diff(axis) <= 0):
+                raise ValueError(f'{name} must be finite and strictly increasing')
+        if f.shape != (p.size, c.size):
+            raise ValueError(f'forces must be {p.size} x {c.size} (pressures x contractions), '
+                             f'got {f.shape}')
+        if not np.all(np.isfinite(f)):
+            raise ValueError('forces contain NaN or infinite values')
+        if np.any(f < 0):
+            i, j = np.argwhere(f < 0)[0]
+            raise ValueError(f'negative force {f[i, j]} N at {p[i]} Pa, contraction {c[j]} '
+                             '(a muscle only pulls)')
+        self.pressures, self.contractions, self.forces, self.source = p, c, f, source
+        self._interp = RegularGridInterpolator((p, c), f, method='linear')
+
+    def lookup(self, pressure: ArrayLike, contraction: ArrayLike) -> LookupResult:
+        """Bilinear force at each (pressure [Pa gauge], contraction [-]) point, vectorised.
+
+        Points outside the table are clamped to its edge (``clamped`` True); the force is
+        never negative. NaN inputs give NaN forces (callers flag them as invalid).
+
+        Examples
+        --------
+        >>> t = default_table()
+        >>> r = t.lookup([6e5, 6e5], [0.0, 0.30])
+        >>> r.force.round(1).tolist(), r.clamped.tolist()
+        ([1460.1, 0.0], [False, True])
+        """
+        p, c = np.broadcast_arrays(np.asarray(pressure, dtype=float),
+                                   np.asarray(contraction, dtype=float))
+        pc = np.clip(p, self.pressures[0], self.pressures[-1])
+        cc = np.clip(c, self.contractions[0], self.contractions[-1])
+        clamped = (pc != p) | (cc != c)
+        nan = np.isnan(p) | np.isnan(c)
+        pts = np.stack([np.where(nan, self.pressures[0], pc), np.where(nan, self.contractions[0], cc)],
+                       axis=-1)
+        force = np.maximum(self._interp(pts.reshape(-1, 2)).reshape(p.shape), 0.0)
+        return LookupResult(np.where(nan, np.nan, force), clamped & ~nan)
+
+    # --- files ------------------------------------------------------------------------
+    @classmethod
+    def from_csv(cls, path: str | Path) -> 'ForceTable':
+        """Read a table in the CSV format of this module's docstring.
+
+        Raises
+        ------
+        ValueError
+            Naming the file, line and reason.
+        """
+        path = Path(path)
+        try:
+            lines = path.read_text().splitlines()
+        except OSError as exc:
+            raise ValueError(f'cannot read force table {path}: {exc.strerror}') from exc
+        meta, rows, header, comments = {}, [], None, []
+        for number, line in enumerate(lines, 1):
+            text = line.strip()
+            if not text:
+                continue
+            if text.startswith('#'):
+                body = text[1:].strip()
+                if ':' in body and body.split(':', 1)[0].strip() in ('axis', 'nominal_length_m'):
+                    key, value = body.split(':', 1)
+                    meta[key.strip()] = value.strip()
+                else:
+                    comments.append(body)
+                continue
+            cells = [x.strip() for x in text.split(',')]
+            try:
+                values = [float(x) for x in cells[1:]] if header is None else [float(x) for x in cells]
+            except ValueError:
+                raise ValueError(f'{path}:{number}: not a number in {text!r}') from None
+            if header is None:
+                if cells[0] != 'pressure_pa':
+                    raise ValueError(f"{path}:{number}: header must start with 'pressure_pa'")
+                header = values
+            else:
+                if len(values) != len(header) + 1:
+                    raise ValueError(f'{path}:{number}: {len(values)} values, expected '
+                                     f'{len(header) + 1}')
+                rows.append(values)
+        if header is None or not rows:
+            raise ValueError(f'{path}: no table found')
+        axis = meta.get('axis', 'contraction')
+        columns = np.asarray(header)
+        if axis == 'displacement_m':
+            if 'nominal_length_m' not in meta:
+                raise ValueError(f"{path}: axis 'displacement_m' needs '# nominal_length_m: ...'")
+            columns = columns / float(meta['nominal_length_m'])
+        elif axis != 'contraction':
+            raise ValueError(f"{path}: axis must be 'contraction' or 'displacement_m', got {axis!r}")
+        data = np.asarray(rows)
+        try:
+            return cls(data[:, 0], columns, data[:, 1:], source=' '.join(comments))
+        except ValueError as exc:
+            raise ValueError(f'{path}: {exc}') from None
+
+    def to_csv(self, path: str | Path, comment: str = '') -> None:
+        """Write the table (contraction axis) in this module's CSV format."""
+        lines = [f'# {line}' for line in (comment or self.source).splitlines() if line]
+        lines += ['# axis: contraction',
+                  'pressure_pa,' + ','.join(f'{c:.6g}' for c in self.contractions)]
+        for p, row in zip(self.pressures, self.forces):
+            lines.append(f'{p:.6g},' + ','.join(f'{f:.6g}' for f in row))
+        Path(path).write_text('\n'.join(lines) + '\n')
+
+
+def convert_dmsp20_300_map(path: str | Path, zero_length: float = DMSP20_300_ZERO_LENGTH) -> ForceTable:
+    """The published DMSP-20-300 force map as a table on relative contraction.
+
+    The map (Martens & Boblan 2017, Appendix A1; header of the file) gives forces at six
+    muscle lengths of a 300 mm DMSP-20 whose zero-contraction length is 0.296 m. Muscles
+    of one bore and braid pull with the same force at the same pressure and the same
+    *relative* contraction (the force depends on the braid angle, which the relative
+    contraction fixes), so each length becomes ``kappa = 1 - L / 0.296`` and the table
+    applies to the 290 mm muscle through its own ``kappa = 1 - L / 0.290``. A row of zeros
+    at 0 Pa gauge is added (no pressure, no pull), which the map implies but does not list.
+    """
+    path = Path(path)
+    header, rows, comments = None, [], []
+    for line in path.read_text().splitlines():
+        if line.startswith('#'):
+            comments.append(line[1:].strip())
+        elif line.strip():
+            cells = line.split(',')
+            if header is None:
+                header = [float(c.rsplit('_', 1)[-1].rstrip('m')) for c in cells[1:]]
+            else:
+                rows.append([float(x) for x in cells])
+    lengths = np.asarray(header)
+    data = np.asarray(rows)
+    order = np.argsort(1.0 - lengths / zero_length)
+    contractions = (1.0 - lengths / zero_length)[order]
+    pressures = np.concatenate([[0.0], data[:, 0]])
+    forces = np.vstack([np.zeros(len(lengths)), data[:, 1:]])[:, order]
+    source = '\n'.join(comments + [
+        f'Mapped onto contraction kappa = 1 - L / {zero_length} m (see force_table.py); '
+        'a zero row at 0 Pa added.'])
+    return ForceTable(pressures, contractions, forces, source=source)
+
+
+def default_table() -> ForceTable:
+    """The packaged table for the DMSP-20-290 (from the published DMSP-20-300 map)."""
+    return ForceTable.from_csv(DEFAULT_TABLE_FILE)

@@ -1,0 +1,95 @@
+"""``force_lookup``: muscle forces from pressure and displacement (thesis 5.5.2).
+
+Subscribes ``muscle/sensors`` (MuscleSensors) and publishes ``muscle/forces``
+(MuscleForces) with the sensor sample's stamp: one output for every input. Invalid input
+is flagged in the output and on ``/diagnostics`` and never turned into a force.
+"""
+from __future__ import annotations
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from tensegrity_msgs.msg import MuscleForces, MuscleSensors
+from tensegrity_tools.diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.node_main import run_node
+
+from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, ForceEstimator
+from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
+
+#: Zero (mid-stroke) length of a DMSP-20-290 at 12.5 % contraction [m] (thesis 5.3).
+MID_STROKE_LENGTH = 0.290 * (1 - 0.125)
+
+
+def _d(text: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, read_only=True)
+
+
+class ForceLookupNode(Node):
+    """Force lookup table as a node."""
+
+    def __init__(self):
+        super().__init__('force_lookup')
+        table_file = self.declare_parameter(
+            'table_file', '', _d('force table CSV (empty: the packaged DMSP-20-290 table)')).value
+        num = self.declare_parameter('num_muscles', 4, _d('number of muscles')).value
+        zero = self.declare_parameter('zero_lengths', [MID_STROKE_LENGTH] * num,
+                                      _d('length of each muscle at zero displacement [m]')).value
+        nominal = self.declare_parameter('nominal_length', 0.290,
+                                         _d('unpressurised muscle length [m]')).value
+        p_range = self.declare_parameter('pressure_range', [-0.1e5, 10.1e5],
+                                         _d('valid gauge pressure [Pa]: low, high')).value
+        d_range = self.declare_parameter('displacement_range', [-0.0625, 0.0625],
+                                         _d('valid displacement [m]: low, high')).value
+        table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
+        if len(zero) != num:
+            raise ValueError(f'zero_lengths has {len(zero)} entries for {num} muscles')
+        self.estimator = ForceEstimator(table, zero, nominal, tuple(p_range), tuple(d_range))
+        self.diagnostics = DiagnosticsReporter(self)
+        self.diagnostics.set('lookup', OK, 'ok')
+        # Keep every sample: a deep reliable queue so that none is dropped at 1 kHz.
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                         history=HistoryPolicy.KEEP_LAST)
+        self.publisher = self.create_publisher(MuscleForces, 'muscle/forces', qos)
+        self.create_subscription(MuscleSensors, 'muscle/sensors', self.sensors_callback, qos)
+        self.get_logger().info(f'{num} muscles, table {table_file or DEFAULT_TABLE_FILE}')
+
+    def sensors_callback(self, msg: MuscleSensors) -> None:
+        out = MuscleForces()
+        out.header = msg.header
+        a = self.estimator.num_muscles
+        status = list(msg.channel_status)
+        channel_ok = None
+        if len(status) == 2 * a:
+            channel_ok = [status[i] == 0 and status[a + i] == 0 for i in range(a)]
+        try:
+            force, flags, problems = self.estimator.estimate(msg.pressure, msg.displacement,
+                                                             channel_ok)
+        except ValueError as exc:
+            out.force = [float('nan')] * a
+            out.flag = [MuscleForces.FLAG_INVALID_INPUT] * a
+            self.publisher.publish(out)
+            self._report_invalid(str(exc))
+            return
+        out.force = [float(f) for f in force]
+        out.flag = [int(f) for f in flags]
+        self.publisher.publish(out)
+        if problems:
+            self._report_invalid('; '.join(problems))
+        elif any(f & FLAG_CLAMPED for f in flags):
+            self.diagnostics.count('lookup', 'clamped')
+            self.diagnostics.set('lookup', WARN, 'point outside the force table: clamped')
+        else:
+            self.diagnostics.set('lookup', OK, 'ok')
+
+    def _report_invalid(self, text: str) -> None:
+        self.diagnostics.count('lookup', 'invalid_samples')
+        self.diagnostics.set('lookup', ERROR, f'invalid input: {text}')
+        self.get_logger().error(f'invalid sensor sample: {text}', throttle_duration_sec=1.0)
+
+
+def main(args=None) -> int:
+    return run_node(ForceLookupNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

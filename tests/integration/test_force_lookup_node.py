@@ -1,0 +1,83 @@
+"""The force lookup node as a real process: one output per input, stamps, flags."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.qos import QoSProfile
+from tensegrity_msgs.msg import MuscleForces, MuscleSensors
+
+from tensegrity_pneumatics.force_table import default_table
+
+NS = '/lookup_test'
+
+
+@pytest.fixture
+def lookup(ros, graph):
+    graph.launch(['force_lookup', '--ros-args', '-r', f'__ns:={NS}'])
+    qos = QoSProfile(depth=2000)
+    pub = ros.node.create_publisher(MuscleSensors, f'{NS}/muscle/sensors', qos)
+    got: list[MuscleForces] = []
+    diags: list[DiagnosticArray] = []
+    subs = [ros.node.create_subscription(MuscleForces, f'{NS}/muscle/forces', got.append, qos),
+            ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100)]
+    ros.wait(lambda: pub.get_subscription_count() > 0, 20, 'force_lookup subscribed')
+    ros.wait_for_publisher(f'{NS}/muscle/forces')
+    ros.spin_for(0.3)
+    yield pub, got, diags
+    ros.node.destroy_publisher(pub)
+    for s in subs:
+        ros.node.destroy_subscription(s)
+
+
+def _sample(i, pressure=(3e5,) * 4, displacement=(0.0,) * 4):
+    msg = MuscleSensors(pressure=list(pressure), displacement=list(displacement),
+                        voltage=[3.0] * 4 + [5.0] * 4, channel_status=[0] * 8)
+    msg.header.stamp.sec = 100 + i // 1000
+    msg.header.stamp.nanosec = (i % 1000) * 1_000_000
+    return msg
+
+
+@pytest.mark.parametrize('rate', [100.0, 1000.0])
+def test_one_output_per_input_with_stamps(ros, lookup, rate):
+    pub, got, _ = lookup
+    n = 300 if rate == 100.0 else 1000
+    start = time.monotonic()
+    for i in range(n):
+        pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
+        while time.monotonic() < start + (i + 1) / rate:
+            ros.spin(0.0005)
+    ros.wait(lambda: len(got) >= n, 20, f'{n} force messages')
+    ros.spin_for(0.2)
+    assert len(got) == n
+    stamps = [(m.header.stamp.sec, m.header.stamp.nanosec) for m in got]
+    assert stamps == [(100 + i // 1000, (i % 1000) * 1_000_000) for i in range(n)]
+    table = default_table()
+    expected = table.lookup(3e5 + n - 1, 0.125).force
+    assert got[-1].force[0] == pytest.approx(float(expected))
+    assert list(got[-1].flag) == [0, 0, 0, 0]
+
+
+def test_invalid_input_flagged_never_a_force(ros, lookup):
+    pub, got, diags = lookup
+    ros.wait(lambda: diags, 5, 'the first /diagnostics message')
+    pub.publish(_sample(1, pressure=(float('nan'), 3e5, 3e5, 3e5)))
+    pub.publish(_sample(2, pressure=(3e5, 3e5, 3e5)))        # wrong length
+    pub.publish(_sample(3, displacement=(0.0, 0.5, 0.0, 0.0)))   # far outside the sensor
+    pub.publish(_sample(4, displacement=(-0.04, 0.0, 0.0, 0.0)))  # stretched: clamped
+    bad_channel = _sample(5)
+    bad_channel.channel_status = [0, 0, 0, 0, 0, 0, 1, 0]
+    pub.publish(bad_channel)
+    pub.publish(_sample(6))   # and it keeps working
+    ros.wait(lambda: len(got) >= 6, 10, 'six outputs')
+    by_stamp = {m.header.stamp.nanosec // 1_000_000: m for m in got}
+    assert by_stamp[1].flag[0] == MuscleForces.FLAG_INVALID_INPUT and np.isnan(by_stamp[1].force[0])
+    assert all(f == MuscleForces.FLAG_INVALID_INPUT for f in by_stamp[2].flag)
+    assert by_stamp[3].flag[1] == MuscleForces.FLAG_INVALID_INPUT and np.isnan(by_stamp[3].force[1])
+    assert by_stamp[4].flag[0] == MuscleForces.FLAG_CLAMPED and by_stamp[4].force[0] >= 0
+    assert by_stamp[5].flag[2] == MuscleForces.FLAG_INVALID_INPUT
+    assert list(by_stamp[6].flag) == [0, 0, 0, 0]
+    ros.wait(lambda: any(s.level == DiagnosticStatus.ERROR and 'invalid input' in s.message
+                         for d in diags for s in d.status), 5, 'an error on /diagnostics')

@@ -1,0 +1,116 @@
+import numpy as np
+import pytest
+from scipy.interpolate import RegularGridInterpolator
+
+from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, FLAG_INVALID_INPUT, ForceEstimator
+from tensegrity_pneumatics.force_table import (ForceTable, contraction_from_displacement,
+                                               convert_dmsp20_300_map, default_table)
+from tensegrity_pneumatics.table_fit import fit_force_table, read_samples
+
+
+def test_shipped_table_is_the_converted_reference(shared_reference):
+    converted = convert_dmsp20_300_map(shared_reference / 'dmsp20_force_map.csv')
+    shipped = default_table()
+    np.testing.assert_allclose(shipped.pressures, converted.pressures)
+    np.testing.assert_allclose(shipped.contractions, converted.contractions, rtol=1e-5)
+    np.testing.assert_allclose(shipped.forces, converted.forces, rtol=1e-5)
+    assert 'Martens & Boblan' in shipped.source
+
+
+def test_datasheet_facts():
+    t = default_table()
+    # About 1500 N at 6 bar and 0 % contraction.
+    assert t.lookup(6e5, 0.0).force == pytest.approx(1500, rel=0.05)
+    # No force left at 25 % (the maximum contraction), at any pressure.
+    assert np.all(t.lookup(t.pressures, 0.25).force == 0.0)
+    # Force falls with contraction and rises with pressure.
+    assert np.all(np.diff(t.forces, axis=1) <= 0) and np.all(np.diff(t.forces, axis=0) >= 0)
+
+
+def test_bilinear_against_scipy_and_corners():
+    t = default_table()
+    ref = RegularGridInterpolator((t.pressures, t.contractions), t.forces)
+    rng = np.random.default_rng(0)
+    p = rng.uniform(0, 6.75e5, 500)
+    c = rng.uniform(0, 0.25, 500)
+    np.testing.assert_allclose(t.lookup(p, c).force, ref(np.c_[p, c]), rtol=1e-12)
+    np.testing.assert_allclose(t.lookup(t.pressures[3], t.contractions[1]).force, t.forces[3, 1])
+    # Hand-computed bilinear at the centre of one cell.
+    pm = 0.5 * (t.pressures[-2] + t.pressures[-1])
+    cm = 0.5 * (t.contractions[0] + t.contractions[1])
+    assert t.lookup(pm, cm).force == pytest.approx(t.forces[-2:, :2].mean())
+
+
+def test_clamping_and_never_negative():
+    t = default_table()
+    r = t.lookup([-1e4, 9e5, 3e5, 3e5], [0.1, 0.1, -0.05, 0.3])
+    np.testing.assert_array_equal(r.clamped, True)
+    assert r.force[0] == 0.0 and r.force[1] == pytest.approx(t.lookup(6.75e5, 0.1).force)
+    assert np.all(r.force >= 0)
+    r = t.lookup([np.nan], [0.1])
+    assert np.isnan(r.force[0]) and not r.clamped[0]
+
+
+@pytest.mark.parametrize('text, match', [
+    ('pressure_pa,0,0.1\n0,0,0\n1e5,-5,0\n', 'negative force'),
+    ('pressure_pa,0.1,0\n0,0,0\n1e5,5,0\n', 'strictly increasing'),
+    ('pressure_pa,0,0.1\n0,0,0\n1e5,5\n', 'expected 3'),
+    ('pressure,0,0.1\n0,0,0\n', "must start with 'pressure_pa'"),
+    ('pressure_pa,0,0.1\n0,0,x\n', 'not a number'),
+    ('# axis: displacement_m\npressure_pa,0,0.01\n0,0,0\n1e5,5,0\n', 'nominal_length_m'),
+])
+def test_bad_csv_rejected_with_reason(tmp_path, text, match):
+    f = tmp_path / 't.csv'
+    f.write_text(text)
+    with pytest.raises(ValueError, match=match):
+        ForceTable.from_csv(f)
+
+
+def test_csv_round_trip_and_displacement_axis(tmp_path):
+    t = default_table()
+    f = tmp_path / 't.csv'
+    t.to_csv(f)
+    u = ForceTable.from_csv(f)
+    np.testing.assert_allclose(u.forces, t.forces, rtol=1e-5)
+    f.write_text('# axis: displacement_m\n# nominal_length_m: 0.29\npressure_pa,0,0.029\n'
+                 '0,0,0\n1e5,100,50\n')
+    np.testing.assert_allclose(ForceTable.from_csv(f).contractions, [0.0, 0.1])
+
+
+def test_fit_recovers_a_known_table():
+    t = default_table()
+    rng = np.random.default_rng(1)
+    p = rng.uniform(0, 6.75e5, 3000)
+    c = rng.uniform(0, 0.25, 3000)
+    noise = rng.normal(0, 3.0, p.size)
+    fit = fit_force_table(p, c, t.lookup(p, c).force + noise, t.pressures, t.contractions)
+    assert fit.rms_residual == pytest.approx(3.0, rel=0.15)   # the noise, not model error
+    assert np.max(np.abs(fit.table.forces - t.forces)) < 15.0
+    with pytest.raises(ValueError, match='same number'):
+        fit_force_table([1, 2, 3, 4], [0.1] * 3, [1] * 4, t.pressures, t.contractions)
+
+
+def test_read_samples(tmp_path):
+    f = tmp_path / 's.csv'
+    f.write_text('pressure_pa,displacement_m,force_n\n1e5,0.029,50\n2e5,0.0,100\n')
+    p, c, force = read_samples(f, nominal_length=0.29)
+    np.testing.assert_allclose(c, [0.1, 0.0])
+    f.write_text('p,c,f\n')
+    with pytest.raises(ValueError, match='header'):
+        read_samples(f)
+
+
+def test_estimator_flags():
+    est = ForceEstimator(default_table(), [0.25375] * 4)
+    force, flags, problems = est.estimate([2e5, np.nan, 3e5, 11e5], [0.0, 0.0, 0.1, 0.0])
+    assert flags.tolist() == [0, FLAG_INVALID_INPUT, FLAG_INVALID_INPUT, FLAG_INVALID_INPUT]
+    assert np.isnan(force[1:]).all() and force[0] >= 0
+    assert len(problems) == 2
+    # Stretched past the table's 0 % contraction: clamped, flagged.
+    force, flags, _ = est.estimate([3e5] * 4, [-0.04] * 4)
+    assert flags.tolist() == [FLAG_CLAMPED] * 4
+    force, flags, _ = est.estimate([3e5] * 4, [0.0] * 4, channel_ok=[True, False, True, True])
+    assert flags[1] == FLAG_INVALID_INPUT
+    with pytest.raises(ValueError, match='expected 4'):
+        est.estimate([1e5] * 3, [0.0] * 4)
+    assert contraction_from_displacement(0.03625, 0.25375, 0.29) == pytest.approx(0.25)
