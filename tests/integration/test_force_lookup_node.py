@@ -6,7 +6,7 @@ import time
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rclpy.qos import QoSProfile
+from rclpy.qos import HistoryPolicy, QoSProfile
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 
 from tensegrity_pneumatics.force_table import default_table
@@ -17,7 +17,7 @@ NS = '/lookup_test'
 @pytest.fixture
 def lookup(ros, graph):
     graph.launch(['force_lookup', '--ros-args', '-r', f'__ns:={NS}'])
-    qos = QoSProfile(depth=2000)
+    qos = QoSProfile(depth=2000, history=HistoryPolicy.KEEP_ALL)
     pub = ros.node.create_publisher(MuscleSensors, f'{NS}/muscle/sensors', qos)
     got: list[MuscleForces] = []
     diags: list[DiagnosticArray] = []
@@ -49,7 +49,7 @@ def test_one_output_per_input_with_stamps(ros, lookup, rate):
         pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
         while time.monotonic() < start + (i + 1) / rate:
             ros.spin(0.0005)
-    ros.wait(lambda: len(got) >= n, 20, f'{n} force messages')
+    ros.wait(lambda: len(got) >= n, 20, f'{n} force messages (got {len(got)} so far)')
     ros.spin_for(0.2)
     assert len(got) == n
     stamps = [(m.header.stamp.sec, m.header.stamp.nanosec) for m in got]

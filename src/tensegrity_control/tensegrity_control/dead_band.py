@@ -39,11 +39,11 @@ def dead_band(error: ArrayLike, tolerance: float | ArrayLike) -> np.ndarray:
     """
     e = np.asarray(error, dtype=float)
     b = np.asarray(tolerance, dtype=float)
-    if not np.all(np.isfinite(b)) or np.any(b < 0):
+    if not (np.isfinite(b).all() and (b >= 0).all()):
         raise ValueError(f'tolerance must be finite and >= 0, got {tolerance!r}')
-    if np.any(np.isnan(e)):
+    if np.isnan(e).any():
         raise ValueError('error contains NaN')
-    return (np.where(e > b, 1, 0) - np.where(e < -b, 1, 0)).astype(np.int8)
+    return (e > b).astype(np.int8) - (e < -b).astype(np.int8)
 
 
 def sign_detect(x: ArrayLike) -> np.ndarray:
@@ -56,4 +56,4 @@ def sign_detect(x: ArrayLike) -> np.ndarray:
     >>> sign_detect([2, 0, -1]).tolist()
     [1, 0, -1]
     """
-    return np.sign(np.asarray(x, dtype=float)).astype(np.int8)
+    return np.sign(np.asarray(x)).astype(np.int8)

@@ -136,7 +136,7 @@ def _checked(name: str, value: ArrayLike, size: int) -> np.ndarray:
     arr = np.asarray(value, dtype=float).reshape(-1)
     if arr.size != size:
         raise ValueError(f'{name} needs {size} entries, got {arr.size}')
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f'{name} has NaN or infinite entries')
     return arr
 
@@ -191,7 +191,7 @@ def control_step(config: ControllerConfig, position_demand: ArrayLike, force_dem
     efa = t.D @ ef
     uc = dead_band(ea, config.position_tolerance)
     ud = dead_band(efa, config.force_tolerance)
-    u = sign_detect(uc.astype(int) + ud.astype(int))
+    u = sign_detect(uc + ud)   # int8: the sum is in [-2, 2]
 
     blocked = fa > config.force_limit
     if pressure is not None:

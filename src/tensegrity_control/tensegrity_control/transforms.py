@@ -67,6 +67,7 @@ class Transforms:
         object.__setattr__(self, 'C', _matrix('C', C, (a, d)))
         object.__setattr__(self, 'Q', _matrix('Q', Q, (a - d, a)))
         object.__setattr__(self, 'D', _matrix('D', D, (a, a - d)))
+        object.__setattr__(self, '_P_pinv', np.linalg.pinv(self.P))
 
     @property
     def num_actuators(self) -> int:
@@ -82,7 +83,7 @@ class Transforms:
 
     def actuator_displacements(self, position: ArrayLike) -> np.ndarray:
         """Least-norm actuator displacements giving workspace ``position``: ``P^+ position``."""
-        return np.linalg.pinv(self.P) @ np.asarray(position, dtype=float)
+        return self._P_pinv @ np.asarray(position, dtype=float)
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> 'Transforms':

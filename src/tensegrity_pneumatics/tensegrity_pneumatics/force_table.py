@@ -5,8 +5,8 @@ and displacement with a table measured on an Instron machine; the force is never
 negative (a muscle only pulls).
 
 Axes: gauge pressure [Pa] and relative contraction ``kappa = 1 - L / L_nominal`` (0 at the
-nominal, unpressurised length; 0.25 is the DMSP's maximum). Interpolation is bilinear
-(:class:`scipy.interpolate.RegularGridInterpolator`); a point outside the table is clamped
+nominal, unpressurised length; 0.25 is the DMSP's maximum). Interpolation is bilinear (checked in the tests against
+:class:`scipy.interpolate.RegularGridInterpolator`); a point outside the table is clamped
 to its edge and flagged.
 
 CSV format (``ForceTable.from_csv`` / ``to_csv``)::
@@ -28,7 +28,6 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import RegularGridInterpolator
 
 __all__ = ['ForceTable', 'LookupResult', 'default_table', 'convert_dmsp20_300_map',
            'contraction_from_displacement', 'DEFAULT_TABLE_FILE']
@@ -102,7 +101,6 @@ class ForceTable:
             raise ValueError(f'negative force {f[i, j]} N at {p[i]} Pa, contraction {c[j]} '
                              '(a muscle only pulls)')
         self.pressures, self.contractions, self.forces, self.source = p, c, f, source
-        self._interp = RegularGridInterpolator((p, c), f, method='linear')
 
     def lookup(self, pressure: ArrayLike, contraction: ArrayLike) -> LookupResult:
         """Bilinear force at each (pressure [Pa gauge], contraction [-]) point, vectorised.
@@ -123,10 +121,21 @@ class ForceTable:
         cc = np.clip(c, self.contractions[0], self.contractions[-1])
         clamped = (pc != p) | (cc != c)
         nan = np.isnan(p) | np.isnan(c)
-        pts = np.stack([np.where(nan, self.pressures[0], pc), np.where(nan, self.contractions[0], cc)],
-                       axis=-1)
-        force = np.maximum(self._interp(pts.reshape(-1, 2)).reshape(p.shape), 0.0)
+        force = np.maximum(self._bilinear(np.where(nan, self.pressures[0], pc),
+                                          np.where(nan, self.contractions[0], cc)), 0.0)
         return LookupResult(np.where(nan, np.nan, force), clamped & ~nan)
+
+    def _bilinear(self, p: np.ndarray, c: np.ndarray) -> np.ndarray:
+        # Bilinear interpolation inside the grid (inputs already clamped). Written out
+        # rather than RegularGridInterpolator, which costs ~60 us per call on a 4-muscle
+        # sample (bench/force_lookup_throughput.py); tests check the two agree.
+        P, C, F = self.pressures, self.contractions, self.forces
+        i = np.clip(np.searchsorted(P, p, side='right') - 1, 0, P.size - 2)
+        j = np.clip(np.searchsorted(C, c, side='right') - 1, 0, C.size - 2)
+        u = (p - P[i]) / (P[i + 1] - P[i])
+        v = (c - C[j]) / (C[j + 1] - C[j])
+        return ((1 - u) * (1 - v) * F[i, j] + (1 - u) * v * F[i, j + 1]
+                + u * (1 - v) * F[i + 1, j] + u * v * F[i + 1, j + 1])
 
     # --- files ------------------------------------------------------------------------
     @classmethod

@@ -5,8 +5,12 @@ rclpy 7 (Jazzy) has no context-manager ``rclpy.init``; this is the equivalent of
     with rclpy.init(args=args):
         rclpy.spin(Node())
 
-with ``destroy_node()`` always called (nodes that own hardware close their valves there).
-SIGTERM is turned into the same clean shutdown as SIGINT.
+with ``destroy_node()`` always called *while the context is still up*, so that nodes that
+own valves can publish or write their final all-closed state there. rclpy's own signal
+handlers would shut the context down first, so SIGINT and SIGTERM are handled here: they
+raise KeyboardInterrupt in the main thread, which the executor sees within one wake-up
+(a 50 ms timer bounds it). (rclpy's experimental EventsExecutor would dispatch faster,
+but in the Jazzy wheels here it neither fires timers nor returns on a signal.)
 """
 from __future__ import annotations
 
@@ -14,24 +18,28 @@ import signal
 from typing import Callable, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+#: Longest time between executor wake-ups, so that a signal is acted on promptly [s].
+_WAKE_PERIOD_S = 0.05
 
 
-def _sigterm_as_interrupt(signum, frame):  # noqa: ARG001 (signal handler signature)
+def _interrupt(signum, frame):  # noqa: ARG001 (signal handler signature)
     raise KeyboardInterrupt
 
 
-def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None,
-             threads: int = 1) -> int:
-    """Build the node with ``factory`` and spin it until shutdown; returns an exit code."""
-    rclpy.init(args=args)
-    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """Build the node with ``factory`` and spin it until a signal; returns an exit code."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    previous = {s: signal.signal(s, _interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     node = None
     code = 0
     try:
         node = factory()
-        executor = SingleThreadedExecutor() if threads == 1 else MultiThreadedExecutor(threads)
+        node.create_timer(_WAKE_PERIOD_S, _no_op)
+        executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -40,7 +48,15 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None,
         (node.get_logger() if node else rclpy.logging.get_logger('main')).fatal(str(exc))
         code = 2
     finally:
+        for s, handler in previous.items():
+            signal.signal(s, signal.SIG_IGN)   # a second Ctrl-C must not cut the cleanup
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        for s, handler in previous.items():
+            signal.signal(s, handler)
     return code
+
+
+def _no_op() -> None:
+    """Timer callback that only wakes the executor."""

@@ -21,6 +21,7 @@ from rclpy.parameter import Parameter
 from rclpy.time import Time
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 from tensegrity_tools.diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.fields import float64_field, int8_field
 from tensegrity_tools.node_main import run_node
 
 from tensegrity_control.multi_axis import (RIG_FORCE_LIMIT, RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT,
@@ -245,20 +246,20 @@ class ControllerNode(Node):
         cmd = ValveCommand()
         if stamp is not None:
             cmd.header.stamp = stamp
-        cmd.command = [int(x) for x in u]
+        cmd.command = int8_field(u)
         self.command_pub.publish(cmd)
         state = ControllerState()
         state.header = cmd.header
-        state.u = cmd.command
+        state.u = int8_field(u)
         state.holding = out is None
         state.hold_reason = self.hold_reason
         if out is not None:
             for name in ('position_demand', 'force_demand', 'position_feedback', 'force_feedback',
                          'position_error', 'force_error', 'actuator_position_error',
                          'actuator_force_error'):
-                setattr(state, name, [float(x) for x in getattr(out, name)])
-            state.uc = [int(x) for x in out.uc]
-            state.ud = [int(x) for x in out.ud]
+                setattr(state, name, float64_field(getattr(out, name)))
+            state.uc = int8_field(out.uc)
+            state.ud = int8_field(out.ud)
         self.state_pub.publish(state)
 
     def destroy_node(self) -> None:

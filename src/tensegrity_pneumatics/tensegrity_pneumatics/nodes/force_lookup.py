@@ -11,6 +11,7 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 from tensegrity_tools.diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.node_main import run_node
 
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, ForceEstimator
@@ -46,9 +47,10 @@ class ForceLookupNode(Node):
         self.estimator = ForceEstimator(table, zero, nominal, tuple(p_range), tuple(d_range))
         self.diagnostics = DiagnosticsReporter(self)
         self.diagnostics.set('lookup', OK, 'ok')
-        # Keep every sample: a deep reliable queue so that none is dropped at 1 kHz.
-        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                         history=HistoryPolicy.KEEP_LAST)
+        # Keep every sample: reliable KEEP_ALL, so that a busy moment applies back-pressure
+        # to the writer instead of dropping samples (one output per input at 1 kHz).
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                         history=HistoryPolicy.KEEP_ALL)
         self.publisher = self.create_publisher(MuscleForces, 'muscle/forces', qos)
         self.create_subscription(MuscleSensors, 'muscle/sensors', self.sensors_callback, qos)
         self.get_logger().info(f'{num} muscles, table {table_file or DEFAULT_TABLE_FILE}')
@@ -70,8 +72,8 @@ class ForceLookupNode(Node):
             self.publisher.publish(out)
             self._report_invalid(str(exc))
             return
-        out.force = [float(f) for f in force]
-        out.flag = [int(f) for f in flags]
+        out.force = float64_field(force)
+        out.flag = uint8_field(flags)
         self.publisher.publish(out)
         if problems:
             self._report_invalid('; '.join(problems))

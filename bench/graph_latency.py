@@ -1,0 +1,91 @@
+"""Latency of the running graph: sensor sample -> force_lookup -> controller -> command.
+
+Starts ``force_lookup`` and ``controller`` as their own processes (on a private domain),
+publishes MuscleSensors at the given rate, and times each ValveCommand by the stamp of
+the sample it answers. Prints p50/p99 and the number of samples left unanswered.
+
+    python bench/graph_latency.py --rate 100 --seconds 30
+    python bench/graph_latency.py --rate 1000 --seconds 30
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--rate', type=float, default=100.0)
+    ap.add_argument('--seconds', type=float, default=20.0)
+    ap.add_argument('--domain', type=int, default=90)
+    args = ap.parse_args()
+    os.environ['ROS_DOMAIN_ID'] = str(args.domain)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    ns = '/bench'
+    procs = [subprocess.Popen([exe, '--ros-args', '-r', f'__ns:={ns}', '-p',
+                               f'sample_period:={1.0 / args.rate}'] if exe == 'controller' else
+                              [exe, '--ros-args', '-r', f'__ns:={ns}'],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
+             for exe in ('force_lookup', 'controller')]
+    import rclpy
+    from rclpy.qos import QoSProfile
+    from tensegrity_msgs.msg import Demand, MuscleSensors, ValveCommand
+    rclpy.init()
+    node = rclpy.create_node('latency_bench')
+    qos = QoSProfile(depth=100)
+    sensors = node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', qos)
+    demand = node.create_publisher(Demand, f'{ns}/demand', 10)
+    sent: dict[int, float] = {}
+    latency: list[float] = []
+
+    def on_command(msg: ValveCommand) -> None:
+        key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if key in sent:
+            latency.append(time.perf_counter() - sent.pop(key))
+
+    node.create_subscription(ValveCommand, f'{ns}/valve/command', on_command, qos)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and (sensors.get_subscription_count() < 2
+                                           or demand.get_subscription_count() < 1
+                                           or node.count_publishers(f'{ns}/valve/command') < 1):
+        rclpy.spin_once(node, timeout_sec=0.05)
+    for _ in range(20):
+        demand.publish(Demand(position=[0.0, 0.0, 0.0], force=[200.0]))
+        rclpy.spin_once(node, timeout_sec=0.05)
+    period = 1.0 / args.rate
+    n = int(args.seconds * args.rate)
+    start = time.perf_counter()
+    msg = MuscleSensors(pressure=[3e5] * 4, displacement=[0.0] * 4, voltage=[3.0] * 4 + [5.0] * 4,
+                        channel_status=[0] * 8)
+    for i in range(n):
+        target = start + i * period
+        while (now := time.perf_counter()) < target:
+            rclpy.spin_once(node, timeout_sec=max(0.0, target - now))
+        stamp = node.get_clock().now()
+        msg.header.stamp = stamp.to_msg()
+        sent[stamp.nanoseconds] = time.perf_counter()
+        sensors.publish(msg)
+    end = time.perf_counter() + 1.0
+    while time.perf_counter() < end:
+        rclpy.spin_once(node, timeout_sec=0.01)
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        p.wait(timeout=10)
+    lat = np.array(latency) * 1e3
+    print(f'rate {args.rate:g} Hz, {n} samples: latency p50 {np.median(lat):.2f} ms, '
+          f'p99 {np.percentile(lat, 99):.2f} ms, max {lat.max():.2f} ms; '
+          f'unanswered {len(sent)}')
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0 if not sent else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
