@@ -1,0 +1,315 @@
+"""Form-finding: the iterative stiffness method with step control. Thesis 3.2-3.4.
+
+Guest's iterative stiffness method updates the node positions by the tangent stiffness's
+(pseudo-)inverse applied to the out-of-balance forces, ``n(i+1) = n(i) + Kn^+ f(i)``
+(3.14): Newton's method on the residual. Here:
+
+- supports remove their DOFs; a structure without supports gets a statically
+  determinate 3-2-1 support on three nodes, which removes the six rigid-body modes (the
+  thesis zeroes the six smallest eigenvalues instead) without changing any equilibrium of
+  a self-equilibrated load (the reactions are reported and are zero at convergence);
+- the step is limited (a fraction of the shortest member, a rotation limit) and a
+  backtracking line search on the residual norm makes it converge from poor starts where
+  the plain update diverges (``step_control=False`` gives the plain update);
+- the linear solve is sparse (SuperLU) by default; ``dense=True`` gives the thesis's dense
+  eigendecomposition pseudo-inverse (the benchmark's baseline).
+
+Termination: RMS residual force <= ``tolerance`` [N] and RMS residual moment divided by the
+mean member length <= ``tolerance``, or ``max_iterations``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.spatial.transform import Rotation
+
+from tensegrity_formfind.assembly import (MemberState, dofs_per_node, member_state, residual,
+                                          tangent_stiffness)
+from tensegrity_formfind.structure import Structure
+
+__all__ = ['FormFindResult', 'form_find', 'free_dofs', 'DEFAULT_RELATIVE_TOLERANCE']
+
+#: Default convergence: RMS residual force relative to the RMS member force.
+DEFAULT_RELATIVE_TOLERANCE = 1e-9
+#: Largest translation step as a fraction of the shortest member, largest rotation [rad].
+MAX_STEP_FRACTION = 0.25
+MAX_ROTATION_STEP = 0.3
+#: Armijo constant and largest number of halvings of the line search.
+_ARMIJO = 1e-4
+_MAX_HALVINGS = 30
+
+
+@dataclass
+class FormFindResult:
+    """An equilibrium (or the last iterate) and its properties. SI units.
+
+    ``positions`` (n, 3) node centres; ``rotations`` (n, 3, 3); ``angles`` (n, 3) as
+    (phi, theta, psi) with ``R = Rz(psi) Ry(theta) Rx(phi)`` (3.23); member ``lengths``
+    (joint to joint), ``forces`` (tension +), ``force_densities`` (f / l), ``slack``
+    (cables with no tension) and ``wrong_sense`` (a strut in tension or a slack cable);
+    ``history`` holds the RMS residual force of every iteration.
+    """
+
+    structure: Structure
+    finite: bool
+    positions: np.ndarray
+    rotations: np.ndarray
+    members: MemberState
+    converged: bool
+    iterations: int
+    residual_force: float
+    residual_moment: float
+    history: list[float]
+    reactions: np.ndarray
+    free: np.ndarray = field(repr=False)
+    message: str = ''
+
+    @property
+    def angles(self) -> np.ndarray:
+        zyx = Rotation.from_matrix(self.rotations).as_euler('ZYX')
+        return zyx[:, ::-1].copy()
+
+    @property
+    def lengths(self) -> np.ndarray:
+        return self.members.length
+
+    @property
+    def forces(self) -> np.ndarray:
+        return self.members.force
+
+    @property
+    def force_densities(self) -> np.ndarray:
+        return self.members.force / self.members.length
+
+    @property
+    def slack(self) -> np.ndarray:
+        return self.members.slack
+
+    @property
+    def wrong_sense(self) -> np.ndarray:
+        s = self.structure
+        return (s.compressive & (self.forces > 0)) | self.slack
+
+    def stiffness_matrix(self, sparse: bool = True):
+        """Tangent stiffness at this state, on all DOFs."""
+        return tangent_stiffness(self.structure, self.members, self.finite, sparse=sparse)
+
+    def plot(self, **kwargs):
+        """3-D picture with members coloured by force (see :mod:`tensegrity_formfind.plotting`)."""
+        from tensegrity_formfind.plotting import plot_result
+        return plot_result(self, **kwargs)
+
+
+def free_dofs(s: Structure, finite: bool) -> np.ndarray:
+    """Boolean mask of the unconstrained DOFs (supports, or an automatic 3-2-1 support)."""
+    nd = dofs_per_node(finite)
+    fixed = s.fixed[:, :nd].copy()
+    if not fixed[:, :3].any():
+        fixed |= _three_two_one(s.positions, nd)
+    if finite:
+        # A node at which every joint sits at its centre has no rotational stiffness:
+        # its rotation is not a DOF (a point node).
+        arm = np.zeros(s.num_nodes)
+        np.maximum.at(arm, s.connectivity[:, 0], np.linalg.norm(s.offsets[:, 0], axis=1))
+        np.maximum.at(arm, s.connectivity[:, 1], np.linalg.norm(s.offsets[:, 1], axis=1))
+        fixed[arm == 0, 3:] = True
+    return ~fixed.ravel()
+
+
+def _three_two_one(X: np.ndarray, nd: int) -> np.ndarray:
+    """Fix x, y, z of node i, two translations of node j, one of node k (no rigid modes)."""
+    n = X.shape[0]
+    fixed = np.zeros((n, nd), dtype=bool)
+    i = 0
+    j = int(np.argmax(np.linalg.norm(X - X[i], axis=1)))
+    u = (X[j] - X[i]) / np.linalg.norm(X[j] - X[i])
+    dist = np.linalg.norm(np.cross(X - X[i], u), axis=1)
+    k = int(np.argmax(dist))
+    if dist[k] <= 1e-12:
+        raise ValueError('all nodes are collinear: cannot remove the rigid-body modes')
+    fixed[i, :3] = True
+    # At node j fix the two translations most perpendicular to i-j; at k the one most
+    # normal to the plane i-j-k.
+    axes = np.argsort(np.abs(u))
+    fixed[j, axes[:2]] = True
+    normal = np.cross(u, X[k] - X[i])
+    fixed[k, int(np.argmax(np.abs(normal)))] = True
+    return fixed
+
+
+def _rms(v: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(v ** 2))) if v.size else 0.0
+
+
+def _split(R_free: np.ndarray, free: np.ndarray, nd: int) -> tuple[np.ndarray, np.ndarray]:
+    full = np.zeros(free.size)
+    full[free] = R_free
+    per_node = full.reshape(-1, nd)
+    return per_node[:, :3].ravel(), per_node[:, 3:].ravel()
+
+
+def _solve(K: sp.csr_matrix, rhs: np.ndarray, dense: bool) -> np.ndarray:
+    if dense:
+        # Thesis (3.14): the pseudo-inverse through the eigendecomposition, O(N^3).
+        Kd = K.toarray()
+        w, V = np.linalg.eigh(0.5 * (Kd + Kd.T))
+        keep = np.abs(w) > 1e-12 * np.max(np.abs(w))
+        return V[:, keep] @ ((V[:, keep].T @ rhs) / w[keep])
+    try:
+        out = spla.spsolve(K.tocsc(), rhs)
+    except RuntimeError:
+        out = np.full(rhs.size, np.nan)
+    if not np.all(np.isfinite(out)):
+        out = spla.lsqr(K, rhs, atol=1e-14, btol=1e-14)[0]
+    return out
+
+
+def _apply(X: np.ndarray, R: np.ndarray, step: np.ndarray, free: np.ndarray, nd: int,
+           finite: bool, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    full = np.zeros(free.size)
+    full[free] = alpha * step
+    per = full.reshape(-1, nd)
+    X2 = X + per[:, :3]
+    if not finite:
+        return X2, R
+    R2 = Rotation.from_rotvec(per[:, 3:]).as_matrix() @ R
+    return X2, R2
+
+
+def form_find(structure: Structure, finite: bool = True, tolerance: float | None = None,
+              max_iterations: int = 200, step_control: bool = True, dense: bool = False,
+              progress: Callable[[int, float], None] | None = None,
+              start: FormFindResult | None = None) -> FormFindResult:
+    """Find an equilibrium of ``structure`` from its initial node positions.
+
+    Parameters
+    ----------
+    structure : Structure
+    finite : bool
+        True: finite nodes (6 DOF per node, joints rotate with the nodes); False:
+        pin-jointed (3 DOF per node).
+    tolerance : float, optional
+        RMS residual force [N] (and moment / mean length) to reach; default
+        ``1e-9 x`` the RMS member force at the start (relative 1e-9).
+    max_iterations : int
+    step_control : bool
+        Step limit and line search (default); False: the plain update (3.14).
+    dense : bool
+        The thesis's dense eigendecomposition pseudo-inverse instead of a sparse solve.
+    progress : callable, optional
+        Called as ``progress(iteration, rms_residual_force)`` after each iteration.
+    start : FormFindResult, optional
+        Start from this state (positions and node rotations) instead of the structure's
+        initial positions: continuation in load or rest length.
+
+    Returns
+    -------
+    FormFindResult
+        Also when not converged (``converged`` False, ``message`` says why).
+
+    Raises
+    ------
+    ValueError
+        On bad arguments.
+    """
+    if max_iterations < 1:
+        raise ValueError('max_iterations must be >= 1')
+    if tolerance is not None and not (np.isfinite(tolerance) and tolerance > 0):
+        raise ValueError(f'tolerance must be > 0, got {tolerance!r}')
+    s = structure
+    nd = dofs_per_node(finite)
+    free = free_dofs(s, finite)
+    X = s.positions.copy() if start is None else start.positions.copy()
+    R = np.broadcast_to(np.eye(3), (s.num_nodes, 3, 3)).copy() if start is None or not finite \
+        else start.rotations.copy()
+    L = float(np.mean(s.rest_lengths))
+    min_len = float(np.min(s.rest_lengths))
+
+    def evaluate(X, R):
+        ms = member_state(s, X, R)
+        res = residual(s, ms, finite)
+        return ms, res
+
+    ms, res = evaluate(X, R)
+    if tolerance is None:
+        scale = _rms(ms.force) if np.any(ms.force) else _rms(s.stiffness * s.rest_lengths) * 1e-6
+        tolerance = DEFAULT_RELATIVE_TOLERANCE * max(scale, _rms(s.forces.ravel()), 1e-300)
+
+    def merit(res):
+        f, mo = _split(res[free], free, nd)
+        return float(np.sum(f ** 2) + np.sum((mo / L) ** 2)), _rms(f[_mask(free, nd, 0)]), \
+            _rms(mo[_mask(free, nd, 1)] / L) if finite else 0.0
+
+    phi, rf, rm = merit(res)
+    history = [rf]
+    converged = rf <= tolerance and rm <= tolerance
+    iteration = 0
+    message = 'converged' if converged else ''
+    while not converged and iteration < max_iterations:
+        iteration += 1
+        K = tangent_stiffness(s, ms, finite)
+        Kff = K[free][:, free]
+        step = _solve(Kff, res[free], dense)
+        if not np.all(np.isfinite(step)):
+            message = 'the tangent stiffness is singular: no step'
+            break
+        alpha = 1.0
+        if step_control:
+            alpha = _step_limit(step, free, nd, finite, min_len)
+            for _ in range(_MAX_HALVINGS):
+                try:
+                    X2, R2 = _apply(X, R, step, free, nd, finite, alpha)
+                    ms2, res2 = evaluate(X2, R2)
+                    phi2, rf2, rm2 = merit(res2)
+                except ValueError:
+                    phi2 = np.inf
+                if phi2 <= (1 - _ARMIJO * alpha) * phi:
+                    break
+                alpha *= 0.5
+            else:
+                message = 'line search failed: no step reduces the residual'
+                break
+        else:
+            X2, R2 = _apply(X, R, step, free, nd, finite, alpha)
+            ms2, res2 = evaluate(X2, R2)
+            phi2, rf2, rm2 = merit(res2)
+        X, R, ms, res, phi, rf, rm = X2, R2, ms2, res2, phi2, rf2, rm2
+        history.append(rf)
+        if progress is not None:
+            progress(iteration, rf)
+        if not np.isfinite(phi):
+            message = 'diverged'
+            break
+        converged = rf <= tolerance and rm <= tolerance
+    if converged:
+        message = f'converged in {iteration} iterations'
+    elif not message:
+        message = f'not converged after {iteration} iterations (RMS residual {rf:.3g} N)'
+    reactions = np.where(free, 0.0, -res)   # what the supports must provide
+    return FormFindResult(s, finite, X, R, ms, bool(converged), iteration, rf, rm, history,
+                          reactions.reshape(-1, nd), free, message)
+
+
+def _mask(free: np.ndarray, nd: int, part: int) -> np.ndarray:
+    per = free.reshape(-1, nd)
+    sel = per[:, :3] if part == 0 else per[:, 3:]
+    return sel.ravel()
+
+
+def _step_limit(step: np.ndarray, free: np.ndarray, nd: int, finite: bool, min_len: float) -> float:
+    full = np.zeros(free.size)
+    full[free] = step
+    per = full.reshape(-1, nd)
+    biggest = float(np.max(np.linalg.norm(per[:, :3], axis=1)))
+    alpha = 1.0
+    if biggest > MAX_STEP_FRACTION * min_len:
+        alpha = MAX_STEP_FRACTION * min_len / biggest
+    if finite:
+        rot = float(np.max(np.linalg.norm(per[:, 3:], axis=1)))
+        if rot > MAX_ROTATION_STEP:
+            alpha = min(alpha, MAX_ROTATION_STEP / rot)
+    return alpha
