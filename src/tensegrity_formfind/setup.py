@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'formfind_service = tensegrity_formfind.nodes.formfind_service:main',
             'tensegrity-formfind = tensegrity_formfind.cli:main',
+            'tensegrity-size = tensegrity_formfind.sizing_cli:main',
         ],
     },
 )

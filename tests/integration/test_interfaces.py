@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import subprocess
 import time
+from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import Vector3
@@ -81,13 +82,7 @@ def test_cli_publishes_demand_to_this_process(ros, graph):
         ros.node.destroy_subscription(sub)
 
 
-STRUCTURE = """
-nodes:
-  - {label: A, position: [0.0, 0.0, 0.0]}
-  - {label: B, position: [1.0, 0.0, 0.0]}
-members:
-  - {label: AB, nodes: [A, B], kind: cable, rest_length: 0.9, stiffness: 1000.0}
-"""
+STRUCTURE = (Path(__file__).parents[2] / 'config' / 'structures' / 'snelson_x.yaml').read_text()
 
 
 def test_form_find_service_across_processes(ros, graph):
@@ -99,11 +94,11 @@ def test_form_find_service_across_processes(ros, graph):
         future = client.call_async(good)
         ros.wait(future.done, 20, 'the form_find response')
         reply = future.result()
-        assert reply.success, reply.message
-        assert list(reply.node_labels) == ['A', 'B']
-        assert reply.node_positions[1].x == 1.0
+        assert reply.success and reply.stable, reply.message
+        assert list(reply.node_labels) == ['a', 'b', 'c', 'd']
+        assert reply.member_forces[0] < 0 < reply.member_forces[2]
 
-        bad = FormFind.Request(structure_yaml=STRUCTURE, load_nodes=['A'], loads=[])
+        bad = FormFind.Request(structure_yaml=STRUCTURE, load_nodes=['a'], loads=[])
         future = client.call_async(bad)
         ros.wait(future.done, 20, 'the form_find response to a bad request')
         assert not future.result().success
@@ -111,7 +106,7 @@ def test_form_find_service_across_processes(ros, graph):
 
         # The node keeps serving after a bad request.
         future = client.call_async(FormFind.Request(structure_yaml=STRUCTURE,
-                                                    load_nodes=['B'], loads=[Vector3(x=1.0)]))
+                                                    load_nodes=['b'], loads=[Vector3(x=0.01)]))
         ros.wait(future.done, 20, 'a response after the bad request')
         assert future.result().success
     finally:

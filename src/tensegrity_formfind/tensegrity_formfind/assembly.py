@@ -5,9 +5,9 @@ One code path for both models (thesis 3.2-3.4):
 - **finite nodes** (6 DOF per node, section 3.4): each member end is a ball joint at
   ``x_k + R_k j0`` (3.23), the offset ``j0`` rotating with the node; the residual has a
   force and a moment per node (3.27)-(3.28);
-- **pin-jointed** (3 DOF per node, sections 3.2-3.3): the same joints, but the nodes do
-  not rotate (``R_k`` stays at its initial value) and there is no moment balance. With
-  zero offsets this is Guest's (2006) method exactly.
+- **pin-jointed** (3 DOF per node, sections 3.2-3.3): no rotation DOFs and no moment
+  balance; the solver uses it on the node-centre model (``Structure.as_pin_jointed``:
+  offsets folded into the rest lengths), which is Guest's (2006) method exactly.
 
 For member i from joint a to joint b, ``d = p_b - p_a``, ``l = |d|``, ``e = d / l`` and the
 tension ``f = k (l - l0)`` (a cable shorter than l0 is slack: f = 0). The member pulls its

@@ -17,8 +17,10 @@ from tensegrity_formfind.structure import Structure
 
 __all__ = ['cell_structure', 'prism', 'expanded_octahedron', 'snelson_x']
 
-_ROT45 = np.array([[np.cos(np.pi / 4), -np.sin(np.pi / 4), 0.0],
-                   [np.sin(np.pi / 4), np.cos(np.pi / 4), 0.0], [0.0, 0.0, 1.0]])
+# The lattice frame is rotated 45 deg about Z from the world frame, so that the cells
+# follow +Y (the long axis), X is the width and Z the height.
+_ROT45 = np.array([[np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0],
+                   [-np.sin(np.pi / 4), np.cos(np.pi / 4), 0.0], [0.0, 0.0, 1.0]])
 
 
 def _lattice_nodes(cells: int) -> list[tuple[str, np.ndarray]]:

@@ -1,8 +1,9 @@
 """The form_find service's request handling, without ROS (testable on its own).
 
-:func:`solve_request` validates a request, loads the structure and runs the solver. This
-first version only validates and loads (the solver arrives with the form-finding issue):
-it answers with the initial geometry and ``iterations = 0``.
+:func:`solve_request` validates a request, loads the structure, applies the rest-length
+changes and loads, runs the solver and answers; it never raises: a bad request gets
+``success=False`` and the reason; a request that does not converge says so with the
+residual reached.
 """
 from __future__ import annotations
 
@@ -10,7 +11,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
+
+from tensegrity_formfind.analysis import stiffness_eigenvalues
+from tensegrity_formfind.solver import FormFindResult, form_find
+from tensegrity_formfind.structure import Structure
+
+__all__ = ['FormFindRequest', 'FormFindReply', 'solve_request']
+
+#: Largest structure the service solves (DOFs), so that one request cannot stall it.
+MAX_NODES = 5000
 
 
 @dataclass
@@ -45,14 +54,27 @@ class FormFindReply:
     eigenvalues: np.ndarray = field(default_factory=lambda: np.zeros(0))
     stable: bool = False
     stability: str = ''
+    result: FormFindResult | None = None
 
 
 def _fail(message: str) -> FormFindReply:
     return FormFindReply(success=False, message=message)
 
 
+def _structure(req: FormFindRequest) -> Structure:
+    if req.structure_yaml.strip():
+        return Structure.load(req.structure_yaml if '\n' in req.structure_yaml
+                              else req.structure_yaml + '\n')
+    if not req.structure_path:
+        raise ValueError('the request has neither structure_yaml nor structure_path')
+    path = Path(req.structure_path)
+    if not path.is_file():
+        raise ValueError(f'structure_path {req.structure_path!r} is not a file')
+    return Structure.load(path)
+
+
 def solve_request(req: FormFindRequest) -> FormFindReply:
-    """Validate ``req``, load its structure and answer it (never raises)."""
+    """Validate ``req``, form-find its structure and answer it (never raises)."""
     if req.n_actuate[0] != req.n_actuate[1]:
         return _fail(f'actuate_members has {req.n_actuate[0]} entries but actuate_fractions '
                      f'{req.n_actuate[1]}')
@@ -61,21 +83,24 @@ def solve_request(req: FormFindRequest) -> FormFindReply:
     if not np.isfinite(req.tolerance) or req.tolerance < 0:
         return _fail(f'tolerance must be >= 0, got {req.tolerance}')
     try:
-        text = req.structure_yaml or Path(req.structure_path).read_text()
-    except OSError as exc:
-        return _fail(f'cannot read structure_path {req.structure_path!r}: {exc.strerror}')
-    if not text.strip():
-        return _fail('the request has neither structure_yaml nor structure_path')
+        s = _structure(req).with_rest_length_changes(req.actuate).with_loads(req.loads)
+    except ValueError as exc:
+        return _fail(str(exc))
+    if s.num_nodes > MAX_NODES:
+        return _fail(f'{s.num_nodes} nodes: the service solves at most {MAX_NODES}')
     try:
-        data = yaml.safe_load(text)
-        nodes = data['nodes']
-        labels = [str(n['label']) for n in nodes]
-        positions = np.array([n['position'] for n in nodes], dtype=float).reshape(-1, 3)
-        members = data.get('members', [])
-    except (yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
-        return _fail(f'structure is not valid: {exc}')
-    return FormFindReply(success=True, message='structure loaded (no solver yet)',
-                         iterations=0, residual=float('nan'), node_labels=labels,
-                         positions=positions, angles=np.zeros_like(positions),
-                         member_labels=[str(m.get('label', i)) for i, m in enumerate(members)],
-                         forces=np.zeros(len(members)), lengths=np.zeros(len(members)))
+        r = form_find(s, finite=not req.pin_jointed, tolerance=req.tolerance or None,
+                      max_iterations=req.max_iterations or 200)
+        st = stiffness_eigenvalues(r)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        return _fail(f'form-finding failed: {exc}')
+    message = r.message
+    if r.wrong_sense.any():
+        bad = [s.member_labels[i] for i in np.flatnonzero(r.wrong_sense)]
+        message += f'; members in the wrong sense (slack cable or strut in tension): {bad}'
+    return FormFindReply(success=r.converged, message=message, iterations=r.iterations,
+                         residual=r.residual_force, node_labels=list(s.node_labels),
+                         positions=r.positions, angles=r.angles,
+                         member_labels=list(s.member_labels), forces=r.forces, lengths=r.lengths,
+                         eigenvalues=st.eigenvalues, stable=st.stable, stability=st.verdict,
+                         result=r)

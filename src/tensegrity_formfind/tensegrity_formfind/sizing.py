@@ -179,7 +179,12 @@ def resize_under_load(structure: Structure, load_nodes: dict[str, np.ndarray], s
     strut, dc = None, None
     loaded = s.with_loads(load_nodes)
     for it in range(1, max_iterations + 1):
-        current = s if strut is None else _resized(s, strut, dc, cable_rest, material)
+        if strut is None:       # not sized yet: the given members, the current cable length
+            rest = s.rest_lengths.copy()
+            rest[~s.compressive] = cable_rest
+            current = replace(s, rest_lengths=rest)
+        else:
+            current = _resized(s, strut, dc, cable_rest, material)
         current_loaded = replace(current, forces=loaded.forces)
         r0 = form_find(current)
         if not r0.converged:

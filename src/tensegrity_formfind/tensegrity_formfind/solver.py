@@ -220,7 +220,9 @@ def form_find(structure: Structure, finite: bool = True, tolerance: float | None
         raise ValueError('max_iterations must be >= 1')
     if tolerance is not None and not (np.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f'tolerance must be > 0, got {tolerance!r}')
-    s = structure
+    # Pin-jointed: members meet at the node centres (offsets folded into the rest lengths);
+    # with offsets but no node rotation the member forces would not balance in moment.
+    s = structure if finite else structure.as_pin_jointed()
     nd = dofs_per_node(finite)
     free = free_dofs(s, finite)
     X = s.positions.copy() if start is None else start.positions.copy()

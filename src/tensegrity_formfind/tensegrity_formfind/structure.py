@@ -131,6 +131,13 @@ class Structure:
             rest[self.member_index(label)] *= 1.0 + f
         return replace(self, rest_lengths=rest)
 
+    def as_pin_jointed(self) -> 'Structure':
+        """The node-centre model: joints moved to the node centres, each rest length
+        extended by its two offsets (thesis 3.2-3.3: members meet at a point)."""
+        extra = np.linalg.norm(self.offsets[:, 0], axis=1) + np.linalg.norm(self.offsets[:, 1], axis=1)
+        return replace(self, rest_lengths=self.rest_lengths + extra,
+                       offsets=np.zeros_like(self.offsets))
+
     def with_loads(self, loads: Mapping[str, Sequence[float]]) -> 'Structure':
         """A copy with external forces [N] added at the named nodes."""
         forces = self.forces.copy()

@@ -2,11 +2,18 @@
 
 Parses the request, runs :func:`tensegrity_formfind.service.solve_request` and fills the
 response. A bad request gets ``success=false`` with the reason; the node keeps serving.
+The last result is published as ``form_find/markers`` (visualization_msgs/MarkerArray,
+latched): members as lines coloured by force (blue compression, red tension), nodes as
+cubes, for RViz (fixed frame ``world``).
 """
 from __future__ import annotations
 
+import numpy as np
 from geometry_msgs.msg import Point, Vector3
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
 from tensegrity_msgs.srv import FormFind
 
 from tensegrity_tools.node_main import run_node
@@ -19,6 +26,9 @@ class FormFindServiceNode(Node):
 
     def __init__(self):
         super().__init__('formfind_service')
+        self.frame_id = self.declare_parameter('frame_id', 'world').value
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.markers = self.create_publisher(MarkerArray, 'form_find/markers', latched)
         self.service = self.create_service(FormFind, 'form_find', self.form_find_callback)
         self.get_logger().info(f'serving {self.service.srv_name}')
 
@@ -55,7 +65,36 @@ class FormFindServiceNode(Node):
         response.stable = bool(result.stable)
         response.stability = result.stability
         self.get_logger().info(f'form_find: {result.message}')
+        if result.result is not None:
+            self.markers.publish(self.marker_array(result.result))
         return response
+
+    def marker_array(self, r) -> MarkerArray:
+        """Members as line lists coloured by force, nodes as cubes."""
+        s = r.structure
+        stamp = self.get_clock().now().to_msg()
+        lines = Marker(type=Marker.LINE_LIST, action=Marker.ADD, ns='members', id=0)
+        lines.header.frame_id, lines.header.stamp = self.frame_id, stamp
+        lines.scale.x = 0.004
+        lines.pose.orientation.w = 1.0
+        lim = max(float(np.max(np.abs(r.forces))), 1e-9)
+        a, b = s.connectivity.T
+        pa = r.positions[a] + r.members.r_a
+        pb = r.positions[b] + r.members.r_b
+        for i in range(s.num_members):
+            x = float(r.forces[i]) / lim
+            color = ColorRGBA(r=max(x, 0.0), g=0.2, b=max(-x, 0.0), a=1.0)
+            for p in (pa[i], pb[i]):
+                lines.points.append(Point(x=float(p[0]), y=float(p[1]), z=float(p[2])))
+                lines.colors.append(color)
+        nodes = Marker(type=Marker.CUBE_LIST, action=Marker.ADD, ns='nodes', id=1)
+        nodes.header = lines.header
+        size = float(np.max(s.sizes)) if np.any(s.sizes) else 0.01
+        nodes.scale.x = nodes.scale.y = nodes.scale.z = size
+        nodes.pose.orientation.w = 1.0
+        nodes.color = ColorRGBA(r=0.6, g=0.6, b=0.6, a=1.0)
+        nodes.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in r.positions]
+        return MarkerArray(markers=[lines, nodes])
 
 
 def main(args=None) -> int:
