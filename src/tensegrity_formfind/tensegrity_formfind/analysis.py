@@ -42,13 +42,14 @@ def equilibrium_counts(structure: Structure, positions: np.ndarray | None = None
     """Mechanisms and self-stress states from the pin-jointed equilibrium matrix.
 
     ``A t = f``: column i holds member i's unit vector (+e at its '-1' node, -e at its
-    '+1' node, e from the '-1' joint to the '+1' joint); rows of supported translations
+    '+1' node, e from the '-1' node centre to the '+1' one: the pin-jointed model, in which
+    a finite node's offsets are folded into its members); rows of supported translations
     are removed. Supports: a structure without any is free (six rigid-body motions).
     """
     s = structure
     X = s.positions if positions is None else positions
     a, b = s.connectivity.T
-    d = (X[b] + s.offsets[:, 1]) - (X[a] + s.offsets[:, 0])
+    d = X[b] - X[a]
     e = d / np.linalg.norm(d, axis=1)[:, None]
     A = np.zeros((s.num_nodes * 3, s.num_members))
     cols = np.arange(s.num_members)
