@@ -25,6 +25,7 @@ RUN_DIR="${RUN_DIR:-$ROOT/runs/$(date +%Y%m%d-%H%M%S)-$(basename "$GRAPH" .graph
 mkdir -p "$RUN_DIR"
 export ROS_LOG_DIR="$RUN_DIR/ros-logs"
 
+cd "$ROOT"   # parameter files name config/ paths relative to the repository
 PIDS=()
 NAMES=()
 stop_all() {

@@ -15,6 +15,7 @@ setup(
     ],
     package_data={package_name: ['data/*']},
     install_requires=['setuptools'],
+    extras_require={'nidaqmx': ['nidaqmx']},
     zip_safe=True,
     maintainer='Tensegrity toolkit maintainers',
     maintainer_email='maintainers@tensegrity.invalid',
@@ -22,6 +23,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'daq = tensegrity_daq.nodes.daq:main',
+            'tensegrity-daq-calibrate = tensegrity_daq.calibrate_cli:main',
         ],
     },
 )

@@ -1,0 +1,62 @@
+"""The narrow interface between the DAQ node and a board.
+
+A backend delivers one hardware-timed sample of 2a analogue voltages per call of
+:meth:`DaqBackend.read` (pressure channels of muscles 0..a-1, then displacement channels)
+and writes the 2a digital outputs (supply valve of each muscle, then discharge valve).
+``close`` must leave every output off. Adding a board means adding a subclass and a name
+in :func:`open_backend`; the node does not change.
+"""
+from __future__ import annotations
+
+import abc
+from typing import Any, Mapping
+
+import numpy as np
+
+__all__ = ['DaqBackend', 'BackendError', 'open_backend']
+
+
+class BackendError(RuntimeError):
+    """A board or driver fault (the node closes the valves and reports it)."""
+
+
+class DaqBackend(abc.ABC):
+    """One analogue-input sample stream and one set of digital outputs."""
+
+    num_muscles: int
+
+    @abc.abstractmethod
+    def start(self, sample_rate: float) -> None:
+        """Configure and start hardware-timed sampling at ``sample_rate`` [Hz]."""
+
+    @abc.abstractmethod
+    def read(self, timeout: float) -> tuple[np.ndarray, int]:
+        """Block until the next sample; return (2a voltages [V], samples still queued).
+
+        A queued count above 0 means the caller fell behind (an overrun).
+
+        Raises
+        ------
+        BackendError
+            On a timeout or a driver error.
+        """
+
+    @abc.abstractmethod
+    def write(self, supply: np.ndarray, discharge: np.ndarray) -> None:
+        """Set the 2a digital outputs (True = valve open)."""
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Write every output off and release the board."""
+
+
+def open_backend(name: str, num_muscles: int, config: Mapping[str, Any]) -> DaqBackend:
+    """The backend called ``name``: 'fake' or 'nidaqmx'."""
+    if name == 'fake':
+        from tensegrity_daq.fake_backend import FakeBackend
+        return FakeBackend(num_muscles, state_file=config.get('fake_state_file', ''),
+                           output_log=config.get('fake_output_log', ''))
+    if name == 'nidaqmx':
+        from tensegrity_daq.nidaqmx_backend import NidaqmxBackend
+        return NidaqmxBackend(num_muscles, config)
+    raise ValueError(f"unknown DAQ backend {name!r}: choose 'fake' or 'nidaqmx'")

@@ -1,0 +1,103 @@
+"""A fake board for tests and dry runs: software-timed samples, outputs logged to a file.
+
+Voltages come from a JSON state file that a test (or a person) may rewrite at any time:
+``{"voltages": [...], "stall": false, "fail": false}``; ``stall`` makes ``read`` block
+past its timeout (a hung board), ``fail`` raises a BackendError. Every change of the
+digital outputs is appended to ``output_log`` as a JSON line
+``{"t": monotonic time, "supply": [...], "discharge": [...]}``.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tensegrity_daq.backend import BackendError, DaqBackend
+
+__all__ = ['FakeBackend']
+
+#: Voltages of a resting rig: 2 bar gauge (2 V), wires at 5 V (mid-stroke).
+_DEFAULT_PRESSURE_V = 2.0
+_DEFAULT_WIRE_V = 5.0
+
+
+class FakeBackend(DaqBackend):
+    def __init__(self, num_muscles: int, state_file: str = '', output_log: str = ''):
+        self.num_muscles = num_muscles
+        self.state_file = Path(state_file) if state_file else None
+        self.output_log = Path(output_log) if output_log else None
+        self._state_mtime = None
+        self.voltages = np.r_[np.full(num_muscles, _DEFAULT_PRESSURE_V),
+                              np.full(num_muscles, _DEFAULT_WIRE_V)]
+        self.stall = False
+        self.fail = False
+        self.period = 0.01
+        self._next = None
+        self.outputs = (np.zeros(num_muscles, bool), np.zeros(num_muscles, bool))
+        self.writes = 0
+
+    def start(self, sample_rate: float) -> None:
+        self.period = 1.0 / sample_rate
+        self._next = time.monotonic() + self.period
+        self.write(np.zeros(self.num_muscles, bool), np.zeros(self.num_muscles, bool))
+
+    def _poll_state(self) -> None:
+        if self.state_file is None or not self.state_file.exists():
+            return
+        mtime = os.stat(self.state_file).st_mtime_ns
+        if mtime == self._state_mtime:
+            return
+        self._state_mtime = mtime
+        try:
+            state = json.loads(self.state_file.read_text())
+        except (OSError, json.JSONDecodeError):
+            return   # being rewritten: keep the last state
+        if 'voltages' in state:
+            self.voltages = np.asarray(state['voltages'], dtype=float)
+        self.stall = bool(state.get('stall', False))
+        self.fail = bool(state.get('fail', False))
+
+    def read(self, timeout: float) -> tuple[np.ndarray, int]:
+        self._poll_state()
+        if self.fail:
+            raise BackendError('fake board failure (state file)')
+        now = time.monotonic()
+        if self.stall:
+            time.sleep(timeout)
+            raise BackendError(f'no sample within {timeout:g} s (board stalled)')
+        behind = 0
+        if now > self._next + self.period:   # fell behind: samples queued up
+            behind = int((now - self._next) / self.period)
+            self._next += behind * self.period
+        time.sleep(max(0.0, self._next - now))
+        self._next += self.period
+        return self.voltages.copy(), behind
+
+    def write(self, supply: np.ndarray, discharge: np.ndarray) -> None:
+        supply = np.asarray(supply, bool)
+        discharge = np.asarray(discharge, bool)
+        if np.any(supply & discharge):
+            raise BackendError('refusing to open both valves of a muscle')
+        changed = not (np.array_equal(supply, self.outputs[0]) and
+                       np.array_equal(discharge, self.outputs[1]))
+        self.outputs = (supply.copy(), discharge.copy())
+        self.writes += 1
+        if changed or self.writes == 1:
+            self._log()
+
+    def _log(self) -> None:
+        if self.output_log is None:
+            return
+        line = json.dumps({'t': time.monotonic(), 'supply': self.outputs[0].tolist(),
+                           'discharge': self.outputs[1].tolist()})
+        with open(self.output_log, 'a') as f:
+            f.write(line + '\n')
+            f.flush()
+            os.fsync(f.fileno())
+
+    def close(self) -> None:
+        self.write(np.zeros(self.num_muscles, bool), np.zeros(self.num_muscles, bool))
+        self._log()

@@ -1,0 +1,208 @@
+"""The DAQ node with the fake backend, as a real process: every fail-safe exercised.
+
+The fake board takes its voltages from a JSON file the test writes and logs every change
+of the digital outputs (with CLOCK_MONOTONIC times, shared by all processes) to another.
+"""
+from __future__ import annotations
+
+import json
+import signal
+import time
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from tensegrity_msgs.msg import MuscleSensors, ValveCommand
+from tensegrity_msgs.srv import SetValves
+
+NS = '/daq_test'
+REST = [2.0, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, 5.0]
+
+
+class Rig:
+    def __init__(self, ros, graph, tmp_path, repo, **params):
+        self.ros = ros
+        self.state = tmp_path / 'state.json'
+        self.log = tmp_path / 'outputs.jsonl'
+        self.set_voltages(REST)
+        args = ['daq', '--ros-args', '-r', f'__ns:={NS}', '-p', 'backend:=fake',
+                '-p', f'calibration_file:={repo}/config/daq_calibration.yaml',
+                '-p', f'fake_state_file:={self.state}', '-p', f'fake_output_log:={self.log}']
+        for k, v in params.items():
+            args += ['-p', f'{k}:={v}']
+        self.proc = graph.launch(args, name='daq')
+        self.samples: list[MuscleSensors] = []
+        self.diags: list[DiagnosticArray] = []
+        self.subs = [ros.node.create_subscription(MuscleSensors, f'{NS}/muscle/sensors',
+                                                  self.samples.append, 100),
+                     ros.node.create_subscription(DiagnosticArray, '/diagnostics', self.diags.append, 100)]
+        self.commands = ros.node.create_publisher(ValveCommand, f'{NS}/valve/command', 10)
+        ros.wait(lambda: len(self.samples) > 5, 20, 'sensor samples from the daq node')
+        ros.wait(lambda: self.commands.get_subscription_count() > 0, 10, 'the daq subscription')
+
+    def set_voltages(self, voltages, **extra):
+        tmp = self.state.with_suffix('.tmp')
+        tmp.write_text(json.dumps({'voltages': list(voltages), **extra}))
+        tmp.replace(self.state)
+
+    def outputs(self):
+        return [json.loads(x) for x in self.log.read_text().splitlines()] if self.log.exists() else []
+
+    def valves(self):
+        out = self.outputs()[-1]
+        return out['supply'], out['discharge']
+
+    def command(self, u, seconds=0.3, rate=100.0):
+        """Publish u at ``rate`` for ``seconds``; returns the time of the last one."""
+        end = time.monotonic() + seconds
+        last = time.monotonic()
+        while time.monotonic() < end:
+            self.commands.publish(ValveCommand(command=list(u)))
+            last = time.monotonic()
+            self.ros.spin_for(1.0 / rate)
+        return last
+
+    def error_seen(self, text):
+        return any(s.level == DiagnosticStatus.ERROR and text in s.message
+                   for d in self.diags for s in d.status)
+
+    def close(self):
+        for s in self.subs:
+            self.ros.node.destroy_subscription(s)
+        if self.commands is not None:
+            self.ros.node.destroy_publisher(self.commands)
+
+
+@pytest.fixture
+def rig(ros, graph, tmp_path, repo):
+    r = Rig(ros, graph, tmp_path, repo)
+    yield r
+    r.close()
+
+
+def _closed_at(outputs, after):
+    for o in outputs:
+        if o['t'] >= after and not any(o['supply']) and not any(o['discharge']):
+            return o['t']
+    return None
+
+
+def test_samples_rate_units_and_status(ros, rig):
+    rig.set_voltages([3.0, 2.0, 2.0, 2.0, 5.4, 5.0, 5.0, 5.0])
+    ros.spin_for(0.3)
+    n0 = len(rig.samples)
+    ros.spin_for(1.0)
+    rate = len(rig.samples) - n0
+    assert 90 <= rate <= 110                                        # 100 Hz
+    s = rig.samples[-1]
+    np.testing.assert_allclose(s.pressure, [3e5, 2e5, 2e5, 2e5])    # Pa gauge
+    np.testing.assert_allclose(s.displacement, [-0.01, 0, 0, 0], atol=1e-12)   # m, contraction +
+    assert list(s.channel_status) == [0] * 8
+    stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in rig.samples[-50:]]
+    assert np.all(np.diff(stamps) > 0) and np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.002)
+
+
+def test_commands_drive_valves_and_watchdog_closes_them(ros, rig):
+    last = rig.command([1, 0, -1, 0])
+    supply, discharge = rig.valves()
+    assert supply == [True, False, False, False] and discharge == [False, False, True, False]
+    ros.spin_for(0.3)
+    closed = _closed_at(rig.outputs(), last)
+    assert closed is not None and closed - last < 0.050 + 0.015    # watchdog + one sample
+
+
+def test_killed_controller_means_all_closed(ros, graph, rig):
+    ros.node.destroy_publisher(rig.commands)    # the controller process is the only commander
+    rig.commands = None
+    ros.spin_for(0.3)
+    ctl = graph.launch(['tensegrity-topic', 'pub', f'{NS}/valve/command',
+                        'tensegrity_msgs/msg/ValveCommand', '{command: [1, 1, 0, 0]}', '--rate', '100',
+                        '--times', '100000'], name='fake_controller')
+    ros.wait(lambda: rig.valves()[0] == [True, True, False, False], 20, 'the valves to open')
+    killed = time.monotonic()
+    ctl.send_signal(signal.SIGKILL)
+    ros.spin_for(0.3)
+    closed = _closed_at(rig.outputs(), killed)
+    assert closed is not None and closed - killed < 0.050 + 0.015
+
+
+def test_over_pressure_closes_supply_at_the_daq(ros, rig):
+    rig.set_voltages([6.5, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, 5.0])   # 6.5 bar gauge on muscle 0
+    ros.spin_for(0.1)
+    rig.command([1, 1, 0, 0])
+    supply, _ = rig.valves()
+    assert supply == [False, True, False, False]
+    ros.wait(lambda: rig.error_seen('over-pressure'), 5, 'over-pressure on /diagnostics')
+
+
+def test_broken_wire_sets_status_and_diagnostics(ros, rig):
+    rig.set_voltages([2.0, 2.0, 2.0, 2.0, 5.0, -0.5, 5.0, 5.0])   # muscle 1's wire sensor dead
+    ros.wait(lambda: rig.samples[-1].channel_status[5] == MuscleSensors.STATUS_UNDER_RANGE, 5,
+             'the channel status')
+    ros.wait(lambda: rig.error_seen('out of range'), 5, 'the sensor error on /diagnostics')
+    rig.command([1, 1, 1, 1])
+    assert rig.valves()[0] == [True, False, True, True]   # that muscle holds
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
+def test_signal_closes_all_valves_before_exit(ros, graph, tmp_path, repo, sig):
+    r = Rig(ros, graph, tmp_path, repo, watchdog_timeout=10.0)
+    try:
+        r.command([1, -1, 1, -1])
+        assert r.valves()[0] == [True, False, True, False]
+        r.proc.send_signal(sig)
+        r.proc.popen.wait(timeout=5)
+        supply, discharge = r.valves()
+        assert not any(supply) and not any(discharge)
+    finally:
+        r.close()
+
+
+def test_manual_mode_only_moves_through_the_service(ros, graph, tmp_path, repo):
+    r = Rig(ros, graph, tmp_path, repo, manual_mode=True)
+    client = ros.node.create_client(SetValves, f'{NS}/set_valves')
+    try:
+        r.command([1, 1, 1, 1])
+        assert not any(r.valves()[0])                        # topic ignored
+        ros.wait(client.service_is_ready, 10, 'set_valves')
+        future = client.call_async(SetValves.Request(command=[0, 1, 0, -1], duration=0.3))
+        ros.wait(future.done, 5, 'set_valves reply')
+        assert future.result().success
+        ros.spin_for(0.1)
+        assert r.valves() == ([False, True, False, False], [False, False, False, True])
+        ros.spin_for(0.5)                                    # momentary: released after 0.3 s
+        assert not any(r.valves()[0]) and not any(r.valves()[1])
+        bad = client.call_async(SetValves.Request(command=[2, 0, 0, 0]))
+        ros.wait(bad.done, 5, 'the reply to a bad request')
+        assert not bad.result().success
+    finally:
+        ros.node.destroy_client(client)
+        r.close()
+
+
+def test_two_commanders_close_everything(ros, graph, rig):
+    other = graph.launch(['tensegrity-topic', 'pub', f'{NS}/valve/command',
+                          'tensegrity_msgs/msg/ValveCommand', '{command: [1, 1, 1, 1]}', '--rate', '100',
+                          '--times', '100000'], name='second_controller')
+    # Node names are discovered a little after the endpoints: the error names both then.
+    ros.wait(lambda: rig.error_seen('tensegrity_topic_cli') and rig.error_seen('pytest_probe'),
+             20, 'the conflict error naming both publishers')
+    rig.command([1, 1, 1, 1], seconds=0.3)
+    assert not any(rig.valves()[0])
+    other.stop()
+    ros.spin_for(0.5)
+    rig.command([1, 0, 0, 0], seconds=0.3)
+    assert rig.valves()[0] == [True, False, False, False]
+
+
+def test_refuses_missing_or_malformed_calibration(graph, tmp_path):
+    proc = graph.launch(['daq', '--ros-args', '-p', 'backend:=fake',
+                         '-p', f'calibration_file:={tmp_path}/none.yaml'], name='daq_nocal')
+    assert proc.popen.wait(timeout=20) == 2
+    assert 'tensegrity-daq-calibrate' in proc.log()
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('num_muscles: 4\npressure_gain: [1]\n')
+    proc = graph.launch(['daq', '--ros-args', '-p', 'backend:=fake',
+                         '-p', f'calibration_file:={bad}'], name='daq_badcal')
+    assert proc.popen.wait(timeout=20) == 2
+    assert 'pressure_gain' in proc.log()
