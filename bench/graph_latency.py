@@ -60,20 +60,27 @@ def main() -> int:
         rclpy.spin_once(node, timeout_sec=0.05)
     period = 1.0 / args.rate
     n = int(args.seconds * args.rate)
+    # Receive in an executor thread (as a node would), publish from this one.
+    import threading
+    from rclpy.executors import SingleThreadedExecutor
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
     start = time.perf_counter()
     msg = MuscleSensors(pressure=[3e5] * 4, displacement=[0.0] * 4, voltage=[3.0] * 4 + [5.0] * 4,
                         channel_status=[0] * 8)
     for i in range(n):
         target = start + i * period
-        while (now := time.perf_counter()) < target:
-            rclpy.spin_once(node, timeout_sec=max(0.0, target - now))
+        delay = target - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)
         stamp = node.get_clock().now()
         msg.header.stamp = stamp.to_msg()
         sent[stamp.nanoseconds] = time.perf_counter()
         sensors.publish(msg)
-    end = time.perf_counter() + 1.0
-    while time.perf_counter() < end:
-        rclpy.spin_once(node, timeout_sec=0.01)
+    time.sleep(1.0)
+    executor.shutdown(timeout_sec=1.0)
     for p in procs:
         p.terminate()
     for p in procs:

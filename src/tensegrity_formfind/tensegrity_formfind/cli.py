@@ -74,7 +74,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         bar.close()
     summary = result_summary(result)
     text = json.dumps(summary, indent=2) if args.json else yaml.safe_dump(summary, sort_keys=False)
-    print(text)
     if args.out:
         args.out.write_text(yaml.safe_dump(summary, sort_keys=False))
     if args.plot:
@@ -82,6 +81,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         matplotlib.use('Agg')
         fig = result.plot()
         fig.savefig(args.plot, dpi=110)
+    try:
+        print(text)
+    except BrokenPipeError:   # e.g. piped into head
+        pass
     return 0 if result.converged else 1
 
 
