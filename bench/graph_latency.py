@@ -23,6 +23,8 @@ def main() -> int:
     ap.add_argument('--rate', type=float, default=100.0)
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--domain', type=int, default=90)
+    ap.add_argument('--lookup-only', action='store_true',
+                    help='time sensor sample -> muscle/forces of the force_lookup node alone')
     args = ap.parse_args()
     os.environ['ROS_DOMAIN_ID'] = str(args.domain)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -32,10 +34,10 @@ def main() -> int:
                               [exe, '--ros-args', '-r', f'__ns:={ns}'],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                               start_new_session=True)
-             for exe in ('force_lookup', 'controller')]
+             for exe in (('force_lookup',) if args.lookup_only else ('force_lookup', 'controller'))]
     import rclpy
     from rclpy.qos import QoSProfile
-    from tensegrity_msgs.msg import Demand, MuscleSensors, ValveCommand
+    from tensegrity_msgs.msg import Demand, MuscleForces, MuscleSensors, ValveCommand
     rclpy.init()
     node = rclpy.create_node('latency_bench')
     qos = QoSProfile(depth=100)
@@ -49,11 +51,15 @@ def main() -> int:
         if key in sent:
             latency.append(time.perf_counter() - sent.pop(key))
 
-    node.create_subscription(ValveCommand, f'{ns}/valve/command', on_command, qos)
+    if args.lookup_only:
+        node.create_subscription(MuscleForces, f'{ns}/muscle/forces', on_command, qos)
+    else:
+        node.create_subscription(ValveCommand, f'{ns}/valve/command', on_command, qos)
     deadline = time.monotonic() + 30
-    while time.monotonic() < deadline and (sensors.get_subscription_count() < 2
-                                           or demand.get_subscription_count() < 1
-                                           or node.count_publishers(f'{ns}/valve/command') < 1):
+    out_topic = f'{ns}/muscle/forces' if args.lookup_only else f'{ns}/valve/command'
+    while time.monotonic() < deadline and (sensors.get_subscription_count() < (1 if args.lookup_only else 2)
+                                           or (demand.get_subscription_count() < 1 and not args.lookup_only)
+                                           or node.count_publishers(out_topic) < 1):
         rclpy.spin_once(node, timeout_sec=0.05)
     for _ in range(20):
         demand.publish(Demand(position=[0.0, 0.0, 0.0], force=[200.0]))

@@ -23,6 +23,8 @@ setup(
     entry_points={
         'console_scripts': [
             'force_lookup = tensegrity_pneumatics.nodes.force_lookup:main',
+            'plant = tensegrity_pneumatics.nodes.plant:main',
+            'tensegrity-scenario = tensegrity_pneumatics.scenario:main',
         ],
     },
 )

@@ -73,7 +73,7 @@ def cmd_list(node: Any, args: argparse.Namespace) -> int:
 
 def cmd_echo(node: Any, args: argparse.Namespace) -> int:
     import rclpy
-    cls = import_type(args.type or _topic_type(node, args.topic, args.timeout))
+    cls = import_type(args.type or _topic_type(node, args.topic, args.timeout or DISCOVERY_TIMEOUT_S))
     received: list[Any] = []
     node.create_subscription(cls, args.topic, received.append, 100)
     printed = 0

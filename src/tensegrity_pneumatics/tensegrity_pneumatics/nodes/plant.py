@@ -1,0 +1,167 @@
+"""``plant``: the simulated rig, in the DAQ node's place (thesis 6.5-6.6).
+
+Subscribes ``valve/command`` and publishes ``muscle/sensors`` exactly as the DAQ node does
+(type, rate, units, stamps): the sensor voltages of Table 5.5 (1 V/bar, 0.04 V/mm),
+quantised to 16 bits over +-10 V, optional Gaussian noise with a seed, converted back with
+the DAQ's nominal calibration. Also ``plant/markers`` (visualization_msgs/MarkerArray of
+the nodes and members) for RViz.
+
+Modes (parameter ``mode``):
+
+- ``realtime``: one sample per ``1 / sample_rate`` of wall time; a command is held for at
+  most ``watchdog_timeout``, then all valves hold, as on the rig;
+- ``lockstep``: publishes ``/clock``; after each sample it waits for the command that
+  answers it (same stamp), then advances one sample: deterministic and as fast as the
+  graph allows. Run the other nodes with ``use_sim_time:=true``.
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
+from tensegrity_formfind.structure import Structure
+from tensegrity_msgs.msg import MuscleSensors, ValveCommand
+from tensegrity_tools.diagnostics import OK, WARN, DiagnosticsReporter
+from tensegrity_tools.fields import float64_field, uint8_field
+from tensegrity_tools.node_main import run_node
+from visualization_msgs.msg import Marker, MarkerArray
+from geometry_msgs.msg import Point
+
+from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
+from tensegrity_pneumatics.parameters import load_parameters
+from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.sensor_model import SensorModel
+
+#: Wall time after which lockstep republishes the pending sample (a late subscriber) [s].
+LOCKSTEP_REPUBLISH_S = 1.0
+MARKER_PERIOD_S = 0.1
+
+
+def _ro(text: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, read_only=True)
+
+
+class PlantNode(Node):
+    """The simulated rig."""
+
+    def __init__(self):
+        super().__init__('plant')
+        structure_file = self.declare_parameter('structure_file', 'config/structures/rig.yaml',
+                                                _ro('rig structure (form-finding YAML)')).value
+        pneumatics_file = self.declare_parameter('pneumatics_file', '', _ro('pneumatic parameters YAML')).value
+        table_file = self.declare_parameter('table_file', '', _ro('force table CSV')).value
+        self.rate = self.declare_parameter('sample_rate', 100.0, _ro('[Hz]')).value
+        self.mode = self.declare_parameter('mode', 'realtime', _ro('realtime | lockstep')).value
+        self.watchdog = self.declare_parameter('watchdog_timeout', 0.05, _ro('[s]')).value
+        noise = self.declare_parameter('noise_voltage', 0.0, _ro('sensor noise std [V]')).value
+        seed = self.declare_parameter('seed', 0, _ro('noise seed')).value
+        dt = self.declare_parameter('dt', 1e-4, _ro('integration step [s]')).value
+        if self.mode not in ('realtime', 'lockstep'):
+            raise ValueError(f"mode must be 'realtime' or 'lockstep', got {self.mode!r}")
+        if not (self.rate > 0 and self.watchdog > 0 and 0 < dt < 1.0 / self.rate):
+            raise ValueError('need sample_rate > 0, watchdog_timeout > 0, 0 < dt < sample period')
+        cfg = PlantConfig(dt=dt, pneumatics=load_parameters(pneumatics_file or None),
+                          table=ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE))
+        self.plant = Plant(Structure.load(structure_file), cfg)
+        self.sensors = SensorModel(self.plant.num_muscles, noise, seed)
+        self.period = 1.0 / self.rate
+        self.lock = threading.Lock()
+        self.command = np.zeros(self.plant.num_muscles, dtype=int)
+        self.command_time = -np.inf
+        self.answered: int | None = None
+        self.pending: MuscleSensors | None = None
+        self.sim_ns = 0
+
+        self.diagnostics = DiagnosticsReporter(self)
+        self.sensor_pub = self.create_publisher(MuscleSensors, 'muscle/sensors', 100)
+        self.marker_pub = self.create_publisher(MarkerArray, 'plant/markers', 1)
+        self.create_subscription(ValveCommand, 'valve/command', self.command_callback, 100)
+        if self.mode == 'lockstep':
+            self.clock_pub = self.create_publisher(Clock, '/clock', 10)
+            self.create_timer(0.001, self.lockstep_callback)
+        else:
+            self.create_timer(self.period, self.realtime_callback)
+        self.create_timer(MARKER_PERIOD_S, self.markers_callback)
+        self.diagnostics.set('plant', OK, f'{self.mode}, {self.plant.num_muscles} muscles')
+        self.get_logger().info(f'simulated rig ({structure_file}), {self.mode} at {self.rate:g} Hz')
+
+    # --- commands -------------------------------------------------------------------------
+    def command_callback(self, msg: ValveCommand) -> None:
+        u = np.asarray(msg.command, dtype=int)
+        if u.shape != (self.plant.num_muscles,) or not np.all(np.isin(u, (-1, 0, 1))):
+            self.diagnostics.count('plant', 'invalid_commands')
+            self.diagnostics.set('plant', WARN, f'invalid command {list(msg.command)} rejected')
+            self.get_logger().error(f'invalid valve command {list(msg.command)}: rejected',
+                                    throttle_duration_sec=1.0)
+            return
+        with self.lock:
+            self.command = u
+            self.command_time = time.monotonic()
+            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            self.answered = stamp
+
+    # --- sampling ---------------------------------------------------------------------------
+    def _sample(self, stamp) -> MuscleSensors:
+        volts, pressure, displacement, status = self.sensors.measure(
+            self.plant.gauge_pressure(), self.plant.displacement())
+        msg = MuscleSensors(pressure=float64_field(pressure), displacement=float64_field(displacement),
+                            voltage=float64_field(volts), channel_status=uint8_field(status))
+        msg.header.stamp = stamp
+        return msg
+
+    def realtime_callback(self) -> None:
+        with self.lock:
+            fresh = time.monotonic() - self.command_time <= self.watchdog
+            u = self.command.copy() if fresh else np.zeros_like(self.command)
+        self.plant.advance(u, self.period)
+        self.sensor_pub.publish(self._sample(self.get_clock().now().to_msg()))
+
+    def lockstep_callback(self) -> None:
+        if self.pending is None:
+            self._publish_clock()
+            self.pending = self._sample(Time(nanoseconds=self.sim_ns).to_msg())
+            self.pending_stamp = self.sim_ns
+            self.pending_wall = time.monotonic()
+            self.sensor_pub.publish(self.pending)
+            return
+        with self.lock:
+            answered = self.answered == self.pending_stamp
+            u = self.command.copy()
+        if not answered:
+            if time.monotonic() - self.pending_wall > LOCKSTEP_REPUBLISH_S:
+                self.sensor_pub.publish(self.pending)     # someone joined late
+                self.pending_wall = time.monotonic()
+            return
+        self.plant.advance(u, self.period)
+        self.sim_ns += int(round(self.period * 1e9))
+        self.pending = None
+        self.lockstep_callback()
+
+    def _publish_clock(self) -> None:
+        self.clock_pub.publish(Clock(clock=Time(nanoseconds=self.sim_ns).to_msg()))
+
+    def markers_callback(self) -> None:
+        p = self.plant
+        m = Marker(type=Marker.LINE_LIST, action=Marker.ADD, ns='plant', id=0)
+        m.header.frame_id = 'world'
+        m.header.stamp = self.get_clock().now().to_msg()
+        m.scale.x = 0.006
+        m.pose.orientation.w = 1.0
+        m.color.g, m.color.a = 0.8, 1.0
+        for a, b in p.conn:
+            for q in (a, b):
+                m.points.append(Point(x=float(p.X[q, 0]), y=float(p.X[q, 1]), z=float(p.X[q, 2])))
+        self.marker_pub.publish(MarkerArray(markers=[m]))
+
+
+def main(args=None) -> int:
+    return run_node(PlantNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,340 @@
+"""The simulated rig: structure dynamics coupled to the pneumatics (thesis 6.5-6.6).
+
+Structure: the form-finding structure's nodes (point masses: the 54 mm node cubes) and
+members; every member is a uniform bar with a *consistent* mass matrix
+``m/6 [[2I, I], [I, 2I]]`` (exact kinetic energy of a rigid rod, so the struts' rotational
+inertia is right); the muscles carry the mass of their cylinders (Table 6.3). Struts and
+cables are elastic (their form-finding axial stiffness) with a small viscous damping
+ratio; the muscles pull with the force table at their own pressure and contraction plus
+150 N s/m along their length (Table 6.3). Supports: the structure file's (the rig's base
+layer is fixed); gravity along ``gravity`` (default -y: the rig stands on its base, its
+long axis upwards).
+
+Pneumatics per muscle (thesis 6.2): valve mass flow (6.11)-(6.13) through the supply or
+discharge orifice, each valve opening with a first-order lag, mass continuity (6.1),
+pressure dynamics (6.10) with the volume of (6.14)-(6.15) at the muscle's length; one
+shared supply line (6.16)-(6.19) integrated implicitly (its loss law is infinitely stiff
+at zero flow).
+
+Integration: fixed-step leapfrog (symplectic, second order for the conservative part;
+velocities live at half steps) at ``dt`` (default 0.1 ms; the rig's highest mode, 1.14 kHz,
+limits it to 0.28 ms), compiled with numba; valve commands are held
+over each call of :meth:`Plant.advance` (the 10 ms sample).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from tensegrity_formfind.solver import form_find
+from tensegrity_formfind.structure import Structure
+from tensegrity_pneumatics.force_table import ForceTable, default_table
+from tensegrity_pneumatics.parameters import PneumaticParameters, load_parameters
+
+__all__ = ['PlantConfig', 'Plant', 'MUSCLE_MASS']
+
+#: Muscle moving mass from Table 6.3 [kg]: cylinders of 40 mm x 200 mm and 40 mm x 245 mm
+#: at 400 kg/m^3 plus the short grey cylinder 14 mm x 100 mm at 2000 kg/m^3.
+MUSCLE_MASS = 400.0 * np.pi * 0.02 ** 2 * (0.200 + 0.245) + 2000.0 * np.pi * 0.007 ** 2 * 0.100
+
+
+@dataclass
+class PlantConfig:
+    """Settings of the simulated rig (SI)."""
+
+    dt: float = 1e-4                      # integration step [s]
+    gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
+    member_damping_ratio: float = 0.02    # of each strut/cable's axial mode
+    muscle_damping: float = 150.0         # [N s/m] along each muscle (Table 6.3)
+    strut_density: float = 2025.0         # [kg/m^3] solid 12.8 mm rods (Table 6.3)
+    strut_diameter: float = 0.0128
+    cable_density: float = 1000.0         # [kg/m^3] 3 mm square section (Table 6.3)
+    cable_side: float = 0.003
+    muscle_mass: float = MUSCLE_MASS
+    initial_pressure: float = 3.0e5       # [Pa abs] all muscles at 3 bar abs (6.6.1)
+    muscle_zero_length: float = 0.290 * (1 - 0.125)   # mid-stroke [m]
+    ideal_muscles: bool = False           # muscles as linear springs (energy checks)
+    ideal_muscle_stiffness: float = 1e4   # [N/m]
+    pneumatics: PneumaticParameters = field(default_factory=load_parameters)
+    table: ForceTable = field(default_factory=default_table)
+
+
+def _mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
+    n = s.num_nodes
+    M = np.diag(s.masses.astype(float).copy())
+    a, b = s.connectivity.T
+    L = np.linalg.norm(s.positions[b] - s.positions[a], axis=1)
+    for i in range(s.num_members):
+        if s.kinds[i] == 'strut':
+            m = cfg.strut_density * np.pi * cfg.strut_diameter ** 2 / 4 * L[i]
+        elif s.kinds[i] == 'cable':
+            m = cfg.cable_density * cfg.cable_side ** 2 * L[i]
+        else:
+            m = cfg.muscle_mass
+        block = m / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]])
+        idx = [a[i], b[i]]
+        M[np.ix_(idx, idx)] += block
+    return M
+
+
+@numba.njit(cache=True)
+def _table_force(P, C, F, p, c):
+    # Bilinear table lookup, clamped, >= 0 (force_table.ForceTable.lookup).
+    p = min(max(p, P[0]), P[-1])
+    c = min(max(c, C[0]), C[-1])
+    i = min(max(np.searchsorted(P, p, side='right') - 1, 0), P.size - 2)
+    j = min(max(np.searchsorted(C, c, side='right') - 1, 0), C.size - 2)
+    u = (p - P[i]) / (P[i + 1] - P[i])
+    v = (c - C[j]) / (C[j + 1] - C[j])
+    f = ((1 - u) * (1 - v) * F[i, j] + (1 - u) * v * F[i, j + 1]
+         + u * (1 - v) * F[i + 1, j] + u * v * F[i + 1, j + 1])
+    return max(f, 0.0)
+
+
+@numba.njit(cache=True)
+def _valve_flow(pu, pd, area, cd, cm, ck, pcr, k, T):
+    # Eqs. (6.11)-(6.13): from pu to pd (>= 0; zero when pd >= pu).
+    if pu <= pd:
+        return 0.0
+    pr = pd / pu
+    if pr <= pcr:
+        f = 1.0
+    else:
+        f = ck * pr ** (1.0 / k) * np.sqrt(max(1.0 - pr ** ((k - 1.0) / k), 0.0))
+    return cd * cm * area * pu * f / np.sqrt(T)
+
+
+@numba.njit(cache=True)
+def _line_inflow(ps, pu, area, rst, resistance_fixed):
+    # Isothermal compressible loss (6.19), fixed friction: flow into the line [kg/s].
+    if pu >= ps:
+        return 0.0
+    r = resistance_fixed + 2.0 * np.log(ps / pu)
+    return area * np.sqrt((ps * ps - pu * pu) / (rst * r))
+
+
+@numba.njit(cache=True)
+def _advance(X, V, fixed, Minv, conn, kind, rest, stiff, damp, g_force, muscles, fitting,
+             P_abs, m_air, s_sup, s_dis, pu, cmd, steps, dt, prm, TP, TC, TF, ideal, ideal_k,
+             out_force, out_length):
+    # prm: [patm, ps, T, Rs, k, cd, cm, ck, pcr, a_sup, a_dis, tau, b1, b0, Lnom,
+    #       line_on, line_area, line_len, line_res, muscle_damping]
+    patm, ps, T, Rs, kk = prm[0], prm[1], prm[2], prm[3], prm[4]
+    cd, cm, ck, pcr = prm[5], prm[6], prm[7], prm[8]
+    a_sup, a_dis, tau = prm[9], prm[10], prm[11]
+    b1, b0, Lnom = prm[12], prm[13], prm[14]
+    line_on, line_area, line_len, line_res, cmus = prm[15], prm[16], prm[17], prm[18], prm[19]
+    n = X.shape[0]
+    nm = conn.shape[0]
+    na = muscles.shape[0]
+    F = np.zeros((n, 3))
+    rst = Rs * T
+    for step in range(steps):
+        for q in range(n):
+            for c in range(3):
+                F[q, c] = g_force[q, c]
+        total_in = 0.0
+        for i in range(nm):
+            a = conn[i, 0]
+            b = conn[i, 1]
+            d0 = X[b, 0] - X[a, 0]
+            d1 = X[b, 1] - X[a, 1]
+            d2 = X[b, 2] - X[a, 2]
+            L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            e0, e1, e2 = d0 / L, d1 / L, d2 / L
+            Ldot = ((V[b, 0] - V[a, 0]) * e0 + (V[b, 1] - V[a, 1]) * e1 + (V[b, 2] - V[a, 2]) * e2)
+            if kind[i] == 2:           # muscle
+                j = muscles[i]
+                if ideal:
+                    f = ideal_k * (L - rest[i])
+                    if f < 0.0:
+                        f = 0.0
+                else:
+                    Lm = L - fitting[j]         # the muscle itself, without its fittings
+                    contraction = 1.0 - Lm / Lnom
+                    f = _table_force(TP, TC, TF, P_abs[j] - patm, contraction) + cmus * Ldot
+                    if f < 0.0:
+                        f = 0.0
+                    # Pneumatics of this muscle (6.1), (6.10), (6.14)-(6.15), cm units.
+                    Lc = Lm * 100.0
+                    re2 = b1 * Lc * Lc + b0
+                    vol = np.pi * re2 * Lc * 1e-6
+                    dvdl = np.pi * (3.0 * b1 * Lc * Lc + b0) * 1e-4
+                    vdot = dvdl * Ldot
+                    up = pu if line_on > 0.5 else ps
+                    m_in = s_sup[j] * _valve_flow(up, P_abs[j], a_sup, cd, cm, ck, pcr, kk, T)
+                    m_out = s_dis[j] * _valve_flow(P_abs[j], patm, a_dis, cd, cm, ck, pcr, kk, T)
+                    total_in += m_in
+                    mdot = m_in - m_out
+                    pdot = -kk * P_abs[j] * vdot / vol + kk * rst * mdot / vol
+                    m_air[j] += dt * mdot
+                    P_abs[j] += dt * pdot
+                    if P_abs[j] < 1000.0:
+                        P_abs[j] = 1000.0
+                    out_force[j] = f
+                    out_length[j] = Lm
+                    # Valve opening lags (Table 6.2 response time).
+                    want_sup = 1.0 if cmd[j] > 0 else 0.0
+                    want_dis = 1.0 if cmd[j] < 0 else 0.0
+                    if tau > 0.0:
+                        s_sup[j] += dt * (want_sup - s_sup[j]) / tau
+                        s_dis[j] += dt * (want_dis - s_dis[j]) / tau
+                    else:
+                        s_sup[j] = want_sup
+                        s_dis[j] = want_dis
+            else:
+                f = stiff[i] * (L - rest[i]) + damp[i] * Ldot
+                if kind[i] == 1 and stiff[i] * (L - rest[i]) < 0.0:
+                    f = 0.0            # slack cable
+            # Tension f pulls a towards b and b towards a.
+            F[a, 0] += f * e0
+            F[a, 1] += f * e1
+            F[a, 2] += f * e2
+            F[b, 0] -= f * e0
+            F[b, 1] -= f * e1
+            F[b, 2] -= f * e2
+        # Supply line (6.16): implicit Euler by bisection on [patm, ps].
+        if line_on > 0.5:
+            lo = patm
+            hi = ps
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                g = mid - pu - dt * rst / (line_area * line_len) * (
+                    _line_inflow(ps, mid, line_area, rst, line_res) - total_in)
+                if g > 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+            pu = 0.5 * (lo + hi)
+        # Leapfrog (kick-drift): v(t + dt/2) = v(t - dt/2) + dt M^-1 F(x(t), v), then
+        # x(t + dt) = x(t) + dt v(t + dt/2). Symplectic and second order for the
+        # conservative part: the energy error stays bounded (no drift).
+        for q in range(n):
+            if fixed[q]:
+                continue
+            for c in range(3):
+                acc = 0.0
+                for r in range(n):
+                    if not fixed[r]:
+                        acc += Minv[q, r] * F[r, c]
+                V[q, c] += dt * acc
+        for q in range(n):
+            if not fixed[q]:
+                for c in range(3):
+                    X[q, c] += dt * V[q, c]
+    return pu
+
+
+class Plant:
+    """The rig simulation. ``advance(commands, duration)`` runs the held valve commands."""
+
+    def __init__(self, structure: Structure, config: PlantConfig | None = None):
+        self.cfg = cfg = config or PlantConfig()
+        s = structure
+        if not s.has_supports:
+            raise ValueError('the plant needs a supported structure (e.g. the rig\'s fixed base)')
+        self.structure = s
+        self.muscle_members = np.flatnonzero(s.kinds == 'actuated')
+        self.num_muscles = self.muscle_members.size
+        if self.num_muscles == 0:
+            raise ValueError('the structure has no actuated members (muscles)')
+        # Neutral equilibrium of the structure (pin-jointed node-centre model, thesis 6.5).
+        eq = form_find(s, finite=False)
+        if not eq.converged:
+            raise ValueError(f'no neutral equilibrium: {eq.message}')
+        self.fixed = s.fixed[:, :3].all(axis=1)
+        M = _mass_matrix(s, cfg)
+        free = ~self.fixed
+        self.Minv = np.zeros_like(M)
+        self.Minv[np.ix_(free, free)] = np.linalg.inv(M[np.ix_(free, free)])
+        self.mass_matrix = M
+        self.conn = s.connectivity.astype(np.int64)
+        self.kind = np.where(s.kinds == 'strut', 0, np.where(s.kinds == 'cable', 1, 2)).astype(np.int64)
+        p = s.as_pin_jointed()
+        self.rest = p.rest_lengths.astype(float).copy()
+        self.stiff = p.stiffness.astype(float).copy()
+        # Damping of each elastic member: a ratio of its axial mode with the lighter node.
+        node_mass = np.diag(M)
+        m_end = np.minimum(node_mass[self.conn[:, 0]], node_mass[self.conn[:, 1]])
+        self.damp = 2 * cfg.member_damping_ratio * np.sqrt(self.stiff * m_end)
+        self.muscle_index = -np.ones(s.num_members, dtype=np.int64)
+        self.muscle_index[self.muscle_members] = np.arange(self.num_muscles)
+        self.g_force = np.outer(node_mass, np.asarray(cfg.gravity, dtype=float))
+        pp = cfg.pneumatics
+        line = pp.supply_line
+        area = np.pi * line.diameter ** 2 / 4
+        self.prm = np.array([pp.atmospheric_pressure, pp.supply_pressure, pp.temperature,
+                             pp.gas_constant, pp.heat_capacity_ratio, pp.valve.discharge_coefficient,
+                             pp.valve.mass_flow_parameter, pp.valve.mass_flow_ratio,
+                             pp.valve.critical_pressure_ratio, pp.valve.supply_area,
+                             pp.valve.discharge_area, pp.valve.response_time,
+                             pp.muscle.volume_slope, pp.muscle.volume_intercept,
+                             pp.muscle.nominal_length, 1.0 if line.enabled else 0.0, area,
+                             line.length, line.loss_scale * 4 * line.friction_factor * line.length / line.diameter,
+                             cfg.muscle_damping])
+        self.table = cfg.table
+        self.reset(eq.positions)
+
+    def reset(self, positions: np.ndarray | None = None) -> None:
+        """Neutral equilibrium, at rest, all muscles at the initial pressure."""
+        if positions is not None:
+            self._neutral = positions.copy()
+            # Clevises, rod eyes and node halves: the member's neutral length less the
+            # muscle's mid-stroke length (Table 5.4: 524.8 mm assembly, 253.75 mm muscle).
+            c = self.conn[self.muscle_members]
+            neutral = np.linalg.norm(positions[c[:, 1]] - positions[c[:, 0]], axis=1)
+            self.fitting = neutral - self.cfg.muscle_zero_length
+        self.X = self._neutral.copy()
+        self.V = np.zeros_like(self.X)
+        a = self.num_muscles
+        self.pressure = np.full(a, self.cfg.initial_pressure)
+        L = self.muscle_lengths()
+        from tensegrity_pneumatics.muscle import air_mass, volume
+        self.air = air_mass(self.pressure, volume(L, self.cfg.pneumatics.muscle), self.cfg.pneumatics)
+        self.s_sup = np.zeros(a)
+        self.s_dis = np.zeros(a)
+        self.pu = self.cfg.pneumatics.supply_pressure
+        self.force = np.zeros(a)
+        self.length = L.copy()
+        self.time = 0.0
+
+    def muscle_lengths(self) -> np.ndarray:
+        """Length of each muscle itself (member length less its fittings) [m]."""
+        c = self.conn[self.muscle_members]
+        return np.linalg.norm(self.X[c[:, 1]] - self.X[c[:, 0]], axis=1) - self.fitting
+
+    def displacement(self) -> np.ndarray:
+        """Muscle displacement from mid-stroke, contraction positive [m]."""
+        return self.cfg.muscle_zero_length - self.muscle_lengths()
+
+    def gauge_pressure(self) -> np.ndarray:
+        return self.pressure - self.cfg.pneumatics.atmospheric_pressure
+
+    def advance(self, commands, duration: float) -> None:
+        """Integrate ``duration`` [s] with valve commands (-1/0/+1 per muscle) held."""
+        cmd = np.asarray(commands, dtype=np.int64)
+        if cmd.shape != (self.num_muscles,) or not np.all(np.isin(cmd, (-1, 0, 1))):
+            raise ValueError(f'commands must be {self.num_muscles} values in -1, 0, 1')
+        steps = int(round(duration / self.cfg.dt))
+        self.pu = _advance(self.X, self.V, self.fixed, self.Minv, self.conn, self.kind, self.rest,
+                           self.stiff, self.damp, self.g_force, self.muscle_index,
+                           self.fitting, self.pressure, self.air, self.s_sup,
+                           self.s_dis, self.pu, cmd, steps, self.cfg.dt, self.prm,
+                           self.table.pressures, self.table.contractions, self.table.forces,
+                           self.cfg.ideal_muscles, self.cfg.ideal_muscle_stiffness,
+                           self.force, self.length)
+        self.time += steps * self.cfg.dt
+
+    def mechanical_energy(self) -> float:
+        """Kinetic + elastic + gravitational energy [J] (ideal muscles only for the spring part)."""
+        kinetic = 0.5 * sum(self.V[:, c] @ self.mass_matrix @ self.V[:, c] for c in range(3))
+        a, b = self.conn.T
+        L = np.linalg.norm(self.X[b] - self.X[a], axis=1)
+        k = np.where(self.kind == 2, self.cfg.ideal_muscle_stiffness, self.stiff)
+        stretch = L - self.rest
+        active = (self.kind == 0) | (stretch > 0)
+        elastic = 0.5 * np.sum(k[active] * stretch[active] ** 2)
+        gravity = -np.sum(self.g_force * self.X)
+        return float(kinetic + elastic + gravity)
