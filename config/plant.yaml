@@ -1,0 +1,12 @@
+# Simulated rig (tensegrity_pneumatics/plant). SI units.
+/**:
+  ros__parameters:
+    structure_file: config/structures/rig.yaml
+    pneumatics_file: ''          # '' = Table 6.2 defaults (tensegrity_pneumatics/data/pneumatics.yaml)
+    table_file: ''               # '' = the packaged DMSP-20-290 force table
+    sample_rate: 100.0           # [Hz]
+    mode: realtime               # realtime | lockstep (then give the other nodes use_sim_time:=true)
+    watchdog_timeout: 0.05       # [s] no command -> all valves hold
+    noise_voltage: 0.0           # sensor noise std [V]
+    seed: 0
+    dt: 0.0001                   # integration step [s]

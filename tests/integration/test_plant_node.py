@@ -1,0 +1,90 @@
+"""The plant node with the real force_lookup and controller nodes, real-time and lockstep."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from tensegrity_msgs.msg import ControllerState, Demand, MuscleSensors
+
+NS = '/plant_test'
+
+
+def _graph(graph, repo, mode, sim_time):
+    common = ['--ros-args', '-r', f'__ns:={NS}']
+    graph.launch(['plant', *common, '-p', f'mode:={mode}',
+                  '-p', f'structure_file:={repo}/config/structures/rig.yaml'], name='plant')
+    graph.launch(['force_lookup', *common, '-p', f'use_sim_time:={sim_time}'], name='force_lookup')
+    graph.launch(['controller', *common, '--params-file', f'{repo}/config/controller.yaml',
+                  '-p', f'use_sim_time:={sim_time}'], name='controller')
+
+
+def _run(ros, mode, sim_time, graph, repo, samples):
+    _graph(graph, repo, mode, sim_time)
+    sensors, states = [], []
+    subs = [ros.node.create_subscription(MuscleSensors, f'{NS}/muscle/sensors', sensors.append, 1000),
+            ros.node.create_subscription(ControllerState, f'{NS}/controller/state', states.append, 1000)]
+    demand = ros.node.create_publisher(Demand, f'{NS}/demand', 10)
+    try:
+        ros.wait(lambda: demand.get_subscription_count() > 0, 30, 'the controller')
+        ros.wait(lambda: len(states) > 5, 30, 'controller states')
+        demand.publish(Demand(position=[0.005, 0.0, 0.0], force=[200.0]))
+        start = len(states)
+        ros.wait(lambda: len(states) > start + samples, 120, f'{samples} control steps')
+        return sensors, states
+    finally:
+        for s in subs:
+            ros.node.destroy_subscription(s)
+        ros.node.destroy_publisher(demand)
+
+
+def test_realtime_closed_loop(ros, graph, repo):
+    sensors, states = _run(ros, 'realtime', 'false', graph, repo, 300)
+    stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in sensors[-200:]])
+    assert np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.001)     # 100 Hz
+    last = [s for s in states if not s.holding][-1]
+    assert last.position_feedback[0] == pytest.approx(0.005, abs=1.0e-3)   # moved to +5 mm bend
+    assert last.force_feedback[0] == pytest.approx(200.0, abs=15.0)
+
+
+def test_lockstep_is_deterministic(ros, graph, repo):
+    runs = []
+    for _ in range(2):
+        sensors, states = _run(ros, 'lockstep', 'true', graph, repo, 200)
+        stamps = [m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec for m in sensors]
+        # One sample per 10 ms of sim time (a pending sample is re-sent while nobody answers).
+        assert np.all(np.diff(sorted(set(stamps))) == 10_000_000)
+        runs.append({s: list(m.pressure) for s, m in zip(stamps, sensors)})
+        graph.shutdown()
+        graph.processes.clear()
+    common = sorted(set(runs[0]) & set(runs[1]))[:100]
+    assert len(common) == 100
+    # Before the demand the two runs are the same sample for sample.
+    assert [runs[0][s] for s in common[:20]] == [runs[1][s] for s in common[:20]]
+
+
+def test_plant_and_daq_publish_the_same_fields(ros, graph, repo, tmp_path):
+    got = {'plant': [], 'daq': []}
+    graph.launch(['plant', '--ros-args', '-r', '__ns:=/cmp_plant',
+                  '-p', f'structure_file:={repo}/config/structures/rig.yaml'], name='plant_cmp')
+    graph.launch(['daq', '--ros-args', '-r', '__ns:=/cmp_daq', '-p', 'backend:=fake',
+                  '-p', f'calibration_file:={repo}/config/daq_calibration.yaml'], name='daq_cmp')
+    subs = [ros.node.create_subscription(MuscleSensors, f'/cmp_{k}/muscle/sensors', got[k].append, 100)
+            for k in ('plant', 'daq')]
+    try:
+        ros.wait(lambda: len(got['plant']) > 120 and len(got['daq']) > 120, 30, 'samples from both')
+        for k in got:
+            m = got[k][-1]
+            assert (len(m.pressure), len(m.displacement), len(m.voltage), len(m.channel_status)) == (4, 4, 8, 8)
+            assert list(m.channel_status) == [0] * 8
+            stamps = [x.header.stamp.sec + 1e-9 * x.header.stamp.nanosec for x in got[k][-100:]]
+            assert np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.001)
+        p, d = got['plant'][-1], got['daq'][-1]
+        # Same units and the same calibration: pressure [Pa] = 1e5 x volts, displacement
+        # [m] = 0.125 - 0.025 x volts; both rigs rest near 2 bar gauge and mid-stroke.
+        for m in (p, d):
+            np.testing.assert_allclose(m.pressure, np.array(m.voltage[:4]) * 1e5, rtol=1e-9)
+            np.testing.assert_allclose(m.displacement, 0.125 - 0.025 * np.array(m.voltage[4:]), atol=1e-12)
+        np.testing.assert_allclose(p.pressure, d.pressure, rtol=0.02)
+        np.testing.assert_allclose(p.displacement, d.displacement, atol=0.002)
+    finally:
+        for s in subs:
+            ros.node.destroy_subscription(s)

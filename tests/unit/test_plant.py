@@ -1,0 +1,72 @@
+"""The simulated rig's plant model (structure dynamics + pneumatics)."""
+import numpy as np
+import pytest
+
+from tensegrity_formfind.structure import Structure
+from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.scenario import SCENARIOS, run_scenario
+
+
+@pytest.fixture(scope='module')
+def rig(repo):
+    return Structure.load(repo / 'config' / 'structures' / 'rig.yaml')
+
+
+def test_consistent_mass_matrix_gives_rod_inertia(rig):
+    p = Plant(rig)
+    # Rigid rotation of a strut about its centre: kinetic energy = 1/2 (m L^2 / 12) w^2.
+    i = int(np.flatnonzero(rig.kinds == 'strut')[0])
+    a, b = rig.connectivity[i]
+    L = np.linalg.norm(rig.positions[b] - rig.positions[a])
+    m = p.cfg.strut_density * np.pi * p.cfg.strut_diameter ** 2 / 4 * L
+    block = m / 6 * np.array([[2, 1], [1, 2]])
+    v = np.array([1.0, -1.0]) * L / 2          # end speeds for w = 1 rad/s
+    assert 0.5 * v @ block @ v == pytest.approx(0.5 * m * L ** 2 / 12)
+
+
+def test_energy_is_conserved_without_damping(rig):
+    cfg = PlantConfig(member_damping_ratio=0.0, muscle_damping=0.0, ideal_muscles=True)
+    p = Plant(rig, cfg)
+    p.advance([0, 0, 0, 0], 0.01)              # released under gravity: the motion starts
+    e0 = p.mechanical_energy()
+    energies = []
+    for _ in range(1000):                      # 10 s
+        p.advance([0, 0, 0, 0], 0.01)
+        energies.append(p.mechanical_energy())
+    moving = 0.5 * sum(p.V[:, c] @ p.mass_matrix @ p.V[:, c] for c in range(3))
+    assert np.max(np.abs(np.array(energies) - e0)) / abs(e0) < 1e-3
+    assert moving > 0                           # it did move
+
+
+def test_rest_state_and_valves(rig):
+    p = Plant(rig)
+    p.advance([0, 0, 0, 0], 0.5)
+    assert p.gauge_pressure() == pytest.approx(np.full(4, 2.0e5 - 1325), rel=0.01)   # 3 bar abs
+    closed = p.pressure.copy()
+    p.advance([1, 1, 0, 0], 0.5)
+    assert np.all(p.pressure[:2] > closed[:2] + 0.2e5)
+    p.advance([0, 0, -1, -1], 0.5)
+    assert np.all(p.pressure[2:] < closed[2:] - 0.2e5)
+    with pytest.raises(ValueError, match='commands'):
+        p.advance([2, 0, 0, 0], 0.01)
+
+
+@pytest.fixture(scope='module')
+def square10(rig):
+    return run_scenario(SCENARIOS['square10-b04'], duration=9.0)
+
+
+def test_closed_loop_square_wave_meets_the_thesis_figures(square10):
+    m = square10.metrics
+    assert not m['limit_cycle']
+    assert all(e < 0.4 for e in m['steady_state_error_mm'].values())     # thesis: < 0.4 mm
+    assert m['force_error_N'] < 10.0
+    # It really moved: at the end of the +10 mm half period the bend is near +10 mm.
+    i = int(5.9 / 0.01)
+    assert square10.feedback[i, 0] == pytest.approx(-0.010, abs=0.5e-3)
+
+
+def test_sine_tracking(rig):
+    r = run_scenario(SCENARIOS['sine10'], duration=9.0)
+    s = r.metrics['sine']['bend']
+    assert 0.9 < s['amplitude_ratio'] < 1.05 and 0.0 < s['phase_lag_s'] < 0.15
