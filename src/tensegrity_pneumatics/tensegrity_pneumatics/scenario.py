@@ -166,9 +166,13 @@ def _windows(demand: np.ndarray, fraction: float = 0.2) -> list[slice]:
 def metrics(r: ScenarioResult) -> dict:
     sc = r.scenario
     out: dict = {'scenario': sc.name, 'tolerance_mm': sc.tolerance * 1e3, 'force_demand_N': sc.force}
-    cycle = detect_limit_cycle(r.t, r.u, r.demand if sc.waves[0][0] != 'sine' else
-                               np.floor(r.t / 0.5)[:, None], settle_fraction=0.6)
-    out['limit_cycle'] = bool(cycle.limit_cycle)
+    # Sustained valve reversals once each demand level has settled. A sine never settles
+    # (tracking it reverses the valves by design), so sines get no verdict.
+    if any(k == 'sine' for k, _, _ in sc.waves):
+        out['limit_cycle'] = None
+    else:
+        cycle = detect_limit_cycle(r.t, r.u, r.demand, settle_fraction=0.6)
+        out['limit_cycle'] = bool(cycle.limit_cycle)
     if all(k in ('square', 'constant') for k, _, _ in sc.waves):
         wins = _windows(r.demand)
         err = np.concatenate([np.abs(r.feedback[w] - r.demand[w]) for w in wins])
