@@ -23,6 +23,7 @@ setup(
     entry_points={
         'console_scripts': [
             'tensegrity-topic = tensegrity_tools.topic_cli:main',
+            'tensegrity-bag = tensegrity_tools.bag_cli:main',
         ],
     },
 )

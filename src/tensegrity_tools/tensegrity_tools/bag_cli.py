@@ -1,0 +1,210 @@
+"""``tensegrity-bag``: record, play and inspect MCAP bags (rosbag2 conventions) without rosbag2.
+
+    tensegrity-bag record [-o DIR] [TOPICS...]     # default: /tensegrity/* and /diagnostics
+    tensegrity-bag play BAG [--rate R] [--start S] [--loop] [--topics T ...] [--remap A:=B] [--clock]
+    tensegrity-bag info BAG
+
+Recording uses raw (serialized) subscriptions, so messages are stored byte for byte.
+Ctrl-C or SIGTERM closes the file cleanly; after a SIGKILL at most the last second is lost.
+A bag is a folder readable by ``ros2 bag info`` / ``ros2 bag play`` on a full Jazzy install.
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+from typing import Sequence
+
+from tensegrity_tools.bag import BagError, BagInfo, BagWriter, bag_info, qos_profile_yaml, read_bag
+from tensegrity_tools.messages import import_type
+
+DEFAULT_PREFIXES = ('/tensegrity/', '/diagnostics')
+DISCOVERY_PERIOD_S = 0.5
+
+
+def _wanted(topic: str, explicit: list[str]) -> bool:
+    if explicit:
+        return topic in explicit
+    return topic.startswith(DEFAULT_PREFIXES[0]) or topic == DEFAULT_PREFIXES[1]
+
+
+def cmd_record(args) -> int:
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    out = Path(args.output or f'rosbag2_{datetime.now():%Y_%m_%d-%H_%M_%S}')
+    try:
+        writer = BagWriter(out)
+    except FileExistsError:
+        print(f'tensegrity-bag: {out} exists', file=sys.stderr)
+        return 2
+    stop = []
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, lambda *_: stop.append(True))
+    rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    node = rclpy.create_node('tensegrity_bag_recorder')
+    subs = {}
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+    def subscribe_new():
+        for name, types in node.get_topic_names_and_types():
+            if name in subs or not types or not _wanted(name, args.topics):
+                continue
+            publishers = node.get_publishers_info_by_topic(name)
+            if not publishers:
+                continue          # nothing to record yet
+            offered = publishers[0].qos_profile
+            try:
+                cls = import_type(types[0])
+                writer.add_topic(name, types[0], qos_profile_yaml(
+                    reliability=offered.reliability.name.lower(),
+                    durability=offered.durability.name.lower(),
+                    depth=int(offered.depth) or 10,
+                    history=offered.history.name.lower()))
+            except (ValueError, BagError) as exc:
+                node.get_logger().warn(f'not recording {name}: {exc}')
+                subs[name] = None
+                continue
+
+            def callback(data, topic=name):
+                with lock:
+                    writer.write(topic, bytes(data), time.time_ns(), flush=False)
+            subs[name] = node.create_subscription(cls, name, callback, qos, raw=True)
+            print(f'recording {name} [{types[0]}]', file=sys.stderr, flush=True)
+
+    # Callbacks run in an executor thread, so that discovery and the once-a-second flush
+    # (fsync) here never delay taking messages.
+    import threading
+    from rclpy.executors import SingleThreadedExecutor
+    lock = threading.Lock()
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        while not stop:
+            subscribe_new()
+            time.sleep(DISCOVERY_PERIOD_S / 5)
+            if time.monotonic() - writer._last_flush >= writer.chunk_seconds:
+                with lock:
+                    writer.flush()
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        with lock:
+            writer.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    total = sum(t.count for t in writer.topics.values())
+    print(f'wrote {out} ({total} messages)', file=sys.stderr)
+    return 0
+
+
+def cmd_info(args) -> int:
+    try:
+        info = bag_info(args.bag)
+    except BagError as exc:
+        print(f'tensegrity-bag: {exc}', file=sys.stderr)
+        return 2
+    print(f'bag:       {info.path}')
+    print(f'duration:  {info.duration:.3f} s')
+    print(f'messages:  {sum(n for _, n in info.topics.values())}')
+    for name, (typ, n) in sorted(info.topics.items()):
+        print(f'  {name:40s} {typ:40s} {n}')
+    if info.damaged:
+        print(f'DAMAGED (read what could be read): {info.damaged}')
+    return 0
+
+
+def cmd_play(args) -> int:
+    import rclpy
+    from rclpy.qos import QoSProfile
+    from rclpy.time import Time
+    remap = dict(r.split(':=', 1) for r in args.remap or [])
+    report = BagInfo(Path(args.bag))
+    try:
+        messages = list(read_bag(args.bag, args.topics or None, report))
+    except BagError as exc:
+        print(f'tensegrity-bag: {exc}', file=sys.stderr)
+        return 2
+    if report.damaged:
+        print(f'tensegrity-bag: the bag is damaged ({report.damaged}); playing the '
+              f'{len(messages)} messages that could be read', file=sys.stderr)
+    if not messages:
+        print('tensegrity-bag: no messages to play', file=sys.stderr)
+        return 1
+    if args.rate <= 0:
+        print('tensegrity-bag: --rate must be > 0', file=sys.stderr)
+        return 2
+    rclpy.init()
+    node = rclpy.create_node('tensegrity_bag_player')
+    pubs = {}
+    for m in messages:
+        if m.topic not in pubs:
+            pubs[m.topic] = node.create_publisher(import_type(m.type), remap.get(m.topic, m.topic),
+                                                  QoSProfile(depth=1000))
+    clock_pub = None
+    if args.clock:
+        from rosgraph_msgs.msg import Clock
+        clock_pub = node.create_publisher(Clock, '/clock', 10)
+    t0 = messages[0].log_time + int(args.start * 1e9)
+    messages = [m for m in messages if m.log_time >= t0]
+    deadline = time.monotonic() + args.wait_subscribers
+    while time.monotonic() < deadline and not all(p.get_subscription_count() for p in pubs.values()):
+        rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(args.delay)
+    try:
+        while True:
+            wall0 = time.monotonic()
+            for m in messages:
+                due = wall0 + (m.log_time - t0) * 1e-9 / args.rate
+                while (now := time.monotonic()) < due:
+                    rclpy.spin_once(node, timeout_sec=min(0.01, due - now))
+                if clock_pub is not None:
+                    from rosgraph_msgs.msg import Clock
+                    clock_pub.publish(Clock(clock=Time(nanoseconds=m.log_time).to_msg()))
+                pubs[m.topic].publish(m.data)
+            if not args.loop:
+                break
+    except KeyboardInterrupt:
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='tensegrity-bag', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest='command', required=True)
+    r = sub.add_parser('record')
+    r.add_argument('-o', '--output', help='bag folder (must not exist)')
+    r.add_argument('topics', nargs='*')
+    r.set_defaults(func=cmd_record)
+    i = sub.add_parser('info')
+    i.add_argument('bag')
+    i.set_defaults(func=cmd_info)
+    pl = sub.add_parser('play')
+    pl.add_argument('bag')
+    pl.add_argument('--rate', type=float, default=1.0)
+    pl.add_argument('--start', type=float, default=0.0, help='skip the first S seconds')
+    pl.add_argument('--loop', action='store_true')
+    pl.add_argument('--topics', nargs='*')
+    pl.add_argument('--remap', action='append', metavar='FROM:=TO')
+    pl.add_argument('--clock', action='store_true', help='publish /clock from the bag times')
+    pl.add_argument('--delay', type=float, default=0.5, help='wait S seconds before playing')
+    pl.add_argument('--wait-subscribers', type=float, default=0.0,
+                    help='first wait up to S seconds for a subscriber on every topic')
+    pl.set_defaults(func=cmd_play)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
