@@ -24,6 +24,8 @@ setup(
         'console_scripts': [
             'controller = tensegrity_control.nodes.controller:main',
             'tensegrity-stability = tensegrity_control.stability_cli:main',
+            'tensegrity-demand = tensegrity_control.demand_cli:main',
+            'demand_generator = tensegrity_control.nodes.demand_generator:main',
             'tensegrity-stability-plots = tensegrity_control.stability_plots:main',
         ],
     },

@@ -1,0 +1,57 @@
+"""Demand signals per DOF: the demand generator's core (no ROS).
+
+A :class:`DemandSignal` holds, for each workspace DOF, a waveform (constant, step, square,
+sine, ramp; :mod:`tensegrity_control.waveforms`) with amplitude [m], period [s], offset
+[m] and start delay [s], and the virtual force demand [N]; ``at(t)`` gives the Demand's
+position and force arrays at time t since the start.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tensegrity_control.waveforms import WAVEFORMS, waveform
+
+__all__ = ['DofWave', 'DemandSignal']
+
+
+@dataclass(frozen=True)
+class DofWave:
+    kind: str = 'constant'
+    amplitude: float = 0.0   # [m]
+    period: float = 1.0      # [s]
+    offset: float = 0.0      # [m]
+    delay: float = 0.0       # [s]
+
+    def __post_init__(self):
+        if self.kind not in WAVEFORMS:
+            raise ValueError(f"unknown waveform {self.kind!r}; choose from {', '.join(WAVEFORMS)}")
+        for name in ('amplitude', 'period', 'offset', 'delay'):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f'{name} must be finite')
+        if self.period <= 0 or self.delay < 0:
+            raise ValueError('period must be > 0 and delay >= 0')
+
+    def at(self, t: float) -> float:
+        params = {'amplitude': self.amplitude, 'offset': self.offset}
+        if self.kind in ('square', 'sine', 'ramp'):
+            params['period'] = self.period
+        if self.kind != 'constant':
+            params['delay'] = self.delay
+        return float(waveform(self.kind, np.array([t]), **params)[0])
+
+
+@dataclass(frozen=True)
+class DemandSignal:
+    waves: tuple[DofWave, ...]
+    force: tuple[float, ...] = (200.0,)
+
+    def __post_init__(self):
+        if not self.waves:
+            raise ValueError('need at least one DOF')
+        if not all(np.isfinite(self.force)):
+            raise ValueError('force demand must be finite')
+
+    def at(self, t: float) -> tuple[list[float], list[float]]:
+        return [w.at(t) for w in self.waves], [float(f) for f in self.force]

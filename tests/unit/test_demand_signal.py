@@ -1,0 +1,27 @@
+import pytest
+
+from tensegrity_control.demand_cli import build_signal
+from tensegrity_control.demand_signal import DemandSignal, DofWave
+
+
+def test_square_per_dof_with_delay():
+    s = DemandSignal((DofWave('square', 0.01, 3.0, delay=3.0), DofWave(), DofWave()), (200.0,))
+    assert s.at(1.0) == ([0.0, 0.0, 0.0], [200.0])
+    assert s.at(3.5)[0][0] == 0.01 and s.at(5.0)[0][0] == -0.01
+
+
+def test_cli_units_are_mm_and_si_on_the_wire():
+    import argparse
+    args = argparse.Namespace(kind='mixed', wave='sine', amplitude=[14.0, 12.0, 10.0], period=3.0,
+                              offset=0.0, delay=0.0, force=[150.0], dof='bend', bend=0, shear=0, twist=0)
+    s = build_signal(args)
+    assert s.waves[0].amplitude == pytest.approx(0.014) and s.force == (150.0,)
+    args = argparse.Namespace(kind='constant', bend=10.0, shear=-2.0, twist=0.0, force=[200.0])
+    assert build_signal(args).at(0.0)[0] == pytest.approx([0.010, -0.002, 0.0])
+
+
+def test_bad_waves():
+    with pytest.raises(ValueError, match='unknown waveform'):
+        DofWave('triangle')
+    with pytest.raises(ValueError, match='period'):
+        DofWave('sine', 0.01, 0.0)
