@@ -92,8 +92,10 @@ def test_samples_rate_units_and_status(ros, rig):
     ros.spin_for(0.3)
     n0 = len(rig.samples)
     ros.spin_for(1.0)
-    rate = len(rig.samples) - n0
-    assert 90 <= rate <= 110                                        # 100 Hz
+    window = rig.samples[n0:]
+    span = (window[-1].header.stamp.sec - window[0].header.stamp.sec) + \
+        1e-9 * (window[-1].header.stamp.nanosec - window[0].header.stamp.nanosec)
+    assert (len(window) - 1) / span == pytest.approx(100.0, rel=0.05)   # 100 Hz, none lost
     s = rig.samples[-1]
     np.testing.assert_allclose(s.pressure, [3e5, 2e5, 2e5, 2e5])    # Pa gauge
     np.testing.assert_allclose(s.displacement, [-0.01, 0, 0, 0], atol=1e-12)   # m, contraction +

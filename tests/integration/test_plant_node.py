@@ -45,20 +45,47 @@ def test_realtime_closed_loop(ros, graph, repo):
     assert last.force_feedback[0] == pytest.approx(200.0, abs=15.0)
 
 
+def _run_demand_first(ros, graph, repo, samples, ns):
+    """Controller and force lookup first, the demand delivered, then the lockstep plant:
+    every input of the loop is then fixed before the first sample. (A namespace per run:
+    the last run's stopped nodes stay matched until their DDS leases expire.)"""
+    common = ['--ros-args', '-r', f'__ns:={ns}']
+    graph.launch(['force_lookup', *common, '-p', 'use_sim_time:=true'], name='force_lookup')
+    graph.launch(['controller', *common, '--params-file', f'{repo}/config/controller.yaml',
+                  '-p', 'use_sim_time:=true'], name='controller')
+    demand = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
+    sensors = []
+    sub = ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', sensors.append, 1000)
+    try:
+        ros.wait(lambda: demand.get_subscription_count() > 0, 30, 'the controller')
+        demand.publish(Demand(position=[0.005, 0.0, 0.0], force=[200.0]))
+        ros.spin_for(1.0)
+        graph.launch(['plant', *common, '-p', 'mode:=lockstep',
+                      '-p', f'structure_file:={repo}/config/structures/rig.yaml'], name='plant')
+        ros.wait(lambda: len({m.header.stamp.nanosec + 10 ** 9 * m.header.stamp.sec
+                              for m in sensors}) > samples, 120, f'{samples} lockstep samples')
+        return sensors
+    finally:
+        ros.node.destroy_subscription(sub)
+        ros.node.destroy_publisher(demand)
+
+
 def test_lockstep_is_deterministic(ros, graph, repo):
     runs = []
-    for _ in range(2):
-        sensors, states = _run(ros, 'lockstep', 'true', graph, repo, 200)
+    for run in range(2):
+        sensors = _run_demand_first(ros, graph, repo, 200, f'{NS}_det{run}')
         stamps = [m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec for m in sensors]
         # One sample per 10 ms of sim time (a pending sample is re-sent while nobody answers).
         assert np.all(np.diff(sorted(set(stamps))) == 10_000_000)
         runs.append({s: list(m.pressure) for s, m in zip(stamps, sensors)})
         graph.shutdown()
         graph.processes.clear()
-    common = sorted(set(runs[0]) & set(runs[1]))[:100]
-    assert len(common) == 100
-    # Before the demand the two runs are the same sample for sample.
-    assert [runs[0][s] for s in common[:20]] == [runs[1][s] for s in common[:20]]
+    # (The test's subscription may join a fast lockstep run a few samples late.)
+    common = sorted(set(runs[0]) & set(runs[1]))
+    assert len(common) >= 100
+    # The same closed-loop run, sample for sample (and it moved: the demand is 5 mm).
+    assert [runs[0][s] for s in common] == [runs[1][s] for s in common]
+    assert runs[0][common[-1]] != runs[0][common[0]]
 
 
 def test_plant_and_daq_publish_the_same_fields(ros, graph, repo, tmp_path):

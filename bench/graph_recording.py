@@ -1,0 +1,127 @@
+"""The whole simulated graph with the recorder: recorder CPU and bag size per minute at
+100 Hz (real time), replay timing error, and the lockstep real-time factor of the graph.
+
+    python bench/graph_recording.py [--seconds S]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _cpu_seconds(pid: int) -> float:
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def _graph(mode: str) -> list[subprocess.Popen]:
+    ns = ['--ros-args', '-r', '__ns:=/tensegrity']
+    sim = 'true' if mode == 'lockstep' else 'false'
+    cmds = [['plant', *ns, '--params-file', 'config/plant.yaml', '-p', f'mode:={mode}'],
+            ['force_lookup', *ns, '-p', f'use_sim_time:={sim}'],
+            ['controller', *ns, '--params-file', 'config/controller.yaml', '-p', f'use_sim_time:={sim}'],
+            ['demand_generator', *ns, '-p', f'use_sim_time:={sim}']]
+    return [subprocess.Popen(c, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             start_new_session=True) for c in cmds]
+
+
+def _stop(procs):
+    for p in procs:
+        p.send_signal(signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+
+def record(seconds: float, tmp: Path) -> Path:
+    procs = _graph('realtime')
+    time.sleep(6)
+    bag = tmp / 'bag'
+    rec = subprocess.Popen(['tensegrity-bag', 'record', '-o', str(bag)], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+    time.sleep(2)
+    c0, t0 = _cpu_seconds(rec.pid), time.monotonic()
+    time.sleep(seconds)
+    c1, t1 = _cpu_seconds(rec.pid), time.monotonic()
+    rec.send_signal(signal.SIGINT)
+    rec.wait(timeout=20)
+    _stop(procs)
+    size = sum(f.stat().st_size for f in bag.glob('*.mcap'))
+    minutes = (t1 - t0) / 60
+    print(f'recorder: CPU {100 * (c1 - c0) / (t1 - t0):.1f} % of a core; bag {size / 1e6 / minutes:.2f} MB per minute')
+    return bag
+
+
+def replay_error(bag: Path) -> None:
+    import rclpy
+    from tensegrity_msgs.msg import MuscleSensors
+    from tensegrity_tools.bag import read_bag
+    rec = [m for m in read_bag(bag, ['/tensegrity/muscle/sensors'])]
+    rclpy.init()
+    node = rclpy.create_node('replay_bench')
+    arrivals = []
+    node.create_subscription(MuscleSensors, '/bench/replayed', lambda m: arrivals.append(time.monotonic()), 1000)
+    player = subprocess.Popen(['tensegrity-bag', 'play', str(bag), '--topics', '/tensegrity/muscle/sensors',
+                               '--remap', '/tensegrity/muscle/sensors:=/bench/replayed',
+                               '--wait-subscribers', '20'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    while player.poll() is None:
+        rclpy.spin_once(node, timeout_sec=0.01)
+    end = time.monotonic() + 1
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.01)
+    node.destroy_node()
+    rclpy.shutdown()
+    n = min(len(arrivals), len(rec))
+    want = np.array([m.log_time for m in rec[:n]]) * 1e-9
+    got = np.array(arrivals[:n])
+    err = (got - got[0]) - (want - want[0])
+    err -= np.median(err)
+    print(f'replay: {n}/{len(rec)} messages, timing error p50 {np.median(np.abs(err)) * 1e3:.2f} ms, '
+          f'p99 {np.percentile(np.abs(err), 99) * 1e3:.2f} ms')
+
+
+def lockstep_rtf(seconds: float) -> None:
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+    procs = _graph('lockstep')
+    rclpy.init()
+    node = rclpy.create_node('rtf_bench')
+    clock = []
+    node.create_subscription(Clock, '/clock', lambda m: clock.append((time.monotonic(), m.clock.sec + 1e-9 * m.clock.nanosec)), 10)
+    while not clock or clock[-1][1] < 2.0:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    w0, s0 = clock[-1]
+    while clock[-1][1] < s0 + seconds:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    w1, s1 = clock[-1]
+    node.destroy_node()
+    rclpy.shutdown()
+    _stop(procs)
+    print(f'lockstep graph: {s1 - s0:.1f} s simulated in {w1 - w0:.1f} s: real-time factor {(s1 - s0) / (w1 - w0):.2f}')
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--seconds', type=float, default=30.0)
+    args = ap.parse_args()
+    os.environ.setdefault('ROS_DOMAIN_ID', '92')
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    tmp = Path(tempfile.mkdtemp())
+    bag = record(args.seconds, tmp)
+    replay_error(bag)
+    lockstep_rtf(min(args.seconds, 20.0))
+
+
+if __name__ == '__main__':
+    main()
