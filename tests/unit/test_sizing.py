@@ -3,7 +3,7 @@ import pytest
 
 from tensegrity_formfind.sizing import (ALUMINIUM, CARBON_FIBRE, cable_diameter, euler_buckling_load,
                                         optimum_strut, optimum_tube_fixed_area, resize_under_load,
-                                        sheet_buckling_load)
+                                        sheet_buckling_load, tube_stiffness_to_mass)
 from tensegrity_formfind.structure import Structure
 
 
@@ -53,3 +53,8 @@ def test_resizing_converges_under_load(repo):
     assert r.mass > 0 and r.stiffness_to_mass > 0
     # The loaded equilibrium of the resized structure keeps every member in its sense.
     assert fc > 3000 and ft > 2000
+
+
+def test_tube_comparison_of_table_3_4():
+    # Table 3.4: the carbon tube's stiffness-to-mass ratio is 331.74 MN/(m kg).
+    assert tube_stiffness_to_mass(9000.0, 0.5043) / 1e6 == pytest.approx(331.74, rel=1e-3)

@@ -20,7 +20,7 @@ from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
 
 __all__ = ['sheet_buckling_coefficient', 'sheet_buckling_load', 'euler_buckling_load',
-           'optimum_strut', 'optimum_tube_fixed_area', 'cable_diameter', 'TubeSize',
+           'optimum_strut', 'optimum_tube_fixed_area', 'cable_diameter', 'tube_stiffness_to_mass', 'TubeSize',
            'Material', 'CARBON_FIBRE', 'ALUMINIUM', 'ResizeResult', 'resize_under_load']
 
 
@@ -98,6 +98,22 @@ def optimum_tube_fixed_area(area: float, length: float, m: Material) -> TubeSize
     D = (8 * Ks * area * length ** 2 / (np.pi ** 4 * m.youngs_modulus)) ** 0.25
     t = area / (np.pi * D)
     return TubeSize(float(D), float(t), float(sheet_buckling_load(t, m)))
+
+
+def tube_stiffness_to_mass(load: float, length: float, m: Material = CARBON_FIBRE) -> float:
+    """Axial stiffness over mass [N/(m kg)] of the lightest tube carrying ``load`` (3.6.2).
+
+    ``k = E A / L`` and ``mass = rho A L``, so the ratio is ``E / (rho L^2)`` whatever the
+    size: 331.8 MN/(m kg) for the 0.5043 m carbon tube (Table 3.4: 331.74).
+
+    Examples
+    --------
+    >>> round(tube_stiffness_to_mass(9000.0, 0.5043) / 1e6, 1)
+    331.8
+    """
+    tube = optimum_strut(load, length, m)
+    stiffness = m.youngs_modulus * tube.area / length
+    return float(stiffness / (m.density * tube.area * length))
 
 
 def cable_diameter(tension: float, m: Material = CARBON_FIBRE) -> float:
