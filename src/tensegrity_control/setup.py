@@ -22,10 +22,10 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'controller = tensegrity_control.nodes.controller:main',
+            'controller = tensegrity_control.nodes.controller_node:main',
             'tensegrity-stability = tensegrity_control.stability_cli:main',
             'tensegrity-demand = tensegrity_control.demand_cli:main',
-            'demand_generator = tensegrity_control.nodes.demand_generator:main',
+            'demand_generator = tensegrity_control.nodes.demand_generator_node:main',
             'tensegrity-stability-plots = tensegrity_control.stability_plots:main',
         ],
     },

@@ -23,7 +23,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'daq = tensegrity_daq.nodes.daq:main',
+            'daq = tensegrity_daq.nodes.daq_node:main',
             'tensegrity-daq-calibrate = tensegrity_daq.calibrate_cli:main',
         ],
     },

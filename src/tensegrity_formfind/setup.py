@@ -22,7 +22,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'formfind_service = tensegrity_formfind.nodes.formfind_service:main',
+            'formfind_service = tensegrity_formfind.nodes.formfind_service_node:main',
             'tensegrity-formfind = tensegrity_formfind.cli:main',
             'tensegrity-size = tensegrity_formfind.sizing_cli:main',
         ],

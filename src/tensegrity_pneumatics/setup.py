@@ -22,8 +22,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'force_lookup = tensegrity_pneumatics.nodes.force_lookup:main',
-            'plant = tensegrity_pneumatics.nodes.plant:main',
+            'force_lookup = tensegrity_pneumatics.nodes.force_lookup_node:main',
+            'plant = tensegrity_pneumatics.nodes.plant_node:main',
             'tensegrity-scenario = tensegrity_pneumatics.scenario:main',
         ],
     },

@@ -10,7 +10,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
-from tensegrity_tools.diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.node_main import run_node
 

@@ -26,7 +26,7 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from tensegrity_formfind.structure import Structure
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
-from tensegrity_tools.diagnostics import OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.node_main import run_node
 from visualization_msgs.msg import Marker, MarkerArray

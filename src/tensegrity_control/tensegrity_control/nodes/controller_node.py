@@ -20,7 +20,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
-from tensegrity_tools.diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, int8_field
 from tensegrity_tools.node_main import run_node
 

@@ -20,7 +20,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.srv import SetValves
-from tensegrity_tools.diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.node_main import run_node
 
