@@ -67,7 +67,6 @@ def cell_structure(cells: int, h: float, strut_offset: float, cable_offset: floa
     if cells < 1:
         raise ValueError('cells must be >= 1')
     nodes = _lattice_nodes(cells)
-    index = {lab: i for i, (lab, _) in enumerate(nodes)}
     pos = {lab: _ROT45 @ (p * h) for lab, p in nodes}
     members = []
 
@@ -103,7 +102,6 @@ def cell_structure(cells: int, h: float, strut_offset: float, cable_offset: floa
             'members': members}
     if fix_layer0:
         data['supports'] = [{'node': lab, 'dofs': 'all'} for lab in ('A0', 'B0', 'C0')]
-    del index
     return Structure.from_dict(data)
 
 

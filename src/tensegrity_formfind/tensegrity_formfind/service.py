@@ -18,7 +18,7 @@ from tensegrity_formfind.structure import Structure
 
 __all__ = ['FormFindRequest', 'FormFindReply', 'solve_request']
 
-#: Largest structure the service solves (DOFs), so that one request cannot stall it.
+#: Largest structure (nodes) the service solves, so that one request cannot stall it.
 MAX_NODES = 5000
 
 
