@@ -58,11 +58,12 @@ def cmd_record(args) -> int:
             offered = publishers[0].qos_profile
             try:
                 cls = import_type(types[0])
-                writer.add_topic(name, types[0], qos_profile_yaml(
-                    reliability=offered.reliability.name.lower(),
-                    durability=offered.durability.name.lower(),
-                    depth=int(offered.depth) or 10,
-                    history=offered.history.name.lower()))
+                with lock:
+                    writer.add_topic(name, types[0], qos_profile_yaml(
+                        reliability=offered.reliability.name.lower(),
+                        durability=offered.durability.name.lower(),
+                        depth=int(offered.depth) or 10,
+                        history=offered.history.name.lower()))
             except (ValueError, BagError) as exc:
                 node.get_logger().warn(f'not recording {name}: {exc}')
                 subs[name] = None
@@ -74,19 +75,20 @@ def cmd_record(args) -> int:
             subs[name] = node.create_subscription(cls, name, callback, qos, raw=True)
             print(f'recording {name} [{types[0]}]', file=sys.stderr, flush=True)
 
-    # Callbacks run in an executor thread, so that discovery and the once-a-second flush
-    # (fsync) here never delay taking messages.
+    # Everything ROS (discovery, new subscriptions, callbacks) runs in the executor thread;
+    # this thread only closes a chunk (fsync) once a second, under the writer's lock, so
+    # that flushing never delays taking messages.
     import threading
     from rclpy.executors import SingleThreadedExecutor
     lock = threading.Lock()
+    node.create_timer(DISCOVERY_PERIOD_S / 5, subscribe_new)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
     try:
         while not stop:
-            subscribe_new()
-            time.sleep(DISCOVERY_PERIOD_S / 5)
+            time.sleep(0.05)
             if time.monotonic() - writer._last_flush >= writer.chunk_seconds:
                 with lock:
                     writer.flush()
