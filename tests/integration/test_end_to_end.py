@@ -7,7 +7,6 @@ import signal
 import subprocess
 import time
 
-import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rosgraph_msgs.msg import Clock
 from tensegrity_msgs.msg import ControllerState, ValveCommand

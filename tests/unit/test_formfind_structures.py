@@ -5,7 +5,7 @@ from dataclasses import replace
 from scipy.spatial.transform import Rotation
 
 from tensegrity_formfind.analysis import equilibrium_counts, equivalent_stiffness, stiffness_eigenvalues
-from tensegrity_formfind.lattice import cell_structure, expanded_octahedron, prism
+from tensegrity_formfind.lattice import cell_structure
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
 

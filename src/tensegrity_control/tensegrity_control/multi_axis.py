@@ -27,6 +27,8 @@ __all__ = ['ControllerConfig', 'ControlOutput', 'control_step', 'limit_demand', 
 MUSCLE_NOMINAL_LENGTH = 0.290
 #: Usable motion each way from mid-stroke: 12.5 % of the nominal length (thesis 5.3) [m].
 RIG_MAX_DISPLACEMENT = 0.125 * MUSCLE_NOMINAL_LENGTH
+#: Each muscle's zero: its mid-stroke length, 12.5 % contraction (thesis 5.3) [m].
+RIG_MID_STROKE_LENGTH = MUSCLE_NOMINAL_LENGTH - RIG_MAX_DISPLACEMENT
 #: Default per-muscle force limit [N]; the node delaminated at 780 N (thesis 5.5.1).
 RIG_FORCE_LIMIT = 450.0
 #: Muscle operating pressure limit, gauge [Pa] (6 bar, thesis Table 5.1).

@@ -1,7 +1,6 @@
 """A form-finding result as plain data (for YAML/JSON output and the service)."""
 from __future__ import annotations
 
-import numpy as np
 
 from tensegrity_formfind.analysis import equilibrium_counts, stiffness_eigenvalues
 from tensegrity_formfind.solver import FormFindResult

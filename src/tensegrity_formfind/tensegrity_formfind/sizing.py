@@ -201,7 +201,6 @@ def resize_under_load(structure: Structure, load_nodes: dict[str, np.ndarray], s
             current = replace(s, rest_lengths=rest)
         else:
             current = _resized(s, strut, dc, cable_rest, material)
-        current_loaded = replace(current, forces=loaded.forces)
         r0 = form_find(current)
         if not r0.converged:
             raise RuntimeError(f'form-finding failed in iteration {it}: {r0.message}')

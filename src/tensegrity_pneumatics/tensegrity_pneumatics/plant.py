@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from tensegrity_control.multi_axis import RIG_MID_STROKE_LENGTH
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.force_table import ForceTable, default_table
@@ -54,7 +55,7 @@ class PlantConfig:
     cable_side: float = 0.003
     muscle_mass: float = MUSCLE_MASS
     initial_pressure: float = 3.0e5       # [Pa abs] all muscles at 3 bar abs (6.6.1)
-    muscle_zero_length: float = 0.290 * (1 - 0.125)   # mid-stroke [m]
+    muscle_zero_length: float = RIG_MID_STROKE_LENGTH   # mid-stroke [m]
     ideal_muscles: bool = False           # muscles as linear springs (energy checks)
     ideal_muscle_stiffness: float = 1e4   # [N/m]
     pneumatics: PneumaticParameters = field(default_factory=load_parameters)
@@ -62,7 +63,6 @@ class PlantConfig:
 
 
 def _mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
-    n = s.num_nodes
     M = np.diag(s.masses.astype(float).copy())
     a, b = s.connectivity.T
     L = np.linalg.norm(s.positions[b] - s.positions[a], axis=1)
@@ -128,7 +128,6 @@ def _advance(X, V, fixed, Minv, conn, kind, rest, stiff, damp, g_force, muscles,
     line_on, line_area, line_len, line_res, cmus = prm[15], prm[16], prm[17], prm[18], prm[19]
     n = X.shape[0]
     nm = conn.shape[0]
-    na = muscles.shape[0]
     F = np.zeros((n, 3))
     rst = Rs * T
     for step in range(steps):

@@ -173,8 +173,12 @@ class BagWriter:
         t.count += 1
         self.start_ns = log_time_ns if self.start_ns is None else min(self.start_ns, log_time_ns)
         self.end_ns = log_time_ns if self.end_ns is None else max(self.end_ns, log_time_ns)
-        if flush and time.monotonic() - self._last_flush >= self.chunk_seconds:
+        if flush and self.due_for_flush():
             self.flush()
+
+    def due_for_flush(self) -> bool:
+        """True once ``chunk_seconds`` have passed since the last flush."""
+        return time.monotonic() - self._last_flush >= self.chunk_seconds
 
     def flush(self) -> None:
         """Close the current chunk and push it to disk (what a SIGKILL would keep)."""

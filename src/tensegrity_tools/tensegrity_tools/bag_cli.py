@@ -89,7 +89,7 @@ def cmd_record(args) -> int:
     try:
         while not stop:
             time.sleep(0.05)
-            if time.monotonic() - writer._last_flush >= writer.chunk_seconds:
+            if writer.due_for_flush():
                 with lock:
                     writer.flush()
     finally:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
+from tensegrity_control.multi_axis import RIG_MID_STROKE_LENGTH
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
@@ -17,8 +18,6 @@ from tensegrity_tools.node_main import run_node
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 
-#: Zero (mid-stroke) length of a DMSP-20-290 at 12.5 % contraction [m] (thesis 5.3).
-MID_STROKE_LENGTH = 0.290 * (1 - 0.125)
 
 
 def _d(text: str) -> ParameterDescriptor:
@@ -33,7 +32,7 @@ class ForceLookupNode(Node):
         table_file = self.declare_parameter(
             'table_file', '', _d('force table CSV (empty: the packaged DMSP-20-290 table)')).value
         num = self.declare_parameter('num_muscles', 4, _d('number of muscles')).value
-        zero = self.declare_parameter('zero_lengths', [MID_STROKE_LENGTH] * num,
+        zero = self.declare_parameter('zero_lengths', [RIG_MID_STROKE_LENGTH] * num,
                                       _d('length of each muscle at zero displacement [m]')).value
         nominal = self.declare_parameter('nominal_length', 0.290,
                                          _d('unpressurised muscle length [m]')).value
