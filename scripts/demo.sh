@@ -36,7 +36,12 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 RUN_DIR="$ROOT/runs/$(date +%Y%m%d-%H%M%S)-$SCENARIO-$MODE"
 mkdir -p "$RUN_DIR"
 GRAPH_FILE="config/graphs/$GRAPH.graph"
-[[ $MODE == lockstep ]] && GRAPH_FILE=config/graphs/sim_lockstep.graph
+if [[ $MODE == lockstep ]]; then
+    # The lockstep plant also waits for the recorder (a third subscriber), so that the bag
+    # holds the run from its first sample.
+    GRAPH_FILE="$RUN_DIR/lockstep.graph"
+    sed 's/start_subscribers:=2/start_subscribers:=3/' config/graphs/sim_lockstep.graph > "$GRAPH_FILE"
+fi
 SIM_TIME=false; [[ $MODE == lockstep ]] && SIM_TIME=true
 echo "[demo] $SCENARIO on the $GRAPH graph ($MODE), domain $ROS_DOMAIN_ID; run folder $RUN_DIR"
 tensegrity-bag record -o "$RUN_DIR/bag" > "$RUN_DIR/recorder.log" 2>&1 &

@@ -70,8 +70,11 @@ class RosSession:
         self.rclpy.try_shutdown()
 
 
-@pytest.fixture(scope='session')
+@pytest.fixture
 def ros():
+    # A participant per test. Fast DDS 2.14's shared-memory transport keeps, in a
+    # long-lived participant, the port of a peer that was SIGKILLed; a new process that
+    # later takes that port number then never receives from it (eProsima/Fast-DDS#4728).
     session = RosSession()
     yield session
     session.close()

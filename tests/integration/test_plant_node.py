@@ -60,7 +60,8 @@ def _run_demand_first(ros, graph, repo, samples, ns):
         ros.wait(lambda: demand.get_subscription_count() > 0, 30, 'the controller')
         demand.publish(Demand(position=[0.005, 0.0, 0.0], force=[200.0]))
         ros.spin_for(1.0)
-        graph.launch(['plant', *common, '-p', 'mode:=lockstep',
+        # First sample once the force lookup, the controller and this test subscribe.
+        graph.launch(['plant', *common, '-p', 'mode:=lockstep', '-p', 'start_subscribers:=3',
                       '-p', f'structure_file:={repo}/config/structures/rig.yaml'], name='plant')
         ros.wait(lambda: len({m.header.stamp.nanosec + 10 ** 9 * m.header.stamp.sec
                               for m in sensors}) > samples, 120, f'{samples} lockstep samples')
@@ -80,9 +81,9 @@ def test_lockstep_is_deterministic(ros, graph, repo):
         runs.append({s: list(m.pressure) for s, m in zip(stamps, sensors)})
         graph.shutdown()
         graph.processes.clear()
-    # (The test's subscription may join a fast lockstep run a few samples late.)
+    # Both runs from their first sample (the plant waited for this test's subscription).
     common = sorted(set(runs[0]) & set(runs[1]))
-    assert len(common) >= 100
+    assert common[0] == 0 and len(common) > 200
     # The same closed-loop run, sample for sample (and it moved: the demand is 5 mm).
     assert [runs[0][s] for s in common] == [runs[1][s] for s in common]
     assert runs[0][common[-1]] != runs[0][common[0]]

@@ -12,7 +12,9 @@ Modes (parameter ``mode``):
   most ``watchdog_timeout``, then all valves hold, as on the rig;
 - ``lockstep``: publishes ``/clock``; after each sample it waits for the command that
   answers it (same stamp), then advances one sample: deterministic and as fast as the
-  graph allows. Run the other nodes with ``use_sim_time:=true``.
+  graph allows. Run the other nodes with ``use_sim_time:=true``. The first sample waits
+  until ``muscle/sensors`` has ``start_subscribers`` subscribers (e.g. the force lookup,
+  the controller and a recorder), so that none of them misses the start.
 """
 from __future__ import annotations
 
@@ -28,6 +30,7 @@ from tensegrity_formfind.structure import Structure
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
+from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
 from visualization_msgs.msg import Marker, MarkerArray
 from geometry_msgs.msg import Point
@@ -39,6 +42,8 @@ from tensegrity_pneumatics.sensor_model import SensorModel
 
 #: Wall time after which lockstep republishes the pending sample (a late subscriber) [s].
 LOCKSTEP_REPUBLISH_S = 1.0
+#: Lockstep timer: the start, and re-sending an unanswered sample (an answer advances at once) [s].
+LOCKSTEP_TICK_S = 0.01
 MARKER_PERIOD_S = 0.1
 
 
@@ -61,10 +66,16 @@ class PlantNode(Node):
         noise = self.declare_parameter('noise_voltage', 0.0, _ro('sensor noise std [V]')).value
         seed = self.declare_parameter('seed', 0, _ro('noise seed')).value
         dt = self.declare_parameter('dt', 1e-4, _ro('integration step [s]')).value
+        self.start_subscribers = self.declare_parameter(
+            'start_subscribers', 0, _ro('lockstep: first sample once muscle/sensors has this many '
+                                        'subscribers')).value
         if self.mode not in ('realtime', 'lockstep'):
             raise ValueError(f"mode must be 'realtime' or 'lockstep', got {self.mode!r}")
         if not (self.rate > 0 and self.watchdog > 0 and 0 < dt < 1.0 / self.rate):
             raise ValueError('need sample_rate > 0, watchdog_timeout > 0, 0 < dt < sample period')
+        if self.start_subscribers < 0:
+            raise ValueError(f'start_subscribers must be >= 0, got {self.start_subscribers}')
+        self.started = self.mode != 'lockstep' or self.start_subscribers == 0
         cfg = PlantConfig(dt=dt, pneumatics=load_parameters(pneumatics_file or None),
                           table=ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE))
         self.plant = Plant(Structure.load(structure_file), cfg)
@@ -78,12 +89,12 @@ class PlantNode(Node):
         self.sim_ns = 0
 
         self.diagnostics = DiagnosticsReporter(self)
-        self.sensor_pub = self.create_publisher(MuscleSensors, 'muscle/sensors', 100)
+        self.sensor_pub = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
         self.marker_pub = self.create_publisher(MarkerArray, 'plant/markers', 1)
-        self.create_subscription(ValveCommand, 'valve/command', self.command_callback, 100)
+        loop_subscription(self, ValveCommand, 'valve/command', self.command_callback, 100)
         if self.mode == 'lockstep':
-            self.clock_pub = self.create_publisher(Clock, '/clock', 10)
-            self.create_timer(0.001, self.lockstep_callback)
+            self.clock_pub = loop_publisher(self, Clock, '/clock', 10)
+            self.create_timer(LOCKSTEP_TICK_S, self.lockstep_callback)
         else:
             self.create_timer(self.period, self.realtime_callback)
         self.create_timer(MARKER_PERIOD_S, self.markers_callback)
@@ -104,6 +115,8 @@ class PlantNode(Node):
             self.command_time = time.monotonic()
             stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             self.answered = stamp
+        if self.mode == 'lockstep' and self.pending is not None and stamp == self.pending_stamp:
+            self.lockstep_callback()      # the answer: advance now, not at the next tick
 
     # --- sampling ---------------------------------------------------------------------------
     def _sample(self, stamp) -> MuscleSensors:
@@ -122,6 +135,11 @@ class PlantNode(Node):
         self.sensor_pub.publish(self._sample(self.get_clock().now().to_msg()))
 
     def lockstep_callback(self) -> None:
+        if not self.started:
+            if self.sensor_pub.get_subscription_count() < self.start_subscribers:
+                return
+            self.started = True
+            self.get_logger().info(f'{self.start_subscribers} subscriber(s): starting')
         if self.pending is None:
             self._publish_clock()
             self.pending = self._sample(Time(nanoseconds=self.sim_ns).to_msg())
