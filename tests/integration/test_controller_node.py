@@ -187,3 +187,25 @@ def test_final_all_hold_on_shutdown(rig):
     rig.proc.popen.wait(timeout=5)
     rig.ros.spin_for(0.5)
     assert rig.commands[n:] and list(rig.commands[-1].command) == [0, 0, 0, 0]
+
+
+def test_sim_time_node_without_clock_still_stops_cleanly(ros, graph):
+    # use_sim_time with no /clock publisher: ROS time stands still, yet SIGINT must be
+    # acted on (the executor wakes on the steady clock) and the final all-hold go out.
+    ns = NS + '_simtime'
+    commands = []
+    sub = ros.node.create_subscription(ValveCommand, f'{ns}/valve/command', commands.append, 10)
+    proc = graph.launch(['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'use_sim_time:=true'],
+                        name='controller_simtime')
+    try:
+        ros.wait(lambda: 'a=4' in proc.log(), 20, 'the controller to start')
+        ros.wait_for_publisher(f'{ns}/valve/command')
+        ros.spin_for(0.5)
+        start = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        assert proc.popen.wait(timeout=5) == 0
+        assert time.monotonic() - start < 2.0
+        ros.wait(lambda: commands, 5, 'the final all-hold command')
+        assert list(commands[-1].command) == [0, 0, 0, 0]
+    finally:
+        ros.node.destroy_subscription(sub)

@@ -18,6 +18,7 @@ import signal
 from typing import Callable, Sequence
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -38,7 +39,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     code = 0
     try:
         node = factory()
-        node.create_timer(_WAKE_PERIOD_S, _no_op)
+        # On the steady clock: a node with use_sim_time and no /clock must still wake.
+        node.create_timer(_WAKE_PERIOD_S, _no_op, clock=Clock(clock_type=ClockType.STEADY_TIME))
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
