@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -23,25 +24,34 @@ def main() -> int:
     ap.add_argument('--rate', type=float, default=100.0)
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--domain', type=int, default=90)
+    ap.add_argument('--profile', metavar='DIR',
+                    help='run the nodes under cProfile, writing DIR/<node>.prof')
     ap.add_argument('--lookup-only', action='store_true',
                     help='time sensor sample -> muscle/forces of the force_lookup node alone')
     args = ap.parse_args()
     os.environ['ROS_DOMAIN_ID'] = str(args.domain)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     ns = '/bench'
-    procs = [subprocess.Popen([exe, '--ros-args', '-r', f'__ns:={ns}', '-p',
-                               f'sample_period:={1.0 / args.rate}'] if exe == 'controller' else
-                              [exe, '--ros-args', '-r', f'__ns:={ns}'],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                              start_new_session=True)
-             for exe in (('force_lookup',) if args.lookup_only else ('force_lookup', 'controller'))]
+    procs = []
+    for exe in ('force_lookup',) if args.lookup_only else ('force_lookup', 'controller'):
+        argv = [exe, '--ros-args', '-r', f'__ns:={ns}']
+        if exe == 'controller':
+            argv += ['-p', f'sample_period:={1.0 / args.rate}']
+        if args.profile:
+            os.makedirs(args.profile, exist_ok=True)
+            argv = [sys.executable, '-m', 'cProfile', '-o', f'{args.profile}/{exe}.prof',
+                    shutil.which(exe), *argv[1:]]
+        procs.append(subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                      start_new_session=True))
     import rclpy
     from rclpy.qos import QoSProfile
     from tensegrity_msgs.msg import Demand, MuscleForces, MuscleSensors, ValveCommand
     rclpy.init()
     node = rclpy.create_node('latency_bench')
     qos = QoSProfile(depth=100)
-    sensors = node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', qos)
+    # This node stands in for the DAQ node, so its loop topics are made the same way.
+    from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
+    sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
     demand = node.create_publisher(Demand, f'{ns}/demand', 10)
     sent: dict[int, float] = {}
     latency: list[float] = []
@@ -52,9 +62,9 @@ def main() -> int:
             latency.append(time.perf_counter() - sent.pop(key))
 
     if args.lookup_only:
-        node.create_subscription(MuscleForces, f'{ns}/muscle/forces', on_command, qos)
+        loop_subscription(node, MuscleForces, f'{ns}/muscle/forces', on_command, qos)
     else:
-        node.create_subscription(ValveCommand, f'{ns}/valve/command', on_command, qos)
+        loop_subscription(node, ValveCommand, f'{ns}/valve/command', on_command, qos)
     deadline = time.monotonic() + 30
     out_topic = f'{ns}/muscle/forces' if args.lookup_only else f'{ns}/valve/command'
     while time.monotonic() < deadline and (sensors.get_subscription_count() < (1 if args.lookup_only else 2)

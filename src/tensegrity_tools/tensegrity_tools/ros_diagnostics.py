@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
+from tensegrity_tools.loop_entities import loop_publisher
+
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
 ERROR = DiagnosticStatus.ERROR
@@ -39,7 +41,7 @@ class DiagnosticsReporter:
 
     def __init__(self, node: Node, period: float = 1.0):
         self._node = node
-        self._pub = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._pub = loop_publisher(node, DiagnosticArray, '/diagnostics', 10)
         self._statuses: dict[str, _Status] = {}
         self._timer = node.create_timer(period, self.publish)
 

@@ -22,6 +22,7 @@ from rclpy.time import Time
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, int8_field
+from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
 
 from tensegrity_control.multi_axis import (RIG_FORCE_LIMIT, RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT,
@@ -110,12 +111,12 @@ class ControllerNode(Node):
 
         self.diagnostics = DiagnosticsReporter(self)
         self.diagnostics.set('control', WARN, 'holding: no demand yet')
-        self.command_pub = self.create_publisher(ValveCommand, 'valve/command', 100)
-        self.state_pub = self.create_publisher(ControllerState, 'controller/state', 10)
+        self.command_pub = loop_publisher(self, ValveCommand, 'valve/command', 100)
+        self.state_pub = loop_publisher(self, ControllerState, 'controller/state', 10)
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
         # Deep queues: no sample may be dropped at 1 kHz while a callback runs.
-        self.create_subscription(MuscleSensors, 'muscle/sensors', self.sensors_callback, 100)
-        self.create_subscription(MuscleForces, 'muscle/forces', self.forces_callback, 100)
+        loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, 100)
+        loop_subscription(self, MuscleForces, 'muscle/forces', self.forces_callback, 100)
         self.watchdog = self.create_timer(self.values['sample_period'], self.watchdog_callback)
         self.get_logger().info(
             f'a={self.config.transforms.num_actuators}, d={self.config.transforms.num_dofs}, '

@@ -22,6 +22,7 @@ from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.srv import SetValves
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
+from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
 
 from tensegrity_daq.backend import BackendError, open_backend
@@ -73,8 +74,8 @@ class DaqNode(Node):
         self.state = ValveState.closed(self.a, 'start')
 
         self.diagnostics = DiagnosticsReporter(self)
-        self.publisher = self.create_publisher(MuscleSensors, 'muscle/sensors', 100)
-        self.create_subscription(ValveCommand, 'valve/command', self.command_callback, 10)
+        self.publisher = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
+        loop_subscription(self, ValveCommand, 'valve/command', self.command_callback, 10)
         self.create_service(SetValves, 'set_valves', self.set_valves_callback)
         self.create_timer(PUBLISHER_CHECK_PERIOD, self.publishers_callback)
         try:

@@ -13,6 +13,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
+from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
 
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, ForceEstimator
@@ -50,8 +51,8 @@ class ForceLookupNode(Node):
         # to the writer instead of dropping samples (one output per input at 1 kHz).
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                          history=HistoryPolicy.KEEP_ALL)
-        self.publisher = self.create_publisher(MuscleForces, 'muscle/forces', qos)
-        self.create_subscription(MuscleSensors, 'muscle/sensors', self.sensors_callback, qos)
+        self.publisher = loop_publisher(self, MuscleForces, 'muscle/forces', qos)
+        loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, qos)
         self.get_logger().info(f'{num} muscles, table {table_file or DEFAULT_TABLE_FILE}')
 
     def sensors_callback(self, msg: MuscleSensors) -> None:

@@ -1,0 +1,37 @@
+"""Publishers and subscriptions for the sample-rate loop, without QoS event handlers.
+
+rclpy gives every publisher and subscription two event handlers by default (incompatible
+QoS, incompatible type), each a waitable that the Python executor adds to its wait set
+and checks again at *every* wake-up. On the 100 Hz path that is most of a node's
+executor time (cProfile of the controller: about 20 waitables per wake-up, for 3
+subscriptions and 5 publishers). The loop topics are between our own nodes, whose QoS
+is fixed in code, so their handlers are left out; the user-facing ones (``demand``,
+parameters) keep rclpy's defaults and their warnings.
+
+``bench/graph_latency.py`` measures the effect (see bench/README.md).
+"""
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
+from rclpy.subscription import Subscription
+
+__all__ = ['loop_publisher', 'loop_subscription']
+
+
+def loop_publisher(node: Node, msg_type: Any, topic: str, qos: QoSProfile | int) -> Publisher:
+    """``node.create_publisher`` without event handlers (see the module docstring)."""
+    return node.create_publisher(msg_type, topic, qos,
+                                 event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+
+
+def loop_subscription(node: Node, msg_type: Any, topic: str, callback: Callable[[Any], None],
+                      qos: QoSProfile | int, raw: bool = False) -> Subscription:
+    """``node.create_subscription`` without event handlers (see the module docstring)."""
+    return node.create_subscription(
+        msg_type, topic, callback, qos, raw=raw,
+        event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
