@@ -4,7 +4,13 @@
   included), at dt = 0.1 ms (default) and 0.2 ms (the stability limit is 0.28 ms);
 - the full closed loop of ``tensegrity-scenario`` (sensor model, force lookup, controller
   core, plant) for the 60 s bend square wave.
+
+Each figure is the best and the median of ``--repeats`` runs (this machine's timing
+varies by tens of percent from run to run; the best run is the one least disturbed).
+
+    python bench/plant_rtf.py [--repeats 5]
 """
+import argparse
 import time
 
 import numpy as np
@@ -13,30 +19,47 @@ from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.plant import Plant, PlantConfig
 from tensegrity_pneumatics.scenario import SCENARIOS, Scenario, run_scenario
 
+SECONDS = 60.0
 
-def plant_only(dt: float, seconds: float = 60.0) -> float:
+
+def plant_only(dt: float) -> float:
+    """Wall time of 60 s of the plant alone [s]."""
     p = Plant(Structure.load('config/structures/rig.yaml'), PlantConfig(dt=dt))
     p.advance([0, 0, 0, 0], 0.01)   # compile
     rng = np.random.default_rng(0)
-    cmds = rng.integers(-1, 2, (int(seconds / 0.01), 4))
+    cmds = rng.integers(-1, 2, (int(SECONDS / 0.01), 4))
     t0 = time.perf_counter()
     for u in cmds:
         p.advance(u, 0.01)
-    return seconds / (time.perf_counter() - t0)
+    return time.perf_counter() - t0
+
+
+def closed_loop(dt: float) -> tuple[float, dict]:
+    """Wall time of the 60 s closed-loop scenario [s] (plant construction included)."""
+    sc = SCENARIOS['square10-b04']
+    long = Scenario('square10-b04-60s', sc.waves, sc.force, sc.tolerance, duration=SECONDS)
+    t0 = time.perf_counter()
+    r = run_scenario(long, dt=dt)
+    return time.perf_counter() - t0, r.metrics
+
+
+def _report(label: str, times: list[float]) -> None:
+    best, median = min(times), float(np.median(times))
+    print(f'{label}: 60 s in {best:.2f} s best / {median:.2f} s median: '
+          f'real-time factor {SECONDS / best:.1f} best, {SECONDS / median:.1f} median')
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--repeats', type=int, default=5)
+    args = ap.parse_args()
+    run_scenario(SCENARIOS['square10-b04'], duration=1.0)    # compile
     for dt in (1e-4, 2e-4):
-        print(f'plant alone, dt = {dt * 1e3:g} ms: real-time factor {plant_only(dt):.1f}')
-    sc = SCENARIOS['square10-b04']
-    long = Scenario('square10-b04-60s', sc.waves, sc.force, sc.tolerance, duration=60.0)
-    run_scenario(long, duration=1.0)
+        _report(f'plant alone, dt = {dt * 1e3:g} ms', [plant_only(dt) for _ in range(args.repeats)])
     for dt in (1e-4, 2e-4):
-        t0 = time.perf_counter()
-        r = run_scenario(long, dt=dt)
-        el = time.perf_counter() - t0
-        print(f'closed loop (scenario runner), dt = {dt * 1e3:g} ms: 60 s in {el:.2f} s, '
-              f'real-time factor {60 / el:.1f}; steady-state error {r.metrics["steady_state_error_mm"]}')
+        runs = [closed_loop(dt) for _ in range(args.repeats)]
+        _report(f'closed loop (scenario runner), dt = {dt * 1e3:g} ms', [t for t, _ in runs])
+        print(f'  steady-state error [mm]: {runs[0][1]["steady_state_error_mm"]}')
 
 
 if __name__ == '__main__':

@@ -1,6 +1,8 @@
 """The simulated rig's plant model (structure dynamics + pneumatics)."""
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.plant import Plant, PlantConfig
@@ -70,3 +72,56 @@ def test_sine_tracking(rig):
     r = run_scenario(SCENARIOS['sine10'], duration=9.0)
     s = r.metrics['sine']['bend']
     assert 0.9 < s['amplitude_ratio'] < 1.05 and 0.0 < s['phase_lag_s'] < 0.15
+
+
+@settings(max_examples=200, deadline=None)
+@given(pu=st.floats(1.02e5, 7.0e5), total_in=st.floats(0.0, 5e-3), dt=st.sampled_from([1e-4, 2e-4, 1e-3]))
+def test_implicit_supply_line_step_matches_brentq(pu, total_in, dt):
+    # The compiled safeguarded Newton step of (6.16) against SciPy's root finder on the
+    # same implicit Euler equation, written here from (6.16) and (6.19).
+    from scipy.optimize import brentq
+    from tensegrity_pneumatics.parameters import load_parameters
+    from tensegrity_pneumatics.plant import _line_step
+    from tensegrity_pneumatics.supply_line import line_area, supply_inflow
+    prm = load_parameters()
+    line = prm.supply_line
+    rst = prm.gas_constant * prm.temperature
+    area, ps, patm = line_area(prm), prm.supply_pressure, prm.atmospheric_pressure
+    c = dt * rst / (area * line.length)
+    pu = min(pu, ps)
+
+    def g(p):
+        return p - pu - c * (supply_inflow(p, prm) - total_in)
+    # (The line pressure stays within [patm, ps].)
+    expected = ps if g(ps) <= 0 else patm if g(patm) >= 0 else brentq(g, patm, ps, xtol=1e-9)
+    resistance = line.loss_scale * 4 * line.friction_factor * line.length / line.diameter
+    got = _line_step(pu, total_in, dt, ps, patm, area, line.length, rst, resistance)
+    assert got == pytest.approx(expected, abs=1e-2)      # [Pa]
+
+
+def test_integration_error_is_below_the_sensor_resolution(rig):
+    # A 1.5 s valve pattern (new commands every 50 ms) at the default step and at a step
+    # eight times smaller: the default's error is under one least-significant bit of the
+    # DAQ (16 bits over +-10 V: 7.6 um of displacement, 30 Pa of pressure), and it halves
+    # when the step halves (the pneumatics are first order in dt).
+    from tensegrity_pneumatics.sensor_model import ADC_LSB
+    rng = np.random.default_rng(1)
+    commands = np.repeat(rng.integers(-1, 2, (30, 4)), 5, axis=0)
+
+    def run(dt):
+        p = Plant(rig, PlantConfig(dt=dt))
+        out = []
+        for u in commands:
+            p.advance(u, 0.01)
+            out.append(np.r_[p.displacement(), p.gauge_pressure()])
+            np.testing.assert_allclose(p.muscle_lengths(), p._lengths_from_positions(), atol=1e-15)
+        return np.array(out)
+    ref = run(PlantConfig().dt / 8)
+    errors = {}
+    for dt in (PlantConfig().dt, PlantConfig().dt / 2):
+        diff = np.abs(run(dt) - ref)
+        errors[dt] = diff[:, :4].max(), diff[:, 4:].max()
+    disp_err, p_err = errors[PlantConfig().dt]
+    assert disp_err < ADC_LSB / 0.04 * 1e-3           # 0.04 V/mm
+    assert p_err < ADC_LSB * 1e5                       # 1 V/bar
+    assert errors[PlantConfig().dt / 2][1] < 0.7 * p_err

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['dead_band', 'sign_detect']
+__all__ = ['dead_band', 'relay', 'sign_detect']
 
 
 def dead_band(error: ArrayLike, tolerance: float | ArrayLike) -> np.ndarray:
@@ -43,7 +43,13 @@ def dead_band(error: ArrayLike, tolerance: float | ArrayLike) -> np.ndarray:
         raise ValueError(f'tolerance must be finite and >= 0, got {tolerance!r}')
     if np.isnan(e).any():
         raise ValueError('error contains NaN')
-    return (e > b).astype(np.int8) - (e < -b).astype(np.int8)
+    return relay(e, b)
+
+
+def relay(error: np.ndarray, tolerance: float | np.ndarray) -> np.ndarray:
+    """:func:`dead_band` without the checks, for callers that have made them (the
+    per-sample control step, whose tolerances are validated when configured)."""
+    return (error > tolerance).astype(np.int8) - (error < -tolerance).astype(np.int8)
 
 
 def sign_detect(x: ArrayLike) -> np.ndarray:

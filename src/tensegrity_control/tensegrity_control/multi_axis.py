@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_control.dead_band import dead_band, sign_detect
+from tensegrity_control.dead_band import relay, sign_detect
 from tensegrity_control.transforms import Transforms, rig_transforms
 
 __all__ = ['ControllerConfig', 'ControlOutput', 'control_step', 'limit_demand', 'valve_bits']
@@ -122,7 +122,7 @@ def limit_demand(position_demand: ArrayLike, transforms: Transforms,
     (0.0725, True)
     """
     demand = np.asarray(position_demand, dtype=float)
-    needed = np.max(np.abs(transforms.actuator_displacements(demand)), initial=0.0)
+    needed = np.abs(transforms.actuator_displacements(demand)).max() if demand.size else 0.0
     if needed <= max_displacement:
         return demand, False
     return demand * (max_displacement / needed), True
@@ -191,12 +191,13 @@ def control_step(config: ControllerConfig, position_demand: ArrayLike, force_dem
     ef = fr - fd
     ea = t.C @ e
     efa = t.D @ ef
-    uc = dead_band(ea, config.position_tolerance)
-    ud = dead_band(efa, config.force_tolerance)
+    # (The tolerances were checked by ControllerConfig, the errors are finite.)
+    uc = relay(ea, config.position_tolerance)
+    ud = relay(efa, config.force_tolerance)
     u = sign_detect(uc + ud)   # int8: the sum is in [-2, 2]
 
     blocked = fa > config.force_limit
     if pressure is not None:
         blocked |= _checked('pressure', pressure, a) > config.pressure_limit
-    u = np.where(blocked & (u > 0), 0, u).astype(np.int8)
+    u[blocked & (u > 0)] = 0
     return ControlOutput(dr, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked)

@@ -73,21 +73,28 @@ class ForceEstimator:
         if p.size != a or d.size != a:
             raise ValueError(f'sample has {p.size} pressures and {d.size} displacements, '
                              f'expected {a} each')
-        ok = np.ones(a, dtype=bool) if channel_ok is None else np.asarray(channel_ok, dtype=bool)
+        invalid = np.zeros(a, dtype=bool) if channel_ok is None else ~np.asarray(channel_ok, dtype=bool)
+        # (NaN fails both comparisons, so it is out of range too.)
+        bad_p = ~((p >= self.pressure_range[0]) & (p <= self.pressure_range[1]))
+        bad_d = ~((d >= self.displacement_range[0]) & (d <= self.displacement_range[1]))
         problems = []
-        invalid = ~ok
-        if np.any(~ok):
-            problems.append(f'faulty channel(s) of muscle(s) {np.flatnonzero(~ok).tolist()}')
-        for name, values, (lo, hi) in (('pressure', p, self.pressure_range),
-                                       ('displacement', d, self.displacement_range)):
-            bad = ~np.isfinite(values) | (values < lo) | (values > hi)
-            if np.any(bad):
-                problems.append(f'{name} of muscle(s) {np.flatnonzero(bad).tolist()} invalid or '
-                                f'outside [{lo:g}, {hi:g}]')
-            invalid |= bad
-        kappa = contraction_from_displacement(np.where(invalid, 0.0, d), self.zero_lengths,
-                                              self.nominal_length)
-        result = self.table.lookup(np.where(invalid, 0.0, p), kappa)
+        if invalid.any() or bad_p.any() or bad_d.any():
+            problems = self._problems(invalid, bad_p, bad_d)
+            invalid = invalid | bad_p | bad_d
+            p, d = np.where(invalid, 0.0, p), np.where(invalid, 0.0, d)
+        kappa = contraction_from_displacement(d, self.zero_lengths, self.nominal_length)
+        result = self.table.lookup(p, kappa)
         force = np.where(invalid, np.nan, result.force)
         flags = np.where(invalid, FLAG_INVALID_INPUT, np.where(result.clamped, FLAG_CLAMPED, FLAG_OK))
         return force, flags.astype(np.uint8), problems
+
+    def _problems(self, faulty: np.ndarray, bad_p: np.ndarray, bad_d: np.ndarray) -> list[str]:
+        problems = []
+        if faulty.any():
+            problems.append(f'faulty channel(s) of muscle(s) {np.flatnonzero(faulty).tolist()}')
+        for name, bad, (lo, hi) in (('pressure', bad_p, self.pressure_range),
+                                    ('displacement', bad_d, self.displacement_range)):
+            if bad.any():
+                problems.append(f'{name} of muscle(s) {np.flatnonzero(bad).tolist()} invalid or '
+                                f'outside [{lo:g}, {hi:g}]')
+        return problems

@@ -26,11 +26,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
 __all__ = ['ForceTable', 'LookupResult', 'default_table', 'convert_dmsp20_300_map',
-           'contraction_from_displacement', 'DEFAULT_TABLE_FILE']
+           'contraction_from_displacement', 'bilinear_force', 'DEFAULT_TABLE_FILE']
 
 DEFAULT_TABLE_FILE = Path(__file__).parent / 'data' / 'dmsp20_290_force_table.csv'
 #: Zero-contraction length of the published DMSP-20-300 map [m] (see the CSV's header).
@@ -59,6 +60,32 @@ class LookupResult:
 
     force: np.ndarray
     clamped: np.ndarray
+
+
+@numba.njit(cache=True)
+def bilinear_force(P, C, F, p, c):
+    """Force [N] at gauge pressure ``p`` [Pa] and contraction ``c`` on the grid (P, C, F):
+    bilinear, clamped to the grid's edge, never negative. Returns ``(force, clamped)``;
+    NaN in, NaN out (not clamped). Compiled: the force lookup node (through
+    :meth:`ForceTable.lookup`) and the simulated rig use this one function.
+    """
+    if np.isnan(p) or np.isnan(c):
+        return np.nan, False
+    pc = min(max(p, P[0]), P[-1])
+    cc = min(max(c, C[0]), C[-1])
+    i = min(max(np.searchsorted(P, pc, side='right') - 1, 0), P.size - 2)
+    j = min(max(np.searchsorted(C, cc, side='right') - 1, 0), C.size - 2)
+    u = (pc - P[i]) / (P[i + 1] - P[i])
+    v = (cc - C[j]) / (C[j + 1] - C[j])
+    f = ((1 - u) * (1 - v) * F[i, j] + (1 - u) * v * F[i, j + 1]
+         + u * (1 - v) * F[i + 1, j] + u * v * F[i + 1, j + 1])
+    return max(f, 0.0), (pc != p) or (cc != c)
+
+
+@numba.njit(cache=True)
+def _lookup_many(P, C, F, p, c, force, clamped):
+    for k in range(p.size):
+        force[k], clamped[k] = bilinear_force(P, C, F, p[k], c[k])
 
 
 class ForceTable:
@@ -117,25 +144,11 @@ class ForceTable:
         """
         p, c = np.broadcast_arrays(np.asarray(pressure, dtype=float),
                                    np.asarray(contraction, dtype=float))
-        pc = np.clip(p, self.pressures[0], self.pressures[-1])
-        cc = np.clip(c, self.contractions[0], self.contractions[-1])
-        clamped = (pc != p) | (cc != c)
-        nan = np.isnan(p) | np.isnan(c)
-        force = np.maximum(self._bilinear(np.where(nan, self.pressures[0], pc),
-                                          np.where(nan, self.contractions[0], cc)), 0.0)
-        return LookupResult(np.where(nan, np.nan, force), clamped & ~nan)
-
-    def _bilinear(self, p: np.ndarray, c: np.ndarray) -> np.ndarray:
-        # Bilinear interpolation inside the grid (inputs already clamped). Written out
-        # rather than RegularGridInterpolator, which costs ~60 us per call on a 4-muscle
-        # sample (bench/force_lookup_throughput.py); tests check the two agree.
-        P, C, F = self.pressures, self.contractions, self.forces
-        i = np.clip(np.searchsorted(P, p, side='right') - 1, 0, P.size - 2)
-        j = np.clip(np.searchsorted(C, c, side='right') - 1, 0, C.size - 2)
-        u = (p - P[i]) / (P[i + 1] - P[i])
-        v = (c - C[j]) / (C[j + 1] - C[j])
-        return ((1 - u) * (1 - v) * F[i, j] + (1 - u) * v * F[i, j + 1]
-                + u * (1 - v) * F[i + 1, j] + u * v * F[i + 1, j + 1])
+        force = np.empty(p.shape)
+        clamped = np.empty(p.shape, dtype=bool)
+        _lookup_many(self.pressures, self.contractions, self.forces, p.ravel(), c.ravel(),
+                     force.reshape(-1), clamped.reshape(-1))
+        return LookupResult(force, clamped)
 
     # --- files ------------------------------------------------------------------------
     @classmethod

@@ -31,7 +31,7 @@ import numpy as np
 from tensegrity_control.multi_axis import RIG_MID_STROKE_LENGTH
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
-from tensegrity_pneumatics.force_table import ForceTable, default_table
+from tensegrity_pneumatics.force_table import ForceTable, bilinear_force, default_table
 from tensegrity_pneumatics.parameters import PneumaticParameters, load_parameters
 
 __all__ = ['PlantConfig', 'Plant', 'MUSCLE_MASS']
@@ -80,20 +80,6 @@ def _mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _table_force(P, C, F, p, c):
-    # Bilinear table lookup, clamped, >= 0 (force_table.ForceTable.lookup).
-    p = min(max(p, P[0]), P[-1])
-    c = min(max(c, C[0]), C[-1])
-    i = min(max(np.searchsorted(P, p, side='right') - 1, 0), P.size - 2)
-    j = min(max(np.searchsorted(C, c, side='right') - 1, 0), C.size - 2)
-    u = (p - P[i]) / (P[i + 1] - P[i])
-    v = (c - C[j]) / (C[j + 1] - C[j])
-    f = ((1 - u) * (1 - v) * F[i, j] + (1 - u) * v * F[i, j + 1]
-         + u * (1 - v) * F[i + 1, j] + u * v * F[i + 1, j + 1])
-    return max(f, 0.0)
-
-
-@numba.njit(cache=True)
 def _valve_flow(pu, pd, area, cd, cm, ck, pcr, k, T):
     # Eqs. (6.11)-(6.13): from pu to pd (>= 0; zero when pd >= pu).
     if pu <= pd:
@@ -107,16 +93,51 @@ def _valve_flow(pu, pd, area, cd, cm, ck, pcr, k, T):
 
 
 @numba.njit(cache=True)
-def _line_inflow(ps, pu, area, rst, resistance_fixed):
-    # Isothermal compressible loss (6.19), fixed friction: flow into the line [kg/s].
+def _line_inflow_and_slope(ps, pu, area, rst, resistance_fixed):
+    # Flow into the line [kg/s] by the isothermal compressible loss (6.19) with fixed
+    # friction (supply_line.supply_inflow), and its derivative d/d(pu) (<= 0; -inf at ps).
     if pu >= ps:
-        return 0.0
+        return 0.0, -np.inf
     r = resistance_fixed + 2.0 * np.log(ps / pu)
-    return area * np.sqrt((ps * ps - pu * pu) / (rst * r))
+    n = ps * ps - pu * pu
+    root = np.sqrt(n / (rst * r))
+    dq = (-2.0 * pu * r + 2.0 * n / pu) / (rst * r * r)
+    return area * root, area * 0.5 / root * dq
+
+
+#: Absolute tolerance of the implicit supply-line step [Pa] (1e-8 of the supply pressure).
+LINE_TOLERANCE = 1e-3
 
 
 @numba.njit(cache=True)
-def _advance(X, V, fixed, Minv, conn, kind, rest, stiff, damp, g_force, muscles, fitting,
+def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
+    """One implicit Euler step of (6.16): the root in [patm, ps] of
+    ``g(p) = p - pu - dt Rs T / (A l) (ms'(p) - m_in')``, g increasing (g' >= 1).
+    Newton from the last pressure, kept inside a shrinking bracket (bisection when a
+    Newton step leaves it): two or three iterations where plain bisection needs 40."""
+    c = dt * rst / (area * length)
+    lo, hi = patm, ps
+    p = min(max(pu, lo), hi)
+    for _ in range(60):
+        inflow, slope = _line_inflow_and_slope(ps, p, area, rst, resistance_fixed)
+        g = p - pu - c * (inflow - total_in)
+        if g > 0.0:
+            hi = p
+        else:
+            lo = p
+        dg = 1.0 - c * slope
+        step = g / dg if np.isfinite(dg) else 0.0
+        new = p - step
+        if not (lo < new < hi) or step == 0.0:
+            new = 0.5 * (lo + hi)
+        if abs(new - p) <= LINE_TOLERANCE or hi - lo <= LINE_TOLERANCE:
+            return new
+        p = new
+    return p
+
+
+@numba.njit(cache=True)
+def _advance(X, V, free, Minv_free, conn, kind, rest, stiff, damp, g_force, muscles, fitting,
              P_abs, m_air, s_sup, s_dis, pu, cmd, steps, dt, prm, TP, TC, TF, ideal, ideal_k,
              out_force, out_length):
     # prm: [patm, ps, T, Rs, k, cd, cm, ck, pcr, a_sup, a_dis, tau, b1, b0, Lnom,
@@ -153,7 +174,7 @@ def _advance(X, V, fixed, Minv, conn, kind, rest, stiff, damp, g_force, muscles,
                 else:
                     Lm = L - fitting[j]         # the muscle itself, without its fittings
                     contraction = 1.0 - Lm / Lnom
-                    f = _table_force(TP, TC, TF, P_abs[j] - patm, contraction) + cmus * Ldot
+                    f = bilinear_force(TP, TC, TF, P_abs[j] - patm, contraction)[0] + cmus * Ldot
                     if f < 0.0:
                         f = 0.0
                     # Pneumatics of this muscle (6.1), (6.10), (6.14)-(6.15), cm units.
@@ -163,8 +184,13 @@ def _advance(X, V, fixed, Minv, conn, kind, rest, stiff, damp, g_force, muscles,
                     dvdl = np.pi * (3.0 * b1 * Lc * Lc + b0) * 1e-4
                     vdot = dvdl * Ldot
                     up = pu if line_on > 0.5 else ps
-                    m_in = s_sup[j] * _valve_flow(up, P_abs[j], a_sup, cd, cm, ck, pcr, kk, T)
-                    m_out = s_dis[j] * _valve_flow(P_abs[j], patm, a_dis, cd, cm, ck, pcr, kk, T)
+                    # (A valve less than 1e-9 open is closed: no flow to compute.)
+                    m_in = 0.0
+                    if s_sup[j] > 1e-9:
+                        m_in = s_sup[j] * _valve_flow(up, P_abs[j], a_sup, cd, cm, ck, pcr, kk, T)
+                    m_out = 0.0
+                    if s_dis[j] > 1e-9:
+                        m_out = s_dis[j] * _valve_flow(P_abs[j], patm, a_dis, cd, cm, ck, pcr, kk, T)
                     total_in += m_in
                     mdot = m_in - m_out
                     pdot = -kk * P_abs[j] * vdot / vol + kk * rst * mdot / vol
@@ -173,7 +199,6 @@ def _advance(X, V, fixed, Minv, conn, kind, rest, stiff, damp, g_force, muscles,
                     if P_abs[j] < 1000.0:
                         P_abs[j] = 1000.0
                     out_force[j] = f
-                    out_length[j] = Lm
                     # Valve opening lags (Table 6.2 response time).
                     want_sup = 1.0 if cmd[j] > 0 else 0.0
                     want_dis = 1.0 if cmd[j] < 0 else 0.0
@@ -194,35 +219,31 @@ def _advance(X, V, fixed, Minv, conn, kind, rest, stiff, damp, g_force, muscles,
             F[b, 0] -= f * e0
             F[b, 1] -= f * e1
             F[b, 2] -= f * e2
-        # Supply line (6.16): implicit Euler by bisection on [patm, ps].
+        # Supply line (6.16): implicit Euler (its loss law is infinitely stiff at zero flow).
         if line_on > 0.5:
-            lo = patm
-            hi = ps
-            for _ in range(40):
-                mid = 0.5 * (lo + hi)
-                g = mid - pu - dt * rst / (line_area * line_len) * (
-                    _line_inflow(ps, mid, line_area, rst, line_res) - total_in)
-                if g > 0.0:
-                    hi = mid
-                else:
-                    lo = mid
-            pu = 0.5 * (lo + hi)
+            pu = _line_step(pu, total_in, dt, ps, patm, line_area, line_len, rst, line_res)
         # Leapfrog (kick-drift): v(t + dt/2) = v(t - dt/2) + dt M^-1 F(x(t), v), then
         # x(t + dt) = x(t) + dt v(t + dt/2). Symplectic and second order for the
         # conservative part: the energy error stays bounded (no drift).
-        for q in range(n):
-            if fixed[q]:
-                continue
+        nf = free.size
+        for qi in range(nf):
+            q = free[qi]
             for c in range(3):
                 acc = 0.0
-                for r in range(n):
-                    if not fixed[r]:
-                        acc += Minv[q, r] * F[r, c]
+                for ri in range(nf):
+                    acc += Minv_free[qi, ri] * F[free[ri], c]
                 V[q, c] += dt * acc
-        for q in range(n):
-            if not fixed[q]:
-                for c in range(3):
-                    X[q, c] += dt * V[q, c]
+        for qi in range(nf):
+            q = free[qi]
+            for c in range(3):
+                X[q, c] += dt * V[q, c]
+    # Each muscle's own length at the end (what the sensors read next).
+    for i in range(nm):
+        if kind[i] == 2:
+            a = conn[i, 0]
+            b = conn[i, 1]
+            L = np.sqrt((X[b, 0] - X[a, 0]) ** 2 + (X[b, 1] - X[a, 1]) ** 2 + (X[b, 2] - X[a, 2]) ** 2)
+            out_length[muscles[i]] = L - fitting[muscles[i]]
     return pu
 
 
@@ -246,8 +267,8 @@ class Plant:
         self.fixed = s.fixed[:, :3].all(axis=1)
         M = _mass_matrix(s, cfg)
         free = ~self.fixed
-        self.Minv = np.zeros_like(M)
-        self.Minv[np.ix_(free, free)] = np.linalg.inv(M[np.ix_(free, free)])
+        self.free = np.flatnonzero(free)
+        self.Minv_free = np.linalg.inv(M[np.ix_(free, free)])   # M^-1 on the free nodes
         self.mass_matrix = M
         self.conn = s.connectivity.astype(np.int64)
         self.kind = np.where(s.kinds == 'strut', 0, np.where(s.kinds == 'cable', 1, 2)).astype(np.int64)
@@ -289,7 +310,7 @@ class Plant:
         self.V = np.zeros_like(self.X)
         a = self.num_muscles
         self.pressure = np.full(a, self.cfg.initial_pressure)
-        L = self.muscle_lengths()
+        L = self._lengths_from_positions()
         from tensegrity_pneumatics.muscle import air_mass, volume
         self.air = air_mass(self.pressure, volume(L, self.cfg.pneumatics.muscle), self.cfg.pneumatics)
         self.s_sup = np.zeros(a)
@@ -301,12 +322,15 @@ class Plant:
 
     def muscle_lengths(self) -> np.ndarray:
         """Length of each muscle itself (member length less its fittings) [m]."""
+        return self.length.copy()
+
+    def _lengths_from_positions(self) -> np.ndarray:
         c = self.conn[self.muscle_members]
         return np.linalg.norm(self.X[c[:, 1]] - self.X[c[:, 0]], axis=1) - self.fitting
 
     def displacement(self) -> np.ndarray:
         """Muscle displacement from mid-stroke, contraction positive [m]."""
-        return self.cfg.muscle_zero_length - self.muscle_lengths()
+        return self.cfg.muscle_zero_length - self.length
 
     def gauge_pressure(self) -> np.ndarray:
         return self.pressure - self.cfg.pneumatics.atmospheric_pressure
@@ -314,10 +338,10 @@ class Plant:
     def advance(self, commands, duration: float) -> None:
         """Integrate ``duration`` [s] with valve commands (-1/0/+1 per muscle) held."""
         cmd = np.asarray(commands, dtype=np.int64)
-        if cmd.shape != (self.num_muscles,) or not np.all(np.isin(cmd, (-1, 0, 1))):
+        if cmd.shape != (self.num_muscles,) or np.abs(cmd).max() > 1:
             raise ValueError(f'commands must be {self.num_muscles} values in -1, 0, 1')
         steps = int(round(duration / self.cfg.dt))
-        self.pu = _advance(self.X, self.V, self.fixed, self.Minv, self.conn, self.kind, self.rest,
+        self.pu = _advance(self.X, self.V, self.free, self.Minv_free, self.conn, self.kind, self.rest,
                            self.stiff, self.damp, self.g_force, self.muscle_index,
                            self.fitting, self.pressure, self.air, self.s_sup,
                            self.s_dis, self.pu, cmd, steps, self.cfg.dt, self.prm,

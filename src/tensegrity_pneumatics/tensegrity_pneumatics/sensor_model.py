@@ -28,11 +28,12 @@ class SensorModel:
 
     def voltages(self, gauge_pressure: np.ndarray, displacement: np.ndarray) -> np.ndarray:
         c = self.calibration
-        v = np.r_[(gauge_pressure - c.pressure_offset) / c.pressure_gain,
-                  (displacement - c.displacement_offset) / c.displacement_gain]
+        v = np.concatenate(((gauge_pressure - c.pressure_offset) / c.pressure_gain,
+                            (displacement - c.displacement_offset) / c.displacement_gain))
         if self.noise:
             v = v + self.rng.normal(0.0, self.noise, v.size)
-        return np.clip(np.round(v / ADC_LSB) * ADC_LSB, -10.0, 10.0 - ADC_LSB)
+        # (minimum/maximum: np.clip costs several times more on 8 values.)
+        return np.minimum(np.maximum(np.round(v / ADC_LSB) * ADC_LSB, -10.0), 10.0 - ADC_LSB)
 
     def measure(self, gauge_pressure, displacement):
         """(voltages, pressure [Pa], displacement [m], channel status) of one sample."""
