@@ -125,9 +125,11 @@ def test_replayed_bag_reproduces_the_valve_commands(ros, graph, repo, tmp_path):
         ros.spin_for(1.0)
     finally:
         ros.node.destroy_subscription(sub)
-    # Compare the samples after the first demand reached both controllers.
+    # Compare the samples after the first demand reached both controllers (the recorder
+    # logs a message when it arrives there, so the first demand may fall one sample
+    # earlier or later in the replay; the controller has no other memory).
     common = sorted(set(recorded) & set(replayed))
-    active = [k for k in common if any(recorded[k]) or any(replayed[k])]
+    active = [k for k in common if any(recorded[k]) and any(replayed[k])]
     start = active[0] if active else common[0]
     compared = [k for k in common if k >= start][:300]
     assert len(compared) > 200
