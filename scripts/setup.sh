@@ -81,7 +81,8 @@ if [[ $FORCE == 1 || "$(cat "$REQ_STAMP" 2>/dev/null)" != "$REQ_HASH" ]]; then
         # The wheels' cmake exports name the wheel builder's Python; point them at ours.
         PYINC="$("$VPY" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')"
         log "repairing cmake export paths (-> $VENV)"
-        grep -rlZ "/opt/python/cp312-cp312" "$VENV/share" 2>/dev/null | xargs -0 -r sed -i \
+        # (grep finds nothing once repaired: not an error)
+        { grep -rlZ "/opt/python/cp312-cp312" "$VENV/share" 2>/dev/null || true; } | xargs -0 -r sed -i \
             -e "s#/opt/python/cp312-cp312/include/python3.12#$PYINC#g" \
             -e "s#/opt/python/cp312-cp312/lib/python3.12/site-packages#$SITE#g" \
             -e "s#/opt/python/cp312-cp312#$VENV#g"

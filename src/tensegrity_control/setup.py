@@ -27,6 +27,7 @@ setup(
             'tensegrity-demand = tensegrity_control.demand_cli:main',
             'demand_generator = tensegrity_control.nodes.demand_generator_node:main',
             'tensegrity-stability-plots = tensegrity_control.stability_plots:main',
+            'tensegrity-plot = tensegrity_control.plot_cli:main',
         ],
     },
 )

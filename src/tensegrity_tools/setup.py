@@ -24,7 +24,6 @@ setup(
         'console_scripts': [
             'tensegrity-topic = tensegrity_tools.topic_cli:main',
             'tensegrity-bag = tensegrity_tools.bag_cli:main',
-            'tensegrity-plot = tensegrity_tools.plot_cli:main',
         ],
     },
 )

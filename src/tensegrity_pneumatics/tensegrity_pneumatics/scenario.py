@@ -4,11 +4,10 @@
 plant's sensors (quantised, as the DAQ would report them), the force lookup, one
 multi-axis control step, the valve command held over the next sample.
 
-Metrics per scenario: per DOF the steady-state error (the mean |error| over the last 20 %
-of each constant-demand segment, square waves), the force error (mean |f_d - f_r| over the
-same windows), a limit-cycle verdict (valve reversals sustained in those windows), and for
-sines the phase lag and amplitude ratio of the demanded DOF (least-squares fit of the
-fundamental after the first period).
+Metrics per scenario (:mod:`tensegrity_control.response_metrics`, the same as
+``tensegrity-plot`` computes from a bag): per DOF the steady-state error, the force error,
+a limit-cycle verdict, and for sines the phase lag and amplitude ratio of each demanded DOF
+(fitted after the first period).
 """
 from __future__ import annotations
 
@@ -22,7 +21,7 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_control.multi_axis import ControllerConfig, control_step
-from tensegrity_control.relay_simulation import detect_limit_cycle
+from tensegrity_control.response_metrics import DOF_NAMES, response_metrics
 from tensegrity_control.waveforms import waveform
 from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.force_estimation import ForceEstimator
@@ -33,7 +32,7 @@ from tensegrity_pneumatics.sensor_model import SensorModel
 __all__ = ['Scenario', 'SCENARIOS', 'run_scenario', 'ScenarioResult']
 
 SAMPLE = 0.01
-DOFS = ('bend', 'shear', 'twist')
+DOFS = DOF_NAMES
 STRUCTURES = Path(__file__).resolve().parents[3] / 'config' / 'structures'
 
 
@@ -156,44 +155,15 @@ def run_scenario(sc: Scenario, duration: float | None = None, dt: float = 1e-4) 
     return r
 
 
-def _windows(demand: np.ndarray, fraction: float = 0.2) -> list[slice]:
-    changes = np.flatnonzero(np.any(np.diff(demand, axis=0) != 0, axis=1)) + 1
-    bounds = np.concatenate([[0], changes, [len(demand)]])
-    return [slice(int(b - fraction * (b - a)), int(b)) for a, b in zip(bounds[:-1], bounds[1:])
-            if b - a > 10]
-
-
 def metrics(r: ScenarioResult) -> dict:
+    """The run's metrics (:func:`tensegrity_control.response_metrics.response_metrics`);
+    sines are fitted after their first period."""
     sc = r.scenario
+    sine_periods = [period for kind, _, period in sc.waves if kind == 'sine']
     out: dict = {'scenario': sc.name, 'tolerance_mm': sc.tolerance * 1e3, 'force_demand_N': sc.force}
-    # Sustained valve reversals once each demand level has settled. A sine never settles
-    # (tracking it reverses the valves by design), so sines get no verdict.
-    if any(k == 'sine' for k, _, _ in sc.waves):
-        out['limit_cycle'] = None
-    else:
-        cycle = detect_limit_cycle(r.t, r.u, r.demand, settle_fraction=0.6)
-        out['limit_cycle'] = bool(cycle.limit_cycle)
-    if all(k in ('square', 'constant') for k, _, _ in sc.waves):
-        wins = _windows(r.demand)
-        err = np.concatenate([np.abs(r.feedback[w] - r.demand[w]) for w in wins])
-        out['steady_state_error_mm'] = dict(zip(DOFS, (err.mean(axis=0) * 1e3).round(4).tolist()))
-        ferr = np.concatenate([np.abs(r.force[w] - sc.force) for w in wins])
-        out['force_error_N'] = float(ferr.mean().round(3))
-    else:
-        sel = r.t >= sc.delay + sc.waves[0][2]
-        out['sine'] = {}
-        for k, (kind, amp, period) in enumerate(sc.waves):
-            if kind != 'sine':
-                continue
-            w = 2 * np.pi / period
-            tt = r.t[sel] - sc.delay
-            A = np.c_[np.sin(w * tt), np.cos(w * tt), np.ones_like(tt)]
-            coef = np.linalg.lstsq(A, r.feedback[sel, k], rcond=None)[0]
-            ampl = np.hypot(coef[0], coef[1])
-            phase = np.arctan2(coef[1], coef[0])           # response = amp sin(w t + phase)
-            out['sine'][DOFS[k]] = {'amplitude_ratio': float(round(ampl / amp, 4)),
-                                    'phase_lag_s': float(round(-phase / w, 4))}
-        out['force_error_N'] = float(np.abs(r.force[sel] - sc.force).mean().round(3))
+    out.update(response_metrics(r.t, r.demand, r.feedback, r.force, sc.force, r.u,
+                                period=sine_periods[0] if sine_periods else None,
+                                fit_after=sc.delay + (sine_periods[0] if sine_periods else 0.0)))
     return out
 
 

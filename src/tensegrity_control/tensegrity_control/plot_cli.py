@@ -3,9 +3,10 @@
 Reads ``/tensegrity/controller/state`` and ``/tensegrity/muscle/sensors`` (and
 ``muscle/forces``) from an MCAP bag and writes, like the thesis's figures, demand and
 feedback per DOF with the mean force, and muscle pressure, force and displacement; and
-``metrics.json``: per DOF the steady-state error (mean |error| over the last 20 % of every
-constant-demand segment), the force error, a limit-cycle verdict (sustained valve
-reversals in those windows) and, for sinusoidal demands, phase lag and amplitude ratio.
+``metrics.json`` (:mod:`tensegrity_control.response_metrics`, as ``tensegrity-scenario``):
+per DOF the steady-state error (mean |error| over the last 20 % of every constant-demand
+segment), the force error, a limit-cycle verdict and, for sinusoidal demands, phase lag
+and amplitude ratio.
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ import numpy as np
 
 from tensegrity_tools.bag import BagError, BagInfo, read_bag
 
-DOFS = ('bend', 'shear', 'twist')
+from tensegrity_control.response_metrics import DOF_NAMES as DOFS, response_metrics
 
 
 def _decode(bag: Path, topics: list[str]):
@@ -36,46 +37,6 @@ def _decode(bag: Path, topics: list[str]):
                 out[channel.topic].append((message.log_time, msg))
         except (McapError, EOFError, ValueError, struct.error) as exc:   # truncated: keep what was read
             print(f'tensegrity-plot: stopped reading: {exc}', file=sys.stderr)
-    return out
-
-
-def response_metrics(t, demand, feedback, force, force_demand, u) -> dict:
-    """Metrics of one run (arrays in SI; see the module docstring)."""
-    out: dict = {}
-    changes = np.flatnonzero(np.any(np.abs(np.diff(demand, axis=0)) > 1e-12, axis=1)) + 1
-    piecewise = len(changes) < 0.05 * len(t)
-    if piecewise:
-        bounds = np.concatenate([[0], changes, [len(t)]])
-        wins = [slice(int(b - 0.2 * (b - a)), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b - a > 20]
-        err = np.concatenate([np.abs(feedback[w] - demand[w]) for w in wins]) if wins else np.zeros((1, 3))
-        out['steady_state_error_mm'] = dict(zip(DOFS, (err.mean(axis=0) * 1e3).round(4).tolist()))
-        ferr = np.concatenate([np.abs(force[w] - force_demand[w]) for w in wins]) if wins else np.zeros(1)
-        out['force_error_N'] = float(ferr.mean().round(3))
-        reversals = 0
-        for w in wins:
-            seg = u[w]
-            for col in seg.T:
-                on = col[np.flatnonzero((col[1:] != 0) & (col[1:] != col[:-1])) + 1]
-                reversals = max(reversals, int(np.sum(on[1:] != on[:-1])))
-        out['limit_cycle'] = reversals >= 3
-    else:
-        out['sine'] = {}
-        for k in range(demand.shape[1]):
-            d = demand[:, k]
-            if np.ptp(d) < 1e-6:
-                continue
-            spec = np.abs(np.fft.rfft(d - d.mean()))
-            freqs = np.fft.rfftfreq(len(d), np.median(np.diff(t)))
-            w = 2 * np.pi * freqs[np.argmax(spec[1:]) + 1]
-            A = np.c_[np.sin(w * t), np.cos(w * t), np.ones_like(t)]
-            cd = np.linalg.lstsq(A, d, rcond=None)[0]
-            cf = np.linalg.lstsq(A, feedback[:, k], rcond=None)[0]
-            lag = (np.arctan2(cd[1], cd[0]) - np.arctan2(cf[1], cf[0])) % (2 * np.pi)
-            lag = lag - 2 * np.pi if lag > np.pi else lag
-            out['sine'][DOFS[k]] = {'amplitude_ratio': float(np.hypot(*cf[:2]) / np.hypot(*cd[:2])),
-                                    'phase_lag_s': float(lag / w)}
-        out['force_error_N'] = float(np.abs(force - force_demand).mean().round(3))
-        out['limit_cycle'] = None
     return out
 
 
