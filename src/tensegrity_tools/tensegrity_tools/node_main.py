@@ -14,6 +14,7 @@ but in the Jazzy wheels here it neither fires timers nor returns on a signal.)
 """
 from __future__ import annotations
 
+import gc
 import signal
 from typing import Callable, Sequence
 
@@ -39,6 +40,10 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     code = 0
     try:
         node = factory()
+        # Everything built so far (modules, numba, the node) lives for the whole run: keep
+        # it out of the garbage collector's full passes, which otherwise stall the loop for
+        # tens of milliseconds now and then.
+        gc.freeze()
         # On the steady clock: a node with use_sim_time and no /clock must still wake.
         node.create_timer(_WAKE_PERIOD_S, _no_op, clock=Clock(clock_type=ClockType.STEADY_TIME))
         executor = SingleThreadedExecutor()
