@@ -24,6 +24,8 @@ def main() -> int:
     ap.add_argument('--rate', type=float, default=100.0)
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--domain', type=int, default=90)
+    ap.add_argument('--warmup', type=float, default=2.0,
+                    help='seconds of samples sent first and counted apart [s]')
     ap.add_argument('--profile', metavar='DIR',
                     help='run the nodes under cProfile, writing DIR/<node>.prof')
     ap.add_argument('--lookup-only', action='store_true',
@@ -54,6 +56,7 @@ def main() -> int:
     sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
     demand = node.create_publisher(Demand, f'{ns}/demand', 10)
     sent: dict[int, float] = {}
+    forces_seen: set[int] = set()
     latency: list[float] = []
 
     def on_command(msg: ValveCommand) -> None:
@@ -65,6 +68,10 @@ def main() -> int:
         loop_subscription(node, MuscleForces, f'{ns}/muscle/forces', on_command, qos)
     else:
         loop_subscription(node, ValveCommand, f'{ns}/valve/command', on_command, qos)
+        # To tell, for a sample left unanswered, whether its force reached the graph.
+        loop_subscription(node, MuscleForces, f'{ns}/muscle/forces',
+                          lambda m: forces_seen.add(m.header.stamp.sec * 1_000_000_000
+                                                    + m.header.stamp.nanosec), qos)
     deadline = time.monotonic() + 30
     out_topic = f'{ns}/muscle/forces' if args.lookup_only else f'{ns}/valve/command'
     while time.monotonic() < deadline and (sensors.get_subscription_count() < (1 if args.lookup_only else 2)
@@ -83,18 +90,33 @@ def main() -> int:
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
-    start = time.perf_counter()
     msg = MuscleSensors(pressure=[3e5] * 4, displacement=[0.0] * 4, voltage=[3.0] * 4 + [5.0] * 4,
                         channel_status=[0] * 8)
-    for i in range(n):
-        target = start + i * period
-        delay = target - time.perf_counter()
-        if delay > 0:
-            time.sleep(delay)
-        stamp = node.get_clock().now()
-        msg.header.stamp = stamp.to_msg()
-        sent[stamp.nanoseconds] = time.perf_counter()
-        sensors.publish(msg)
+
+    def stream(count: int) -> int:
+        """Publish ``count`` samples at the rate; returns the first one's stamp [ns]."""
+        start = time.perf_counter()
+        for i in range(count):
+            delay = start + i * period - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+            stamp = node.get_clock().now()
+            msg.header.stamp = stamp.to_msg()
+            sent[stamp.nanoseconds] = time.perf_counter()
+            if i == 0:
+                first = stamp.nanoseconds
+            sensors.publish(msg)
+        return first
+
+    # Warm-up: for about the first half second after discovery, DDS may still be matching
+    # the readers of the nodes to this writer, and some samples do not reach the
+    # controller (it holds: stale feedback). Counted apart from the measurement.
+    stream(int(args.warmup * args.rate))
+    time.sleep(0.2)
+    warmup_unanswered = len(sent)
+    sent.clear()
+    latency.clear()
+    first_stamp = stream(n)
     time.sleep(1.0)
     executor.shutdown(timeout_sec=1.0)
     for p in procs:
@@ -104,7 +126,11 @@ def main() -> int:
     lat = np.array(latency) * 1e3
     print(f'rate {args.rate:g} Hz, {n} samples: latency p50 {np.median(lat):.2f} ms, '
           f'p99 {np.percentile(lat, 99):.2f} ms, max {lat.max():.2f} ms; '
-          f'unanswered {len(sent)}')
+          f'unanswered {len(sent)} (warm-up: {warmup_unanswered} of {int(args.warmup * args.rate)})')
+    if sent and not args.lookup_only:
+        numbers = sorted(round((k - first_stamp) / (period * 1e9)) for k in sent)
+        print(f'  unanswered: {sum(k in forces_seen for k in sent)} had their force; '
+              f'sample numbers {numbers[:20]}')
     node.destroy_node()
     rclpy.shutdown()
     return 0 if not sent else 1
