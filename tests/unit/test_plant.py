@@ -125,3 +125,21 @@ def test_integration_error_is_below_the_sensor_resolution(rig):
     assert disp_err < ADC_LSB / 0.04 * 1e-3           # 0.04 V/mm
     assert p_err < ADC_LSB * 1e5                       # 1 V/bar
     assert errors[PlantConfig().dt / 2][1] < 0.7 * p_err
+
+
+def test_with_sensor_noise_b02_cycles_and_b04_settles():
+    # Thesis 6.6.2 and 7.7: B = 0.2 mm gives a limit cycle, B = 0.4 mm settles. Our
+    # noise-free model settles at both; with 1 mV of sensor noise (25 um, 100 Pa, a
+    # plausible level for the rig's analogue inputs) it reproduces the thesis's finding.
+    tight = run_scenario(SCENARIOS['square10-b02'], noise_voltage=0.001)
+    wide = run_scenario(SCENARIOS['square10-b04'], noise_voltage=0.001)
+    assert tight.metrics['limit_cycle'] and not wide.metrics['limit_cycle']
+    assert all(e < 0.4 for e in wide.metrics['steady_state_error_mm'].values())
+
+
+def test_a_run_that_leaves_the_sensor_range_stops_with_a_clear_error():
+    # No damping at all: the rig shakes itself out of the draw-wire sensors' range.
+    from tensegrity_pneumatics.scenario import ScenarioError
+    with pytest.raises(ScenarioError, match=r'at t = .* left the sensors\' range'):
+        run_scenario(SCENARIOS['square10-b02'],
+                     plant_config=PlantConfig(muscle_damping=0.0, member_damping_ratio=0.0))

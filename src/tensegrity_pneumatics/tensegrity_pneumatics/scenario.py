@@ -1,6 +1,6 @@
 """Closed-loop scenarios of thesis 6.6 and 7.2, offline: controller core + plant in lockstep.
 
-``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S]``. Every 10 ms sample: the
+``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]``. Every 10 ms sample: the
 plant's sensors (quantised, as the DAQ would report them), the force lookup, one
 multi-axis control step, the valve command held over the next sample.
 
@@ -29,11 +29,15 @@ from tensegrity_pneumatics.force_table import default_table
 from tensegrity_pneumatics.plant import Plant, PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
 
-__all__ = ['Scenario', 'SCENARIOS', 'run_scenario', 'ScenarioResult']
+__all__ = ['Scenario', 'SCENARIOS', 'run_scenario', 'ScenarioResult', 'ScenarioError']
 
 SAMPLE = 0.01
 DOFS = DOF_NAMES
 STRUCTURES = Path(__file__).resolve().parents[3] / 'config' / 'structures'
+
+
+class ScenarioError(RuntimeError):
+    """A scenario run that cannot go on (the model left its valid range)."""
 
 
 @dataclass(frozen=True)
@@ -126,15 +130,22 @@ def _demand(sc: Scenario, t: np.ndarray) -> np.ndarray:
     return np.stack(cols, axis=1)
 
 
-def run_scenario(sc: Scenario, duration: float | None = None, dt: float = 1e-4) -> ScenarioResult:
-    """Run one scenario offline and compute its metrics."""
+def run_scenario(sc: Scenario, duration: float | None = None, dt: float = 1e-4,
+                 plant_config: PlantConfig | None = None, noise_voltage: float = 0.0,
+                 seed: int = 0) -> ScenarioResult:
+    """Run one scenario offline and compute its metrics.
+
+    ``plant_config`` replaces the default plant settings (then ``dt`` is its own);
+    ``noise_voltage`` adds Gaussian noise [V] to every sensor voltage (seeded), for studies
+    of the model's sensitivity.
+    """
     T = duration or sc.duration
     n = int(round(T / SAMPLE))
     t = np.arange(n) * SAMPLE
     demand = _demand(sc, t)
-    plant = Plant(Structure.load(STRUCTURES / sc.structure), PlantConfig(dt=dt))
+    plant = Plant(Structure.load(STRUCTURES / sc.structure), plant_config or PlantConfig(dt=dt))
     a = plant.num_muscles
-    sensors = SensorModel(a)
+    sensors = SensorModel(a, noise_voltage, seed)
     estimator = ForceEstimator(default_table(), np.full(a, plant.cfg.muscle_zero_length))
     cfg = ControllerConfig(position_tolerance=sc.tolerance, force_tolerance=sc.force_tolerance)
     fb = np.zeros((n, 3))
@@ -145,7 +156,10 @@ def run_scenario(sc: Scenario, duration: float | None = None, dt: float = 1e-4) 
     u_log = np.zeros((n, a), dtype=np.int8)
     for i in range(n):
         _, p, d, _ = sensors.measure(plant.gauge_pressure(), plant.displacement())
-        f, _, _ = estimator.estimate(p, d)
+        f, _, problems = estimator.estimate(p, d)
+        if problems:      # the node would hold every valve; offline, the run is over
+            raise ScenarioError(f'{sc.name}: at t = {t[i]:.2f} s the simulated rig left the '
+                                f'sensors\' range ({"; ".join(problems)})')
         out = control_step(cfg, demand[i], [sc.force], d, f, p)
         fb[i], force[i], pressure[i], mforce[i], disp[i], u_log[i] = (
             out.position_feedback, out.force_feedback[0], p, f, d, out.u)
@@ -174,8 +188,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument('--json', action='store_true')
     p.add_argument('--plots', type=Path)
     p.add_argument('--duration', type=float)
+    p.add_argument('--noise', type=float, default=0.0,
+                   help='sensor noise, standard deviation [V] (1 mV = 25 um of displacement, 100 Pa)')
+    p.add_argument('--seed', type=int, default=0)
     args = p.parse_args(argv)
-    r = run_scenario(SCENARIOS[args.name], args.duration)
+    if args.noise < 0:
+        p.error('--noise must be >= 0')
+    try:
+        r = run_scenario(SCENARIOS[args.name], args.duration, noise_voltage=args.noise, seed=args.seed)
+    except ScenarioError as exc:
+        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
+        return 1
     if args.plots:
         r.plot(args.plots)
     print(json.dumps(r.metrics, indent=2) if args.json else
