@@ -16,7 +16,9 @@ NS = '/tensegrity'
 
 def _launch_lockstep(graph, repo, demand_args):
     common = ['--ros-args', '-r', f'__ns:={NS}']
+    # The first sample once the force lookup, the controller and the recorder subscribe.
     graph.launch(['plant', *common, '--params-file', f'{repo}/config/plant.yaml', '-p', 'mode:=lockstep',
+                  '-p', 'start_subscribers:=3',
                   '-p', f'structure_file:={repo}/config/structures/rig.yaml'], name='plant')
     graph.launch(['force_lookup', *common, '-p', 'use_sim_time:=true'], name='force_lookup')
     graph.launch(['controller', *common, '--params-file', f'{repo}/config/controller.yaml',
