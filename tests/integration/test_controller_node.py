@@ -40,7 +40,20 @@ class Rig:
         for pub in (self.sensors, self.forces, self.demand):
             self.ros.wait(lambda pub=pub: pub.get_subscription_count() > 0, 20, 'controller subscriptions')
         self.ros.wait_for_publisher(f'{NS}/valve/command')
-        self.ros.spin_for(0.3)
+        # This side seeing the controller's readers does not mean they see this side's
+        # writers yet (DDS matches each end on its own): a sample answered proves the
+        # sensor, force and command paths; the demand's is matched by the same time.
+        deadline = time.monotonic() + 20
+        while True:
+            stamp = self.sample()
+            self.ros.spin_for(0.2)
+            if any(c.header.stamp.sec == stamp for c in self.commands):
+                break
+            assert time.monotonic() < deadline, 'the controller never answered a sample'
+        self.ros.spin_for(0.5)
+        self.commands.clear()
+        self.arrivals.clear()
+        self.states.clear()
 
     def sample(self, displacement=(0, 0, 0, 0), force=(200.0,) * 4, send_force=True,
                status=(0,) * 8, flag=(0,) * 4):
@@ -127,6 +140,8 @@ def test_faults_hold_all_valves(rig):
         rig.sample(send_force=False)
     rig.ros.wait(lambda: any(s.holding and 'no force' in s.hold_reason for s in rig.states), 5,
                  'a hold for the missing force')
+    # The hold answers the sample that went without its force (stamped with it).
+    assert list(rig.answer(missing).command) == [0, 0, 0, 0]
     # Recovery.
     stamp = rig.sample()
     assert list(rig.answer(stamp).command) == [1, 1, -1, -1]

@@ -176,8 +176,9 @@ class ControllerNode(Node):
             return
         late = self.pairer.missing_force(self._stale_ns())
         if late is not None:
+            # The hold answers the sample left without a force (this one may still get its own).
             self.diagnostics.count('control', 'missing_forces')
-            self.hold(msg.header.stamp, f'no force for the sample stamped {late * 1e-9:.3f} s')
+            self.hold(Time(nanoseconds=late).to_msg(), f'no force for the sample stamped {late * 1e-9:.3f} s')
 
     def forces_callback(self, msg: MuscleForces) -> None:
         pair = self.pairer.add_force(_stamp_ns(msg), msg)
