@@ -143,3 +143,21 @@ def test_a_run_that_leaves_the_sensor_range_stops_with_a_clear_error():
     with pytest.raises(ScenarioError, match=r'at t = .* left the sensors\' range'):
         run_scenario(SCENARIOS['square10-b02'],
                      plant_config=PlantConfig(muscle_damping=0.0, member_damping_ratio=0.0))
+
+
+def test_compiled_valve_flow_matches_the_model_module():
+    # The plant's compiled valve flow is a second writing of (6.11)-(6.13): it must agree
+    # with tensegrity_pneumatics.valve_flow.mass_flow, choked and subsonic, both valves.
+    from tensegrity_pneumatics.parameters import load_parameters
+    from tensegrity_pneumatics.plant import _valve_flow
+    from tensegrity_pneumatics.valve_flow import mass_flow
+    p = load_parameters()
+    v = p.valve
+    for area in (v.supply_area, v.discharge_area):
+        for pu in np.linspace(1.2e5, 7e5, 13):
+            for pd in np.linspace(1.0e5, 7e5, 13):
+                expected = float(mass_flow(pu, pd, area, p))
+                got = _valve_flow(pu, pd, area, v.discharge_coefficient, v.mass_flow_parameter,
+                                  v.mass_flow_ratio, v.critical_pressure_ratio, p.heat_capacity_ratio,
+                                  p.temperature)
+                assert got == pytest.approx(expected, rel=1e-12, abs=1e-15)
