@@ -161,3 +161,14 @@ def test_compiled_valve_flow_matches_the_model_module():
                                   v.mass_flow_ratio, v.critical_pressure_ratio, p.heat_capacity_ratio,
                                   p.temperature)
                 assert got == pytest.approx(expected, rel=1e-12, abs=1e-15)
+
+
+def test_compiled_muscle_volume_matches_the_model_module():
+    from tensegrity_pneumatics.muscle import volume, volume_derivative
+    from tensegrity_pneumatics.parameters import load_parameters
+    from tensegrity_pneumatics.plant import _muscle_volume
+    m = load_parameters().muscle
+    for length in np.linspace(0.20, 0.29, 10):
+        vol, dvdl = _muscle_volume(length, m.volume_slope, m.volume_intercept)
+        assert vol == pytest.approx(float(volume(length, m)), rel=1e-12)
+        assert dvdl == pytest.approx(float(volume_derivative(length, m)), rel=1e-12)

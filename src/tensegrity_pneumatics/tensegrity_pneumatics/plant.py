@@ -80,6 +80,14 @@ def _mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _muscle_volume(length, b1, b0):
+    # Eqs. (6.14)-(6.15), compiled (muscle.volume, muscle.volume_derivative): the volume
+    # [m^3] and dV/dL [m^3/m] at ``length`` [m]; the polynomial is in cm.
+    Lc = length * 100.0
+    return np.pi * (b1 * Lc * Lc + b0) * Lc * 1e-6, np.pi * (3.0 * b1 * Lc * Lc + b0) * 1e-4
+
+
+@numba.njit(cache=True)
 def _valve_flow(pu, pd, area, cd, cm, ck, pcr, k, T):
     # Eqs. (6.11)-(6.13): from pu to pd (>= 0; zero when pd >= pu).
     if pu <= pd:
@@ -178,10 +186,7 @@ def _advance(X, V, free, Minv_free, conn, kind, rest, stiff, damp, g_force, musc
                     if f < 0.0:
                         f = 0.0
                     # Pneumatics of this muscle (6.1), (6.10), (6.14)-(6.15), cm units.
-                    Lc = Lm * 100.0
-                    re2 = b1 * Lc * Lc + b0
-                    vol = np.pi * re2 * Lc * 1e-6
-                    dvdl = np.pi * (3.0 * b1 * Lc * Lc + b0) * 1e-4
+                    vol, dvdl = _muscle_volume(Lm, b1, b0)
                     vdot = dvdl * Ldot
                     up = pu if line_on > 0.5 else ps
                     # (A valve less than 1e-9 open is closed: no flow to compute.)
