@@ -52,7 +52,7 @@ def main() -> int:
     node = rclpy.create_node('latency_bench')
     qos = QoSProfile(depth=100)
     # This node stands in for the DAQ node, so its loop topics are made the same way.
-    from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
+    from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
     sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
     demand = node.create_publisher(Demand, f'{ns}/demand', 10)
     sent: dict[int, float] = {}

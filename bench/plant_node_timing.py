@@ -46,7 +46,7 @@ def main() -> int:
                               start_new_session=True) for c in cmds]
     import rclpy
     from tensegrity_msgs.msg import MuscleSensors
-    from tensegrity_tools.loop_entities import loop_subscription
+    from tensegrity_tools.ros_loop_entities import loop_subscription
     rclpy.init()
     node = rclpy.create_node('plant_timing_bench')
     stamps, arrivals = [], []

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
-from tensegrity_tools.loop_entities import loop_publisher
+from tensegrity_tools.ros_loop_entities import loop_publisher
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN

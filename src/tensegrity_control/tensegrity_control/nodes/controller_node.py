@@ -22,7 +22,7 @@ from rclpy.time import Time
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, int8_field
-from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
 
 from tensegrity_control.multi_axis import (RIG_FORCE_LIMIT, RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT,

@@ -22,7 +22,7 @@ from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.srv import SetValves
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
-from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
 
 from tensegrity_daq.backend import BackendError, open_backend

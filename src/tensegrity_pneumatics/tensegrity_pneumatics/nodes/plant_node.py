@@ -30,7 +30,7 @@ from tensegrity_formfind.structure import Structure
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
-from tensegrity_tools.loop_entities import loop_publisher, loop_subscription
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
 from visualization_msgs.msg import Marker, MarkerArray
 from geometry_msgs.msg import Point

@@ -1,4 +1,5 @@
-"""Publishers and subscriptions for the sample-rate loop, without QoS event handlers.
+"""ROS adapter: publishers and subscriptions for the sample-rate loop, without QoS event
+handlers.
 
 rclpy gives every publisher and subscription two event handlers by default (incompatible
 QoS, incompatible type), each a waitable that the Python executor adds to its wait set
