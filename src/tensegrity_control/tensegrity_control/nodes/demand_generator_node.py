@@ -7,29 +7,25 @@ sine | ramp), ``amplitudes`` [m], ``periods`` [s], ``offsets`` [m], ``delays`` [
 """
 from __future__ import annotations
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from tensegrity_msgs.msg import Demand
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_parameters import read_only
 
 from tensegrity_control.demand_signal import DemandSignal, DofWave
-
-
-def _ro(text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, read_only=True)
 
 
 class DemandGeneratorNode(Node):
     def __init__(self):
         super().__init__('demand_generator')
-        kinds = self.declare_parameter('kinds', ['square', 'constant', 'constant'], _ro('per DOF')).value
+        kinds = self.declare_parameter('kinds', ['square', 'constant', 'constant'], read_only('per DOF')).value
         n = len(kinds)
-        amps = self.declare_parameter('amplitudes', [0.01] + [0.0] * (n - 1), _ro('[m]')).value
-        periods = self.declare_parameter('periods', [3.0] * n, _ro('[s]')).value
-        offsets = self.declare_parameter('offsets', [0.0] * n, _ro('[m]')).value
-        delays = self.declare_parameter('delays', [3.0] * n, _ro('[s]')).value
-        force = self.declare_parameter('force', [200.0], _ro('[N]')).value
-        rate = self.declare_parameter('rate', 50.0, _ro('[Hz]')).value
+        amps = self.declare_parameter('amplitudes', [0.01] + [0.0] * (n - 1), read_only('[m]')).value
+        periods = self.declare_parameter('periods', [3.0] * n, read_only('[s]')).value
+        offsets = self.declare_parameter('offsets', [0.0] * n, read_only('[m]')).value
+        delays = self.declare_parameter('delays', [3.0] * n, read_only('[s]')).value
+        force = self.declare_parameter('force', [200.0], read_only('[N]')).value
+        rate = self.declare_parameter('rate', 50.0, read_only('[Hz]')).value
         if not all(len(x) == n for x in (amps, periods, offsets, delays)):
             raise ValueError('kinds, amplitudes, periods, offsets and delays need one entry per DOF')
         if not rate > 0:

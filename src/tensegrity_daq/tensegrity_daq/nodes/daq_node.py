@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.srv import SetValves
@@ -24,6 +23,7 @@ from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporte
 from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_parameters import read_only
 
 from tensegrity_daq.backend import BackendError, open_backend
 from tensegrity_daq.calibration import Calibration
@@ -33,26 +33,22 @@ from tensegrity_daq.valve_safety import ValveState, valve_outputs
 PUBLISHER_CHECK_PERIOD = 0.1
 
 
-def _ro(text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, read_only=True)
-
-
 class DaqNode(Node):
     """Owns the board: samples in, valves out."""
 
     def __init__(self):
         super().__init__('daq')
-        self.backend_name = self.declare_parameter('backend', 'fake', _ro("'nidaqmx' or 'fake'")).value
-        board_file = self.declare_parameter('board_file', '', _ro('device, AI channels, DO lines (YAML)')).value
-        calibration_file = self.declare_parameter('calibration_file', '', _ro('calibration YAML (required)')).value
-        self.rate = self.declare_parameter('sample_rate', 100.0, _ro('sample rate [Hz]')).value
+        self.backend_name = self.declare_parameter('backend', 'fake', read_only("'nidaqmx' or 'fake'")).value
+        board_file = self.declare_parameter('board_file', '', read_only('device, AI channels, DO lines (YAML)')).value
+        calibration_file = self.declare_parameter('calibration_file', '', read_only('calibration YAML (required)')).value
+        self.rate = self.declare_parameter('sample_rate', 100.0, read_only('sample rate [Hz]')).value
         self.watchdog = self.declare_parameter('watchdog_timeout', 0.05,
-                                               _ro('no command for this long -> all valves closed [s]')).value
+                                               read_only('no command for this long -> all valves closed [s]')).value
         self.pressure_limit = self.declare_parameter('pressure_limit', 6.0e5,
-                                                     _ro('gauge pressure above which supply closes [Pa]')).value
-        self.manual = self.declare_parameter('manual_mode', False, _ro('valves only through set_valves')).value
-        fake_state = self.declare_parameter('fake_state_file', '', _ro('fake backend: voltages JSON')).value
-        fake_log = self.declare_parameter('fake_output_log', '', _ro('fake backend: output log')).value
+                                                     read_only('gauge pressure above which supply closes [Pa]')).value
+        self.manual = self.declare_parameter('manual_mode', False, read_only('valves only through set_valves')).value
+        fake_state = self.declare_parameter('fake_state_file', '', read_only('fake backend: voltages JSON')).value
+        fake_log = self.declare_parameter('fake_output_log', '', read_only('fake backend: output log')).value
         if not (self.rate > 0 and self.watchdog > 0 and self.pressure_limit > 0):
             raise ValueError('sample_rate, watchdog_timeout and pressure_limit must be > 0')
         self.calibration = Calibration.load(calibration_file)   # ValueError: refuse to start

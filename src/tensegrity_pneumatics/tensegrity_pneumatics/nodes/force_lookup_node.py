@@ -6,7 +6,6 @@ is flagged in the output and on ``/diagnostics`` and never turned into a force.
 """
 from __future__ import annotations
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from tensegrity_control.multi_axis import RIG_MID_STROKE_LENGTH
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -15,14 +14,10 @@ from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporte
 from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_parameters import read_only
 
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
-
-
-
-def _d(text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, read_only=True)
 
 
 class ForceLookupNode(Node):
@@ -31,16 +26,16 @@ class ForceLookupNode(Node):
     def __init__(self):
         super().__init__('force_lookup')
         table_file = self.declare_parameter(
-            'table_file', '', _d('force table CSV (empty: the packaged DMSP-20-290 table)')).value
-        num = self.declare_parameter('num_muscles', 4, _d('number of muscles')).value
+            'table_file', '', read_only('force table CSV (empty: the packaged DMSP-20-290 table)')).value
+        num = self.declare_parameter('num_muscles', 4, read_only('number of muscles')).value
         zero = self.declare_parameter('zero_lengths', [RIG_MID_STROKE_LENGTH] * num,
-                                      _d('length of each muscle at zero displacement [m]')).value
+                                      read_only('length of each muscle at zero displacement [m]')).value
         nominal = self.declare_parameter('nominal_length', 0.290,
-                                         _d('unpressurised muscle length [m]')).value
+                                         read_only('unpressurised muscle length [m]')).value
         p_range = self.declare_parameter('pressure_range', [-0.1e5, 10.1e5],
-                                         _d('valid gauge pressure [Pa]: low, high')).value
+                                         read_only('valid gauge pressure [Pa]: low, high')).value
         d_range = self.declare_parameter('displacement_range', [-0.0625, 0.0625],
-                                         _d('valid displacement [m]: low, high')).value
+                                         read_only('valid displacement [m]: low, high')).value
         table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
         if len(zero) != num:
             raise ValueError(f'zero_lengths has {len(zero)} entries for {num} muscles')

@@ -22,7 +22,6 @@ import threading
 import time
 
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
@@ -32,6 +31,7 @@ from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_parameters import read_only
 from visualization_msgs.msg import Marker, MarkerArray
 from geometry_msgs.msg import Point
 
@@ -47,27 +47,23 @@ LOCKSTEP_TICK_S = 0.01
 MARKER_PERIOD_S = 0.1
 
 
-def _ro(text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, read_only=True)
-
-
 class PlantNode(Node):
     """The simulated rig."""
 
     def __init__(self):
         super().__init__('plant')
         structure_file = self.declare_parameter('structure_file', 'config/structures/rig.yaml',
-                                                _ro('rig structure (form-finding YAML)')).value
-        pneumatics_file = self.declare_parameter('pneumatics_file', '', _ro('pneumatic parameters YAML')).value
-        table_file = self.declare_parameter('table_file', '', _ro('force table CSV')).value
-        self.rate = self.declare_parameter('sample_rate', 100.0, _ro('[Hz]')).value
-        self.mode = self.declare_parameter('mode', 'realtime', _ro('realtime | lockstep')).value
-        self.watchdog = self.declare_parameter('watchdog_timeout', 0.05, _ro('[s]')).value
-        noise = self.declare_parameter('noise_voltage', 0.0, _ro('sensor noise std [V]')).value
-        seed = self.declare_parameter('seed', 0, _ro('noise seed')).value
-        dt = self.declare_parameter('dt', 1e-4, _ro('integration step [s]')).value
+                                                read_only('rig structure (form-finding YAML)')).value
+        pneumatics_file = self.declare_parameter('pneumatics_file', '', read_only('pneumatic parameters YAML')).value
+        table_file = self.declare_parameter('table_file', '', read_only('force table CSV')).value
+        self.rate = self.declare_parameter('sample_rate', 100.0, read_only('[Hz]')).value
+        self.mode = self.declare_parameter('mode', 'realtime', read_only('realtime | lockstep')).value
+        self.watchdog = self.declare_parameter('watchdog_timeout', 0.05, read_only('[s]')).value
+        noise = self.declare_parameter('noise_voltage', 0.0, read_only('sensor noise std [V]')).value
+        seed = self.declare_parameter('seed', 0, read_only('noise seed')).value
+        dt = self.declare_parameter('dt', 1e-4, read_only('integration step [s]')).value
         self.start_subscribers = self.declare_parameter(
-            'start_subscribers', 0, _ro('lockstep: first sample once muscle/sensors has this many '
+            'start_subscribers', 0, read_only('lockstep: first sample once muscle/sensors has this many '
                                         'subscribers')).value
         if self.mode not in ('realtime', 'lockstep'):
             raise ValueError(f"mode must be 'realtime' or 'lockstep', got {self.mode!r}")
