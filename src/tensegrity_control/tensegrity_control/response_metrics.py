@@ -28,10 +28,15 @@ __all__ = ['response_metrics', 'steady_state_windows', 'fit_sine', 'DOF_NAMES']
 DOF_NAMES = ('bend', 'shear', 'twist')
 
 
+def _demand_changes(demand: np.ndarray) -> np.ndarray:
+    """Indices of the samples where the demand differs from the one before."""
+    return np.flatnonzero(np.any(np.abs(np.diff(demand, axis=0)) > 1e-12, axis=1)) + 1
+
+
 def steady_state_windows(demand: np.ndarray, fraction: float = 0.2,
                          min_length: int = 10) -> list[slice]:
     """The last ``fraction`` of every constant-demand segment longer than ``min_length``."""
-    changes = np.flatnonzero(np.any(np.abs(np.diff(demand, axis=0)) > 1e-12, axis=1)) + 1
+    changes = _demand_changes(demand)
     bounds = np.concatenate([[0], changes, [len(demand)]])
     return [slice(int(b - fraction * (b - a)), int(b)) for a, b in zip(bounds[:-1], bounds[1:])
             if b - a > min_length]
@@ -45,8 +50,7 @@ def fit_sine(t: np.ndarray, y: np.ndarray, omega: float) -> tuple[float, float]:
 
 
 def _is_piecewise_constant(demand: np.ndarray) -> bool:
-    changes = np.count_nonzero(np.any(np.abs(np.diff(demand, axis=0)) > 1e-12, axis=1))
-    return changes < 0.05 * len(demand)
+    return _demand_changes(demand).size < 0.05 * len(demand)
 
 
 def response_metrics(t: ArrayLike, demand: ArrayLike, feedback: ArrayLike, force: ArrayLike,

@@ -32,7 +32,6 @@ from tensegrity_pneumatics.sensor_model import SensorModel
 __all__ = ['Scenario', 'SCENARIOS', 'run_scenario', 'ScenarioResult', 'ScenarioError']
 
 SAMPLE = 0.01
-DOFS = DOF_NAMES
 STRUCTURES = Path(__file__).resolve().parents[3] / 'config' / 'structures'
 
 
@@ -99,7 +98,7 @@ class ScenarioResult:
         for k in range(3):
             ax[k].plot(self.t, self.demand[:, k] * 1e3, 'k--', label='demand')
             ax[k].plot(self.t, self.feedback[:, k] * 1e3, label='response')
-            ax[k].set_ylabel(f'{DOFS[k]} [mm]')
+            ax[k].set_ylabel(f'{DOF_NAMES[k]} [mm]')
         ax[0].legend()
         ax[3].plot(self.t, self.force)
         ax[3].axhline(self.scenario.force, color='k', ls='--')
