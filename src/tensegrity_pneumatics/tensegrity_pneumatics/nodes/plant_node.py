@@ -63,8 +63,8 @@ class PlantNode(Node):
         seed = self.declare_parameter('seed', 0, read_only('noise seed')).value
         dt = self.declare_parameter('dt', 1e-4, read_only('integration step [s]')).value
         self.start_subscribers = self.declare_parameter(
-            'start_subscribers', 0, read_only('lockstep: first sample once muscle/sensors has this many '
-                                        'subscribers')).value
+            'start_subscribers', 0,
+            read_only('lockstep: first sample once muscle/sensors has this many subscribers')).value
         if self.mode not in ('realtime', 'lockstep'):
             raise ValueError(f"mode must be 'realtime' or 'lockstep', got {self.mode!r}")
         if not (self.rate > 0 and self.watchdog > 0 and 0 < dt < 1.0 / self.rate):
