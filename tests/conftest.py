@@ -60,6 +60,14 @@ class RosSession:
     def wait_for_publisher(self, topic: str, timeout: float = 15.0) -> None:
         self.wait(lambda: self.node.count_publishers(topic) > 0, timeout, f'a publisher on {topic}')
 
+    def wait_for_service(self, client, timeout: float = 15.0, what: str = 'the service') -> None:
+        """Wait until ``client``'s service is ready, then a little longer: ready means the
+        request can reach the server, not yet that its reply can come back (DDS matches
+        each direction on its own; a reply sent too early is dropped by the server with
+        "failed to send response (timeout)")."""
+        self.wait(client.service_is_ready, timeout, what)
+        self.spin_for(1.0)
+
     def wait_for_subscriber(self, topic: str, timeout: float = 15.0) -> None:
         self.wait(lambda: self.node.count_subscribers(topic) > 0, timeout,
                   f'a subscriber on {topic}')

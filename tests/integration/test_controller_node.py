@@ -166,7 +166,7 @@ def test_stale_feedback_holds_within_three_samples(rig):
 def _set(ros, name, value: ParameterValue):
     client = ros.node.create_client(SetParameters, f'{NS}/controller/set_parameters')
     try:
-        ros.wait(client.service_is_ready, 10, 'set_parameters')
+        ros.wait_for_service(client, 10, 'set_parameters')
         future = client.call_async(SetParameters.Request(
             parameters=[ParameterMsg(name=name, value=value)]))
         ros.wait(future.done, 10, 'set_parameters reply')

@@ -166,7 +166,7 @@ def test_manual_mode_only_moves_through_the_service(ros, graph, tmp_path, repo):
     try:
         r.command([1, 1, 1, 1])
         assert not any(r.valves()[0])                        # topic ignored
-        ros.wait(client.service_is_ready, 10, 'set_valves')
+        ros.wait_for_service(client, 10, 'set_valves')
         future = client.call_async(SetValves.Request(command=[0, 1, 0, -1], duration=0.3))
         ros.wait(future.done, 5, 'set_valves reply')
         assert future.result().success

@@ -14,7 +14,7 @@ NS = '/ff_test'
 def service(ros, graph):
     graph.launch(['formfind_service', '--ros-args', '-r', f'__ns:={NS}'])
     client = ros.node.create_client(FormFind, f'{NS}/form_find')
-    ros.wait(client.service_is_ready, 20, 'form_find')
+    ros.wait_for_service(client, 20, 'form_find')
     yield client
     ros.node.destroy_client(client)
 

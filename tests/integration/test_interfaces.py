@@ -89,7 +89,7 @@ def test_form_find_service_across_processes(ros, graph):
     graph.launch(['formfind_service', '--ros-args', '-r', '__ns:=/tensegrity_test'])
     client = ros.node.create_client(FormFind, '/tensegrity_test/form_find')
     try:
-        ros.wait(client.service_is_ready, 20, 'the form_find service')
+        ros.wait_for_service(client, 20, 'the form_find service')
         good = FormFind.Request(structure_yaml=STRUCTURE)
         future = client.call_async(good)
         ros.wait(future.done, 20, 'the form_find response')
