@@ -31,6 +31,8 @@ from tensegrity_control.sample_pairing import SamplePairer
 from tensegrity_control.transforms import Transforms, rig_transforms
 
 _RIG = rig_transforms()
+#: How a hold for stale feedback starts its reason (controller/state, /diagnostics).
+_STALE_REASON = 'feedback older than'
 
 # name: (default, description, (min, max) or None)
 PARAMETERS = {
@@ -189,10 +191,12 @@ class ControllerNode(Node):
         if self.last_step_time is None:
             return
         age = (self.get_clock().now() - self.last_step_time).nanoseconds
-        if age > self._stale_ns() and not self.hold_reason:
+        # Stale feedback supersedes any other reason for holding (a missing force, say),
+        # so that it is reported, and the all-hold re-sent, once it happens.
+        if age > self._stale_ns() and not self.hold_reason.startswith(_STALE_REASON):
             self.diagnostics.count('control', 'stale_feedback')
             stamp = self.last_sensor_stamp
-            self.hold(stamp, f'feedback older than {self.values["stale_samples"]} samples '
+            self.hold(stamp, f'{_STALE_REASON} {self.values["stale_samples"]} samples '
                              f'({age * 1e-6:.0f} ms)')
 
     # --- control ------------------------------------------------------------------------
