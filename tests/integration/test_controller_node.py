@@ -17,18 +17,19 @@ NS = '/ctl_test'
 class Rig:
     """The controller's peers, played by the test process."""
 
-    def __init__(self, ros):
+    def __init__(self, ros, ns: str = NS):
         self.ros = ros
+        self.ns = ns
         node = ros.node
-        self.sensors = node.create_publisher(MuscleSensors, f'{NS}/muscle/sensors', 10)
-        self.forces = node.create_publisher(MuscleForces, f'{NS}/muscle/forces', 10)
-        self.demand = node.create_publisher(Demand, f'{NS}/demand', 10)
+        self.sensors = node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', 10)
+        self.forces = node.create_publisher(MuscleForces, f'{ns}/muscle/forces', 10)
+        self.demand = node.create_publisher(Demand, f'{ns}/demand', 10)
         self.commands: list[ValveCommand] = []
         self.states: list[ControllerState] = []
         self.arrivals: list[float] = []
-        self.subs = [node.create_subscription(ValveCommand, f'{NS}/valve/command',
+        self.subs = [node.create_subscription(ValveCommand, f'{ns}/valve/command',
                                               self.command_callback, 100),
-                     node.create_subscription(ControllerState, f'{NS}/controller/state',
+                     node.create_subscription(ControllerState, f'{ns}/controller/state',
                                               self.states.append, 100)]
         self.stamp = 1000
 
@@ -39,7 +40,7 @@ class Rig:
     def wait_connected(self):
         for pub in (self.sensors, self.forces, self.demand):
             self.ros.wait(lambda pub=pub: pub.get_subscription_count() > 0, 20, 'controller subscriptions')
-        self.ros.wait_for_publisher(f'{NS}/valve/command')
+        self.ros.wait_for_publisher(f'{self.ns}/valve/command')
         # This side seeing the controller's readers does not mean they see this side's
         # writers yet (DDS matches each end on its own): a sample answered proves the
         # sensor, force and command paths; the demand's is matched by the same time.
@@ -208,19 +209,18 @@ def test_sim_time_node_without_clock_still_stops_cleanly(ros, graph):
     # use_sim_time with no /clock publisher: ROS time stands still, yet SIGINT must be
     # acted on (the executor wakes on the steady clock) and the final all-hold go out.
     ns = NS + '_simtime'
-    commands = []
-    sub = ros.node.create_subscription(ValveCommand, f'{ns}/valve/command', commands.append, 10)
     proc = graph.launch(['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'use_sim_time:=true'],
                         name='controller_simtime')
+    rig = Rig(ros, ns)
     try:
-        ros.wait(lambda: 'a=4' in proc.log(), 20, 'the controller to start')
-        ros.wait_for_publisher(f'{ns}/valve/command')
-        ros.spin_for(0.5)
+        # An answered sample proves the command path: a final all-hold sent before the
+        # controller's writer matched this reader would be lost, not wrong.
+        rig.wait_connected()
         start = time.monotonic()
         proc.send_signal(signal.SIGINT)
         assert proc.popen.wait(timeout=5) == 0
         assert time.monotonic() - start < 2.0
-        ros.wait(lambda: commands, 5, 'the final all-hold command')
-        assert list(commands[-1].command) == [0, 0, 0, 0]
+        ros.wait(lambda: rig.commands, 5, 'the final all-hold command')
+        assert list(rig.commands[-1].command) == [0, 0, 0, 0]
     finally:
-        ros.node.destroy_subscription(sub)
+        rig.close()
