@@ -25,11 +25,28 @@ def lookup(ros, graph):
             ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100)]
     ros.wait(lambda: pub.get_subscription_count() > 0, 20, 'force_lookup subscribed')
     ros.wait_for_publisher(f'{NS}/muscle/forces')
-    ros.spin_for(0.3)
+    _prove_path(ros, pub, got)
     yield pub, got, diags
     ros.node.destroy_publisher(pub)
     for s in subs:
         ros.node.destroy_subscription(s)
+
+
+def _prove_path(ros, pub, got: list) -> None:
+    """Publish probe samples until one is answered, then forget them.
+
+    Each end of a DDS topic matches on its own: this side seeing the node's reader does
+    not mean the node's reader sees this writer (or its writer this reader) yet.
+    """
+    deadline = time.monotonic() + 20
+    probe = _sample(0)
+    probe.header.stamp.sec = 1
+    while not got:
+        assert time.monotonic() < deadline, 'force_lookup never answered a probe sample'
+        pub.publish(probe)
+        ros.spin_for(0.2)
+    ros.spin_for(0.3)
+    got.clear()
 
 
 def _sample(i, pressure=(3e5,) * 4, displacement=(0.0,) * 4):
