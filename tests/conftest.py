@@ -1,6 +1,7 @@
 """Shared fixtures. The ROS ones (``ros``, ``graph``) start real processes over real DDS."""
 from __future__ import annotations
 
+import itertools
 import os
 import sys
 from pathlib import Path
@@ -14,8 +15,12 @@ from ros_harness import Graph, unique_domain_id, wait_until  # noqa: E402
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / 'shared'
 
-# Every process of this test run, and this process, on one domain, on this host only.
-os.environ['ROS_DOMAIN_ID'] = str(unique_domain_id())
+# Every process of a test, and this process, on one domain, on this host only. Each test
+# takes the next domain: Fast DDS's shared-memory port numbers are per domain, so the
+# ports a SIGKILLed process left behind can never be taken by a later test's processes
+# (a process that takes such a port never receives from its peers: eProsima/Fast-DDS#4728).
+_DOMAINS = (1 + (unique_domain_id() + k) % 200 for k in itertools.count())
+os.environ['ROS_DOMAIN_ID'] = str(next(_DOMAINS))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 
@@ -36,10 +41,10 @@ def shared_reference() -> Path:
 class RosSession:
     """An rclpy node in the test process, with helpers that spin it while waiting."""
 
-    def __init__(self):
+    def __init__(self, domain_id: int):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
-        rclpy.init()
+        rclpy.init(domain_id=domain_id)
         self.rclpy = rclpy
         self.node = rclpy.create_node('pytest_probe')
         self.executor = SingleThreadedExecutor()
@@ -79,17 +84,25 @@ class RosSession:
 
 
 @pytest.fixture
-def ros():
-    # A participant per test. Fast DDS 2.14's shared-memory transport keeps, in a
-    # long-lived participant, the port of a peer that was SIGKILLed; a new process that
-    # later takes that port number then never receives from it (eProsima/Fast-DDS#4728).
-    session = RosSession()
+def ros_domain() -> int:
+    """This test's ROS_DOMAIN_ID (set in the environment the nodes inherit)."""
+    domain = next(_DOMAINS)
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    return domain
+
+
+@pytest.fixture
+def ros(ros_domain):
+    # A participant per test, on the test's own domain. Fast DDS 2.14's shared-memory
+    # transport keeps, in a long-lived participant, the port of a peer that was
+    # SIGKILLed (eProsima/Fast-DDS#4728).
+    session = RosSession(ros_domain)
     yield session
     session.close()
 
 
 @pytest.fixture
-def graph(tmp_path):
+def graph(tmp_path, ros_domain):
     """Launch node processes for one test; all are stopped (and checked gone) afterwards."""
     g = Graph(tmp_path, dict(os.environ))
     yield g

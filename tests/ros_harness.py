@@ -2,7 +2,7 @@
 
 Used by the integration tests (tests/integration/) through the fixtures in conftest.py.
 Every process is started in its own session (process group) with the test run's
-ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; ``stop`` sends SIGINT, then
+ROS_DOMAIN_ID (one per test) and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; ``stop`` sends SIGINT, then
 SIGKILL to the whole group, so that nothing is left running when a test fails.
 """
 from __future__ import annotations
@@ -20,7 +20,7 @@ STOP_TIMEOUT_S = 5.0
 
 
 def unique_domain_id() -> int:
-    """A ROS_DOMAIN_ID for this test run: from $TENSEGRITY_TEST_DOMAIN or the pid."""
+    """The first ROS_DOMAIN_ID of this test run: from $TENSEGRITY_TEST_DOMAIN or the pid."""
     fixed = os.environ.get('TENSEGRITY_TEST_DOMAIN')
     return int(fixed) if fixed else 20 + os.getpid() % 80
 
