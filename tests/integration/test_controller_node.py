@@ -164,6 +164,28 @@ def test_stale_feedback_holds_within_three_samples(rig):
                  'the stale-feedback reason in controller/state')
 
 
+def test_stale_feedback_reported_when_no_force_ever_came(ros, graph):
+    # A controller whose forces never arrive only ever holds (no control step at all);
+    # when the sensors then stop too, the stale-feedback hold must still come.
+    ns = NS + '_noforce'
+    graph.launch(['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'stale_samples:=3',
+                  '-p', 'sample_period:=0.01'], name='controller_noforce')
+    rig = Rig(ros, ns)
+    try:
+        ros.wait(lambda: rig.sensors.get_subscription_count() > 0, 20, 'controller subscriptions')
+        deadline = time.monotonic() + 20
+        while not any('no force' in s.hold_reason for s in rig.states):
+            assert time.monotonic() < deadline, 'no hold for the missing forces'
+            rig.sample(send_force=False)
+            ros.spin_for(0.01)
+        ros.wait(lambda: any('older than 3 samples' in s.hold_reason for s in rig.states), 2.0,
+                 'the stale-feedback reason after the sensors stopped')
+        stale = next(s for s in rig.states if 'older than' in s.hold_reason)
+        assert stale.holding and list(stale.u) == [0, 0, 0, 0]
+    finally:
+        rig.close()
+
+
 def _set(ros, name, value: ParameterValue):
     client = ros.node.create_client(SetParameters, f'{NS}/controller/set_parameters')
     try:

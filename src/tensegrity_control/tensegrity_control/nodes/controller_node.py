@@ -106,7 +106,7 @@ class ControllerNode(Node):
 
         self.demand: tuple[np.ndarray, np.ndarray] | None = None
         self.pairer: SamplePairer[MuscleSensors, MuscleForces] = SamplePairer()
-        self.last_step_time: Time | None = None
+        self.last_feedback_time: Time | None = None   # arrival of the last sensor sample
         self.last_sensor_stamp = None
         self.hold_reason = 'no demand yet'
         self.steps = 0
@@ -171,6 +171,7 @@ class ControllerNode(Node):
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
         stamp = _stamp_ns(msg)
+        self.last_feedback_time = self.get_clock().now()
         self.last_sensor_stamp = msg.header.stamp
         pair = self.pairer.add_sensor(stamp, msg)
         if pair:
@@ -188,9 +189,11 @@ class ControllerNode(Node):
             self.step(*pair)
 
     def watchdog_callback(self) -> None:
-        if self.last_step_time is None:
+        if self.last_feedback_time is None:
             return
-        age = (self.get_clock().now() - self.last_step_time).nanoseconds
+        # The age of the sensor stream, not of the last control step: a controller that
+        # has only held (its forces never came) must still notice the plant going away.
+        age = (self.get_clock().now() - self.last_feedback_time).nanoseconds
         # Stale feedback supersedes any other reason for holding (a missing force, say),
         # so that it is reported, and the all-hold re-sent, once it happens.
         if age > self._stale_ns() and not self.hold_reason.startswith(_STALE_REASON):
@@ -219,7 +222,6 @@ class ControllerNode(Node):
 
     def step(self, sensors: MuscleSensors, forces: MuscleForces) -> None:
         """One control step for a matched (sensor, force) pair."""
-        self.last_step_time = self.get_clock().now()
         fault = self._input_fault(sensors, forces)
         if fault:
             self.diagnostics.count('control', 'input_faults')
