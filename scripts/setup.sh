@@ -129,4 +129,9 @@ else
     log "workspace build up to date"
 fi
 echo "$MODE" > "$VENV/.tensegrity-mode"
+
+# --- 3. the compiled kernels -----------------------------------------------------------------
+# numba caches them beside the sources; compiled here, a node's first start only loads them.
+log "numba kernels: $( (source "$ROOT/scripts/env.sh" >/dev/null && \
+    python -m tensegrity_pneumatics.precompile "$ROOT/config/structures/rig.yaml") 2>&1 | tail -1)"
 log "done. In a new shell: source scripts/env.sh"

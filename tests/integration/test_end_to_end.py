@@ -58,14 +58,17 @@ def test_killed_plant_means_hold_then_resume(ros, graph, repo):
     graph.launch(['controller', *common, '--params-file', f'{repo}/config/controller.yaml'], name='controller')
     graph.launch(['demand_generator', *common, '-p', "kinds:=['constant', 'constant', 'constant']",
                   '-p', 'offsets:=[0.005, 0.0, 0.0]', '-p', 'delays:=[0.0, 0.0, 0.0]'], name='demand')
-    commands, arrivals, diags = [], [], []
+    commands, arrivals, diags, states = [], [], [], []
 
     def on_command(m):
         commands.append(m)
         arrivals.append(time.monotonic())
     subs = [ros.node.create_subscription(ValveCommand, f'{NS}/valve/command', on_command, 100),
-            ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100)]
+            ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100),
+            ros.node.create_subscription(ControllerState, f'{NS}/controller/state', states.append, 100)]
     try:
+        # Running means controlling (a command answers each sample, a hold too).
+        ros.wait(lambda: any(not s.holding for s in states), 60, 'the graph controlling')
         ros.wait(lambda: len(commands) > 100, 60, 'the graph running')
         plant.send_signal(signal.SIGKILL)
         killed = time.monotonic()
@@ -79,10 +82,8 @@ def test_killed_plant_means_hold_then_resume(ros, graph, repo):
         graph.launch(['plant', *common, '-p', f'structure_file:={repo}/config/structures/rig.yaml'],
                      name='plant_again')
         ros.wait(lambda: len(commands) > n + 50, 60, 'commands again after the restart')
-        states = []
-        sub = ros.node.create_subscription(ControllerState, f'{NS}/controller/state', states.append, 100)
-        ros.wait(lambda: any(not s.holding for s in states), 20, 'control resumed')
-        ros.node.destroy_subscription(sub)
+        m = len(states)
+        ros.wait(lambda: any(not s.holding for s in states[m:]), 20, 'control resumed')
     finally:
         for s in subs:
             ros.node.destroy_subscription(s)

@@ -40,6 +40,10 @@ class ForceLookupNode(Node):
         if len(zero) != num:
             raise ValueError(f'zero_lengths has {len(zero)} entries for {num} muscles')
         self.estimator = ForceEstimator(table, zero, nominal, tuple(p_range), tuple(d_range))
+        # Load (or compile) the lookup kernel before subscribing: 0.5 s from numba's cache,
+        # seconds when it compiles. On the first sample instead, the controller would hold
+        # for the missing forces of every sample meanwhile.
+        self.estimator.estimate([0.0] * num, [0.0] * num)
         self.diagnostics = DiagnosticsReporter(self)
         self.diagnostics.set('lookup', OK, 'ok')
         # Keep every sample: reliable KEEP_ALL, so that a busy moment applies back-pressure

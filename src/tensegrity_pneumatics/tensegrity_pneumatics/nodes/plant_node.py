@@ -75,6 +75,9 @@ class PlantNode(Node):
         cfg = PlantConfig(dt=dt, pneumatics=load_parameters(pneumatics_file or None),
                           table=ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE))
         self.plant = Plant(Structure.load(structure_file), cfg)
+        # Load (or compile) the integrator now, not in the first sample period.
+        self.plant.advance(np.zeros(self.plant.num_muscles, dtype=int), 0.0)
+        self.plant.reset()
         self.sensors = SensorModel(self.plant.num_muscles, noise, seed)
         self.period = 1.0 / self.rate
         self.lock = threading.Lock()

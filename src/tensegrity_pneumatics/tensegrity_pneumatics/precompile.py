@@ -1,0 +1,43 @@
+"""Compile the numba kernels into their on-disk cache: ``python -m tensegrity_pneumatics.precompile``.
+
+``scripts/setup.sh`` runs it, so that the first start of the force lookup node or the
+simulated plant loads its kernels from the cache (about 0.5 s) instead of compiling them
+(tens of seconds on a loaded machine). With the cache up to date it takes about 2 s.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tensegrity_formfind.structure import Structure
+from tensegrity_pneumatics.force_table import default_table
+from tensegrity_pneumatics.plant import Plant
+
+#: The rig's structure file, beside the packages in a source checkout.
+RIG_FILE = Path(__file__).resolve().parents[3] / 'config' / 'structures' / 'rig.yaml'
+
+
+def precompile(structure_file: Path = RIG_FILE) -> float:
+    """Run every compiled kernel once; returns the seconds it took."""
+    start = time.perf_counter()
+    default_table().lookup([1e5, 2e5], [0.0, 0.1])
+    plant = Plant(Structure.load(structure_file))
+    plant.advance(np.zeros(plant.num_muscles, dtype=int), 0.01)
+    return time.perf_counter() - start
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    path = Path(args[0]) if args else RIG_FILE
+    if not path.is_file():
+        print(f'precompile: structure file {path} not found', file=sys.stderr)
+        return 2
+    print(f'numba kernels ready in {precompile(path):.1f} s')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
