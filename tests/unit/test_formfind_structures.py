@@ -135,6 +135,24 @@ def test_rig_counts_and_stable_neutral(repo):
     np.testing.assert_allclose(centre[~rig.compressive], 0.5668, atol=1e-3)
 
 
+def test_rig_scale_thesis_example_counts_and_stable_neutral(repo):
+    # The example's topology (12 nodes, 13 struts, 20 tensile members, 4 actuated in the
+    # middle cell) at the rig's scale: the same counts as thesis_example.yaml.
+    big, example = load(repo, 'rig_three_cell'), load(repo, 'thesis_example')
+    for s in (big, example):
+        assert (s.num_nodes, int(s.compressive.sum()), int((~s.compressive).sum()),
+                int((s.kinds == 'actuated').sum())) == (12, 13, 20, 4)
+    def actuated(s):
+        return sorted(lab for lab, kind in zip(s.member_labels, s.kinds) if kind == 'actuated')
+    assert actuated(big) == actuated(example) == ['A1C2', 'B1C2', 'C1A2', 'C1B2']
+    free = replace(big, fixed=np.zeros_like(big.fixed))
+    assert equilibrium_counts(free).mechanisms == 0
+    r = form_find(big)
+    assert r.converged and not r.wrong_sense.any() and stiffness_eigenvalues(r).stable
+    muscles = r.forces[big.kinds == 'actuated']
+    np.testing.assert_allclose(muscles, 200.0, rtol=0.05)     # about the force demand
+
+
 def test_node_twisting_when_struts_dominate_3_7(repo):
     """Finite nodes: struts' joints further out than the cables' relative to their forces
     give negative angular geometric stiffness (node twisting); cables dominating is stable."""

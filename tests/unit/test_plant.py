@@ -68,6 +68,19 @@ def test_closed_loop_square_wave_meets_the_thesis_figures(square10):
     assert square10.feedback[i, 0] == pytest.approx(-0.010, abs=0.5e-3)
 
 
+@pytest.mark.parametrize('name, nodes', [('onecell-square10-b02', 6), ('example-square10-b04', 12)])
+def test_variants_track_the_square_wave(repo, name, nodes):
+    # The one-cell rig (thesis 7.2) and the thesis example at rig scale (3 cells, the
+    # muscles in the middle one): the same controller, other structures.
+    scenario = SCENARIOS[name]
+    assert Structure.load(repo / 'config' / 'structures' / scenario.structure).num_nodes == nodes
+    r = run_scenario(scenario, duration=9.0)
+    m = r.metrics
+    assert not m['limit_cycle'] and m['force_error_N'] < 10.0
+    assert all(e < 0.4 for e in m['steady_state_error_mm'].values())
+    assert r.feedback[int(5.9 / 0.01), 0] == pytest.approx(-0.010, abs=0.5e-3)
+
+
 def test_sine_tracking(rig):
     r = run_scenario(SCENARIOS['sine10'], duration=9.0)
     s = r.metrics['sine']['bend']

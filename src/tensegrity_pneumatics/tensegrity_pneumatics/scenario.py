@@ -73,6 +73,11 @@ SCENARIOS = {
                                           ('sine', 0.010, 3.0)), 150.0, 0.4e-3),
     'onecell-square10-b02': Scenario('onecell-square10-b02', _per_dof('square', 0.010, 3.0, 0),
                                      200.0, 0.2e-3, structure='rig_one_cell.yaml'),
+    # The thesis example (three cells, muscles in the middle one) at rig scale.
+    'example-square10-b04': Scenario('example-square10-b04', _per_dof('square', 0.010, 3.0, 0),
+                                     200.0, 0.4e-3, structure='rig_three_cell.yaml'),
+    'example-sine10': Scenario('example-sine10', _per_dof('sine', 0.010, 3.0, 0), 200.0, 0.4e-3,
+                               structure='rig_three_cell.yaml'),
 }
 
 
