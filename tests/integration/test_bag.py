@@ -95,7 +95,7 @@ def test_play_republishes_with_timing(ros, graph, tmp_path):
     sub = ros.node.create_subscription(Demand, '/replayed', cb, 100)
     try:
         graph.launch(['tensegrity-bag', 'play', str(out), '--remap', f'{topic}:=/replayed',
-                      '--wait-subscribers', '20', '--delay', '0.5'], name='player')
+                      '--wait-subscribers', '20', '--delay', '1.0'], name='player')
         from tensegrity_tools.bag import read_bag
         recorded = list(read_bag(out))
         assert len(recorded) >= 45

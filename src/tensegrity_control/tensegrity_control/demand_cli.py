@@ -58,15 +58,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'tensegrity-demand: {exc}', file=sys.stderr)
         return 2
     import rclpy
+    from rclpy.duration import Duration
+    from rclpy.executors import ExternalShutdownException
     from tensegrity_msgs.msg import Demand
-    rclpy.init()
+    rclpy.init(args=['tensegrity-demand'])   # not sys.argv (rcl parses A:=B there)
     node = rclpy.create_node('tensegrity_demand_cli')
     pub = node.create_publisher(Demand, args.topic, 10)
-    deadline = time.monotonic() + 10
-    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-        rclpy.spin_once(node, timeout_sec=0.05)
-    start = time.monotonic()
     try:
+        deadline = time.monotonic() + 10
+        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        start = time.monotonic()
         while True:
             t = time.monotonic() - start
             position, force = signal_.at(t)
@@ -76,10 +78,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             if args.once or (args.duration and t >= args.duration):
                 break
             rclpy.spin_once(node, timeout_sec=1.0 / args.rate)
-        end = time.monotonic() + 0.3
-        while time.monotonic() < end:
-            rclpy.spin_once(node, timeout_sec=0.05)
-    except KeyboardInterrupt:
+        # A subscriber that matched late gets the last demand re-sent: wait for its ack.
+        pub.wait_for_all_acked(Duration(seconds=2.0))
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         node.destroy_node()

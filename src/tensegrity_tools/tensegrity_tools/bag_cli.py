@@ -2,6 +2,7 @@
 
     tensegrity-bag record [-o DIR] [TOPICS...]     # default: /tensegrity/* and /diagnostics
     tensegrity-bag play BAG [--rate R] [--start S] [--loop] [--topics T ...] [--remap A:=B] [--clock]
+                        [--delay S] [--wait-subscribers S] [--ack-timeout S]
     tensegrity-bag info BAG
 
 Recording uses raw (serialized) subscriptions, so messages are stored byte for byte.
@@ -23,6 +24,18 @@ from tensegrity_tools.messages import import_type
 
 DEFAULT_PREFIXES = ('/tensegrity/', '/diagnostics')
 DISCOVERY_PERIOD_S = 0.5
+_ROS_ARGV = ['tensegrity-bag']
+
+
+def _wait_acked(publishers, timeout: float) -> None:
+    """Before the player's writers go away: wait until every reliable reader has
+    acknowledged every sample (one that matched late gets its first samples re-sent
+    after the next heartbeat, up to 3 s later with Fast DDS's defaults)."""
+    from rclpy.duration import Duration
+    for pub in publishers:
+        if timeout > 0 and not pub.wait_for_all_acked(Duration(nanoseconds=int(timeout * 1e9))):
+            print(f'tensegrity-bag: {pub.topic_name}: not every sample acknowledged within '
+                  f'{timeout:g} s', file=sys.stderr)
 
 
 def _wanted(topic: str, explicit: list[str]) -> bool:
@@ -43,7 +56,8 @@ def cmd_record(args) -> int:
     stop = []
     for s in (signal.SIGINT, signal.SIGTERM):
         signal.signal(s, lambda *_: stop.append(True))
-    rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    # (only the program name: rcl would read a topic argument like A:=B as a remap rule)
+    rclpy.init(args=_ROS_ARGV, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     node = rclpy.create_node('tensegrity_bag_recorder')
     subs = {}
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -139,7 +153,7 @@ def cmd_play(args) -> int:
     if args.rate <= 0:
         print('tensegrity-bag: --rate must be > 0', file=sys.stderr)
         return 2
-    rclpy.init()
+    rclpy.init(args=_ROS_ARGV)   # not sys.argv: rcl would take --remap's A:=B as its own
     node = rclpy.create_node('tensegrity_bag_player')
     pubs = {}
     for m in messages:
@@ -169,6 +183,7 @@ def cmd_play(args) -> int:
                 pubs[m.topic].publish(m.data)
             if not args.loop:
                 break
+        _wait_acked(pubs.values(), args.ack_timeout)
     except KeyboardInterrupt:
         pass
     finally:
@@ -199,6 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument('--delay', type=float, default=0.5, help='wait S seconds before playing')
     pl.add_argument('--wait-subscribers', type=float, default=0.0,
                     help='first wait up to S seconds for a subscriber on every topic')
+    pl.add_argument('--ack-timeout', type=float, default=5.0,
+                    help='at the end wait up to S seconds until reliable subscribers have '
+                         'acknowledged every message (0: do not wait)')
     pl.set_defaults(func=cmd_play)
     return p
 

@@ -172,7 +172,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    rclpy.init()
+    rclpy.init(args=['tensegrity-topic'])   # not sys.argv: rcl parses A:=B there
     node = rclpy.create_node('tensegrity_topic_cli', start_parameter_services=False)
     try:
         return args.func(node, args)
