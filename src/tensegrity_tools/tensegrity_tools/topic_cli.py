@@ -109,8 +109,10 @@ def cmd_pub(node: Any, args: argparse.Namespace) -> int:
         end = time.monotonic() + 1.0 / args.rate if args.rate > 0 else time.monotonic()
         while time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=max(0.0, end - time.monotonic()))
-    # Give reliable delivery a moment before the process (and its writer) goes away.
-    _spin_until(node, lambda: False, 0.3)
+    # Before the writer goes away: a reliable subscriber that matched late gets the
+    # messages re-sent after the next heartbeat; wait (a little) for its acknowledgement.
+    from rclpy.duration import Duration
+    pub.wait_for_all_acked(Duration(seconds=2.0))
     print(f'published {sent} message(s) on {args.topic}', file=sys.stderr)
     return 0
 
