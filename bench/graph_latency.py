@@ -3,9 +3,12 @@
 Starts ``force_lookup`` and ``controller`` as their own processes (on a private domain),
 publishes MuscleSensors at the given rate, and times each ValveCommand by the stamp of
 the sample it answers. Prints p50/p99 and the number of samples left unanswered.
+Then the same for a baseline in the same run: the same topology of bare rclpy relays
+(``bench/relay_node.py``: no computation), and the ratio of the two; what the baseline
+takes is rclpy, its executor and Fast DDS on this machine at this moment.
 
     python bench/graph_latency.py --rate 100 --seconds 30
-    python bench/graph_latency.py --rate 1000 --seconds 30
+    python bench/graph_latency.py --rate 1000 --seconds 30 --no-baseline
 """
 from __future__ import annotations
 
@@ -19,22 +22,17 @@ import time
 import numpy as np
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument('--rate', type=float, default=100.0)
-    ap.add_argument('--seconds', type=float, default=20.0)
-    ap.add_argument('--domain', type=int, default=90)
-    ap.add_argument('--warmup', type=float, default=2.0,
-                    help='seconds of samples sent first and counted apart [s]')
-    ap.add_argument('--profile', metavar='DIR',
-                    help='run the nodes under cProfile, writing DIR/<node>.prof')
-    ap.add_argument('--lookup-only', action='store_true',
-                    help='time sensor sample -> muscle/forces of the force_lookup node alone')
-    args = ap.parse_args()
-    os.environ['ROS_DOMAIN_ID'] = str(args.domain)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    ns = '/bench'
-    procs = []
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def launch(argvs: list[list[str]]) -> list[subprocess.Popen]:
+    return [subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             start_new_session=True) for argv in argvs]
+
+
+def graph_commands(args, ns: str) -> list[list[str]]:
+    """The real nodes' command lines (optionally under cProfile)."""
+    argvs = []
     for exe in ('force_lookup',) if args.lookup_only else ('force_lookup', 'controller'):
         argv = [exe, '--ros-args', '-r', f'__ns:={ns}']
         if exe == 'controller':
@@ -43,49 +41,60 @@ def main() -> int:
             os.makedirs(args.profile, exist_ok=True)
             argv = [sys.executable, '-m', 'cProfile', '-o', f'{args.profile}/{exe}.prof',
                     shutil.which(exe), *argv[1:]]
-        procs.append(subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                      start_new_session=True))
+        argvs.append(argv)
+    return argvs
+
+
+def baseline_commands(args, ns: str) -> list[list[str]]:
+    roles = ('lookup',) if args.lookup_only else ('lookup', 'controller')
+    return [[sys.executable, os.path.join(HERE, 'relay_node.py'), role, ns] for role in roles]
+
+
+def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
+    """Start the processes, stream samples at the rate, time each answer by its stamp."""
+    import threading
+
     import rclpy
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile
     from tensegrity_msgs.msg import Demand, MuscleForces, MuscleSensors, ValveCommand
-    rclpy.init()
-    node = rclpy.create_node('latency_bench')
-    qos = QoSProfile(depth=100)
     # This node stands in for the DAQ node, so its loop topics are made the same way.
     from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+    procs = launch(argvs)
+    node = rclpy.create_node('latency_bench_' + ns.strip('/'))
+    qos = QoSProfile(depth=100)
     sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
     demand = node.create_publisher(Demand, f'{ns}/demand', 10)
     sent: dict[int, float] = {}
     forces_seen: set[int] = set()
     latency: list[float] = []
 
-    def on_command(msg: ValveCommand) -> None:
-        key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        if key in sent:
-            latency.append(time.perf_counter() - sent.pop(key))
+    def key(msg) -> int:
+        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+    def on_answer(msg) -> None:
+        if key(msg) in sent:
+            latency.append(time.perf_counter() - sent.pop(key(msg)))
 
     if args.lookup_only:
-        loop_subscription(node, MuscleForces, f'{ns}/muscle/forces', on_command, qos)
+        loop_subscription(node, MuscleForces, f'{ns}/muscle/forces', on_answer, qos)
     else:
-        loop_subscription(node, ValveCommand, f'{ns}/valve/command', on_command, qos)
+        loop_subscription(node, ValveCommand, f'{ns}/valve/command', on_answer, qos)
         # To tell, for a sample left unanswered, whether its force reached the graph.
         loop_subscription(node, MuscleForces, f'{ns}/muscle/forces',
-                          lambda m: forces_seen.add(m.header.stamp.sec * 1_000_000_000
-                                                    + m.header.stamp.nanosec), qos)
+                          lambda m: forces_seen.add(key(m)), qos)
     deadline = time.monotonic() + 30
     out_topic = f'{ns}/muscle/forces' if args.lookup_only else f'{ns}/valve/command'
-    while time.monotonic() < deadline and (sensors.get_subscription_count() < (1 if args.lookup_only else 2)
-                                           or (demand.get_subscription_count() < 1 and not args.lookup_only)
+    readers = 1 if args.lookup_only else 2
+    while time.monotonic() < deadline and (sensors.get_subscription_count() < readers
+                                           or (wants_demand and demand.get_subscription_count() < 1)
                                            or node.count_publishers(out_topic) < 1):
         rclpy.spin_once(node, timeout_sec=0.05)
     for _ in range(20):
         demand.publish(Demand(position=[0.0, 0.0, 0.0], force=[200.0]))
         rclpy.spin_once(node, timeout_sec=0.05)
     period = 1.0 / args.rate
-    n = int(args.seconds * args.rate)
     # Receive in an executor thread (as a node would), publish from this one.
-    import threading
-    from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
@@ -96,6 +105,7 @@ def main() -> int:
     def stream(count: int) -> int:
         """Publish ``count`` samples at the rate; returns the first one's stamp [ns]."""
         start = time.perf_counter()
+        first = 0
         for i in range(count):
             delay = start + i * period - time.perf_counter()
             if delay > 0:
@@ -116,24 +126,60 @@ def main() -> int:
     warmup_unanswered = len(sent)
     sent.clear()
     latency.clear()
-    first_stamp = stream(n)
+    first_stamp = stream(int(args.seconds * args.rate))
     time.sleep(1.0)
-    executor.shutdown(timeout_sec=1.0)
+    executor.shutdown(timeout_sec=5.0)
+    spinner.join(timeout=5.0)     # before the node goes away under it
     for p in procs:
         p.terminate()
     for p in procs:
         p.wait(timeout=10)
-    lat = np.array(latency) * 1e3
-    print(f'rate {args.rate:g} Hz, {n} samples: latency p50 {np.median(lat):.2f} ms, '
-          f'p99 {np.percentile(lat, 99):.2f} ms, max {lat.max():.2f} ms; '
-          f'unanswered {len(sent)} (warm-up: {warmup_unanswered} of {int(args.warmup * args.rate)})')
-    if sent and not args.lookup_only:
-        numbers = sorted(round((k - first_stamp) / (period * 1e9)) for k in sent)
-        print(f'  unanswered: {sum(k in forces_seen for k in sent)} had their force; '
-              f'sample numbers {numbers[:20]}')
     node.destroy_node()
+    unanswered = sorted(round((k - first_stamp) / (period * 1e9)) for k in sent)
+    return {'latency_ms': np.array(latency) * 1e3, 'unanswered': unanswered,
+            'unanswered_with_force': sum(k in forces_seen for k in sent),
+            'warmup_unanswered': warmup_unanswered}
+
+
+def report(name: str, r: dict, args) -> None:
+    lat = r['latency_ms']
+    print(f'{name}: rate {args.rate:g} Hz, {int(args.seconds * args.rate)} samples: latency '
+          f'p50 {np.median(lat):.2f} ms, p99 {np.percentile(lat, 99):.2f} ms, max {lat.max():.2f} ms; '
+          f'unanswered {len(r["unanswered"])} '
+          f'(warm-up: {r["warmup_unanswered"]} of {int(args.warmup * args.rate)})')
+    if r['unanswered'] and not args.lookup_only:
+        print(f'  unanswered: {r["unanswered_with_force"]} had their force; '
+              f'sample numbers {r["unanswered"][:20]}')
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--rate', type=float, default=100.0)
+    ap.add_argument('--seconds', type=float, default=20.0)
+    ap.add_argument('--domain', type=int, default=90)
+    ap.add_argument('--warmup', type=float, default=2.0,
+                    help='seconds of samples sent first and counted apart [s]')
+    ap.add_argument('--profile', metavar='DIR',
+                    help='run the nodes under cProfile, writing DIR/<node>.prof')
+    ap.add_argument('--lookup-only', action='store_true',
+                    help='time sensor sample -> muscle/forces of the force_lookup node alone')
+    ap.add_argument('--no-baseline', action='store_true',
+                    help='skip the baseline of bare rclpy relays')
+    args = ap.parse_args()
+    os.environ['ROS_DOMAIN_ID'] = str(args.domain)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    import rclpy
+    rclpy.init(args=[sys.argv[0]])
+    graph = measure(args, '/bench', graph_commands(args, '/bench'), wants_demand=not args.lookup_only)
+    report('graph', graph, args)
+    if not args.no_baseline:
+        base = measure(args, '/baseline', baseline_commands(args, '/baseline'), wants_demand=False)
+        report('baseline (bare rclpy relays)', base, args)
+        g, b = graph['latency_ms'], base['latency_ms']
+        print(f'graph / baseline: p50 {np.median(g) / np.median(b):.2f}x, '
+              f'p99 {np.percentile(g, 99) / np.percentile(b, 99):.2f}x')
     rclpy.shutdown()
-    return 0 if not sent else 1
+    return 0 if not graph['unanswered'] else 1
 
 
 if __name__ == '__main__':
