@@ -2,7 +2,8 @@
 
 ``scripts/setup.sh`` runs it, so that the first start of the force lookup node or the
 simulated plant loads its kernels from the cache (about 0.5 s) instead of compiling them
-(tens of seconds on a loaded machine). With the cache up to date it takes about 2 s.
+(5 s on an idle core here, several times that with the graph's processes starting at
+once). With the cache up to date it takes 0.4 s (2 s with the imports).
 """
 from __future__ import annotations
 
