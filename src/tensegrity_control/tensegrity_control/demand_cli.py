@@ -58,9 +58,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'tensegrity-demand: {exc}', file=sys.stderr)
         return 2
     import rclpy
-    from rclpy.duration import Duration
     from rclpy.executors import ExternalShutdownException
     from tensegrity_msgs.msg import Demand
+    from tensegrity_tools.ros_delivery import wait_acknowledged
     rclpy.init(args=['tensegrity-demand'])   # not sys.argv (rcl parses A:=B there)
     node = rclpy.create_node('tensegrity_demand_cli')
     pub = node.create_publisher(Demand, args.topic, 10)
@@ -78,8 +78,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if args.once or (args.duration and t >= args.duration):
                 break
             rclpy.spin_once(node, timeout_sec=1.0 / args.rate)
-        # A subscriber that matched late gets the last demand re-sent: wait for its ack.
-        pub.wait_for_all_acked(Duration(seconds=2.0))
+        wait_acknowledged([pub], 2.0)   # before the writer goes away
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -27,17 +27,6 @@ DISCOVERY_PERIOD_S = 0.5
 _ROS_ARGV = ['tensegrity-bag']
 
 
-def _wait_acked(publishers, timeout: float) -> None:
-    """Before the player's writers go away: wait until every reliable reader has
-    acknowledged every sample (one that matched late gets its first samples re-sent
-    after the next heartbeat, up to 3 s later with Fast DDS's defaults)."""
-    from rclpy.duration import Duration
-    for pub in publishers:
-        if timeout > 0 and not pub.wait_for_all_acked(Duration(nanoseconds=int(timeout * 1e9))):
-            print(f'tensegrity-bag: {pub.topic_name}: not every sample acknowledged within '
-                  f'{timeout:g} s', file=sys.stderr)
-
-
 def _wanted(topic: str, explicit: list[str]) -> bool:
     if explicit:
         return topic in explicit
@@ -183,7 +172,10 @@ def cmd_play(args) -> int:
                 pubs[m.topic].publish(m.data)
             if not args.loop:
                 break
-        _wait_acked(pubs.values(), args.ack_timeout)
+        from tensegrity_tools.ros_delivery import wait_acknowledged
+        for topic in wait_acknowledged(pubs.values(), args.ack_timeout):
+            print(f'tensegrity-bag: {topic}: not every message acknowledged within '
+                  f'{args.ack_timeout:g} s', file=sys.stderr)
     except KeyboardInterrupt:
         pass
     finally:

@@ -109,10 +109,8 @@ def cmd_pub(node: Any, args: argparse.Namespace) -> int:
         end = time.monotonic() + 1.0 / args.rate if args.rate > 0 else time.monotonic()
         while time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=max(0.0, end - time.monotonic()))
-    # Before the writer goes away: a reliable subscriber that matched late gets the
-    # messages re-sent after the next heartbeat; wait (a little) for its acknowledgement.
-    from rclpy.duration import Duration
-    pub.wait_for_all_acked(Duration(seconds=2.0))
+    from tensegrity_tools.ros_delivery import wait_acknowledged
+    wait_acknowledged([pub], 2.0)   # before the writer goes away
     print(f'published {sent} message(s) on {args.topic}', file=sys.stderr)
     return 0
 
