@@ -20,7 +20,7 @@ import numpy as np
 
 from tensegrity_tools.bag import BagError, BagInfo, read_bag
 
-from tensegrity_control.response_metrics import DOF_NAMES as DOFS, response_metrics
+from tensegrity_control.response_metrics import DOF_NAMES, response_metrics
 
 
 def _decode(bag: Path, topics: list[str]):
@@ -80,7 +80,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for k in range(min(3, demand.shape[1])):
         ax[k].plot(t, demand[:, k] * 1e3, 'k--', label='demand')
         ax[k].plot(t, feedback[:, k] * 1e3, label='feedback')
-        ax[k].set_ylabel(f'{DOFS[k]} [mm]')
+        ax[k].set_ylabel(f'{DOF_NAMES[k]} [mm]')
     ax[0].legend()
     ax[3].plot(t, force)
     ax[3].plot(t, force_demand, 'k--')
