@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench_graph import host_only_domain
+
 
 def run(rate: float, seconds: float, repo: Path) -> None:
     import rclpy
@@ -82,8 +84,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument('--seconds', type=float, default=10.0)
     args = ap.parse_args()
-    os.environ.setdefault('ROS_DOMAIN_ID', '91')
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    host_only_domain(int(os.environ.get('ROS_DOMAIN_ID', 91)))
     import rclpy
     rclpy.init()
     repo = Path(__file__).resolve().parents[1]

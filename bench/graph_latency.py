@@ -15,19 +15,12 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
-import subprocess
 import sys
 import time
 
 import numpy as np
 
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-
-
-def launch(argvs: list[list[str]]) -> list[subprocess.Popen]:
-    return [subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                             start_new_session=True) for argv in argvs]
+from bench_graph import REPO, host_only_domain, launch, stop
 
 
 def graph_commands(args, ns: str) -> list[list[str]]:
@@ -47,7 +40,7 @@ def graph_commands(args, ns: str) -> list[list[str]]:
 
 def baseline_commands(args, ns: str) -> list[list[str]]:
     roles = ('lookup',) if args.lookup_only else ('lookup', 'controller')
-    return [[sys.executable, os.path.join(HERE, 'relay_node.py'), role, ns] for role in roles]
+    return [[sys.executable, str(REPO / 'bench' / 'relay_node.py'), role, ns] for role in roles]
 
 
 def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
@@ -130,10 +123,7 @@ def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
     time.sleep(1.0)
     executor.shutdown(timeout_sec=5.0)
     spinner.join(timeout=5.0)     # before the node goes away under it
-    for p in procs:
-        p.terminate()
-    for p in procs:
-        p.wait(timeout=10)
+    stop(procs)
     node.destroy_node()
     unanswered = sorted(round((k - first_stamp) / (period * 1e9)) for k in sent)
     return {'latency_ms': np.array(latency) * 1e3, 'unanswered': unanswered,
@@ -166,8 +156,7 @@ def main() -> int:
     ap.add_argument('--no-baseline', action='store_true',
                     help='skip the baseline of bare rclpy relays')
     args = ap.parse_args()
-    os.environ['ROS_DOMAIN_ID'] = str(args.domain)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    host_only_domain(args.domain)
     import rclpy
     rclpy.init(args=[sys.argv[0]])
     graph = measure(args, '/bench', graph_commands(args, '/bench'), wants_demand=not args.lookup_only)

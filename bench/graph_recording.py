@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
+from bench_graph import host_only_domain, launch, stop
 
 
 def _cpu_seconds(pid: int) -> float:
@@ -30,18 +30,7 @@ def _graph(mode: str) -> list[subprocess.Popen]:
             ['force_lookup', *ns, '-p', f'use_sim_time:={sim}'],
             ['controller', *ns, '--params-file', 'config/controller.yaml', '-p', f'use_sim_time:={sim}'],
             ['demand_generator', *ns, '-p', f'use_sim_time:={sim}']]
-    return [subprocess.Popen(c, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                             start_new_session=True) for c in cmds]
-
-
-def _stop(procs):
-    for p in procs:
-        p.send_signal(signal.SIGINT)
-    for p in procs:
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
+    return launch(cmds)
 
 
 def record(seconds: float, tmp: Path) -> Path:
@@ -56,7 +45,7 @@ def record(seconds: float, tmp: Path) -> Path:
     c1, t1 = _cpu_seconds(rec.pid), time.monotonic()
     rec.send_signal(signal.SIGINT)
     rec.wait(timeout=20)
-    _stop(procs)
+    stop(procs)
     size = sum(f.stat().st_size for f in bag.glob('*.mcap'))
     minutes = (t1 - t0) / 60
     print(f'recorder: CPU {100 * (c1 - c0) / (t1 - t0):.1f} % of a core; bag {size / 1e6 / minutes:.2f} MB per minute')
@@ -107,7 +96,7 @@ def lockstep_rtf(seconds: float) -> None:
     w1, s1 = clock[-1]
     node.destroy_node()
     rclpy.shutdown()
-    _stop(procs)
+    stop(procs)
     print(f'lockstep graph: {s1 - s0:.1f} s simulated in {w1 - w0:.1f} s: real-time factor {(s1 - s0) / (w1 - w0):.2f}')
 
 
@@ -115,8 +104,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument('--seconds', type=float, default=30.0)
     args = ap.parse_args()
-    os.environ.setdefault('ROS_DOMAIN_ID', '92')
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    host_only_domain(int(os.environ.get('ROS_DOMAIN_ID', 92)))
     tmp = Path(tempfile.mkdtemp())
     bag = record(args.seconds, tmp)
     replay_error(bag)

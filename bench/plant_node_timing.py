@@ -11,16 +11,12 @@ from the arrival times here, and the samples missing.
 from __future__ import annotations
 
 import argparse
-import os
-import signal
-import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
+from bench_graph import host_only_domain, launch, stop
 
 
 def _jitter(name: str, t: np.ndarray, period: float) -> None:
@@ -34,16 +30,14 @@ def main() -> int:
     ap.add_argument('--seconds', type=float, default=60.0)
     ap.add_argument('--domain', type=int, default=94)
     args = ap.parse_args()
-    os.environ['ROS_DOMAIN_ID'] = str(args.domain)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    host_only_domain(args.domain)
     ns = ['--ros-args', '-r', '__ns:=/timing']
     cmds = [['plant', *ns, '--params-file', 'config/plant.yaml'],
             ['force_lookup', *ns],
             ['controller', *ns, '--params-file', 'config/controller.yaml'],
             ['demand_generator', *ns, '-p', "kinds:=['square', 'constant', 'constant']",
              '-p', 'amplitudes:=[0.01, 0.0, 0.0]', '-p', 'periods:=[3.0, 3.0, 3.0]']]
-    procs = [subprocess.Popen(c, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                              start_new_session=True) for c in cmds]
+    procs = launch(cmds)
     import rclpy
     from tensegrity_msgs.msg import MuscleSensors
     from tensegrity_tools.ros_loop_entities import loop_subscription
@@ -65,10 +59,7 @@ def main() -> int:
         while time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=0.05)
     finally:
-        for p in procs:
-            p.send_signal(signal.SIGINT)
-        for p in procs:
-            p.wait(timeout=10)
+        stop(procs)
         node.destroy_node()
         rclpy.shutdown()
     s, a = np.array(stamps), np.array(arrivals)

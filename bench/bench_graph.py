@@ -1,0 +1,34 @@
+"""What the graph benchmarks share: a host-only private domain, and node processes
+started in their own sessions and stopped with SIGINT (then SIGKILL)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+from pathlib import Path
+from typing import Sequence
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def host_only_domain(domain: int) -> None:
+    """Run this process and the ones it starts on ``domain``, discovering this host only."""
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+
+def launch(commands: Sequence[Sequence[str]]) -> list[subprocess.Popen]:
+    """Start each command (from the repository root, output discarded)."""
+    return [subprocess.Popen(list(c), cwd=REPO, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL, start_new_session=True) for c in commands]
+
+
+def stop(procs: Sequence[subprocess.Popen], timeout: float = 10.0) -> None:
+    """SIGINT every process (the nodes' clean shutdown), SIGKILL what is left after ``timeout``."""
+    for p in procs:
+        p.send_signal(signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            p.kill()
