@@ -62,6 +62,20 @@ class RosSession:
     def wait(self, condition, timeout: float = 15.0, what: str = 'condition') -> None:
         wait_until(condition, timeout, self.spin, what)
 
+    def send_until(self, send, answered, timeout: float, what: str, interval: float = 0.2) -> None:
+        """Call ``send()`` every ``interval`` s until ``answered()`` holds: proves a path
+        end to end. Each end of a DDS topic matches on its own, so this side seeing a
+        node's reader (or writer) does not yet mean messages get through."""
+        import time
+        deadline = time.monotonic() + timeout
+        while True:
+            send()
+            self.spin_for(interval)
+            if answered():
+                return
+            if time.monotonic() > deadline:
+                raise AssertionError(f'timed out after {timeout:g} s waiting for {what}')
+
     def wait_for_publisher(self, topic: str, timeout: float = 15.0) -> None:
         self.wait(lambda: self.node.count_publishers(topic) > 0, timeout, f'a publisher on {topic}')
 

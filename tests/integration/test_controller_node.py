@@ -41,16 +41,11 @@ class Rig:
         for pub in (self.sensors, self.forces, self.demand):
             self.ros.wait(lambda pub=pub: pub.get_subscription_count() > 0, 20, 'controller subscriptions')
         self.ros.wait_for_publisher(f'{self.ns}/valve/command')
-        # This side seeing the controller's readers does not mean they see this side's
-        # writers yet (DDS matches each end on its own): a sample answered proves the
-        # sensor, force and command paths; the demand's is matched by the same time.
-        deadline = time.monotonic() + 20
-        while True:
-            stamp = self.sample()
-            self.ros.spin_for(0.2)
-            if any(c.header.stamp.sec == stamp for c in self.commands):
-                break
-            assert time.monotonic() < deadline, 'the controller never answered a sample'
+        # A sample answered proves the sensor, force and command paths; the demand's is
+        # matched by the same time.
+        self.ros.send_until(self.sample, lambda: any(c.header.stamp.sec == self.stamp
+                                                     for c in self.commands),
+                            20, 'the controller to answer a sample')
         self.ros.spin_for(0.5)
         self.commands.clear()
         self.arrivals.clear()
@@ -173,11 +168,9 @@ def test_stale_feedback_reported_when_no_force_ever_came(ros, graph):
     rig = Rig(ros, ns)
     try:
         ros.wait(lambda: rig.sensors.get_subscription_count() > 0, 20, 'controller subscriptions')
-        deadline = time.monotonic() + 20
-        while not any('no force' in s.hold_reason for s in rig.states):
-            assert time.monotonic() < deadline, 'no hold for the missing forces'
-            rig.sample(send_force=False)
-            ros.spin_for(0.01)
+        ros.send_until(lambda: rig.sample(send_force=False),
+                       lambda: any('no force' in s.hold_reason for s in rig.states),
+                       20, 'a hold for the missing forces', interval=0.01)
         ros.wait(lambda: any('older than 3 samples' in s.hold_reason for s in rig.states), 2.0,
                  'the stale-feedback reason after the sensors stopped')
         stale = next(s for s in rig.states if 'older than' in s.hold_reason)

@@ -33,18 +33,11 @@ def lookup(ros, graph):
 
 
 def _prove_path(ros, pub, got: list) -> None:
-    """Publish probe samples until one is answered, then forget them.
-
-    Each end of a DDS topic matches on its own: this side seeing the node's reader does
-    not mean the node's reader sees this writer (or its writer this reader) yet.
-    """
-    deadline = time.monotonic() + 20
+    """Publish probe samples until one is answered, then forget them."""
     probe = _sample(0)
     probe.header.stamp.sec = 1
-    while not got:
-        assert time.monotonic() < deadline, 'force_lookup never answered a probe sample'
-        pub.publish(probe)
-        ros.spin_for(0.2)
+    ros.send_until(lambda: pub.publish(probe), lambda: bool(got), 20,
+                   'force_lookup to answer a probe sample')
     ros.spin_for(0.3)
     got.clear()
 
