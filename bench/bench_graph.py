@@ -1,5 +1,6 @@
 """What the graph benchmarks share: a host-only private domain, and node processes
 started in their own sessions and stopped with SIGINT (then SIGKILL)."""
+
 from __future__ import annotations
 
 import os
@@ -19,8 +20,16 @@ def host_only_domain(domain: int) -> None:
 
 def launch(commands: Sequence[Sequence[str]]) -> list[subprocess.Popen]:
     """Start each command (from the repository root, output discarded)."""
-    return [subprocess.Popen(list(c), cwd=REPO, stdout=subprocess.DEVNULL,
-                             stderr=subprocess.DEVNULL, start_new_session=True) for c in commands]
+    return [
+        subprocess.Popen(
+            list(c),
+            cwd=REPO,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+        for c in commands
+    ]
 
 
 def stop(procs: Sequence[subprocess.Popen], timeout: float = 10.0) -> None:

@@ -8,6 +8,7 @@ includes up to one sample period by design.
 
     python bench/daq_timing.py [--seconds S]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,22 +21,39 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from bench_graph import host_only_domain
 
 
 def run(rate: float, seconds: float, repo: Path) -> None:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+
     from tensegrity_msgs.msg import MuscleSensors, ValveCommand
+
     tmp = Path(tempfile.mkdtemp())
     log = tmp / 'out.jsonl'
     ns = f'/daqbench{int(rate)}'
-    proc = subprocess.Popen(['daq', '--ros-args', '-r', f'__ns:={ns}', '-p', 'backend:=fake',
-                             '-p', f'sample_rate:={rate}', '-p', 'watchdog_timeout:=10.0',
-                             '-p', f'calibration_file:={repo}/config/daq_calibration.yaml',
-                             '-p', f'fake_output_log:={log}'],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = subprocess.Popen(
+        [
+            'daq',
+            '--ros-args',
+            '-r',
+            f'__ns:={ns}',
+            '-p',
+            'backend:=fake',
+            '-p',
+            f'sample_rate:={rate}',
+            '-p',
+            'watchdog_timeout:=10.0',
+            '-p',
+            f'calibration_file:={repo}/config/daq_calibration.yaml',
+            '-p',
+            f'fake_output_log:={log}',
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     node = rclpy.create_node(f'daq_bench_{int(rate)}')
     stamps, arrivals = [], []
 
@@ -66,7 +84,9 @@ def run(rate: float, seconds: float, repo: Path) -> None:
     outputs = [json.loads(x) for x in log.read_text().splitlines()]
     delays = []
     for t, u in sent:
-        match = [o['t'] for o in outputs if o['t'] >= t and o['supply'] == [bool(x > 0) for x in u]]
+        match = [
+            o['t'] for o in outputs if o['t'] >= t and o['supply'] == [bool(x > 0) for x in u]
+        ]
         if match:
             delays.append(match[0] - t)
     proc.terminate()
@@ -74,10 +94,13 @@ def run(rate: float, seconds: float, repo: Path) -> None:
     ex.shutdown(timeout_sec=1)
     node.destroy_node()
     d = np.array(delays) * 1e3
-    print(f'{rate:g} Hz: sample period p50 {np.median(period) * 1e3:.3f} ms, jitter p99 '
-          f'{np.percentile(np.abs(period - 1 / rate), 99) * 1e3:.3f} ms (stamps), receive jitter p99 '
-          f'{np.percentile(np.abs(recv - 1 / rate), 99) * 1e3:.3f} ms; command -> DO write p50 '
-          f'{np.median(d):.2f} ms, p99 {np.percentile(d, 99):.2f} ms ({len(d)}/{len(sent)} matched)')
+    print(
+        f'{rate:g} Hz: sample period p50 {np.median(period) * 1e3:.3f} ms, jitter p99 '
+        f'{np.percentile(np.abs(period - 1 / rate), 99) * 1e3:.3f} ms (stamps), '
+        'receive jitter p99 '
+        f'{np.percentile(np.abs(recv - 1 / rate), 99) * 1e3:.3f} ms; command -> DO write p50 '
+        f'{np.median(d):.2f} ms, p99 {np.percentile(d, 99):.2f} ms ({len(d)}/{len(sent)} matched)'
+    )
 
 
 def main() -> None:
@@ -86,6 +109,7 @@ def main() -> None:
     args = ap.parse_args()
     host_only_domain(int(os.environ.get('ROS_DOMAIN_ID', 91)))
     import rclpy
+
     rclpy.init()
     repo = Path(__file__).resolve().parents[1]
     for rate in (100.0, 1000.0):

@@ -3,6 +3,7 @@ the figures of merit, with and without the supply line and with b0 = 5.666 and 6
 
     python bench/filling_plots.py OUT_DIR
 """
+
 import json
 import sys
 from pathlib import Path
@@ -12,7 +13,7 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
-from tensegrity_pneumatics.filling_test import simulate_emptying, simulate_filling  # noqa: E402
+from tensegrity_pneumatics.filling import simulate_emptying, simulate_filling  # noqa: E402
 from tensegrity_pneumatics.parameters import load_parameters  # noqa: E402
 
 
@@ -39,8 +40,10 @@ def main(out: Path) -> None:
     plt.close('all')
     (out / 'filling.json').write_text(json.dumps(figures, indent=2))
     for k, v in figures.items():
-        print(f"{k:28s} peak flow {v['peak_flow_kg_s']:.4g} kg/s, Re {v['peak_reynolds']:.0f}, "
-              f"f {v['friction_factor_at_peak']:.4f}, t90 {v['time_to_90_percent_s']:.2f} s")
+        print(
+            f"{k:28s} peak flow {v['peak_flow_kg_s']:.4g} kg/s, Re {v['peak_reynolds']:.0f}, "
+            f"f {v['friction_factor_at_peak']:.4f}, t90 {v['time_to_90_percent_s']:.2f} s"
+        )
 
 
 if __name__ == '__main__':

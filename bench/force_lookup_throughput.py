@@ -1,4 +1,5 @@
 """Force table lookups per second: vectorised against a per-point loop (the baseline)."""
+
 import time
 
 import numpy as np
@@ -22,11 +23,13 @@ def main() -> None:
     loop = m / (time.perf_counter() - t0)
     t0 = time.perf_counter()
     for i in range(m):
-        table.lookup(p[4 * i:4 * i + 4], c[4 * i:4 * i + 4])
+        table.lookup(p[4 * i : 4 * i + 4], c[4 * i : 4 * i + 4])
     sample = m / (time.perf_counter() - t0)
-    print(f'vectorised: {vec:,.0f} lookups/s; per point: {loop:,.0f} lookups/s '
-          f'(ratio {vec / loop:.0f}x); one 4-muscle sample: {sample:,.0f} samples/s '
-          f'({1e6 / sample:.0f} us each)')
+    print(
+        f'vectorised: {vec:,.0f} lookups/s; per point: {loop:,.0f} lookups/s '
+        f'(ratio {vec / loop:.0f}x); one 4-muscle sample: {sample:,.0f} samples/s '
+        f'({1e6 / sample:.0f} us each)'
+    )
 
 
 if __name__ == '__main__':

@@ -7,6 +7,7 @@ dense eigendecomposition method of the thesis (3.14) is timed in the same run.
 
     python bench/formfind_scaling.py [--dense-at CELLS] [--no-dense]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,11 +19,13 @@ import numpy as np
 from tensegrity_formfind.lattice import cell_structure
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import STRUCTURES_DIR
 
 
 def tower(cells: int) -> Structure:
-    s = cell_structure(cells, 0.1192, 0.005, 0.008 * np.sqrt(3), 2.3262e7, 8.7947e5,
-                       fix_layer0=True)
+    s = cell_structure(
+        cells, 0.1192, 0.005, 0.008 * np.sqrt(3), 2.3262e7, 8.7947e5, fix_layer0=True
+    )
     rest = s.rest_lengths.copy()
     rest[~s.compressive] *= 0.999
     return replace(s, rest_lengths=rest)
@@ -40,27 +43,36 @@ def main() -> None:
     ap.add_argument('--no-dense', action='store_true')
     args = ap.parse_args()
     from tensegrity_formfind.structure import Structure as S
-    example = S.load('config/structures/thesis_example.yaml')
+
+    example = S.load(STRUCTURES_DIR / 'thesis_example.yaml')
     form_find(example)
     t, r = min((timed(example) for _ in range(5)), key=lambda x: x[0])
     print(f'thesis example (12 nodes): {t * 1e3:.1f} ms, {r.iterations} iterations, {r.message}')
-    print(f'{"cells":>6} {"nodes":>6} {"DOF":>6} {"iter":>5} {"time [s]":>9} {"rel. residual":>14}')
+    print(
+        f'{"cells":>6} {"nodes":>6} {"DOF":>6} {"iter":>5} {"time [s]":>9} {"rel. residual":>14}'
+    )
     results = {}
     for cells in (1, 3, 10, 30, 100, 200, 300, 333):
         s = tower(cells)
         t, r = timed(s)
-        rel = r.residual_force / np.sqrt(np.mean(r.forces ** 2))
+        rel = r.residual_force / np.sqrt(np.mean(r.forces**2))
         results[cells] = (t, r)
-        print(f'{cells:6d} {s.num_nodes:6d} {int(r.free.sum()):6d} {r.iterations:5d} {t:9.3f} {rel:14.2e}'
-              f'  {"" if r.converged else r.message}')
+        print(
+            f'{cells:6d} {s.num_nodes:6d} {int(r.free.sum()):6d} {r.iterations:5d} '
+            f'{t:9.3f} {rel:14.2e}'
+            f'  {"" if r.converged else r.message}'
+        )
     if not args.no_dense:
         cells = args.dense_at
         t_sparse, r_sparse = results.get(cells) or timed(tower(cells))
         t_dense, r_dense = timed(tower(cells), dense=True, max_iterations=r_sparse.iterations)
         diff = np.max(np.abs(r_dense.forces - r_sparse.forces))
-        print(f'dense (thesis eigendecomposition) at {cells} cells: {t_dense:.1f} s for '
-              f'{r_dense.iterations} iterations; sparse {t_sparse:.2f} s: {t_dense / t_sparse:.0f}x; '
-              f'force difference {diff:.2e} N')
+        print(
+            f'dense (thesis eigendecomposition) at {cells} cells: {t_dense:.1f} s for '
+            f'{r_dense.iterations} iterations; sparse {t_sparse:.2f} s: '
+            f'{t_dense / t_sparse:.0f}x; '
+            f'force difference {diff:.2e} N'
+        )
 
 
 if __name__ == '__main__':

@@ -10,6 +10,7 @@ takes is rclpy, its executor and Fast DDS on this machine at this moment.
     python bench/graph_latency.py --rate 100 --seconds 30
     python bench/graph_latency.py --rate 1000 --seconds 30 --no-baseline
 """
+
 from __future__ import annotations
 
 import argparse
@@ -19,7 +20,6 @@ import sys
 import time
 
 import numpy as np
-
 from bench_graph import REPO, host_only_domain, launch, stop
 
 
@@ -32,8 +32,15 @@ def graph_commands(args, ns: str) -> list[list[str]]:
             argv += ['-p', f'sample_period:={1.0 / args.rate}']
         if args.profile:
             os.makedirs(args.profile, exist_ok=True)
-            argv = [sys.executable, '-m', 'cProfile', '-o', f'{args.profile}/{exe}.prof',
-                    shutil.which(exe), *argv[1:]]
+            argv = [
+                sys.executable,
+                '-m',
+                'cProfile',
+                '-o',
+                f'{args.profile}/{exe}.prof',
+                shutil.which(exe),
+                *argv[1:],
+            ]
         argvs.append(argv)
     return argvs
 
@@ -50,9 +57,12 @@ def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile
+
     from tensegrity_msgs.msg import Demand, MuscleForces, MuscleSensors, ValveCommand
+
     # This node stands in for the DAQ node, so its loop topics are made the same way.
     from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+
     procs = launch(argvs)
     node = rclpy.create_node('latency_bench_' + ns.strip('/'))
     qos = QoSProfile(depth=100)
@@ -74,14 +84,17 @@ def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
     else:
         loop_subscription(node, ValveCommand, f'{ns}/valve/command', on_answer, qos)
         # To tell, for a sample left unanswered, whether its force reached the graph.
-        loop_subscription(node, MuscleForces, f'{ns}/muscle/forces',
-                          lambda m: forces_seen.add(key(m)), qos)
+        loop_subscription(
+            node, MuscleForces, f'{ns}/muscle/forces', lambda m: forces_seen.add(key(m)), qos
+        )
     deadline = time.monotonic() + 30
     out_topic = f'{ns}/muscle/forces' if args.lookup_only else f'{ns}/valve/command'
     readers = 1 if args.lookup_only else 2
-    while time.monotonic() < deadline and (sensors.get_subscription_count() < readers
-                                           or (wants_demand and demand.get_subscription_count() < 1)
-                                           or node.count_publishers(out_topic) < 1):
+    while time.monotonic() < deadline and (
+        sensors.get_subscription_count() < readers
+        or (wants_demand and demand.get_subscription_count() < 1)
+        or node.count_publishers(out_topic) < 1
+    ):
         rclpy.spin_once(node, timeout_sec=0.05)
     for _ in range(20):
         demand.publish(Demand(position=[0.0, 0.0, 0.0], force=[200.0]))
@@ -92,8 +105,12 @@ def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
-    msg = MuscleSensors(pressure=[3e5] * 4, displacement=[0.0] * 4, voltage=[3.0] * 4 + [5.0] * 4,
-                        channel_status=[0] * 8)
+    msg = MuscleSensors(
+        pressure=[3e5] * 4,
+        displacement=[0.0] * 4,
+        voltage=[3.0] * 4 + [5.0] * 4,
+        channel_status=[0] * 8,
+    )
 
     def stream(count: int) -> int:
         """Publish ``count`` samples at the rate; returns the first one's stamp [ns]."""
@@ -122,24 +139,32 @@ def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
     first_stamp = stream(int(args.seconds * args.rate))
     time.sleep(1.0)
     executor.shutdown(timeout_sec=5.0)
-    spinner.join(timeout=5.0)     # before the node goes away under it
+    spinner.join(timeout=5.0)  # before the node goes away under it
     stop(procs)
     node.destroy_node()
     unanswered = sorted(round((k - first_stamp) / (period * 1e9)) for k in sent)
-    return {'latency_ms': np.array(latency) * 1e3, 'unanswered': unanswered,
-            'unanswered_with_force': sum(k in forces_seen for k in sent),
-            'warmup_unanswered': warmup_unanswered}
+    return {
+        'latency_ms': np.array(latency) * 1e3,
+        'unanswered': unanswered,
+        'unanswered_with_force': sum(k in forces_seen for k in sent),
+        'warmup_unanswered': warmup_unanswered,
+    }
 
 
 def report(name: str, r: dict, args) -> None:
     lat = r['latency_ms']
-    print(f'{name}: rate {args.rate:g} Hz, {int(args.seconds * args.rate)} samples: latency '
-          f'p50 {np.median(lat):.2f} ms, p99 {np.percentile(lat, 99):.2f} ms, max {lat.max():.2f} ms; '
-          f'unanswered {len(r["unanswered"])} '
-          f'(warm-up: {r["warmup_unanswered"]} of {int(args.warmup * args.rate)})')
+    print(
+        f'{name}: rate {args.rate:g} Hz, {int(args.seconds * args.rate)} samples: latency '
+        f'p50 {np.median(lat):.2f} ms, p99 {np.percentile(lat, 99):.2f} ms, '
+        f'max {lat.max():.2f} ms; '
+        f'unanswered {len(r["unanswered"])} '
+        f'(warm-up: {r["warmup_unanswered"]} of {int(args.warmup * args.rate)})'
+    )
     if r['unanswered'] and not args.lookup_only:
-        print(f'  unanswered: {r["unanswered_with_force"]} had their force; '
-              f'sample numbers {r["unanswered"][:20]}')
+        print(
+            f'  unanswered: {r["unanswered_with_force"]} had their force; '
+            f'sample numbers {r["unanswered"][:20]}'
+        )
 
 
 def main() -> int:
@@ -147,26 +172,40 @@ def main() -> int:
     ap.add_argument('--rate', type=float, default=100.0)
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--domain', type=int, default=90)
-    ap.add_argument('--warmup', type=float, default=2.0,
-                    help='seconds of samples sent first and counted apart [s]')
-    ap.add_argument('--profile', metavar='DIR',
-                    help='run the nodes under cProfile, writing DIR/<node>.prof')
-    ap.add_argument('--lookup-only', action='store_true',
-                    help='time sensor sample -> muscle/forces of the force_lookup node alone')
-    ap.add_argument('--no-baseline', action='store_true',
-                    help='skip the baseline of bare rclpy relays')
+    ap.add_argument(
+        '--warmup',
+        type=float,
+        default=2.0,
+        help='seconds of samples sent first and counted apart [s]',
+    )
+    ap.add_argument(
+        '--profile', metavar='DIR', help='run the nodes under cProfile, writing DIR/<node>.prof'
+    )
+    ap.add_argument(
+        '--lookup-only',
+        action='store_true',
+        help='time sensor sample -> muscle/forces of the force_lookup node alone',
+    )
+    ap.add_argument(
+        '--no-baseline', action='store_true', help='skip the baseline of bare rclpy relays'
+    )
     args = ap.parse_args()
     host_only_domain(args.domain)
     import rclpy
+
     rclpy.init(args=[sys.argv[0]])
-    graph = measure(args, '/bench', graph_commands(args, '/bench'), wants_demand=not args.lookup_only)
+    graph = measure(
+        args, '/bench', graph_commands(args, '/bench'), wants_demand=not args.lookup_only
+    )
     report('graph', graph, args)
     if not args.no_baseline:
         base = measure(args, '/baseline', baseline_commands(args, '/baseline'), wants_demand=False)
         report('baseline (bare rclpy relays)', base, args)
         g, b = graph['latency_ms'], base['latency_ms']
-        print(f'graph / baseline: p50 {np.median(g) / np.median(b):.2f}x, '
-              f'p99 {np.percentile(g, 99) / np.percentile(b, 99):.2f}x')
+        print(
+            f'graph / baseline: p50 {np.median(g) / np.median(b):.2f}x, '
+            f'p99 {np.percentile(g, 99) / np.percentile(b, 99):.2f}x'
+        )
     rclpy.shutdown()
     return 0 if not graph['unanswered'] else 1
 

@@ -3,6 +3,7 @@
 
     python bench/graph_recording.py [--seconds S]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -14,7 +15,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from bench_graph import host_only_domain, launch, stop
 
 
@@ -26,10 +26,19 @@ def _cpu_seconds(pid: int) -> float:
 def _graph(mode: str) -> list[subprocess.Popen]:
     ns = ['--ros-args', '-r', '__ns:=/tensegrity']
     sim = 'true' if mode == 'lockstep' else 'false'
-    cmds = [['plant', *ns, '--params-file', 'config/plant.yaml', '-p', f'mode:={mode}'],
-            ['force_lookup', *ns, '-p', f'use_sim_time:={sim}'],
-            ['controller', *ns, '--params-file', 'config/controller.yaml', '-p', f'use_sim_time:={sim}'],
-            ['demand_generator', *ns, '-p', f'use_sim_time:={sim}']]
+    cmds = [
+        ['plant', *ns, '--params-file', 'config/plant.yaml', '-p', f'mode:={mode}'],
+        ['force_lookup', *ns, '-p', f'use_sim_time:={sim}'],
+        [
+            'controller',
+            *ns,
+            '--params-file',
+            'config/controller.yaml',
+            '-p',
+            f'use_sim_time:={sim}',
+        ],
+        ['demand_generator', *ns, '-p', f'use_sim_time:={sim}'],
+    ]
     return launch(cmds)
 
 
@@ -37,8 +46,11 @@ def record(seconds: float, tmp: Path) -> Path:
     procs = _graph('realtime')
     time.sleep(6)
     bag = tmp / 'bag'
-    rec = subprocess.Popen(['tensegrity-bag', 'record', '-o', str(bag)], stdout=subprocess.DEVNULL,
-                           stderr=subprocess.DEVNULL)
+    rec = subprocess.Popen(
+        ['tensegrity-bag', 'record', '-o', str(bag)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     time.sleep(2)
     c0, t0 = _cpu_seconds(rec.pid), time.monotonic()
     time.sleep(seconds)
@@ -48,22 +60,41 @@ def record(seconds: float, tmp: Path) -> Path:
     stop(procs)
     size = sum(f.stat().st_size for f in bag.glob('*.mcap'))
     minutes = (t1 - t0) / 60
-    print(f'recorder: CPU {100 * (c1 - c0) / (t1 - t0):.1f} % of a core; bag {size / 1e6 / minutes:.2f} MB per minute')
+    print(
+        f'recorder: CPU {100 * (c1 - c0) / (t1 - t0):.1f} % of a core; '
+        f'bag {size / 1e6 / minutes:.2f} MB per minute'
+    )
     return bag
 
 
 def replay_error(bag: Path) -> None:
     import rclpy
+
     from tensegrity_msgs.msg import MuscleSensors
     from tensegrity_tools.bag import read_bag
+
     rec = [m for m in read_bag(bag, ['/tensegrity/muscle/sensors'])]
     rclpy.init()
     node = rclpy.create_node('replay_bench')
     arrivals = []
-    node.create_subscription(MuscleSensors, '/bench/replayed', lambda m: arrivals.append(time.monotonic()), 1000)
-    player = subprocess.Popen(['tensegrity-bag', 'play', str(bag), '--topics', '/tensegrity/muscle/sensors',
-                               '--remap', '/tensegrity/muscle/sensors:=/bench/replayed',
-                               '--wait-subscribers', '20'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    node.create_subscription(
+        MuscleSensors, '/bench/replayed', lambda m: arrivals.append(time.monotonic()), 1000
+    )
+    player = subprocess.Popen(
+        [
+            'tensegrity-bag',
+            'play',
+            str(bag),
+            '--topics',
+            '/tensegrity/muscle/sensors',
+            '--remap',
+            '/tensegrity/muscle/sensors:=/bench/replayed',
+            '--wait-subscribers',
+            '20',
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     while player.poll() is None:
         rclpy.spin_once(node, timeout_sec=0.01)
     end = time.monotonic() + 1
@@ -76,18 +107,27 @@ def replay_error(bag: Path) -> None:
     got = np.array(arrivals[:n])
     err = (got - got[0]) - (want - want[0])
     err -= np.median(err)
-    print(f'replay: {n}/{len(rec)} messages, timing error p50 {np.median(np.abs(err)) * 1e3:.2f} ms, '
-          f'p99 {np.percentile(np.abs(err), 99) * 1e3:.2f} ms')
+    print(
+        f'replay: {n}/{len(rec)} messages, '
+        f'timing error p50 {np.median(np.abs(err)) * 1e3:.2f} ms, '
+        f'p99 {np.percentile(np.abs(err), 99) * 1e3:.2f} ms'
+    )
 
 
 def lockstep_rtf(seconds: float) -> None:
     import rclpy
     from rosgraph_msgs.msg import Clock
+
     procs = _graph('lockstep')
     rclpy.init()
     node = rclpy.create_node('rtf_bench')
     clock = []
-    node.create_subscription(Clock, '/clock', lambda m: clock.append((time.monotonic(), m.clock.sec + 1e-9 * m.clock.nanosec)), 10)
+    node.create_subscription(
+        Clock,
+        '/clock',
+        lambda m: clock.append((time.monotonic(), m.clock.sec + 1e-9 * m.clock.nanosec)),
+        10,
+    )
     while not clock or clock[-1][1] < 2.0:
         rclpy.spin_once(node, timeout_sec=0.05)
     w0, s0 = clock[-1]
@@ -97,7 +137,10 @@ def lockstep_rtf(seconds: float) -> None:
     node.destroy_node()
     rclpy.shutdown()
     stop(procs)
-    print(f'lockstep graph: {s1 - s0:.1f} s simulated in {w1 - w0:.1f} s: real-time factor {(s1 - s0) / (w1 - w0):.2f}')
+    print(
+        f'lockstep graph: {s1 - s0:.1f} s simulated in {w1 - w0:.1f} s: '
+        f'real-time factor {(s1 - s0) / (w1 - w0):.2f}'
+    )
 
 
 def main() -> None:

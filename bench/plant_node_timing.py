@@ -8,6 +8,7 @@ from the arrival times here, and the samples missing.
 
     python bench/plant_node_timing.py [--seconds 60]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -15,14 +16,15 @@ import sys
 import time
 
 import numpy as np
-
 from bench_graph import host_only_domain, launch, stop
 
 
 def _jitter(name: str, t: np.ndarray, period: float) -> None:
     d = np.abs(np.diff(t) - period) * 1e3
-    print(f'{name}: jitter p50 {np.median(d):.3f} ms, p99 {np.percentile(d, 99):.3f} ms, '
-          f'max {d.max():.3f} ms')
+    print(
+        f'{name}: jitter p50 {np.median(d):.3f} ms, p99 {np.percentile(d, 99):.3f} ms, '
+        f'max {d.max():.3f} ms'
+    )
 
 
 def main() -> int:
@@ -32,15 +34,27 @@ def main() -> int:
     args = ap.parse_args()
     host_only_domain(args.domain)
     ns = ['--ros-args', '-r', '__ns:=/timing']
-    cmds = [['plant', *ns, '--params-file', 'config/plant.yaml'],
-            ['force_lookup', *ns],
-            ['controller', *ns, '--params-file', 'config/controller.yaml'],
-            ['demand_generator', *ns, '-p', "kinds:=['square', 'constant', 'constant']",
-             '-p', 'amplitudes:=[0.01, 0.0, 0.0]', '-p', 'periods:=[3.0, 3.0, 3.0]']]
+    cmds = [
+        ['plant', *ns, '--params-file', 'config/plant.yaml'],
+        ['force_lookup', *ns],
+        ['controller', *ns, '--params-file', 'config/controller.yaml'],
+        [
+            'demand_generator',
+            *ns,
+            '-p',
+            "kinds:=['square', 'constant', 'constant']",
+            '-p',
+            'amplitudes:=[0.01, 0.0, 0.0]',
+            '-p',
+            'periods:=[3.0, 3.0, 3.0]',
+        ],
+    ]
     procs = launch(cmds)
     import rclpy
+
     from tensegrity_msgs.msg import MuscleSensors
     from tensegrity_tools.ros_loop_entities import loop_subscription
+
     rclpy.init()
     node = rclpy.create_node('plant_timing_bench')
     stamps, arrivals = [], []
@@ -48,10 +62,11 @@ def main() -> int:
     def on_sample(m: MuscleSensors) -> None:
         arrivals.append(time.monotonic())
         stamps.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+
     loop_subscription(node, MuscleSensors, '/timing/muscle/sensors', on_sample, 100)
     try:
         deadline = time.monotonic() + 30
-        while len(stamps) < 200 and time.monotonic() < deadline:   # start-up
+        while len(stamps) < 200 and time.monotonic() < deadline:  # start-up
             rclpy.spin_once(node, timeout_sec=0.05)
         stamps.clear()
         arrivals.clear()

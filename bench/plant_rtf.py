@@ -10,22 +10,24 @@ varies by tens of percent from run to run; the best run is the one least disturb
 
     python bench/plant_rtf.py [--repeats 5]
 """
+
 import argparse
 import time
 
 import numpy as np
 
+from tensegrity_control.scenario import SCENARIOS, Scenario, run_scenario
 from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_pneumatics.plant import Plant, PlantConfig
-from tensegrity_pneumatics.scenario import SCENARIOS, Scenario, run_scenario
 
 SECONDS = 60.0
 
 
 def plant_only(dt: float) -> float:
     """Wall time of 60 s of the plant alone [s]."""
-    p = Plant(Structure.load('config/structures/rig.yaml'), PlantConfig(dt=dt))
-    p.advance([0, 0, 0, 0], 0.01)   # compile
+    p = Plant(Structure.load(STRUCTURES_DIR / 'rig.yaml'), PlantConfig(dt=dt))
+    p.advance([0, 0, 0, 0], 0.01)  # compile
     rng = np.random.default_rng(0)
     cmds = rng.integers(-1, 2, (int(SECONDS / 0.01), 4))
     t0 = time.perf_counter()
@@ -45,17 +47,21 @@ def closed_loop(dt: float) -> tuple[float, dict]:
 
 def _report(label: str, times: list[float]) -> None:
     best, median = min(times), float(np.median(times))
-    print(f'{label}: 60 s in {best:.2f} s best / {median:.2f} s median: '
-          f'real-time factor {SECONDS / best:.1f} best, {SECONDS / median:.1f} median')
+    print(
+        f'{label}: 60 s in {best:.2f} s best / {median:.2f} s median: '
+        f'real-time factor {SECONDS / best:.1f} best, {SECONDS / median:.1f} median'
+    )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument('--repeats', type=int, default=5)
     args = ap.parse_args()
-    run_scenario(SCENARIOS['square10-b04'], duration=1.0)    # compile
+    run_scenario(SCENARIOS['square10-b04'], duration=1.0)  # compile
     for dt in (1e-4, 2e-4):
-        _report(f'plant alone, dt = {dt * 1e3:g} ms', [plant_only(dt) for _ in range(args.repeats)])
+        _report(
+            f'plant alone, dt = {dt * 1e3:g} ms', [plant_only(dt) for _ in range(args.repeats)]
+        )
     for dt in (1e-4, 2e-4):
         runs = [closed_loop(dt) for _ in range(args.repeats)]
         _report(f'closed loop (scenario runner), dt = {dt * 1e3:g} ms', [t for t, _ in runs])

@@ -6,15 +6,17 @@
 No computation and no checks: what is left of a hop is rclpy, the executor and Fast DDS.
 Entities are made as the real nodes make theirs (``tensegrity_tools.ros_loop_entities``).
 """
+
 from __future__ import annotations
 
 import sys
 
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors, ValveCommand
-from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 
 
 def _stamp(msg) -> int:
@@ -24,8 +26,9 @@ def _stamp(msg) -> int:
 class LookupRelay(Node):
     def __init__(self):
         super().__init__('relay_lookup')
-        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                         history=HistoryPolicy.KEEP_ALL)
+        qos = QoSProfile(
+            depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL
+        )
         self.pub = loop_publisher(self, MuscleForces, 'muscle/forces', qos)
         loop_subscription(self, MuscleSensors, 'muscle/sensors', self.relay, qos)
 

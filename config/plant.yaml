@@ -1,7 +1,7 @@
 # Simulated rig (tensegrity_pneumatics/plant). SI units.
 /**:
   ros__parameters:
-    structure_file: config/structures/rig.yaml
+    structure_file: rig.yaml    # a path, or a packaged structure (tensegrity_formfind/structures)
     pneumatics_file: ''          # '' = Table 6.2 defaults (tensegrity_pneumatics/data/pneumatics.yaml)
     table_file: ''               # '' = the packaged DMSP-20-290 force table
     sample_rate: 100.0           # [Hz]

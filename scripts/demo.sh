@@ -79,7 +79,7 @@ while (not seen or seen[-1] < 9.0) and time.monotonic() < deadline:
 print(f'[demo] simulated {seen[-1] if seen else 0:.2f} s')
 PY
 tensegrity-topic call /tensegrity/form_find tensegrity_msgs/srv/FormFind \
-    "{structure_path: config/structures/rig.yaml}" > "$RUN_DIR/form_find.yaml" || true
+    "{structure_path: rig.yaml}" > "$RUN_DIR/form_find.yaml" || true
 cleanup
 trap - EXIT
 tensegrity-bag info "$RUN_DIR/bag" > "$RUN_DIR/bag_info.txt"

@@ -101,7 +101,7 @@ fi
 # --- 2. the colcon build -------------------------------------------------------------------
 BUILD_INPUTS=$(cd "$ROOT" && find src -type f \( -name package.xml -o -name setup.py \
     -o -name setup.cfg -o -name CMakeLists.txt -o -name '*.msg' -o -name '*.srv' \
-    -o -path '*/resource/*' -o -path '*/data/*' \) | sort)
+    -o -path '*/resource/*' -o -path '*/data/*' -o -path '*/structures/*' \) | sort)
 BUILD_HASH="$( (echo "$REQ_HASH"; cd "$ROOT" && for f in $BUILD_INPUTS; do echo "$f"; cat "$f"; done) \
     | sha256sum | cut -d' ' -f1)"
 BUILD_STAMP="$ROOT/install/.tensegrity-build"
@@ -133,5 +133,5 @@ echo "$MODE" > "$VENV/.tensegrity-mode"
 # --- 3. the compiled kernels -----------------------------------------------------------------
 # numba caches them beside the sources; compiled here, a node's first start only loads them.
 log "numba kernels: $( (source "$ROOT/scripts/env.sh" >/dev/null && \
-    python -m tensegrity_pneumatics.precompile "$ROOT/config/structures/rig.yaml") 2>&1 | tail -1)"
+    python -m tensegrity_pneumatics.precompile ) 2>&1 | tail -1)"
 log "done. In a new shell: source scripts/env.sh"

@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
 # The test command: sets up (or checks) the workspace, then runs the whole test suite.
 #   scripts/test.sh                 # everything
-#   scripts/test.sh tests/unit -x   # extra arguments go to pytest
+#   scripts/test.sh tests/unit -x   # extra arguments go to pytest (lint runs either way)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/scripts/setup.sh"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/env.sh"
 cd "$ROOT"
+# Lint first (a second each): style, formatting and the package layers (pyproject.toml).
+echo "[test] ruff check, ruff format --check, lint-imports"
+ruff check --quiet . || { echo "[test] ERROR: ruff check found problems" >&2; exit 1; }
+ruff format --check --quiet . || { echo "[test] ERROR: files need 'ruff format'" >&2; exit 1; }
+lint-imports --no-cache > "$ROOT/log/lint-imports.txt" 2>&1 || {
+    cat "$ROOT/log/lint-imports.txt"; echo "[test] ERROR: an import breaks a layer" >&2; exit 1; }
+grep -E "^Contracts:" "$ROOT/log/lint-imports.txt" | sed 's/^/[test] lint-imports: /'
 set +e
 python -m pytest "${@:-tests}"
 code=$?

@@ -2,9 +2,11 @@
 
 Used by the integration tests (tests/integration/) through the fixtures in conftest.py.
 Every process is started in its own session (process group) with the test run's
-ROS_DOMAIN_ID (one per test) and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; ``stop`` sends SIGINT, then
+ROS_DOMAIN_ID (one per test) and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; ``stop`` sends
+SIGINT, then
 SIGKILL to the whole group, so that nothing is left running when a test fails.
 """
+
 from __future__ import annotations
 
 import os
@@ -56,16 +58,25 @@ class NodeProcess:
     argv: list[str]
     log_path: Path
     env: dict[str, str]
+    cwd: str | None = None
     popen: subprocess.Popen | None = field(default=None, repr=False)
 
     def start(self) -> 'NodeProcess':
         exe = shutil.which(self.argv[0], path=self.env.get('PATH'))
         if exe is None:
-            raise FileNotFoundError(f'executable {self.argv[0]!r} not on PATH: '
-                                    'run scripts/setup.sh and source scripts/env.sh')
+            raise FileNotFoundError(
+                f'executable {self.argv[0]!r} not on PATH: '
+                'run scripts/setup.sh and source scripts/env.sh'
+            )
         self._log = open(self.log_path, 'w')
-        self.popen = subprocess.Popen([exe, *self.argv[1:]], env=self.env, stdout=self._log,
-                                      stderr=subprocess.STDOUT, start_new_session=True)
+        self.popen = subprocess.Popen(
+            [exe, *self.argv[1:]],
+            env=self.env,
+            cwd=self.cwd,
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
         return self
 
     @property
@@ -114,11 +125,21 @@ class Graph:
         self.env = env
         self.processes: list[NodeProcess] = []
 
-    def launch(self, argv: Sequence[str], name: str | None = None,
-               env: dict[str, str] | None = None) -> NodeProcess:
+    def launch(
+        self,
+        argv: Sequence[str],
+        name: str | None = None,
+        env: dict[str, str] | None = None,
+        cwd: str | None = None,
+    ) -> NodeProcess:
         name = name or Path(argv[0]).name
-        proc = NodeProcess(name, list(argv), self.log_dir / f'{name}-{len(self.processes)}.log',
-                           {**self.env, **(env or {})})
+        proc = NodeProcess(
+            name,
+            list(argv),
+            self.log_dir / f'{name}-{len(self.processes)}.log',
+            {**self.env, **(env or {})},
+            cwd,
+        )
         self.processes.append(proc.start())
         return proc
 
@@ -126,15 +147,85 @@ class Graph:
         """Stop every process; returns the pids of group members still alive (should be none)."""
         for proc in reversed(self.processes):
             proc.stop()
-        return [pid for proc in self.processes if proc.popen is not None
-                for pid in group_members(proc.pid)]
+        return [
+            pid
+            for proc in self.processes
+            if proc.popen is not None
+            for pid in group_members(proc.pid)
+        ]
 
 
-def wait_until(condition: Callable[[], bool], timeout: float, spin: Callable[[float], None],
-               what: str) -> None:
+def wait_until(
+    condition: Callable[[], bool], timeout: float, spin: Callable[[float], None], what: str
+) -> None:
     """Spin until ``condition()`` holds; AssertionError naming ``what`` after ``timeout``."""
     deadline = time.monotonic() + timeout
     while not condition():
         if time.monotonic() > deadline:
             raise AssertionError(f'timed out after {timeout:g} s waiting for {what}')
         spin(0.01)
+
+
+class RosSession:
+    """An rclpy node in the test process, with helpers that spin it while waiting."""
+
+    def __init__(self, domain_id: int):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        rclpy.init(domain_id=domain_id)
+        self.rclpy = rclpy
+        self.node = rclpy.create_node('pytest_probe')
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+
+    def spin(self, seconds: float = 0.01) -> None:
+        self.executor.spin_once(timeout_sec=seconds)
+
+    def spin_for(self, seconds: float) -> None:
+        import time
+
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.spin(min(0.01, max(0.0, end - time.monotonic())))
+
+    def wait(self, condition, timeout: float = 15.0, what: str = 'condition') -> None:
+        wait_until(condition, timeout, self.spin, what)
+
+    def send_until(self, send, answered, timeout: float, what: str, interval: float = 0.2) -> None:
+        """Call ``send()`` every ``interval`` s until ``answered()`` holds: proves a path
+        end to end. Each end of a DDS topic matches on its own, so this side seeing a
+        node's reader (or writer) does not yet mean messages get through."""
+        import time
+
+        deadline = time.monotonic() + timeout
+        while True:
+            send()
+            self.spin_for(interval)
+            if answered():
+                return
+            if time.monotonic() > deadline:
+                raise AssertionError(f'timed out after {timeout:g} s waiting for {what}')
+
+    def wait_for_publisher(self, topic: str, timeout: float = 15.0) -> None:
+        self.wait(
+            lambda: self.node.count_publishers(topic) > 0, timeout, f'a publisher on {topic}'
+        )
+
+    def wait_for_service(self, client, timeout: float = 15.0, what: str = 'the service') -> None:
+        """Wait until ``client``'s service is ready, then a little longer: ready means the
+        request can reach the server, not yet that its reply can come back (DDS matches
+        each direction on its own; a reply sent too early is dropped by the server with
+        "failed to send response (timeout)")."""
+        self.wait(client.service_is_ready, timeout, what)
+        self.spin_for(1.0)
+
+    def wait_for_subscriber(self, topic: str, timeout: float = 15.0) -> None:
+        self.wait(
+            lambda: self.node.count_subscribers(topic) > 0, timeout, f'a subscriber on {topic}'
+        )
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown()

@@ -11,6 +11,8 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>tensegrity_msgs</exec_depend>
   <exec_depend>tensegrity_tools</exec_depend>
+  <exec_depend>tensegrity_formfind</exec_depend>
+  <exec_depend>tensegrity_pneumatics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -18,7 +18,10 @@ setup(
     zip_safe=True,
     maintainer='Tensegrity toolkit maintainers',
     maintainer_email='maintainers@tensegrity.invalid',
-    description='Multi-axis dead-band controller, co-ordinate transformations and describing-function stability analysis (thesis ch. 4).',
+    description=(
+        'Multi-axis dead-band controller, co-ordinate transformations and '
+        'describing-function stability analysis (thesis ch. 4).'
+    ),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
@@ -28,6 +31,7 @@ setup(
             'demand_generator = tensegrity_control.nodes.demand_generator_node:main',
             'tensegrity-stability-plots = tensegrity_control.stability_plots:main',
             'tensegrity-plot = tensegrity_control.plot_cli:main',
+            'tensegrity-scenario = tensegrity_control.scenario:main',
         ],
     },
 )

@@ -19,7 +19,10 @@ setup(
     zip_safe=True,
     maintainer='Tensegrity toolkit maintainers',
     maintainer_email='maintainers@tensegrity.invalid',
-    description='DAQ node for the real rig (NI-DAQmx backend), calibration and fail-safe valves (thesis ch. 5).',
+    description=(
+        'DAQ node for the real rig (NI-DAQmx backend), calibration and fail-safe valves '
+        '(thesis ch. 5).'
+    ),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

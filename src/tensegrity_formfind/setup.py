@@ -12,18 +12,22 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/data', glob('data/*')),
+        ('share/' + package_name + '/structures', glob(package_name + '/structures/*.yaml')),
     ],
-    package_data={package_name: ['data/*']},
+    package_data={package_name: ['data/*', 'structures/*.yaml']},
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Tensegrity toolkit maintainers',
     maintainer_email='maintainers@tensegrity.invalid',
-    description='Form-finding, stiffness and sizing of tensegrity structures with finite nodes (thesis ch. 3), and the form_find service.',
+    description=(
+        'Form-finding, stiffness and sizing of tensegrity structures with finite nodes '
+        '(thesis ch. 3), and the form_find service.'
+    ),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'formfind_service = tensegrity_formfind.nodes.formfind_service_node:main',
-            'tensegrity-formfind = tensegrity_formfind.cli:main',
+            'tensegrity-formfind = tensegrity_formfind.formfind_cli:main',
             'tensegrity-size = tensegrity_formfind.sizing_cli:main',
         ],
     },

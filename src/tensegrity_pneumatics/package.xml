@@ -12,8 +12,6 @@
   <exec_depend>tensegrity_msgs</exec_depend>
   <exec_depend>tensegrity_tools</exec_depend>
   <exec_depend>tensegrity_formfind</exec_depend>
-  <exec_depend>tensegrity_daq</exec_depend>
-  <exec_depend>tensegrity_control</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

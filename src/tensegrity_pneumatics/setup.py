@@ -18,13 +18,15 @@ setup(
     zip_safe=True,
     maintainer='Tensegrity toolkit maintainers',
     maintainer_email='maintainers@tensegrity.invalid',
-    description='Pneumatic artificial muscle, valve and supply-line models, force lookup table and node (thesis ch. 6).',
+    description=(
+        'Pneumatic artificial muscle, valve and supply-line models, force lookup table '
+        'and node (thesis ch. 6).'
+    ),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'force_lookup = tensegrity_pneumatics.nodes.force_lookup_node:main',
             'plant = tensegrity_pneumatics.nodes.plant_node:main',
-            'tensegrity-scenario = tensegrity_pneumatics.scenario:main',
         ],
     },
 )

@@ -1,4 +1,5 @@
 """tensegrity-bag: record (raw, rosbag2 conventions), kill -9 survival, play, info, damage."""
+
 from __future__ import annotations
 
 import signal
@@ -9,6 +10,7 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+
 from tensegrity_msgs.msg import Demand
 
 TOPIC = '/tensegrity/demand'
@@ -26,8 +28,11 @@ def _start_recorder(ros, graph, out, pub, topic):
     ros.spin_for(1.0)
     before = pub.get_subscription_count()
     rec = graph.launch(['tensegrity-bag', 'record', '-o', str(out), topic], name='recorder')
-    ros.wait(lambda: 'recording' in rec.log() and pub.get_subscription_count() > before, 20,
-             'the recorder subscription')
+    ros.wait(
+        lambda: 'recording' in rec.log() and pub.get_subscription_count() > before,
+        20,
+        'the recorder subscription',
+    )
     ros.spin_for(0.5)
     return rec
 
@@ -59,7 +64,9 @@ def test_record_sigint_and_read_back_with_mcap_ros2(ros, graph, tmp_path):
     assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
     topic = meta['topics_with_message_count'][0]
     assert topic['message_count'] == 100
-    assert topic['topic_metadata']['offered_qos_profiles'] == channel.metadata['offered_qos_profiles']
+    assert (
+        topic['topic_metadata']['offered_qos_profiles'] == channel.metadata['offered_qos_profiles']
+    )
 
 
 def test_sigkill_loses_at_most_the_last_second(ros, graph, tmp_path):
@@ -67,14 +74,16 @@ def test_sigkill_loses_at_most_the_last_second(ros, graph, tmp_path):
     pub = ros.node.create_publisher(Demand, topic, 10)
     out = tmp_path / 'killed'
     rec = _start_recorder(ros, graph, out, pub, topic)
-    _publish(ros, pub, 300)          # about 3 s
+    _publish(ros, pub, 300)  # about 3 s
     rec.send_signal(signal.SIGKILL)
     rec.popen.wait(timeout=10)
     ros.node.destroy_publisher(pub)
     info = subprocess.run(['tensegrity-bag', 'info', str(out)], capture_output=True, text=True)
     assert info.returncode == 0, info.stderr
-    count = int(next(line for line in info.stdout.splitlines() if line.startswith('messages:')).split()[1])
-    assert count >= 300 - 130     # at most about one second (100 samples) lost
+    count = int(
+        next(line for line in info.stdout.splitlines() if line.startswith('messages:')).split()[1]
+    )
+    assert count >= 300 - 130  # at most about one second (100 samples) lost
 
 
 def test_play_republishes_with_timing(ros, graph, tmp_path):
@@ -92,18 +101,34 @@ def test_play_republishes_with_timing(ros, graph, tmp_path):
     def cb(m):
         got.append(m)
         times.append(time.monotonic())
+
     sub = ros.node.create_subscription(Demand, '/replayed', cb, 100)
     try:
-        graph.launch(['tensegrity-bag', 'play', str(out), '--remap', f'{topic}:=/replayed',
-                      '--wait-subscribers', '20', '--delay', '1.0'], name='player')
+        graph.launch(
+            [
+                'tensegrity-bag',
+                'play',
+                str(out),
+                '--remap',
+                f'{topic}:=/replayed',
+                '--wait-subscribers',
+                '20',
+                '--delay',
+                '1.0',
+            ],
+            name='player',
+        )
         from tensegrity_tools.bag import read_bag
+
         recorded = list(read_bag(out))
         assert len(recorded) >= 45
         ros.wait(lambda: len(got) >= len(recorded), 30, 'the replayed messages')
         first = round(got[0].position[0] / 0.001)
-        assert [m.position[0] for m in got] == pytest.approx([0.001 * (first + i) for i in range(len(got))])
+        assert [m.position[0] for m in got] == pytest.approx(
+            [0.001 * (first + i) for i in range(len(got))]
+        )
         span = (recorded[-1].log_time - recorded[0].log_time) * 1e-9
-        assert times[-1] - times[0] == pytest.approx(span, abs=0.25)   # recorded timing kept
+        assert times[-1] - times[0] == pytest.approx(span, abs=0.25)  # recorded timing kept
     finally:
         ros.node.destroy_subscription(sub)
 
@@ -119,7 +144,7 @@ def test_truncated_bag_reports_damage_and_plays_what_it_can(ros, graph, tmp_path
     ros.node.destroy_publisher(pub)
     mcap = next(out.glob('*.mcap'))
     data = mcap.read_bytes()
-    mcap.write_bytes(data[:int(len(data) * 0.7)])
+    mcap.write_bytes(data[: int(len(data) * 0.7)])
     info = subprocess.run(['tensegrity-bag', 'info', str(out)], capture_output=True, text=True)
     assert info.returncode == 0 and 'DAMAGED' in info.stdout
     garbage = tmp_path / 'garbage.mcap'

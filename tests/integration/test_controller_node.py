@@ -1,4 +1,5 @@
 """The controller node as a real process: stepping, safety and parameters over DDS."""
+
 from __future__ import annotations
 
 import signal
@@ -9,6 +10,7 @@ import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 
 NS = '/ctl_test'
@@ -27,10 +29,14 @@ class Rig:
         self.commands: list[ValveCommand] = []
         self.states: list[ControllerState] = []
         self.arrivals: list[float] = []
-        self.subs = [node.create_subscription(ValveCommand, f'{ns}/valve/command',
-                                              self.command_callback, 100),
-                     node.create_subscription(ControllerState, f'{ns}/controller/state',
-                                              self.states.append, 100)]
+        self.subs = [
+            node.create_subscription(
+                ValveCommand, f'{ns}/valve/command', self.command_callback, 100
+            ),
+            node.create_subscription(
+                ControllerState, f'{ns}/controller/state', self.states.append, 100
+            ),
+        ]
         self.stamp = 1000
 
     def command_callback(self, msg: ValveCommand):
@@ -39,23 +45,38 @@ class Rig:
 
     def wait_connected(self):
         for pub in (self.sensors, self.forces, self.demand):
-            self.ros.wait(lambda pub=pub: pub.get_subscription_count() > 0, 20, 'controller subscriptions')
+            self.ros.wait(
+                lambda pub=pub: pub.get_subscription_count() > 0, 20, 'controller subscriptions'
+            )
         self.ros.wait_for_publisher(f'{self.ns}/valve/command')
         # A sample answered proves the sensor, force and command paths; the demand's is
         # matched by the same time.
-        self.ros.send_until(self.sample, lambda: any(c.header.stamp.sec == self.stamp
-                                                     for c in self.commands),
-                            20, 'the controller to answer a sample')
+        self.ros.send_until(
+            self.sample,
+            lambda: any(c.header.stamp.sec == self.stamp for c in self.commands),
+            20,
+            'the controller to answer a sample',
+        )
         self.ros.spin_for(0.5)
         self.commands.clear()
         self.arrivals.clear()
         self.states.clear()
 
-    def sample(self, displacement=(0, 0, 0, 0), force=(200.0,) * 4, send_force=True,
-               status=(0,) * 8, flag=(0,) * 4):
+    def sample(
+        self,
+        displacement=(0, 0, 0, 0),
+        force=(200.0,) * 4,
+        send_force=True,
+        status=(0,) * 8,
+        flag=(0,) * 4,
+    ):
         self.stamp += 1
-        s = MuscleSensors(pressure=[2e5] * 4, displacement=[float(x) for x in displacement],
-                          voltage=[2.0] * 4 + [5.0] * 4, channel_status=list(status))
+        s = MuscleSensors(
+            pressure=[2e5] * 4,
+            displacement=[float(x) for x in displacement],
+            voltage=[2.0] * 4 + [5.0] * 4,
+            channel_status=list(status),
+        )
         s.header.stamp.sec, s.header.stamp.nanosec = self.stamp, 5
         self.sensors.publish(s)
         if send_force:
@@ -67,6 +88,7 @@ class Rig:
     def answer(self, stamp, timeout=5.0) -> ValveCommand:
         def found():
             return any(c.header.stamp.sec == stamp for c in self.commands)
+
         self.ros.wait(found, timeout, f'the command for sample {stamp}')
         return [c for c in self.commands if c.header.stamp.sec == stamp][-1]
 
@@ -83,8 +105,18 @@ class Rig:
 
 @pytest.fixture
 def rig(ros, graph):
-    proc = graph.launch(['controller', '--ros-args', '-r', f'__ns:={NS}',
-                         '-p', 'stale_samples:=3', '-p', 'sample_period:=0.01'])
+    proc = graph.launch(
+        [
+            'controller',
+            '--ros-args',
+            '-r',
+            f'__ns:={NS}',
+            '-p',
+            'stale_samples:=3',
+            '-p',
+            'sample_period:=0.01',
+        ]
+    )
     r = Rig(ros)
     r.wait_connected()
     r.proc = proc
@@ -112,8 +144,10 @@ def test_holds_before_demand_then_controls(rig):
 def test_bad_demand_rejected_and_last_kept(rig):
     rig.demand.publish(Demand(position=[-0.01, 0.0, 0.0], force=[200.0]))
     rig.ros.spin_for(0.2)
-    for bad in (Demand(position=[float('nan'), 0.0, 0.0], force=[200.0]),
-                Demand(position=[0.01, 0.0], force=[200.0])):
+    for bad in (
+        Demand(position=[float('nan'), 0.0, 0.0], force=[200.0]),
+        Demand(position=[0.01, 0.0], force=[200.0]),
+    ):
         rig.demand.publish(bad)
     rig.ros.spin_for(0.2)
     stamp = rig.sample()
@@ -134,8 +168,11 @@ def test_faults_hold_all_valves(rig):
     missing = rig.sample(send_force=False)
     for _ in range(3):
         rig.sample(send_force=False)
-    rig.ros.wait(lambda: any(s.holding and 'no force' in s.hold_reason for s in rig.states), 5,
-                 'a hold for the missing force')
+    rig.ros.wait(
+        lambda: any(s.holding and 'no force' in s.hold_reason for s in rig.states),
+        5,
+        'a hold for the missing force',
+    )
     # The hold answers the sample that went without its force (stamped with it).
     assert list(rig.answer(missing).command) == [0, 0, 0, 0]
     # Recovery.
@@ -150,29 +187,53 @@ def test_stale_feedback_holds_within_three_samples(rig):
     stamp = rig.sample()
     assert list(rig.answer(stamp).command) == [1, 1, -1, -1]
     n = len(rig.commands)
-    rig.ros.wait(lambda: any(list(c.command) == [0, 0, 0, 0] for c in rig.commands[n:]), 1.0,
-                 'an all-hold command after the feedback stopped')
+    rig.ros.wait(
+        lambda: any(list(c.command) == [0, 0, 0, 0] for c in rig.commands[n:]),
+        1.0,
+        'an all-hold command after the feedback stopped',
+    )
     first_hold = next(i for i in range(n, len(rig.commands)) if not any(rig.commands[i].command))
     # 3 samples of 10 ms, plus at most one watchdog period and the transport.
     assert rig.arrivals[first_hold] - rig.arrivals[n - 1] < 0.060
-    rig.ros.wait(lambda: any('older than 3 samples' in s.hold_reason for s in rig.states), 1.0,
-                 'the stale-feedback reason in controller/state')
+    rig.ros.wait(
+        lambda: any('older than 3 samples' in s.hold_reason for s in rig.states),
+        1.0,
+        'the stale-feedback reason in controller/state',
+    )
 
 
 def test_stale_feedback_reported_when_no_force_ever_came(ros, graph):
     # A controller whose forces never arrive only ever holds (no control step at all);
     # when the sensors then stop too, the stale-feedback hold must still come.
     ns = NS + '_noforce'
-    graph.launch(['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'stale_samples:=3',
-                  '-p', 'sample_period:=0.01'], name='controller_noforce')
+    graph.launch(
+        [
+            'controller',
+            '--ros-args',
+            '-r',
+            f'__ns:={ns}',
+            '-p',
+            'stale_samples:=3',
+            '-p',
+            'sample_period:=0.01',
+        ],
+        name='controller_noforce',
+    )
     rig = Rig(ros, ns)
     try:
         ros.wait(lambda: rig.sensors.get_subscription_count() > 0, 20, 'controller subscriptions')
-        ros.send_until(lambda: rig.sample(send_force=False),
-                       lambda: any('no force' in s.hold_reason for s in rig.states),
-                       20, 'a hold for the missing forces', interval=0.01)
-        ros.wait(lambda: any('older than 3 samples' in s.hold_reason for s in rig.states), 2.0,
-                 'the stale-feedback reason after the sensors stopped')
+        ros.send_until(
+            lambda: rig.sample(send_force=False),
+            lambda: any('no force' in s.hold_reason for s in rig.states),
+            20,
+            'a hold for the missing forces',
+            interval=0.01,
+        )
+        ros.wait(
+            lambda: any('older than 3 samples' in s.hold_reason for s in rig.states),
+            2.0,
+            'the stale-feedback reason after the sensors stopped',
+        )
         stale = next(s for s in rig.states if 'older than' in s.hold_reason)
         assert stale.holding and list(stale.u) == [0, 0, 0, 0]
     finally:
@@ -183,8 +244,9 @@ def _set(ros, name, value: ParameterValue):
     client = ros.node.create_client(SetParameters, f'{NS}/controller/set_parameters')
     try:
         ros.wait_for_service(client, 10, 'set_parameters')
-        future = client.call_async(SetParameters.Request(
-            parameters=[ParameterMsg(name=name, value=value)]))
+        future = client.call_async(
+            SetParameters.Request(parameters=[ParameterMsg(name=name, value=value)])
+        )
         ros.wait(future.done, 10, 'set_parameters reply')
         return future.result().results[0]
     finally:
@@ -193,18 +255,27 @@ def _set(ros, name, value: ParameterValue):
 
 def test_parameters_validated_at_run_time(rig):
     ros = rig.ros
-    bad = _set(ros, 'position_tolerance', ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                         double_value=-1e-3))
+    bad = _set(
+        ros,
+        'position_tolerance',
+        ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=-1e-3),
+    )
     assert not bad.successful
-    bad = _set(ros, 'P', ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY,
-                                        double_array_value=[1.0, 2.0]))
+    bad = _set(
+        ros,
+        'P',
+        ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=[1.0, 2.0]),
+    )
     assert not bad.successful and 'P' in bad.reason
-    good = _set(ros, 'position_tolerance', ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                          double_value=0.02))
+    good = _set(
+        ros,
+        'position_tolerance',
+        ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.02),
+    )
     assert good.successful
     rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
     rig.ros.spin_for(0.2)
-    stamp = rig.sample()   # 5 mm per muscle is inside B = 20 mm now
+    stamp = rig.sample()  # 5 mm per muscle is inside B = 20 mm now
     assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
 
 
@@ -224,8 +295,10 @@ def test_sim_time_node_without_clock_still_stops_cleanly(ros, graph):
     # use_sim_time with no /clock publisher: ROS time stands still, yet SIGINT must be
     # acted on (the executor wakes on the steady clock) and the final all-hold go out.
     ns = NS + '_simtime'
-    proc = graph.launch(['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'use_sim_time:=true'],
-                        name='controller_simtime')
+    proc = graph.launch(
+        ['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'use_sim_time:=true'],
+        name='controller_simtime',
+    )
     rig = Rig(ros, ns)
     try:
         # An answered sample proves the command path: a final all-hold sent before the

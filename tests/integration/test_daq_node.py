@@ -3,6 +3,7 @@
 The fake board takes its voltages from a JSON file the test writes and logs every change
 of the digital outputs (with CLOCK_MONOTONIC times, shared by all processes) to another.
 """
+
 from __future__ import annotations
 
 import json
@@ -12,6 +13,7 @@ import time
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.srv import SetValves
 
@@ -25,17 +27,31 @@ class Rig:
         self.state = tmp_path / 'state.json'
         self.log = tmp_path / 'outputs.jsonl'
         self.set_voltages(REST)
-        args = ['daq', '--ros-args', '-r', f'__ns:={NS}', '-p', 'backend:=fake',
-                '-p', f'calibration_file:={repo}/config/daq_calibration.yaml',
-                '-p', f'fake_state_file:={self.state}', '-p', f'fake_output_log:={self.log}']
+        args = [
+            'daq',
+            '--ros-args',
+            '-r',
+            f'__ns:={NS}',
+            '-p',
+            'backend:=fake',
+            '-p',
+            f'calibration_file:={repo}/config/daq_calibration.yaml',
+            '-p',
+            f'fake_state_file:={self.state}',
+            '-p',
+            f'fake_output_log:={self.log}',
+        ]
         for k, v in params.items():
             args += ['-p', f'{k}:={v}']
         self.proc = graph.launch(args, name='daq')
         self.samples: list[MuscleSensors] = []
         self.diags: list[DiagnosticArray] = []
-        self.subs = [ros.node.create_subscription(MuscleSensors, f'{NS}/muscle/sensors',
-                                                  self.samples.append, 100),
-                     ros.node.create_subscription(DiagnosticArray, '/diagnostics', self.diags.append, 100)]
+        self.subs = [
+            ros.node.create_subscription(
+                MuscleSensors, f'{NS}/muscle/sensors', self.samples.append, 100
+            ),
+            ros.node.create_subscription(DiagnosticArray, '/diagnostics', self.diags.append, 100),
+        ]
         self.commands = ros.node.create_publisher(ValveCommand, f'{NS}/valve/command', 10)
         ros.wait(lambda: len(self.samples) > 5, 20, 'sensor samples from the daq node')
         ros.wait(lambda: self.commands.get_subscription_count() > 0, 10, 'the daq subscription')
@@ -46,7 +62,9 @@ class Rig:
         tmp.replace(self.state)
 
     def outputs(self):
-        return [json.loads(x) for x in self.log.read_text().splitlines()] if self.log.exists() else []
+        return (
+            [json.loads(x) for x in self.log.read_text().splitlines()] if self.log.exists() else []
+        )
 
     def valves(self):
         out = self.outputs()[-1]
@@ -63,8 +81,11 @@ class Rig:
         return last
 
     def error_seen(self, text):
-        return any(s.level == DiagnosticStatus.ERROR and text in s.message
-                   for d in self.diags for s in d.status)
+        return any(
+            s.level == DiagnosticStatus.ERROR and text in s.message
+            for d in self.diags
+            for s in d.status
+        )
 
     def close(self):
         for s in self.subs:
@@ -93,15 +114,18 @@ def test_samples_rate_units_and_status(ros, rig):
     n0 = len(rig.samples)
     ros.spin_for(1.0)
     window = rig.samples[n0:]
-    span = (window[-1].header.stamp.sec - window[0].header.stamp.sec) + \
-        1e-9 * (window[-1].header.stamp.nanosec - window[0].header.stamp.nanosec)
-    assert (len(window) - 1) / span == pytest.approx(100.0, rel=0.05)   # 100 Hz, none lost
+    span = (window[-1].header.stamp.sec - window[0].header.stamp.sec) + 1e-9 * (
+        window[-1].header.stamp.nanosec - window[0].header.stamp.nanosec
+    )
+    assert (len(window) - 1) / span == pytest.approx(100.0, rel=0.05)  # 100 Hz, none lost
     s = rig.samples[-1]
-    np.testing.assert_allclose(s.pressure, [3e5, 2e5, 2e5, 2e5])    # Pa gauge
-    np.testing.assert_allclose(s.displacement, [-0.01, 0, 0, 0], atol=1e-12)   # m, contraction +
+    np.testing.assert_allclose(s.pressure, [3e5, 2e5, 2e5, 2e5])  # Pa gauge
+    np.testing.assert_allclose(s.displacement, [-0.01, 0, 0, 0], atol=1e-12)  # m, contraction +
     assert list(s.channel_status) == [0] * 8
     stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in rig.samples[-50:]]
-    assert np.all(np.diff(stamps) > 0) and np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.002)
+    assert np.all(np.diff(stamps) > 0) and np.median(np.diff(stamps)) == pytest.approx(
+        0.01, abs=0.002
+    )
 
 
 def test_commands_drive_valves_and_watchdog_closes_them(ros, rig):
@@ -110,16 +134,27 @@ def test_commands_drive_valves_and_watchdog_closes_them(ros, rig):
     assert supply == [True, False, False, False] and discharge == [False, False, True, False]
     ros.spin_for(0.3)
     closed = _closed_at(rig.outputs(), last)
-    assert closed is not None and closed - last < 0.050 + 0.015    # watchdog + one sample
+    assert closed is not None and closed - last < 0.050 + 0.015  # watchdog + one sample
 
 
 def test_killed_controller_means_all_closed(ros, graph, rig):
-    ros.node.destroy_publisher(rig.commands)    # the controller process is the only commander
+    ros.node.destroy_publisher(rig.commands)  # the controller process is the only commander
     rig.commands = None
     ros.spin_for(0.3)
-    ctl = graph.launch(['tensegrity-topic', 'pub', f'{NS}/valve/command',
-                        'tensegrity_msgs/msg/ValveCommand', '{command: [1, 1, 0, 0]}', '--rate', '100',
-                        '--times', '100000'], name='fake_controller')
+    ctl = graph.launch(
+        [
+            'tensegrity-topic',
+            'pub',
+            f'{NS}/valve/command',
+            'tensegrity_msgs/msg/ValveCommand',
+            '{command: [1, 1, 0, 0]}',
+            '--rate',
+            '100',
+            '--times',
+            '100000',
+        ],
+        name='fake_controller',
+    )
     ros.wait(lambda: rig.valves()[0] == [True, True, False, False], 20, 'the valves to open')
     killed = time.monotonic()
     ctl.send_signal(signal.SIGKILL)
@@ -129,7 +164,7 @@ def test_killed_controller_means_all_closed(ros, graph, rig):
 
 
 def test_over_pressure_closes_supply_at_the_daq(ros, rig):
-    rig.set_voltages([6.5, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, 5.0])   # 6.5 bar gauge on muscle 0
+    rig.set_voltages([6.5, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, 5.0])  # 6.5 bar gauge on muscle 0
     ros.spin_for(0.1)
     rig.command([1, 1, 0, 0])
     supply, _ = rig.valves()
@@ -138,12 +173,15 @@ def test_over_pressure_closes_supply_at_the_daq(ros, rig):
 
 
 def test_broken_wire_sets_status_and_diagnostics(ros, rig):
-    rig.set_voltages([2.0, 2.0, 2.0, 2.0, 5.0, -0.5, 5.0, 5.0])   # muscle 1's wire sensor dead
-    ros.wait(lambda: rig.samples[-1].channel_status[5] == MuscleSensors.STATUS_UNDER_RANGE, 5,
-             'the channel status')
+    rig.set_voltages([2.0, 2.0, 2.0, 2.0, 5.0, -0.5, 5.0, 5.0])  # muscle 1's wire sensor dead
+    ros.wait(
+        lambda: rig.samples[-1].channel_status[5] == MuscleSensors.STATUS_UNDER_RANGE,
+        5,
+        'the channel status',
+    )
     ros.wait(lambda: rig.error_seen('out of range'), 5, 'the sensor error on /diagnostics')
     rig.command([1, 1, 1, 1])
-    assert rig.valves()[0] == [True, False, True, True]   # that muscle holds
+    assert rig.valves()[0] == [True, False, True, True]  # that muscle holds
 
 
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
@@ -165,14 +203,14 @@ def test_manual_mode_only_moves_through_the_service(ros, graph, tmp_path, repo):
     client = ros.node.create_client(SetValves, f'{NS}/set_valves')
     try:
         r.command([1, 1, 1, 1])
-        assert not any(r.valves()[0])                        # topic ignored
+        assert not any(r.valves()[0])  # topic ignored
         ros.wait_for_service(client, 10, 'set_valves')
         future = client.call_async(SetValves.Request(command=[0, 1, 0, -1], duration=0.3))
         ros.wait(future.done, 5, 'set_valves reply')
         assert future.result().success
         ros.spin_for(0.1)
         assert r.valves() == ([False, True, False, False], [False, False, False, True])
-        ros.spin_for(0.5)                                    # momentary: released after 0.3 s
+        ros.spin_for(0.5)  # momentary: released after 0.3 s
         assert not any(r.valves()[0]) and not any(r.valves()[1])
         bad = client.call_async(SetValves.Request(command=[2, 0, 0, 0]))
         ros.wait(bad.done, 5, 'the reply to a bad request')
@@ -183,12 +221,26 @@ def test_manual_mode_only_moves_through_the_service(ros, graph, tmp_path, repo):
 
 
 def test_two_commanders_close_everything(ros, graph, rig):
-    other = graph.launch(['tensegrity-topic', 'pub', f'{NS}/valve/command',
-                          'tensegrity_msgs/msg/ValveCommand', '{command: [1, 1, 1, 1]}', '--rate', '100',
-                          '--times', '100000'], name='second_controller')
+    other = graph.launch(
+        [
+            'tensegrity-topic',
+            'pub',
+            f'{NS}/valve/command',
+            'tensegrity_msgs/msg/ValveCommand',
+            '{command: [1, 1, 1, 1]}',
+            '--rate',
+            '100',
+            '--times',
+            '100000',
+        ],
+        name='second_controller',
+    )
     # Node names are discovered a little after the endpoints: the error names both then.
-    ros.wait(lambda: rig.error_seen('tensegrity_topic_cli') and rig.error_seen('pytest_probe'),
-             20, 'the conflict error naming both publishers')
+    ros.wait(
+        lambda: rig.error_seen('tensegrity_topic_cli') and rig.error_seen('pytest_probe'),
+        20,
+        'the conflict error naming both publishers',
+    )
     rig.command([1, 1, 1, 1], seconds=0.3)
     assert not any(rig.valves()[0])
     other.stop()
@@ -198,13 +250,24 @@ def test_two_commanders_close_everything(ros, graph, rig):
 
 
 def test_refuses_missing_or_malformed_calibration(graph, tmp_path):
-    proc = graph.launch(['daq', '--ros-args', '-p', 'backend:=fake',
-                         '-p', f'calibration_file:={tmp_path}/none.yaml'], name='daq_nocal')
+    proc = graph.launch(
+        [
+            'daq',
+            '--ros-args',
+            '-p',
+            'backend:=fake',
+            '-p',
+            f'calibration_file:={tmp_path}/none.yaml',
+        ],
+        name='daq_nocal',
+    )
     assert proc.popen.wait(timeout=20) == 2
     assert 'tensegrity-daq-calibrate' in proc.log()
     bad = tmp_path / 'bad.yaml'
     bad.write_text('num_muscles: 4\npressure_gain: [1]\n')
-    proc = graph.launch(['daq', '--ros-args', '-p', 'backend:=fake',
-                         '-p', f'calibration_file:={bad}'], name='daq_badcal')
+    proc = graph.launch(
+        ['daq', '--ros-args', '-p', 'backend:=fake', '-p', f'calibration_file:={bad}'],
+        name='daq_badcal',
+    )
     assert proc.popen.wait(timeout=20) == 2
     assert 'pressure_gain' in proc.log()

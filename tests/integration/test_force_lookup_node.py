@@ -1,4 +1,5 @@
 """The force lookup node as a real process: one output per input, stamps, flags."""
+
 from __future__ import annotations
 
 import time
@@ -7,8 +8,8 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.qos import HistoryPolicy, QoSProfile
-from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 
+from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 from tensegrity_pneumatics.force_table import default_table
 
 NS = '/lookup_test'
@@ -21,8 +22,10 @@ def lookup(ros, graph):
     pub = ros.node.create_publisher(MuscleSensors, f'{NS}/muscle/sensors', qos)
     got: list[MuscleForces] = []
     diags: list[DiagnosticArray] = []
-    subs = [ros.node.create_subscription(MuscleForces, f'{NS}/muscle/forces', got.append, qos),
-            ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100)]
+    subs = [
+        ros.node.create_subscription(MuscleForces, f'{NS}/muscle/forces', got.append, qos),
+        ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100),
+    ]
     ros.wait(lambda: pub.get_subscription_count() > 0, 20, 'force_lookup subscribed')
     ros.wait_for_publisher(f'{NS}/muscle/forces')
     _prove_path(ros, pub, got)
@@ -36,15 +39,20 @@ def _prove_path(ros, pub, got: list) -> None:
     """Publish probe samples until one is answered, then forget them."""
     probe = _sample(0)
     probe.header.stamp.sec = 1
-    ros.send_until(lambda: pub.publish(probe), lambda: bool(got), 20,
-                   'force_lookup to answer a probe sample')
+    ros.send_until(
+        lambda: pub.publish(probe), lambda: bool(got), 20, 'force_lookup to answer a probe sample'
+    )
     ros.spin_for(0.3)
     got.clear()
 
 
 def _sample(i, pressure=(3e5,) * 4, displacement=(0.0,) * 4):
-    msg = MuscleSensors(pressure=list(pressure), displacement=list(displacement),
-                        voltage=[3.0] * 4 + [5.0] * 4, channel_status=[0] * 8)
+    msg = MuscleSensors(
+        pressure=list(pressure),
+        displacement=list(displacement),
+        voltage=[3.0] * 4 + [5.0] * 4,
+        channel_status=[0] * 8,
+    )
     msg.header.stamp.sec = 100 + i // 1000
     msg.header.stamp.nanosec = (i % 1000) * 1_000_000
     return msg
@@ -74,20 +82,31 @@ def test_invalid_input_flagged_never_a_force(ros, lookup):
     pub, got, diags = lookup
     ros.wait(lambda: diags, 5, 'the first /diagnostics message')
     pub.publish(_sample(1, pressure=(float('nan'), 3e5, 3e5, 3e5)))
-    pub.publish(_sample(2, pressure=(3e5, 3e5, 3e5)))        # wrong length
-    pub.publish(_sample(3, displacement=(0.0, 0.5, 0.0, 0.0)))   # far outside the sensor
+    pub.publish(_sample(2, pressure=(3e5, 3e5, 3e5)))  # wrong length
+    pub.publish(_sample(3, displacement=(0.0, 0.5, 0.0, 0.0)))  # far outside the sensor
     pub.publish(_sample(4, displacement=(-0.04, 0.0, 0.0, 0.0)))  # stretched: clamped
     bad_channel = _sample(5)
     bad_channel.channel_status = [0, 0, 0, 0, 0, 0, 1, 0]
     pub.publish(bad_channel)
-    pub.publish(_sample(6))   # and it keeps working
+    pub.publish(_sample(6))  # and it keeps working
     ros.wait(lambda: len(got) >= 6, 10, 'six outputs')
     by_stamp = {m.header.stamp.nanosec // 1_000_000: m for m in got}
-    assert by_stamp[1].flag[0] == MuscleForces.FLAG_INVALID_INPUT and np.isnan(by_stamp[1].force[0])
+    assert by_stamp[1].flag[0] == MuscleForces.FLAG_INVALID_INPUT and np.isnan(
+        by_stamp[1].force[0]
+    )
     assert all(f == MuscleForces.FLAG_INVALID_INPUT for f in by_stamp[2].flag)
-    assert by_stamp[3].flag[1] == MuscleForces.FLAG_INVALID_INPUT and np.isnan(by_stamp[3].force[1])
+    assert by_stamp[3].flag[1] == MuscleForces.FLAG_INVALID_INPUT and np.isnan(
+        by_stamp[3].force[1]
+    )
     assert by_stamp[4].flag[0] == MuscleForces.FLAG_CLAMPED and by_stamp[4].force[0] >= 0
     assert by_stamp[5].flag[2] == MuscleForces.FLAG_INVALID_INPUT
     assert list(by_stamp[6].flag) == [0, 0, 0, 0]
-    ros.wait(lambda: any(s.level == DiagnosticStatus.ERROR and 'invalid input' in s.message
-                         for d in diags for s in d.status), 5, 'an error on /diagnostics')
+    ros.wait(
+        lambda: any(
+            s.level == DiagnosticStatus.ERROR and 'invalid input' in s.message
+            for d in diags
+            for s in d.status
+        ),
+        5,
+        'an error on /diagnostics',
+    )

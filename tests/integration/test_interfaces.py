@@ -4,35 +4,46 @@ The test process publishes each message type; ``tensegrity-topic echo`` (another
 receives it and prints JSON, which must carry every field value. The other way round,
 ``tensegrity-topic pub`` publishes a Demand that this process receives.
 """
+
 from __future__ import annotations
 
 import json
 import subprocess
 import time
-from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import Vector3
+
+from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 from tensegrity_msgs.srv import FormFind
-
 from tensegrity_tools.messages import message_to_data
 
 NAN_FREE_SAMPLES = {
-    MuscleSensors: dict(pressure=[2.0e5, 2.1e5, 1.9e5, 2.05e5],
-                        displacement=[0.001, -0.002, 0.0005, 0.0],
-                        voltage=[2.0, 2.1, 1.9, 2.05, 5.0, 4.9, 5.1, 5.0],
-                        channel_status=[0, 0, 1, 0, 0, 2, 0, 3]),
+    MuscleSensors: dict(
+        pressure=[2.0e5, 2.1e5, 1.9e5, 2.05e5],
+        displacement=[0.001, -0.002, 0.0005, 0.0],
+        voltage=[2.0, 2.1, 1.9, 2.05, 5.0, 4.9, 5.1, 5.0],
+        channel_status=[0, 0, 1, 0, 0, 2, 0, 3],
+    ),
     MuscleForces: dict(force=[250.0, 260.5, 0.0, 199.25], flag=[0, 1, 2, 0]),
     Demand: dict(position=[0.01, -0.005, 0.002], force=[200.0]),
     ValveCommand: dict(command=[1, 0, -1, 0]),
-    ControllerState: dict(position_demand=[0.01, 0.0, 0.0], force_demand=[200.0],
-                          position_feedback=[0.009, 0.0001, -0.0002], force_feedback=[198.0],
-                          position_error=[0.001, -0.0001, 0.0002], force_error=[2.0],
-                          actuator_position_error=[0.0005, 0.0004, -0.0005, -0.0004],
-                          actuator_force_error=[2.0, 2.0, 2.0, 2.0],
-                          uc=[1, 0, -1, 0], ud=[0, 0, 0, 0], u=[1, 0, -1, 0],
-                          holding=True, hold_reason='test'),
+    ControllerState: dict(
+        position_demand=[0.01, 0.0, 0.0],
+        force_demand=[200.0],
+        position_feedback=[0.009, 0.0001, -0.0002],
+        force_feedback=[198.0],
+        position_error=[0.001, -0.0001, 0.0002],
+        force_error=[2.0],
+        actuator_position_error=[0.0005, 0.0004, -0.0005, -0.0004],
+        actuator_force_error=[2.0, 2.0, 2.0, 2.0],
+        uc=[1, 0, -1, 0],
+        ud=[0, 0, 0, 0],
+        u=[1, 0, -1, 0],
+        holding=True,
+        hold_reason='test',
+    ),
 }
 
 
@@ -49,9 +60,21 @@ def _build(cls, fields, stamp_sec):
 @pytest.mark.parametrize('cls', list(NAN_FREE_SAMPLES), ids=lambda c: c.__name__)
 def test_message_reaches_another_process(ros, graph, cls):
     topic = f'/tensegrity_test/{cls.__name__.lower()}'
-    echo = graph.launch(['tensegrity-topic', 'echo', topic, '--type',
-                         f'tensegrity_msgs/msg/{cls.__name__}', '--count', '1', '--json',
-                         '--timeout', '30'], name=f'echo_{cls.__name__}')
+    echo = graph.launch(
+        [
+            'tensegrity-topic',
+            'echo',
+            topic,
+            '--type',
+            f'tensegrity_msgs/msg/{cls.__name__}',
+            '--count',
+            '1',
+            '--json',
+            '--timeout',
+            '30',
+        ],
+        name=f'echo_{cls.__name__}',
+    )
     pub = ros.node.create_publisher(cls, topic, 10)
     try:
         ros.wait(lambda: pub.get_subscription_count() > 0, 20, f'echo subscribed to {topic}')
@@ -73,8 +96,16 @@ def test_cli_publishes_demand_to_this_process(ros, graph):
     received = []
     sub = ros.node.create_subscription(Demand, topic, received.append, 10)
     try:
-        graph.launch(['tensegrity-topic', 'pub', topic, 'tensegrity_msgs/msg/Demand',
-                      '{position: [0.01, 0.0, -0.002], force: [200.0]}'], name='pub_demand')
+        graph.launch(
+            [
+                'tensegrity-topic',
+                'pub',
+                topic,
+                'tensegrity_msgs/msg/Demand',
+                '{position: [0.01, 0.0, -0.002], force: [200.0]}',
+            ],
+            name='pub_demand',
+        )
         ros.wait(lambda: received, 30, 'a Demand from tensegrity-topic pub')
         assert list(received[0].position) == [0.01, 0.0, -0.002]
         assert list(received[0].force) == [200.0]
@@ -82,7 +113,7 @@ def test_cli_publishes_demand_to_this_process(ros, graph):
         ros.node.destroy_subscription(sub)
 
 
-STRUCTURE = (Path(__file__).parents[2] / 'config' / 'structures' / 'snelson_x.yaml').read_text()
+STRUCTURE = (STRUCTURES_DIR / 'snelson_x.yaml').read_text()
 
 
 def test_form_find_service_across_processes(ros, graph):
@@ -105,8 +136,9 @@ def test_form_find_service_across_processes(ros, graph):
         assert 'load_nodes' in future.result().message
 
         # The node keeps serving after a bad request.
-        future = client.call_async(FormFind.Request(structure_yaml=STRUCTURE,
-                                                    load_nodes=['b'], loads=[Vector3(x=0.01)]))
+        future = client.call_async(
+            FormFind.Request(structure_yaml=STRUCTURE, load_nodes=['b'], loads=[Vector3(x=0.01)])
+        )
         ros.wait(future.done, 20, 'a response after the bad request')
         assert future.result().success
     finally:

@@ -1,27 +1,43 @@
 """The plant node with the real force_lookup and controller nodes, real-time and lockstep."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from tensegrity_msgs.msg import ControllerState, Demand, MuscleSensors
+
+from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors
 
 NS = '/plant_test'
 
 
 def _graph(graph, repo, mode, sim_time):
     common = ['--ros-args', '-r', f'__ns:={NS}']
-    graph.launch(['plant', *common, '-p', f'mode:={mode}',
-                  '-p', f'structure_file:={repo}/config/structures/rig.yaml'], name='plant')
+    graph.launch(
+        ['plant', *common, '-p', f'mode:={mode}', '-p', 'structure_file:=rig.yaml'], name='plant'
+    )
     graph.launch(['force_lookup', *common, '-p', f'use_sim_time:={sim_time}'], name='force_lookup')
-    graph.launch(['controller', *common, '--params-file', f'{repo}/config/controller.yaml',
-                  '-p', f'use_sim_time:={sim_time}'], name='controller')
+    graph.launch(
+        [
+            'controller',
+            *common,
+            '--params-file',
+            f'{repo}/config/controller.yaml',
+            '-p',
+            f'use_sim_time:={sim_time}',
+        ],
+        name='controller',
+    )
 
 
 def _run(ros, mode, sim_time, graph, repo, samples):
     _graph(graph, repo, mode, sim_time)
     sensors, states = [], []
-    subs = [ros.node.create_subscription(MuscleSensors, f'{NS}/muscle/sensors', sensors.append, 1000),
-            ros.node.create_subscription(ControllerState, f'{NS}/controller/state', states.append, 1000)]
+    subs = [
+        ros.node.create_subscription(MuscleSensors, f'{NS}/muscle/sensors', sensors.append, 1000),
+        ros.node.create_subscription(
+            ControllerState, f'{NS}/controller/state', states.append, 1000
+        ),
+    ]
     demand = ros.node.create_publisher(Demand, f'{NS}/demand', 10)
     try:
         ros.wait(lambda: demand.get_subscription_count() > 0, 30, 'the controller')
@@ -39,9 +55,9 @@ def _run(ros, mode, sim_time, graph, repo, samples):
 def test_realtime_closed_loop(ros, graph, repo):
     sensors, states = _run(ros, 'realtime', 'false', graph, repo, 300)
     stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in sensors[-200:]])
-    assert np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.001)     # 100 Hz
+    assert np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.001)  # 100 Hz
     last = [s for s in states if not s.holding][-1]
-    assert last.position_feedback[0] == pytest.approx(0.005, abs=1.0e-3)   # moved to +5 mm bend
+    assert last.position_feedback[0] == pytest.approx(0.005, abs=1.0e-3)  # moved to +5 mm bend
     assert last.force_feedback[0] == pytest.approx(200.0, abs=15.0)
 
 
@@ -51,8 +67,17 @@ def _run_demand_first(ros, graph, repo, samples, ns):
     the last run's stopped nodes stay matched until their DDS leases expire.)"""
     common = ['--ros-args', '-r', f'__ns:={ns}']
     graph.launch(['force_lookup', *common, '-p', 'use_sim_time:=true'], name='force_lookup')
-    graph.launch(['controller', *common, '--params-file', f'{repo}/config/controller.yaml',
-                  '-p', 'use_sim_time:=true'], name='controller')
+    graph.launch(
+        [
+            'controller',
+            *common,
+            '--params-file',
+            f'{repo}/config/controller.yaml',
+            '-p',
+            'use_sim_time:=true',
+        ],
+        name='controller',
+    )
     demand = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
     sensors = []
     sub = ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', sensors.append, 1000)
@@ -61,10 +86,27 @@ def _run_demand_first(ros, graph, repo, samples, ns):
         demand.publish(Demand(position=[0.005, 0.0, 0.0], force=[200.0]))
         ros.spin_for(1.0)
         # First sample once the force lookup, the controller and this test subscribe.
-        graph.launch(['plant', *common, '-p', 'mode:=lockstep', '-p', 'start_subscribers:=3',
-                      '-p', f'structure_file:={repo}/config/structures/rig.yaml'], name='plant')
-        ros.wait(lambda: len({m.header.stamp.nanosec + 10 ** 9 * m.header.stamp.sec
-                              for m in sensors}) > samples, 120, f'{samples} lockstep samples')
+        graph.launch(
+            [
+                'plant',
+                *common,
+                '-p',
+                'mode:=lockstep',
+                '-p',
+                'start_subscribers:=3',
+                '-p',
+                'structure_file:=rig.yaml',
+            ],
+            name='plant',
+        )
+        ros.wait(
+            lambda: (
+                len({m.header.stamp.nanosec + 10**9 * m.header.stamp.sec for m in sensors})
+                > samples
+            ),
+            120,
+            f'{samples} lockstep samples',
+        )
         return sensors
     finally:
         ros.node.destroy_subscription(sub)
@@ -75,7 +117,7 @@ def test_lockstep_is_deterministic(ros, graph, repo):
     runs = []
     for run in range(2):
         sensors = _run_demand_first(ros, graph, repo, 200, f'{NS}_det{run}')
-        stamps = [m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec for m in sensors]
+        stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in sensors]
         # One sample per 10 ms of sim time (a pending sample is re-sent while nobody answers).
         assert np.all(np.diff(sorted(set(stamps))) == 10_000_000)
         runs.append({s: list(m.pressure) for s, m in zip(stamps, sensors)})
@@ -91,17 +133,39 @@ def test_lockstep_is_deterministic(ros, graph, repo):
 
 def test_plant_and_daq_publish_the_same_fields(ros, graph, repo, tmp_path):
     got = {'plant': [], 'daq': []}
-    graph.launch(['plant', '--ros-args', '-r', '__ns:=/cmp_plant',
-                  '-p', f'structure_file:={repo}/config/structures/rig.yaml'], name='plant_cmp')
-    graph.launch(['daq', '--ros-args', '-r', '__ns:=/cmp_daq', '-p', 'backend:=fake',
-                  '-p', f'calibration_file:={repo}/config/daq_calibration.yaml'], name='daq_cmp')
-    subs = [ros.node.create_subscription(MuscleSensors, f'/cmp_{k}/muscle/sensors', got[k].append, 100)
-            for k in ('plant', 'daq')]
+    graph.launch(
+        ['plant', '--ros-args', '-r', '__ns:=/cmp_plant', '-p', 'structure_file:=rig.yaml'],
+        name='plant_cmp',
+    )
+    graph.launch(
+        [
+            'daq',
+            '--ros-args',
+            '-r',
+            '__ns:=/cmp_daq',
+            '-p',
+            'backend:=fake',
+            '-p',
+            f'calibration_file:={repo}/config/daq_calibration.yaml',
+        ],
+        name='daq_cmp',
+    )
+    subs = [
+        ros.node.create_subscription(MuscleSensors, f'/cmp_{k}/muscle/sensors', got[k].append, 100)
+        for k in ('plant', 'daq')
+    ]
     try:
-        ros.wait(lambda: len(got['plant']) > 120 and len(got['daq']) > 120, 30, 'samples from both')
+        ros.wait(
+            lambda: len(got['plant']) > 120 and len(got['daq']) > 120, 30, 'samples from both'
+        )
         for k in got:
             m = got[k][-1]
-            assert (len(m.pressure), len(m.displacement), len(m.voltage), len(m.channel_status)) == (4, 4, 8, 8)
+            assert (
+                len(m.pressure),
+                len(m.displacement),
+                len(m.voltage),
+                len(m.channel_status),
+            ) == (4, 4, 8, 8)
             assert list(m.channel_status) == [0] * 8
             stamps = [x.header.stamp.sec + 1e-9 * x.header.stamp.nanosec for x in got[k][-100:]]
             assert np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.001)
@@ -110,9 +174,23 @@ def test_plant_and_daq_publish_the_same_fields(ros, graph, repo, tmp_path):
         # [m] = 0.125 - 0.025 x volts; both rigs rest near 2 bar gauge and mid-stroke.
         for m in (p, d):
             np.testing.assert_allclose(m.pressure, np.array(m.voltage[:4]) * 1e5, rtol=1e-9)
-            np.testing.assert_allclose(m.displacement, 0.125 - 0.025 * np.array(m.voltage[4:]), atol=1e-12)
+            np.testing.assert_allclose(
+                m.displacement, 0.125 - 0.025 * np.array(m.voltage[4:]), atol=1e-12
+            )
         np.testing.assert_allclose(p.pressure, d.pressure, rtol=0.02)
         np.testing.assert_allclose(p.displacement, d.displacement, atol=0.002)
     finally:
         for s in subs:
             ros.node.destroy_subscription(s)
+
+
+def test_plant_and_force_lookup_started_from_root_find_their_default_files(ros, graph):
+    """Packaged data is found the installed way, from any working directory."""
+    ns = '/from_root'
+    common = ['--ros-args', '-r', f'__ns:={ns}']
+    graph.launch(['plant', *common], name='plant_root', cwd='/')
+    graph.launch(['force_lookup', *common], name='lookup_root', cwd='/')
+    forces = []
+    ros.node.create_subscription(MuscleForces, f'{ns}/muscle/forces', forces.append, 100)
+    ros.wait(lambda: len(forces) >= 5, 30.0, 'forces computed from the plant started in /')
+    assert all(len(f.force) == 4 and all(x > 0 for x in f.force) for f in forces)

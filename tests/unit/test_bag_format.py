@@ -4,6 +4,7 @@
 and the MCAP file, and builds its message types from the ``ros2msg`` schema texts stored
 in the file (nested types included), as ``ros2 bag`` on a full install would.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,20 +15,27 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
-from tensegrity_msgs.msg import ControllerState, MuscleSensors
 
+from tensegrity_msgs.msg import ControllerState, MuscleSensors
 from tensegrity_tools.bag import BagWriter, qos_profile_yaml
 
 
 def _write(folder: Path) -> list[MuscleSensors]:
     writer = BagWriter(folder)
     writer.add_topic('/t/sensors', 'tensegrity_msgs/msg/MuscleSensors')
-    writer.add_topic('/t/state', 'tensegrity_msgs/msg/ControllerState',
-                     qos_profile_yaml(reliability='best_effort', durability='transient_local', depth=5))
+    writer.add_topic(
+        '/t/state',
+        'tensegrity_msgs/msg/ControllerState',
+        qos_profile_yaml(reliability='best_effort', durability='transient_local', depth=5),
+    )
     sent = []
     for i in range(30):
-        m = MuscleSensors(pressure=[1e5 + i, 2e5, 3e5, 4e5], displacement=[0.001 * i, 0.0, -0.002, 0.003],
-                          voltage=[1.0] * 8, channel_status=[0, 0, 0, 0, 0, 1, 0, 0])
+        m = MuscleSensors(
+            pressure=[1e5 + i, 2e5, 3e5, 4e5],
+            displacement=[0.001 * i, 0.0, -0.002, 0.003],
+            voltage=[1.0] * 8,
+            channel_status=[0, 0, 0, 0, 0, 1, 0, 0],
+        )
         m.header.stamp.sec, m.header.stamp.nanosec = 7, 10_000_000 * i
         writer.write('/t/sensors', serialize_message(m), 1_000_000_000 + 10_000_000 * i)
         sent.append(m)
@@ -41,23 +49,30 @@ def test_rosbag2_metadata_and_counts(tmp_path):
     _write(tmp_path / 'bag')
     with Reader(tmp_path / 'bag') as reader:
         assert reader.message_count == 31
-        assert reader.duration == 400_000_000 + 1        # rosbag2 counts the end inclusive
+        assert reader.duration == 400_000_000 + 1  # rosbag2 counts the end inclusive
         topics = {c.topic: c for c in reader.connections}
         assert topics['/t/sensors'].msgtype == 'tensegrity_msgs/msg/MuscleSensors'
         assert topics['/t/sensors'].msgcount == 30
         qos = topics['/t/state'].ext.offered_qos_profiles[0]
-        assert (qos.reliability.name, qos.durability.name, qos.depth) == \
-            ('BEST_EFFORT', 'TRANSIENT_LOCAL', 5)
+        assert (qos.reliability.name, qos.durability.name, qos.depth) == (
+            'BEST_EFFORT',
+            'TRANSIENT_LOCAL',
+            5,
+        )
 
 
 def test_messages_decode_from_the_schemas_in_the_file(tmp_path):
     sent = _write(tmp_path / 'bag')
-    with AnyReader([tmp_path / 'bag'], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+    with AnyReader(
+        [tmp_path / 'bag'], default_typestore=get_typestore(Stores.ROS2_JAZZY)
+    ) as reader:
         raw_by_topic: dict[str, list] = {}
         for connection, log_time, raw in reader.messages():
             raw_by_topic.setdefault(connection.topic, []).append((log_time, raw))
-        got = [(t, reader.deserialize(raw, 'tensegrity_msgs/msg/MuscleSensors'))
-               for t, raw in raw_by_topic['/t/sensors']]
+        got = [
+            (t, reader.deserialize(raw, 'tensegrity_msgs/msg/MuscleSensors'))
+            for t, raw in raw_by_topic['/t/sensors']
+        ]
         # ControllerState: the type rosbags built from the file's schema has every field of
         # the .msg with its type, and the stored bytes are rclpy's, byte for byte. (rosbags
         # refuses to decode it: Fast CDR 2 pads a message to 8 bytes at the end and rosbags
@@ -68,13 +83,18 @@ def test_messages_decode_from_the_schemas_in_the_file(tmp_path):
         np.testing.assert_array_equal(m.pressure, s.pressure)
         np.testing.assert_array_equal(m.displacement, s.displacement)
         assert list(m.channel_status) == list(s.channel_status)
-        assert (m.header.stamp.sec, m.header.stamp.nanosec) == (s.header.stamp.sec, s.header.stamp.nanosec)
+        assert (m.header.stamp.sec, m.header.stamp.nanosec) == (
+            s.header.stamp.sec,
+            s.header.stamp.nanosec,
+        )
     expected = ControllerState.get_fields_and_field_types()
     assert [name for name, _ in fields] == list(expected)
     assert fields[-4][1][1][0][1][0] == 'int8' and fields[-1][1][1][0] == 'string'
-    (_, raw), = raw_by_topic['/t/state']
+    ((_, raw),) = raw_by_topic['/t/state']
     state = deserialize_message(raw, ControllerState)
-    assert state.holding and state.hold_reason == 'no demand yet' and list(state.u) == [1, 0, -1, 0]
+    assert (
+        state.holding and state.hold_reason == 'no demand yet' and list(state.u) == [1, 0, -1, 0]
+    )
 
 
 def test_unknown_type_is_refused_when_added(tmp_path):

@@ -3,17 +3,18 @@ import json
 import numpy as np
 import pytest
 
-from tensegrity_daq.backend import BackendError, open_backend
-from tensegrity_daq.calibration import Calibration
+from tensegrity_daq.backend import BackendError
+from tensegrity_daq.backends import open_backend
 from tensegrity_daq.valve_safety import valve_outputs
+from tensegrity_tools.sensor_calibration import Calibration
 
 
 def test_nominal_calibration_is_table_5_5():
     cal = Calibration.nominal(4, zero_voltage=5.0)
     v = np.array([2.0, 3.0, 0.0, 6.0, 5.0, 5.4, 4.6, 5.0])
     p, d, status = cal.convert(v)
-    np.testing.assert_allclose(p, [2e5, 3e5, 0.0, 6e5])            # 1 V/bar
-    np.testing.assert_allclose(d, [0.0, -0.01, 0.01, 0.0])          # 0.04 V/mm, contraction +
+    np.testing.assert_allclose(p, [2e5, 3e5, 0.0, 6e5])  # 1 V/bar
+    np.testing.assert_allclose(d, [0.0, -0.01, 0.01, 0.0])  # 0.04 V/mm, contraction +
     assert status.tolist() == [0] * 8
 
 
@@ -29,19 +30,29 @@ def test_zeroing_and_file_round_trip(tmp_path):
     np.testing.assert_allclose(d, 0.0, atol=1e-15)
     f = tmp_path / 'c.yaml'
     import yaml
+
     f.write_text(yaml.safe_dump(cal.to_dict()))
     back = Calibration.load(f)
     np.testing.assert_allclose(back.displacement_offset, cal.displacement_offset)
 
 
-@pytest.mark.parametrize('text, match', [
-    ('num_muscles: 4\n', 'pressure_gain: missing'),
-    ('num_muscles: 4\npressure_gain: [1, 2]\npressure_offset: [0,0,0,0]\n'
-     'displacement_gain: [1,1,1,1]\ndisplacement_offset: [0,0,0,0]\n', 'expected 4 finite'),
-    ('num_muscles: 2\npressure_gain: [0, 1]\npressure_offset: [0,0]\n'
-     'displacement_gain: [1,1]\ndisplacement_offset: [0,0]\n', 'gain of zero'),
-    ('[1, 2', 'not valid YAML'),
-])
+@pytest.mark.parametrize(
+    'text, match',
+    [
+        ('num_muscles: 4\n', 'pressure_gain: missing'),
+        (
+            'num_muscles: 4\npressure_gain: [1, 2]\npressure_offset: [0,0,0,0]\n'
+            'displacement_gain: [1,1,1,1]\ndisplacement_offset: [0,0,0,0]\n',
+            'expected 4 finite',
+        ),
+        (
+            'num_muscles: 2\npressure_gain: [0, 1]\npressure_offset: [0,0]\n'
+            'displacement_gain: [1,1]\ndisplacement_offset: [0,0]\n',
+            'gain of zero',
+        ),
+        ('[1, 2', 'not valid YAML'),
+    ],
+)
 def test_bad_calibration_refused(tmp_path, text, match):
     f = tmp_path / 'c.yaml'
     f.write_text(text)
@@ -88,8 +99,14 @@ def test_sensor_fault_and_hold_all_and_invalid():
 def test_never_both_open_property():
     rng = np.random.default_rng(0)
     for _ in range(2000):
-        s = valve_outputs(rng.integers(-1, 2, 4), rng.uniform(0, 0.1), 0.05,
-                          rng.uniform(0, 8e5, 4), 6e5, rng.random(4) > 0.2)
+        s = valve_outputs(
+            rng.integers(-1, 2, 4),
+            rng.uniform(0, 0.1),
+            0.05,
+            rng.uniform(0, 8e5, 4),
+            6e5,
+            rng.random(4) > 0.2,
+        )
         assert not np.any(s.supply & s.discharge)
 
 
@@ -99,10 +116,11 @@ def test_fake_backend_timing_state_and_log(tmp_path):
     b.start(200.0)
     state.write_text(json.dumps({'voltages': [1.0] * 8}))
     import time
+
     t0 = time.monotonic()
     for _ in range(20):
         v, _ = b.read(1.0)
-    assert 0.08 < time.monotonic() - t0 < 0.2       # 20 samples at 200 Hz
+    assert 0.08 < time.monotonic() - t0 < 0.2  # 20 samples at 200 Hz
     assert v.tolist() == [1.0] * 8
     b.write(np.array([1, 0, 0, 0], bool), np.zeros(4, bool))
     with pytest.raises(BackendError, match='both'):
@@ -122,3 +140,30 @@ def test_nidaqmx_backend_reports_missing_driver():
         b.start(100.0)
     with pytest.raises(ValueError, match='unknown DAQ backend'):
         open_backend('labjack', 4, {})
+
+
+def test_backends_are_found_by_name_through_the_registry():
+    from tensegrity_daq.backend import DaqBackend
+    from tensegrity_daq.backends import BUILTIN, available_backends
+    from tensegrity_daq.fake_backend import FakeBackend
+
+    assert set(BUILTIN) <= set(available_backends())
+    b = open_backend('fake', 3, {})
+    assert isinstance(b, FakeBackend) and isinstance(b, DaqBackend) and b.num_muscles == 3
+
+
+@pytest.mark.parametrize(
+    'values, problem',
+    [([1, 0, -1], 'need 4 values'), ([1, 0, 2, 0], 'got [1, 0, 2, 0]'), ([0, 0, 0, 0], '')],
+)
+def test_one_valve_command_check(values, problem):
+    from tensegrity_tools.valve_command import parse_valve_command, valve_command_problem
+
+    assert (problem in valve_command_problem(values, 4)) and (
+        bool(valve_command_problem(values, 4)) == bool(problem)
+    )
+    if problem:
+        with pytest.raises(ValueError, match='need 4 values'):
+            parse_valve_command(values, 4)
+    else:
+        assert parse_valve_command(values, 4).tolist() == values

@@ -12,8 +12,20 @@ def test_square_per_dof_with_delay():
 
 def test_cli_units_are_mm_and_si_on_the_wire():
     import argparse
-    args = argparse.Namespace(kind='mixed', wave='sine', amplitude=[14.0, 12.0, 10.0], period=3.0,
-                              offset=0.0, delay=0.0, force=[150.0], dof='bend', bend=0, shear=0, twist=0)
+
+    args = argparse.Namespace(
+        kind='mixed',
+        wave='sine',
+        amplitude=[14.0, 12.0, 10.0],
+        period=3.0,
+        offset=0.0,
+        delay=0.0,
+        force=[150.0],
+        dof='bend',
+        bend=0,
+        shear=0,
+        twist=0,
+    )
     s = build_signal(args)
     assert s.waves[0].amplitude == pytest.approx(0.014) and s.force == (150.0,)
     args = argparse.Namespace(kind='constant', bend=10.0, shear=-2.0, twist=0.0, force=[200.0])

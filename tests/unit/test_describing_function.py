@@ -2,11 +2,17 @@ import control
 import numpy as np
 import pytest
 
-from tensegrity_control.describing_function import (coast_distance, describing_function,
-                                                    describing_function_max, limit_cycle_frequency,
-                                                    linear_part, minimum_tolerance,
-                                                    recommended_tolerance, stability_criterion,
-                                                    stability_report)
+from tensegrity_control.describing_function import (
+    coast_distance,
+    describing_function,
+    describing_function_max,
+    limit_cycle_frequency,
+    linear_part,
+    minimum_tolerance,
+    recommended_tolerance,
+    stability_criterion,
+    stability_report,
+)
 
 TABLE_4_2 = dict(stiffness=1e3, damping=50.0, speed=0.014)
 
@@ -41,25 +47,29 @@ def test_linear_part_matches_python_control_transfer_function():
 def test_limit_cycle_frequency_is_where_phase_is_minus_180():
     m, k, c = 12.0, 1e3, 50.0
     w = limit_cycle_frequency(m, k, c)
-    assert np.angle(linear_part(w, m, k, c)) == pytest.approx(np.pi, abs=1e-9) or \
-        np.angle(linear_part(w, m, k, c)) == pytest.approx(-np.pi, abs=1e-9)
-    assert limit_cycle_frequency(1.0, 1e3, 50.0) == np.inf   # m k <= c^2
+    assert np.angle(linear_part(w, m, k, c)) == pytest.approx(np.pi, abs=1e-9) or np.angle(
+        linear_part(w, m, k, c)
+    ) == pytest.approx(-np.pi, abs=1e-9)
+    assert limit_cycle_frequency(1.0, 1e3, 50.0) == np.inf  # m k <= c^2
 
 
 def test_delay_version_reduces_to_thesis_and_crosses_minus_180():
     m, k, c = 12.0, 1e3, 50.0
     w0 = limit_cycle_frequency(m, k, c)
     assert limit_cycle_frequency(m, k, c, delay=1e-9) == pytest.approx(w0, rel=1e-5)
-    w = limit_cycle_frequency(1.0, 1e3, 50.0, delay=1e-3)   # heavily damped: finite now
+    w = limit_cycle_frequency(1.0, 1e3, 50.0, delay=1e-3)  # heavily damped: finite now
     assert np.isfinite(w)
     phase = np.angle(linear_part(w, 1.0, 1e3, 50.0) * np.exp(-1j * w * 1e-3))
     assert abs(abs(phase) - np.pi) < 1e-7
 
 
-@pytest.mark.parametrize('mass, B, expected', [(6.0, 1e-3, 0.62), (12.0, 1e-3, 1.69),
-                                               (12.0, 1.2e-3, 1.41)])
+@pytest.mark.parametrize(
+    'mass, B, expected', [(6.0, 1e-3, 0.62), (12.0, 1e-3, 1.69), (12.0, 1.2e-3, 1.41)]
+)
 def test_criterion_table_4_2_values(mass, B, expected):
-    assert stability_criterion(mass, tolerance=B, **TABLE_4_2) == pytest.approx(expected, abs=0.005)
+    assert stability_criterion(mass, tolerance=B, **TABLE_4_2) == pytest.approx(
+        expected, abs=0.005
+    )
 
 
 def test_criterion_case_from_issue():
@@ -76,10 +86,17 @@ def test_minimum_and_recommended_tolerance():
 
 def test_coast_distance_against_simulated_free_response():
     from scipy.integrate import solve_ivp
+
     for m, k, c in [(12.0, 1e3, 50.0), (20.0, 1e3, 300.0), (5.0, 1e3, 141.42135623730952)]:
         v = 0.014
-        sol = solve_ivp(lambda t, s: [s[1], -(c * s[1] + k * s[0]) / m], (0, 5), [0.0, v],
-                        max_step=1e-4, rtol=1e-10, atol=1e-14)
+        sol = solve_ivp(
+            lambda t, s: [s[1], -(c * s[1] + k * s[0]) / m],
+            (0, 5),
+            [0.0, v],
+            max_step=1e-4,
+            rtol=1e-10,
+            atol=1e-14,
+        )
         assert coast_distance(m, k, c, v) == pytest.approx(sol.y[0].max(), rel=1e-4)
 
 

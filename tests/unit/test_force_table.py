@@ -3,8 +3,12 @@ import pytest
 from scipy.interpolate import RegularGridInterpolator
 
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, FLAG_INVALID_INPUT, ForceEstimator
-from tensegrity_pneumatics.force_table import (ForceTable, contraction_from_displacement,
-                                               convert_dmsp20_300_map, default_table)
+from tensegrity_pneumatics.force_table import (
+    ForceTable,
+    contraction_from_displacement,
+    convert_dmsp20_300_map,
+    default_table,
+)
 from tensegrity_pneumatics.table_fit import fit_force_table, read_samples
 
 
@@ -51,14 +55,17 @@ def test_clamping_and_never_negative():
     assert np.isnan(r.force[0]) and not r.clamped[0]
 
 
-@pytest.mark.parametrize('text, match', [
-    ('pressure_pa,0,0.1\n0,0,0\n1e5,-5,0\n', 'negative force'),
-    ('pressure_pa,0.1,0\n0,0,0\n1e5,5,0\n', 'strictly increasing'),
-    ('pressure_pa,0,0.1\n0,0,0\n1e5,5\n', 'expected 3'),
-    ('pressure,0,0.1\n0,0,0\n', "must start with 'pressure_pa'"),
-    ('pressure_pa,0,0.1\n0,0,x\n', 'not a number'),
-    ('# axis: displacement_m\npressure_pa,0,0.01\n0,0,0\n1e5,5,0\n', 'nominal_length_m'),
-])
+@pytest.mark.parametrize(
+    'text, match',
+    [
+        ('pressure_pa,0,0.1\n0,0,0\n1e5,-5,0\n', 'negative force'),
+        ('pressure_pa,0.1,0\n0,0,0\n1e5,5,0\n', 'strictly increasing'),
+        ('pressure_pa,0,0.1\n0,0,0\n1e5,5\n', 'expected 3'),
+        ('pressure,0,0.1\n0,0,0\n', "must start with 'pressure_pa'"),
+        ('pressure_pa,0,0.1\n0,0,x\n', 'not a number'),
+        ('# axis: displacement_m\npressure_pa,0,0.01\n0,0,0\n1e5,5,0\n', 'nominal_length_m'),
+    ],
+)
 def test_bad_csv_rejected_with_reason(tmp_path, text, match):
     f = tmp_path / 't.csv'
     f.write_text(text)
@@ -72,8 +79,10 @@ def test_csv_round_trip_and_displacement_axis(tmp_path):
     t.to_csv(f)
     u = ForceTable.from_csv(f)
     np.testing.assert_allclose(u.forces, t.forces, rtol=1e-5)
-    f.write_text('# axis: displacement_m\n# nominal_length_m: 0.29\npressure_pa,0,0.029\n'
-                 '0,0,0\n1e5,100,50\n')
+    f.write_text(
+        '# axis: displacement_m\n# nominal_length_m: 0.29\npressure_pa,0,0.029\n'
+        '0,0,0\n1e5,100,50\n'
+    )
     np.testing.assert_allclose(ForceTable.from_csv(f).contractions, [0.0, 0.1])
 
 
@@ -84,7 +93,7 @@ def test_fit_recovers_a_known_table():
     c = rng.uniform(0, 0.25, 3000)
     noise = rng.normal(0, 3.0, p.size)
     fit = fit_force_table(p, c, t.lookup(p, c).force + noise, t.pressures, t.contractions)
-    assert fit.rms_residual == pytest.approx(3.0, rel=0.15)   # the noise, not model error
+    assert fit.rms_residual == pytest.approx(3.0, rel=0.15)  # the noise, not model error
     assert np.max(np.abs(fit.table.forces - t.forces)) < 15.0
     with pytest.raises(ValueError, match='same number'):
         fit_force_table([1, 2, 3, 4], [0.1] * 3, [1] * 4, t.pressures, t.contractions)

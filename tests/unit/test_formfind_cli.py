@@ -1,12 +1,24 @@
 import json
 
-from tensegrity_formfind import cli, sizing_cli
+from tensegrity_formfind import formfind_cli, sizing_cli
+from tensegrity_formfind.structure_library import STRUCTURES_DIR
 
 
 def test_cli_actuates_and_writes(repo, tmp_path, capsys):
     out, png = tmp_path / 'r.yaml', tmp_path / 'r.png'
-    code = cli.main([str(repo / 'config/structures/thesis_example.yaml'), '--actuate', 'A1C2=-1',
-                     '--json', '--out', str(out), '--plot', str(png), '--no-progress'])
+    code = formfind_cli.main(
+        [
+            str(STRUCTURES_DIR / 'thesis_example.yaml'),
+            '--actuate',
+            'A1C2=-1',
+            '--json',
+            '--out',
+            str(out),
+            '--plot',
+            str(png),
+            '--no-progress',
+        ]
+    )
     assert code == 0
     data = json.loads(capsys.readouterr().out)
     assert data['converged'] and data['stable'] and data['mechanisms'] == 0
@@ -14,7 +26,7 @@ def test_cli_actuates_and_writes(repo, tmp_path, capsys):
 
 
 def test_cli_bad_argument(repo, capsys):
-    assert cli.main([str(repo / 'config/structures/rig.yaml'), '--actuate', 'XX=5']) == 2
+    assert formfind_cli.main([str(STRUCTURES_DIR / 'rig.yaml'), '--actuate', 'XX=5']) == 2
     assert "unknown member 'XX'" in capsys.readouterr().err
 
 

@@ -1,17 +1,24 @@
 """Form-finding of the shipped structures: classics as oracles, the thesis example, the rig."""
+
+from dataclasses import replace
+
 import numpy as np
 import pytest
-from dataclasses import replace
 from scipy.spatial.transform import Rotation
 
-from tensegrity_formfind.analysis import equilibrium_counts, equivalent_stiffness, stiffness_eigenvalues
+from tensegrity_formfind.analysis import (
+    equilibrium_counts,
+    equivalent_stiffness,
+    stiffness_eigenvalues,
+)
 from tensegrity_formfind.lattice import cell_structure
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import STRUCTURES_DIR
 
 
 def load(repo, name):
-    return Structure.load(repo / 'config' / 'structures' / f'{name}.yaml')
+    return Structure.load(STRUCTURES_DIR / f'{name}.yaml')
 
 
 def _axis_twist(X, n):
@@ -21,6 +28,7 @@ def _axis_twist(X, n):
 
     def proj(v):
         return v - (v @ ax) * ax
+
     v0, v1 = proj(X[0] - c), proj(X[n + 1] - ct)
     return np.degrees(np.arccos(v0 @ v1 / np.linalg.norm(v0) / np.linalg.norm(v1)))
 
@@ -47,7 +55,9 @@ def test_expanded_octahedron_ratio(repo):
     assert r.converged and not r.wrong_sense.any()
     struts = r.structure.compressive
     np.testing.assert_allclose(r.lengths[~struts], r.lengths[~struts][0], rtol=1e-9)
-    assert r.lengths[struts].mean() / r.lengths[~struts].mean() == pytest.approx(np.sqrt(8 / 3), rel=1e-6)
+    assert r.lengths[struts].mean() / r.lengths[~struts].mean() == pytest.approx(
+        np.sqrt(8 / 3), rel=1e-6
+    )
 
 
 def test_snelson_x(repo):
@@ -64,13 +74,15 @@ def test_thesis_example_counts_and_equilibrium(repo):
     full = equilibrium_counts(s)
     passive = equilibrium_counts(s.without_members(actuated))
     assert (passive.mechanisms, passive.self_stress) == (3, 2)
-    assert (full.mechanisms, full.self_stress) == (0, 3)   # one more, controllable, self-stress
+    assert (full.mechanisms, full.self_stress) == (0, 3)  # one more, controllable, self-stress
     for finite in (True, False):
         r = form_find(s, finite=finite)
         assert r.converged and not r.wrong_sense.any()
         assert np.all(r.forces[s.compressive] < 0) and np.all(r.forces[~s.compressive] > 0)
         assert stiffness_eigenvalues(r).stable
-        np.testing.assert_allclose(r.reactions, 0.0, atol=1e-6)   # free: the 3-2-1 support carries nothing
+        np.testing.assert_allclose(
+            r.reactions, 0.0, atol=1e-6
+        )  # free: the 3-2-1 support carries nothing
     # Size against Table 3.3's 0.1683 x 0.5043 x 0.2377 m.
     np.testing.assert_allclose(np.ptp(r.positions, axis=0), [0.1683, 0.5043, 0.2377], atol=2e-3)
 
@@ -86,19 +98,24 @@ def _kabsch(P, Q):
 def example_modes(repo):
     s = load(repo, 'thesis_example')
     neutral = form_find(s)
-    patterns = {'bend': {'A1C2': -0.148, 'B1C2': -0.148, 'C1A2': 0.202, 'C1B2': 0.202},
-                'shear': {'A1C2': -0.215, 'C1B2': -0.215, 'B1C2': 0.175, 'C1A2': 0.175},
-                'twist': {'A1C2': -0.215, 'C1A2': -0.215, 'B1C2': 0.179, 'C1B2': 0.179}}
+    patterns = {
+        'bend': {'A1C2': -0.148, 'B1C2': -0.148, 'C1A2': 0.202, 'C1B2': 0.202},
+        'shear': {'A1C2': -0.215, 'C1B2': -0.215, 'B1C2': 0.175, 'C1A2': 0.175},
+        'twist': {'A1C2': -0.215, 'C1A2': -0.215, 'B1C2': 0.179, 'C1B2': 0.179},
+    }
     base = [s.node_index(x) for x in ('A0', 'B0', 'C0')]
     far = [s.node_index(x) for x in ('A3', 'B3', 'C3')]
     out = {}
     for name, change in patterns.items():
         r = form_find(s.with_rest_length_changes(change), max_iterations=500)
         Rm, pc, qc = _kabsch(r.positions[base], neutral.positions[base])
-        X = (r.positions - pc) @ Rm.T + qc            # base layer held where it was
+        X = (r.positions - pc) @ Rm.T + qc  # base layer held where it was
         Rf, _, _ = _kabsch(neutral.positions[far], X[far])
-        out[name] = (r, X[far].mean(0) - neutral.positions[far].mean(0),
-                     Rotation.from_matrix(Rf).as_rotvec())
+        out[name] = (
+            r,
+            X[far].mean(0) - neutral.positions[far].mean(0),
+            Rotation.from_matrix(Rf).as_rotvec(),
+        )
     return neutral, out
 
 
@@ -110,28 +127,38 @@ def test_actuation_patterns_of_3_5_2(example_modes):
         # Member forces rise (thesis: "an increase in the member forces").
         assert np.abs(r.forces).max() > np.abs(neutral.forces).max(), name
     _, bend, bend_rot = modes['bend']
-    assert abs(bend[0]) > 0.05 and abs(bend[2]) < 1e-3            # in the xy-plane
+    assert abs(bend[0]) > 0.05 and abs(bend[2]) < 1e-3  # in the xy-plane
     assert abs(bend_rot[2]) > 0.2 and np.all(np.abs(bend_rot[:2]) < 1e-3)
     _, shear, shear_rot = modes['shear']
-    assert abs(shear[2]) > 0.04 and abs(shear[2]) > 3 * abs(shear[0])   # in the yz-plane
+    assert abs(shear[2]) > 0.04 and abs(shear[2]) > 3 * abs(shear[0])  # in the yz-plane
     assert np.all(np.abs(shear_rot) < 1e-2)
     _, _, twist_rot = modes['twist']
-    assert abs(twist_rot[1]) == np.max(np.abs(twist_rot))          # about y (approximately)
+    assert abs(twist_rot[1]) == np.max(np.abs(twist_rot))  # about y (approximately)
 
 
 def test_rig_counts_and_stable_neutral(repo):
     rig = load(repo, 'rig')
-    assert (rig.num_nodes, int(rig.compressive.sum()), int((rig.kinds == 'cable').sum()),
-            int((rig.kinds == 'actuated').sum())) == (9, 9, 10, 4)
+    assert (
+        rig.num_nodes,
+        int(rig.compressive.sum()),
+        int((rig.kinds == 'cable').sum()),
+        int((rig.kinds == 'actuated').sum()),
+    ) == (9, 9, 10, 4)
     free = replace(rig, fixed=np.zeros_like(rig.fixed))
     muscles = [lab for lab, k in zip(rig.member_labels, rig.kinds) if k == 'actuated']
-    assert (equilibrium_counts(free.without_members(muscles)).mechanisms, equilibrium_counts(free).mechanisms) == (3, 0)
-    assert equilibrium_counts(free).self_stress == equilibrium_counts(free.without_members(muscles)).self_stress + 1
+    assert (
+        equilibrium_counts(free.without_members(muscles)).mechanisms,
+        equilibrium_counts(free).mechanisms,
+    ) == (3, 0)
+    assert (
+        equilibrium_counts(free).self_stress
+        == equilibrium_counts(free.without_members(muscles)).self_stress + 1
+    )
     r = form_find(rig)
     assert r.converged and not r.wrong_sense.any() and stiffness_eigenvalues(r).stable
     a, b = rig.connectivity.T
     centre = np.linalg.norm(r.positions[b] - r.positions[a], axis=1)
-    np.testing.assert_allclose(centre[rig.compressive], 0.6544, atol=1e-3)      # 5.3
+    np.testing.assert_allclose(centre[rig.compressive], 0.6544, atol=1e-3)  # 5.3
     np.testing.assert_allclose(centre[~rig.compressive], 0.5668, atol=1e-3)
 
 
@@ -140,29 +167,46 @@ def test_rig_scale_thesis_example_counts_and_stable_neutral(repo):
     # middle cell) at the rig's scale: the same counts as thesis_example.yaml.
     big, example = load(repo, 'rig_three_cell'), load(repo, 'thesis_example')
     for s in (big, example):
-        assert (s.num_nodes, int(s.compressive.sum()), int((~s.compressive).sum()),
-                int((s.kinds == 'actuated').sum())) == (12, 13, 20, 4)
+        assert (
+            s.num_nodes,
+            int(s.compressive.sum()),
+            int((~s.compressive).sum()),
+            int((s.kinds == 'actuated').sum()),
+        ) == (12, 13, 20, 4)
+
     def actuated(s):
         return sorted(lab for lab, kind in zip(s.member_labels, s.kinds) if kind == 'actuated')
+
     assert actuated(big) == actuated(example) == ['A1C2', 'B1C2', 'C1A2', 'C1B2']
     free = replace(big, fixed=np.zeros_like(big.fixed))
     assert equilibrium_counts(free).mechanisms == 0
     r = form_find(big)
     assert r.converged and not r.wrong_sense.any() and stiffness_eigenvalues(r).stable
     muscles = r.forces[big.kinds == 'actuated']
-    np.testing.assert_allclose(muscles, 200.0, rtol=0.05)     # about the force demand
+    np.testing.assert_allclose(muscles, 200.0, rtol=0.05)  # about the force demand
 
 
 def test_node_twisting_when_struts_dominate_3_7(repo):
     """Finite nodes: struts' joints further out than the cables' relative to their forces
     give negative angular geometric stiffness (node twisting); cables dominating is stable."""
+
     def rig(strut_offset, cable_offset):
-        s = cell_structure(2, 0.3272, strut_offset, cable_offset, 4.1e6, 1.6e6, actuated_cell=0,
-                           actuated_stiffness=1e4, fix_layer0=True)
+        s = cell_structure(
+            2,
+            0.3272,
+            strut_offset,
+            cable_offset,
+            4.1e6,
+            1.6e6,
+            actuated_cell=0,
+            actuated_stiffness=1e4,
+            fix_layer0=True,
+        )
         rest = s.rest_lengths.copy()
         rest[s.kinds == 'cable'] -= 0.00025
         rest[s.kinds == 'actuated'] -= 0.02
         return replace(s, rest_lengths=rest)
+
     r = form_find(rig(0.020, 0.021))
     st = stiffness_eigenvalues(r)
     assert not st.stable and st.eigenvalues[0] < 0
@@ -173,7 +217,7 @@ def test_node_twisting_when_struts_dominate_3_7(repo):
     mode = np.zeros(r.free.size)
     mode[r.free] = V[:, 0]
     per = mode.reshape(-1, 6)
-    assert np.sum(per[:, 3:] ** 2) > 0.9 * np.sum(per ** 2)
+    assert np.sum(per[:, 3:] ** 2) > 0.9 * np.sum(per**2)
     for strut_offset, cable_offset in ((0.005, 0.021), (0.020, 0.040)):
         assert stiffness_eigenvalues(form_find(rig(strut_offset, cable_offset))).stable
 
@@ -201,28 +245,34 @@ def test_equivalent_stiffness_matches_a_small_load(repo):
     s = load(repo, 'rig')
     r = form_find(s)
     k = equivalent_stiffness(r, ['A2', 'B2', 'C2'], [1.0, 0, 0])
-    F = 0.5   # N in total, tiny: the linear response
-    loaded = form_find(s.with_loads({n: [F / 3, 0, 0] for n in ('A2', 'B2', 'C2')}),
-                       start=r, tolerance=1e-10)
+    F = 0.5  # N in total, tiny: the linear response
+    loaded = form_find(
+        s.with_loads({n: [F / 3, 0, 0] for n in ('A2', 'B2', 'C2')}), start=r, tolerance=1e-10
+    )
     idx = [s.node_index(n) for n in ('A2', 'B2', 'C2')]
     mean_dx = np.mean(loaded.positions[idx, 0] - r.positions[idx, 0])
     assert k == pytest.approx(F / mean_dx, rel=1e-3)
 
 
-@pytest.mark.parametrize('mutate, match', [
-    (lambda d: d['members'][0].update(nodes=['A0', 'Z9']), "unknown node 'Z9'"),
-    (lambda d: d['members'][0].update(rest_length=0.0), 'zero or negative length'),
-    (lambda d: d['members'][0].update(stiffness=-5.0), 'negative or zero stiffness'),
-    (lambda d: d['members'].append(dict(d['members'][0], label='dup')), 'duplicate member'),
-    (lambda d: d['members'].append(dict(d['members'][1])), 'duplicate member label'),
-    (lambda d: d['nodes'].append({'label': 'lonely', 'position': [9, 9, 9]}), 'disconnected'),
-    (lambda d: d['members'][0].update(kind='rope'), 'kind'),
-    (lambda d: d['nodes'][0].update(position=[0, 0]), r'nodes\[0\].position'),
-])
+@pytest.mark.parametrize(
+    'mutate, match',
+    [
+        (lambda d: d['members'][0].update(nodes=['A0', 'Z9']), "unknown node 'Z9'"),
+        (lambda d: d['members'][0].update(rest_length=0.0), 'zero or negative length'),
+        (lambda d: d['members'][0].update(stiffness=-5.0), 'negative or zero stiffness'),
+        (lambda d: d['members'].append(dict(d['members'][0], label='dup')), 'duplicate member'),
+        (lambda d: d['members'].append(dict(d['members'][1])), 'duplicate member label'),
+        (lambda d: d['nodes'].append({'label': 'lonely', 'position': [9, 9, 9]}), 'disconnected'),
+        (lambda d: d['members'][0].update(kind='rope'), 'kind'),
+        (lambda d: d['nodes'][0].update(position=[0, 0]), r'nodes\[0\].position'),
+    ],
+)
 def test_invalid_files_name_field_and_reason(repo, mutate, match):
     import copy
+
     import yaml
-    data = yaml.safe_load((repo / 'config' / 'structures' / 'rig.yaml').read_text())
+
+    data = yaml.safe_load((STRUCTURES_DIR / 'rig.yaml').read_text())
     data = copy.deepcopy(data)
     mutate(data)
     with pytest.raises(ValueError, match=match):
@@ -231,6 +281,7 @@ def test_invalid_files_name_field_and_reason(repo, mutate, match):
 
 def test_file_round_trip(repo, tmp_path):
     import yaml
+
     s = load(repo, 'thesis_example')
     f = tmp_path / 's.yaml'
     f.write_text(yaml.safe_dump(s.to_dict()))

@@ -1,8 +1,13 @@
 import numpy as np
 import pytest
 
-from tensegrity_control.multi_axis import (RIG_MAX_DISPLACEMENT, ControllerConfig, control_step,
-                                           limit_demand, valve_bits)
+from tensegrity_control.multi_axis import (
+    RIG_MAX_DISPLACEMENT,
+    ControllerConfig,
+    control_step,
+    limit_demand,
+    valve_bits,
+)
 from tensegrity_control.transforms import rig_transforms
 
 CFG = ControllerConfig()
@@ -14,8 +19,9 @@ def test_at_demand_everything_holds():
     np.testing.assert_array_equal(out.u, 0)
 
 
-@pytest.mark.parametrize('dof, pattern', [(0, [1, 1, -1, -1]), (1, [1, -1, -1, 1]),
-                                          (2, [1, -1, 1, -1])])
+@pytest.mark.parametrize(
+    'dof, pattern', [(0, [1, 1, -1, -1]), (1, [1, -1, -1, 1]), (2, [1, -1, 1, -1])]
+)
 def test_each_dof_drives_its_antagonistic_pattern(dof, pattern):
     demand = np.zeros(3)
     demand[dof] = 0.01
@@ -43,7 +49,7 @@ def test_negative_feedback_with_a_static_plant():
     # A plant in which u = +1 contracts a muscle (and raises its force): iterating the
     # controller must converge into the dead bands, from any start.
     rng = np.random.default_rng(0)
-    stiffness = 2.0e4   # N/m per muscle
+    stiffness = 2.0e4  # N/m per muscle
     for _ in range(20):
         da = rng.uniform(-0.02, 0.02, 4)
         demand = rng.uniform(-0.01, 0.01, 3)
@@ -62,7 +68,7 @@ def test_demand_clamped_to_stroke():
     dr, clamped = limit_demand([0.1, 0.05, 0.0], t, RIG_MAX_DISPLACEMENT)
     assert clamped
     assert np.max(np.abs(t.C @ dr)) == pytest.approx(RIG_MAX_DISPLACEMENT)
-    np.testing.assert_allclose(dr[1] / dr[0], 0.5)   # direction kept
+    np.testing.assert_allclose(dr[1] / dr[0], 0.5)  # direction kept
     out = control_step(CFG, [0.1, 0, 0], [200.0], np.zeros(4), F200)
     assert out.demand_clamped
     dr, clamped = limit_demand([0.01, 0.0, 0.0], t, RIG_MAX_DISPLACEMENT)
@@ -71,26 +77,31 @@ def test_demand_clamped_to_stroke():
 
 def test_force_and_pressure_limits_block_supply_only():
     cfg = ControllerConfig(force_limit=250.0)
-    forces = [190.0, 260.0, 180.0, 170.0]   # mean 200 N: the force loop is satisfied
+    forces = [190.0, 260.0, 180.0, 170.0]  # mean 200 N: the force loop is satisfied
     out = control_step(cfg, [0.01, 0, 0], [200.0], np.zeros(4), forces)
     np.testing.assert_array_equal(out.u, [1, 0, -1, -1])
     np.testing.assert_array_equal(out.supply_blocked, [False, True, False, False])
-    out = control_step(CFG, [0.01, 0, 0], [200.0], np.zeros(4), F200,
-                       pressure=[6.1e5, 1e5, 1e5, 1e5])
+    out = control_step(
+        CFG, [0.01, 0, 0], [200.0], np.zeros(4), F200, pressure=[6.1e5, 1e5, 1e5, 1e5]
+    )
     np.testing.assert_array_equal(out.u, [0, 1, -1, -1])
     # A discharge command is still allowed above the limit.
     out = control_step(CFG, [-0.01, 0, 0], [200.0], np.zeros(4), [460.0] * 4)
     np.testing.assert_array_equal(out.u, [-1, -1, 0, 0])
 
 
-@pytest.mark.parametrize('kwargs, match', [
-    (dict(position_demand=[0.0, 0.0]), 'position_demand needs 3'),
-    (dict(force=[1.0, np.nan, 1.0, 1.0]), 'force has NaN'),
-    (dict(displacement=[0.0] * 5), 'displacement needs 4'),
-])
+@pytest.mark.parametrize(
+    'kwargs, match',
+    [
+        (dict(position_demand=[0.0, 0.0]), 'position_demand needs 3'),
+        (dict(force=[1.0, np.nan, 1.0, 1.0]), 'force has NaN'),
+        (dict(displacement=[0.0] * 5), 'displacement needs 4'),
+    ],
+)
 def test_bad_inputs_raise(kwargs, match):
-    args = dict(position_demand=[0.0] * 3, force_demand=[200.0], displacement=[0.0] * 4,
-                force=F200)
+    args = dict(
+        position_demand=[0.0] * 3, force_demand=[200.0], displacement=[0.0] * 4, force=F200
+    )
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         control_step(CFG, **args)

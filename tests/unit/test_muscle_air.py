@@ -4,7 +4,12 @@ from scipy.integrate import solve_ivp
 
 from tensegrity_pneumatics import muscle
 from tensegrity_pneumatics.parameters import load_parameters
-from tensegrity_pneumatics.supply_line import blasius_friction, line_area, reynolds_number, supply_inflow
+from tensegrity_pneumatics.supply_line import (
+    blasius_friction,
+    line_area,
+    reynolds_number,
+    supply_inflow,
+)
 
 P = load_parameters()
 
@@ -55,12 +60,20 @@ def test_supply_inflow_solves_its_loss_equation(model):
     if model == 'incompressible':
         rho = pu / rst
         v = flow / (rho * A)
-        loss = line.loss_scale * 2 * line.friction_factor * line.length * rho * v ** 2 / line.diameter
+        loss = (
+            line.loss_scale * 2 * line.friction_factor * line.length * rho * v**2 / line.diameter
+        )
         assert p.supply_pressure - pu == pytest.approx(loss, rel=1e-10)
     else:
-        rhs = (flow / A) ** 2 * rst * (line.loss_scale * 4 * line.friction_factor * line.length /
-                                       line.diameter + 2 * np.log(p.supply_pressure / pu))
-        assert p.supply_pressure ** 2 - pu ** 2 == pytest.approx(rhs, rel=1e-10)
+        rhs = (
+            (flow / A) ** 2
+            * rst
+            * (
+                line.loss_scale * 4 * line.friction_factor * line.length / line.diameter
+                + 2 * np.log(p.supply_pressure / pu)
+            )
+        )
+        assert p.supply_pressure**2 - pu**2 == pytest.approx(rhs, rel=1e-10)
     assert supply_inflow(p.supply_pressure, p) == 0.0
     assert supply_inflow(7.2e5, p) < 0
 

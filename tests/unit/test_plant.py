@@ -1,17 +1,19 @@
 """The simulated rig's plant model (structure dynamics + pneumatics)."""
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from tensegrity_control.scenario import SCENARIOS, run_scenario
 from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_pneumatics.plant import Plant, PlantConfig
-from tensegrity_pneumatics.scenario import SCENARIOS, run_scenario
 
 
 @pytest.fixture(scope='module')
 def rig(repo):
-    return Structure.load(repo / 'config' / 'structures' / 'rig.yaml')
+    return Structure.load(STRUCTURES_DIR / 'rig.yaml')
 
 
 def test_consistent_mass_matrix_gives_rod_inertia(rig):
@@ -20,30 +22,30 @@ def test_consistent_mass_matrix_gives_rod_inertia(rig):
     i = int(np.flatnonzero(rig.kinds == 'strut')[0])
     a, b = rig.connectivity[i]
     L = np.linalg.norm(rig.positions[b] - rig.positions[a])
-    m = p.cfg.strut_density * np.pi * p.cfg.strut_diameter ** 2 / 4 * L
+    m = p.cfg.strut_density * np.pi * p.cfg.strut_diameter**2 / 4 * L
     block = m / 6 * np.array([[2, 1], [1, 2]])
-    v = np.array([1.0, -1.0]) * L / 2          # end speeds for w = 1 rad/s
-    assert 0.5 * v @ block @ v == pytest.approx(0.5 * m * L ** 2 / 12)
+    v = np.array([1.0, -1.0]) * L / 2  # end speeds for w = 1 rad/s
+    assert 0.5 * v @ block @ v == pytest.approx(0.5 * m * L**2 / 12)
 
 
 def test_energy_is_conserved_without_damping(rig):
     cfg = PlantConfig(member_damping_ratio=0.0, muscle_damping=0.0, ideal_muscles=True)
     p = Plant(rig, cfg)
-    p.advance([0, 0, 0, 0], 0.01)              # released under gravity: the motion starts
+    p.advance([0, 0, 0, 0], 0.01)  # released under gravity: the motion starts
     e0 = p.mechanical_energy()
     energies = []
-    for _ in range(1000):                      # 10 s
+    for _ in range(1000):  # 10 s
         p.advance([0, 0, 0, 0], 0.01)
         energies.append(p.mechanical_energy())
     moving = 0.5 * sum(p.V[:, c] @ p.mass_matrix @ p.V[:, c] for c in range(3))
     assert np.max(np.abs(np.array(energies) - e0)) / abs(e0) < 1e-3
-    assert moving > 0                           # it did move
+    assert moving > 0  # it did move
 
 
 def test_rest_state_and_valves(rig):
     p = Plant(rig)
     p.advance([0, 0, 0, 0], 0.5)
-    assert p.gauge_pressure() == pytest.approx(np.full(4, 2.0e5 - 1325), rel=0.01)   # 3 bar abs
+    assert p.gauge_pressure() == pytest.approx(np.full(4, 2.0e5 - 1325), rel=0.01)  # 3 bar abs
     closed = p.pressure.copy()
     p.advance([1, 1, 0, 0], 0.5)
     assert np.all(p.pressure[:2] > closed[:2] + 0.2e5)
@@ -61,19 +63,21 @@ def square10(rig):
 def test_closed_loop_square_wave_meets_the_thesis_figures(square10):
     m = square10.metrics
     assert not m['limit_cycle']
-    assert all(e < 0.4 for e in m['steady_state_error_mm'].values())     # thesis: < 0.4 mm
+    assert all(e < 0.4 for e in m['steady_state_error_mm'].values())  # thesis: < 0.4 mm
     assert m['force_error_N'] < 10.0
     # It really moved: at the end of the +10 mm half period the bend is near +10 mm.
     i = int(5.9 / 0.01)
     assert square10.feedback[i, 0] == pytest.approx(-0.010, abs=0.5e-3)
 
 
-@pytest.mark.parametrize('name, nodes', [('onecell-square10-b02', 6), ('example-square10-b04', 12)])
+@pytest.mark.parametrize(
+    'name, nodes', [('onecell-square10-b02', 6), ('example-square10-b04', 12)]
+)
 def test_variants_track_the_square_wave(repo, name, nodes):
     # The one-cell rig (thesis 7.2) and the thesis example at rig scale (3 cells, the
     # muscles in the middle one): the same controller, other structures.
     scenario = SCENARIOS[name]
-    assert Structure.load(repo / 'config' / 'structures' / scenario.structure).num_nodes == nodes
+    assert Structure.load(STRUCTURES_DIR / scenario.structure).num_nodes == nodes
     r = run_scenario(scenario, duration=9.0)
     m = r.metrics
     assert not m['limit_cycle'] and m['force_error_N'] < 10.0
@@ -88,14 +92,20 @@ def test_sine_tracking(rig):
 
 
 @settings(max_examples=200, deadline=None)
-@given(pu=st.floats(1.02e5, 7.0e5), total_in=st.floats(0.0, 5e-3), dt=st.sampled_from([1e-4, 2e-4, 1e-3]))
+@given(
+    pu=st.floats(1.02e5, 7.0e5),
+    total_in=st.floats(0.0, 5e-3),
+    dt=st.sampled_from([1e-4, 2e-4, 1e-3]),
+)
 def test_implicit_supply_line_step_matches_brentq(pu, total_in, dt):
     # The compiled safeguarded Newton step of (6.16) against SciPy's root finder on the
     # same implicit Euler equation, written here from (6.16) and (6.19).
     from scipy.optimize import brentq
+
     from tensegrity_pneumatics.parameters import load_parameters
     from tensegrity_pneumatics.plant import _line_step
     from tensegrity_pneumatics.supply_line import line_area, supply_inflow
+
     prm = load_parameters()
     line = prm.supply_line
     rst = prm.gas_constant * prm.temperature
@@ -105,11 +115,12 @@ def test_implicit_supply_line_step_matches_brentq(pu, total_in, dt):
 
     def g(p):
         return p - pu - c * (supply_inflow(p, prm) - total_in)
+
     # (The line pressure stays within [patm, ps].)
     expected = ps if g(ps) <= 0 else patm if g(patm) >= 0 else brentq(g, patm, ps, xtol=1e-9)
     resistance = line.loss_scale * 4 * line.friction_factor * line.length / line.diameter
     got = _line_step(pu, total_in, dt, ps, patm, area, line.length, rst, resistance)
-    assert got == pytest.approx(expected, abs=1e-2)      # [Pa]
+    assert got == pytest.approx(expected, abs=1e-2)  # [Pa]
 
 
 def test_integration_error_is_below_the_sensor_resolution(rig):
@@ -118,6 +129,7 @@ def test_integration_error_is_below_the_sensor_resolution(rig):
     # DAQ (16 bits over +-10 V: 7.6 um of displacement, 30 Pa of pressure), and it halves
     # when the step halves (the pneumatics are first order in dt).
     from tensegrity_pneumatics.sensor_model import ADC_LSB
+
     rng = np.random.default_rng(1)
     commands = np.repeat(rng.integers(-1, 2, (30, 4)), 5, axis=0)
 
@@ -129,14 +141,15 @@ def test_integration_error_is_below_the_sensor_resolution(rig):
             out.append(np.r_[p.displacement(), p.gauge_pressure()])
             np.testing.assert_allclose(p.muscle_lengths(), p._lengths_from_positions(), atol=1e-15)
         return np.array(out)
+
     ref = run(PlantConfig().dt / 8)
     errors = {}
     for dt in (PlantConfig().dt, PlantConfig().dt / 2):
         diff = np.abs(run(dt) - ref)
         errors[dt] = diff[:, :4].max(), diff[:, 4:].max()
     disp_err, p_err = errors[PlantConfig().dt]
-    assert disp_err < ADC_LSB / 0.04 * 1e-3           # 0.04 V/mm
-    assert p_err < ADC_LSB * 1e5                       # 1 V/bar
+    assert disp_err < ADC_LSB / 0.04 * 1e-3  # 0.04 V/mm
+    assert p_err < ADC_LSB * 1e5  # 1 V/bar
     assert errors[PlantConfig().dt / 2][1] < 0.7 * p_err
 
 
@@ -152,10 +165,13 @@ def test_with_sensor_noise_b02_cycles_and_b04_settles():
 
 def test_a_run_that_leaves_the_sensor_range_stops_with_a_clear_error():
     # No damping at all: the rig shakes itself out of the draw-wire sensors' range.
-    from tensegrity_pneumatics.scenario import ScenarioError
+    from tensegrity_control.scenario import ScenarioError
+
     with pytest.raises(ScenarioError, match=r'at t = .* left the sensors\' range'):
-        run_scenario(SCENARIOS['square10-b02'],
-                     plant_config=PlantConfig(muscle_damping=0.0, member_damping_ratio=0.0))
+        run_scenario(
+            SCENARIOS['square10-b02'],
+            plant_config=PlantConfig(muscle_damping=0.0, member_damping_ratio=0.0),
+        )
 
 
 def test_compiled_valve_flow_matches_the_model_module():
@@ -164,15 +180,24 @@ def test_compiled_valve_flow_matches_the_model_module():
     from tensegrity_pneumatics.parameters import load_parameters
     from tensegrity_pneumatics.plant import _valve_flow
     from tensegrity_pneumatics.valve_flow import mass_flow
+
     p = load_parameters()
     v = p.valve
     for area in (v.supply_area, v.discharge_area):
         for pu in np.linspace(1.2e5, 7e5, 13):
             for pd in np.linspace(1.0e5, 7e5, 13):
                 expected = float(mass_flow(pu, pd, area, p))
-                got = _valve_flow(pu, pd, area, v.discharge_coefficient, v.mass_flow_parameter,
-                                  v.mass_flow_ratio, v.critical_pressure_ratio, p.heat_capacity_ratio,
-                                  p.temperature)
+                got = _valve_flow(
+                    pu,
+                    pd,
+                    area,
+                    v.discharge_coefficient,
+                    v.mass_flow_parameter,
+                    v.mass_flow_ratio,
+                    v.critical_pressure_ratio,
+                    p.heat_capacity_ratio,
+                    p.temperature,
+                )
                 assert got == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
@@ -180,6 +205,7 @@ def test_compiled_muscle_volume_matches_the_model_module():
     from tensegrity_pneumatics.muscle import volume, volume_derivative
     from tensegrity_pneumatics.parameters import load_parameters
     from tensegrity_pneumatics.plant import _muscle_volume
+
     m = load_parameters().muscle
     for length in np.linspace(0.20, 0.29, 10):
         vol, dvdl = _muscle_volume(length, m.volume_slope, m.volume_intercept)

@@ -11,13 +11,16 @@ def test_defaults_are_table_6_2():
     assert p.muscle.volume_intercept == 6.735 and p.muscle.volume_slope == -0.00568
 
 
-@pytest.mark.parametrize('overrides, match', [
-    ({'valve': {'supply_aera': 1e-7}}, 'valve: unknown key'),
-    ({'supply_pressure': -1.0}, 'supply_pressure: -1.0 out of range'),
-    ({'supply_line': {'model': 'laminar'}}, 'supply_line.model'),
-    ({'muscle': {'volume_intercept': 'big'}}, 'muscle.volume_intercept: expected a number'),
-    ({'supply_line': {'enabled': 'yes'}}, 'supply_line.enabled'),
-])
+@pytest.mark.parametrize(
+    'overrides, match',
+    [
+        ({'valve': {'supply_aera': 1e-7}}, 'valve: unknown key'),
+        ({'supply_pressure': -1.0}, 'supply_pressure: -1.0 out of range'),
+        ({'supply_line': {'model': 'laminar'}}, 'supply_line.model'),
+        ({'muscle': {'volume_intercept': 'big'}}, 'muscle.volume_intercept: expected a number'),
+        ({'supply_line': {'enabled': 'yes'}}, 'supply_line.enabled'),
+    ],
+)
 def test_bad_values_name_the_field(overrides, match):
     with pytest.raises(ValueError, match=match):
         load_parameters(overrides=overrides)

@@ -1,11 +1,13 @@
 """``python -m tensegrity_pneumatics.precompile``: what setup.sh runs to fill numba's cache."""
+
 from __future__ import annotations
 
+from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_pneumatics import precompile
 
 
 def test_precompile_runs_every_kernel_on_the_rig(repo, capsys):
-    assert precompile.RIG_FILE == repo / 'config' / 'structures' / 'rig.yaml'
+    assert precompile.RIG_FILE == STRUCTURES_DIR / 'rig.yaml'
     assert precompile.main([]) == 0
     assert 'numba kernels ready' in capsys.readouterr().out
 

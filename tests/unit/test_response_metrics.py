@@ -1,4 +1,5 @@
 """Run metrics on synthetic responses with known answers."""
+
 import numpy as np
 import pytest
 
@@ -10,7 +11,7 @@ def test_square_wave_offset_and_force_error():
     demand = np.zeros((t.size, 3))
     demand[:, 0] = np.where((t >= 3) & ((t - 3) % 3 < 1.5), 0.01, -0.01) * (t >= 3)
     feedback = demand.copy()
-    feedback[:, 0] += 0.0003                  # a constant 0.3 mm offset on bend
+    feedback[:, 0] += 0.0003  # a constant 0.3 mm offset on bend
     feedback[:, 1] -= 0.0001
     force = np.full(t.size, 195.0)
     u = np.zeros((t.size, 4), dtype=int)
@@ -25,7 +26,7 @@ def test_sustained_switching_is_a_limit_cycle():
     demand = np.zeros((t.size, 3))
     demand[t >= 1, 0] = 0.005
     u = np.zeros((t.size, 4), dtype=int)
-    u[t > 3, 0] = np.where(np.sin(2 * np.pi * 3 * t[t > 3]) > 0, 1, -1)    # 3 Hz chatter
+    u[t > 3, 0] = np.where(np.sin(2 * np.pi * 3 * t[t > 3]) > 0, 1, -1)  # 3 Hz chatter
     m = response_metrics(t, demand, demand, np.full(t.size, 200.0), 200.0, u)
     assert m['limit_cycle'] is True
 
@@ -37,9 +38,17 @@ def test_sine_lag_and_amplitude_ratio(period):
     demand = np.zeros((t.size, 3))
     demand[:, 0] = 0.01 * np.sin(w * t)
     feedback = np.zeros_like(demand)
-    feedback[:, 0] = 0.0095 * np.sin(w * (t - 0.05))          # 0.95, 50 ms late
-    m = response_metrics(t, demand, feedback, np.full(t.size, 200.0), 200.0,
-                         np.zeros((t.size, 4)), period=period, fit_after=3.0)
+    feedback[:, 0] = 0.0095 * np.sin(w * (t - 0.05))  # 0.95, 50 ms late
+    m = response_metrics(
+        t,
+        demand,
+        feedback,
+        np.full(t.size, 200.0),
+        200.0,
+        np.zeros((t.size, 4)),
+        period=period,
+        fit_after=3.0,
+    )
     assert m['limit_cycle'] is None and list(m['sine']) == ['bend']
     assert m['sine']['bend']['amplitude_ratio'] == pytest.approx(0.95, abs=1e-3)
     assert m['sine']['bend']['phase_lag_s'] == pytest.approx(0.05, abs=1e-3)

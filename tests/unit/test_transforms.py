@@ -8,7 +8,7 @@ def test_rig_transforms_as_thesis():
     t = rig_transforms()
     np.testing.assert_allclose(t.C, t.P.T)
     np.testing.assert_allclose(t.D, 4 * t.Q.T)
-    np.testing.assert_allclose(t.Q @ np.full(4, 200.0), [200.0])   # mean force
+    np.testing.assert_allclose(t.Q @ np.full(4, 200.0), [200.0])  # mean force
     # P's rows are orthonormal, so C = P^T maps back exactly: P C = I.
     np.testing.assert_allclose(t.P @ t.C, np.eye(3), atol=1e-15)
     # The force loop's common mode is invisible to the position loops.
@@ -47,6 +47,7 @@ def test_general_a_and_d_from_config():
 def test_flat_config_needs_sizes():
     with pytest.raises(ValueError, match='num_actuators'):
         Transforms.from_config({'P': [1, 2, 3, 4], 'Q': [1, 1]})
-    t = Transforms.from_config({'P': [0.5, -0.5], 'Q': [0.5, 0.5], 'num_actuators': 2,
-                                'num_dofs': 1})
+    t = Transforms.from_config(
+        {'P': [0.5, -0.5], 'Q': [0.5, 0.5], 'num_actuators': 2, 'num_dofs': 1}
+    )
     assert t.P.shape == (1, 2)

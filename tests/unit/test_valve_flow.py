@@ -32,6 +32,7 @@ def test_subsonic_formula_independent_check():
     # f(Pr) / f(Pcr) = Pr^(1/k) sqrt(1 - Pr^((k-1)/k)) / (Pcr^(1/k) sqrt(1 - Pcr^((k-1)/k)))
     k, pcr = 1.4, 0.528
     for pr in (0.6, 0.8, 0.95):
-        expected = (pr ** (1 / k) * np.sqrt(1 - pr ** ((k - 1) / k))) / \
-            (pcr ** (1 / k) * np.sqrt(1 - pcr ** ((k - 1) / k)))
+        expected = (pr ** (1 / k) * np.sqrt(1 - pr ** ((k - 1) / k))) / (
+            pcr ** (1 / k) * np.sqrt(1 - pcr ** ((k - 1) / k))
+        )
         assert flow_function(pr) == pytest.approx(expected, rel=2e-3)

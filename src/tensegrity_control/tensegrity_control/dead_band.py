@@ -2,6 +2,7 @@
 
 Thesis section 4.2.1 and eq. (4.2).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -48,7 +49,8 @@ def dead_band(error: ArrayLike, tolerance: float | ArrayLike) -> np.ndarray:
 
 def relay(error: np.ndarray, tolerance: float | np.ndarray) -> np.ndarray:
     """:func:`dead_band` without the checks, for callers that have made them (the
-    per-sample control step, whose tolerances are validated when configured)."""
+    per-sample control step, whose tolerances are validated when configured).
+    """
     return (error > tolerance).astype(np.int8) - (error < -tolerance).astype(np.int8)
 
 

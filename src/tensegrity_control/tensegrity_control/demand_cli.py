@@ -7,6 +7,7 @@
 
 Without ``--once`` it publishes at ``--rate`` Hz until Ctrl-C (or ``--duration`` s).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -25,17 +26,23 @@ def build_signal(args) -> DemandSignal:
         waves = [DofWave('constant', offset=v * MM) for v in (args.bend, args.shear, args.twist)]
     elif args.kind == 'mixed':
         amps = args.amplitude if len(args.amplitude) == 3 else args.amplitude * 3
-        waves = [DofWave(args.wave, a * MM, args.period, args.offset * MM, args.delay) for a in amps]
+        waves = [
+            DofWave(args.wave, a * MM, args.period, args.offset * MM, args.delay) for a in amps
+        ]
     else:
         waves = [DofWave('constant')] * 3
-        waves[DOFS.index(args.dof)] = DofWave(args.kind, args.amplitude[0] * MM, args.period,
-                                              args.offset * MM, args.delay)
+        waves[DOFS.index(args.dof)] = DofWave(
+            args.kind, args.amplitude[0] * MM, args.period, args.offset * MM, args.delay
+        )
     return DemandSignal(tuple(waves), tuple(args.force))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog='tensegrity-demand', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog='tensegrity-demand',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument('kind', choices=['constant', 'step', 'square', 'sine', 'ramp', 'mixed'])
     p.add_argument('--dof', choices=DOFS, default='bend')
     p.add_argument('--bend', type=float, default=0.0, help='[mm] (constant)')
@@ -59,9 +66,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     import rclpy
     from rclpy.executors import ExternalShutdownException
+
     from tensegrity_msgs.msg import Demand
     from tensegrity_tools.ros_delivery import wait_acknowledged
-    rclpy.init(args=['tensegrity-demand'])   # not sys.argv (rcl parses A:=B there)
+
+    rclpy.init(args=['tensegrity-demand'])  # not sys.argv (rcl parses A:=B there)
     node = rclpy.create_node('tensegrity_demand_cli')
     pub = node.create_publisher(Demand, args.topic, 10)
     try:
@@ -78,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if args.once or (args.duration and t >= args.duration):
                 break
             rclpy.spin_once(node, timeout_sec=1.0 / args.rate)
-        wait_acknowledged([pub], 2.0)   # before the writer goes away
+        wait_acknowledged([pub], 2.0)  # before the writer goes away
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -5,6 +5,7 @@ sine, ramp; :mod:`tensegrity_control.waveforms`) with amplitude [m], period [s],
 [m] and start delay [s], and the virtual force demand [N]; ``at(t)`` gives the Demand's
 position and force arrays at time t since the start.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -18,11 +19,13 @@ __all__ = ['DofWave', 'DemandSignal']
 
 @dataclass(frozen=True)
 class DofWave:
+    """One DOF of a demand: a waveform (constant | step | square | sine | ramp) [m, s]."""
+
     kind: str = 'constant'
-    amplitude: float = 0.0   # [m]
-    period: float = 1.0      # [s]
-    offset: float = 0.0      # [m]
-    delay: float = 0.0       # [s]
+    amplitude: float = 0.0  # [m]
+    period: float = 1.0  # [s]
+    offset: float = 0.0  # [m]
+    delay: float = 0.0  # [s]
 
     def __post_init__(self):
         if self.kind not in WAVEFORMS:
@@ -34,6 +37,7 @@ class DofWave:
             raise ValueError('period must be > 0 and delay >= 0')
 
     def at(self, t: float) -> float:
+        """The demand of this DOF at time ``t`` [s] after the start [m]."""
         params = {'amplitude': self.amplitude, 'offset': self.offset}
         if self.kind in ('square', 'sine', 'ramp'):
             params['period'] = self.period
@@ -44,6 +48,8 @@ class DofWave:
 
 @dataclass(frozen=True)
 class DemandSignal:
+    """A demand of every DOF over time, with constant virtual force demands [N]."""
+
     waves: tuple[DofWave, ...]
     force: tuple[float, ...] = (200.0,)
 
@@ -54,4 +60,5 @@ class DemandSignal:
             raise ValueError('force demand must be finite')
 
     def at(self, t: float) -> tuple[list[float], list[float]]:
+        """Position demands [m] and force demands [N] at time ``t`` [s]."""
         return [w.at(t) for w in self.waves], [float(f) for f in self.force]

@@ -8,6 +8,7 @@ filters out the relay's harmonics, which heavy damping weakens. Cases with a cri
 value between about 0.8 and 1 can still hold a limit cycle (see tests and README), so
 :func:`recommended_tolerance` keeps a margin below 1.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -16,10 +17,20 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
-__all__ = ['describing_function', 'describing_function_max', 'linear_part', 'limit_cycle_frequency',
-           'stability_criterion', 'minimum_tolerance', 'recommended_tolerance', 'StabilityReport',
-           'stability_report', 'coast_distance', 'DEFAULT_CRITERION_TARGET',
-           'COAST_RATIO_LIMIT']
+__all__ = [
+    'describing_function',
+    'describing_function_max',
+    'linear_part',
+    'limit_cycle_frequency',
+    'stability_criterion',
+    'minimum_tolerance',
+    'recommended_tolerance',
+    'StabilityReport',
+    'stability_report',
+    'coast_distance',
+    'DEFAULT_CRITERION_TARGET',
+    'COAST_RATIO_LIMIT',
+]
 
 #: Criterion value the recommended tolerance aims at. Limit cycles were found in
 #: simulation up to a criterion of 0.96 (equations.md), none below 0.8 on our grid.
@@ -72,7 +83,7 @@ def describing_function(amplitude: ArrayLike, tolerance: float) -> np.ndarray:
     if np.any(M <= 0):
         raise ValueError('amplitude must be > 0')
     ratio = np.minimum(B / M, 1.0)
-    return np.where(M > B, 4.0 / (np.pi * M) * np.sqrt(1.0 - ratio ** 2), 0.0)
+    return np.where(M > B, 4.0 / (np.pi * M) * np.sqrt(1.0 - ratio**2), 0.0)
 
 
 def describing_function_max(tolerance: float) -> float:
@@ -95,19 +106,21 @@ def linear_part(omega: ArrayLike, mass: float, stiffness: float, damping: float)
     m, k = _positive('mass', mass), _positive('stiffness', stiffness)
     c = _non_negative('damping', damping)
     s = 1j * np.asarray(omega, dtype=float)
-    return (c * s + k) / (s * (m * s ** 2 + c * s + k))
+    return (c * s + k) / (s * (m * s**2 + c * s + k))
 
 
-def _phase(omega: np.ndarray, mass: float, stiffness: float, damping: float,
-           delay: float) -> np.ndarray:
+def _phase(
+    omega: np.ndarray, mass: float, stiffness: float, damping: float, delay: float
+) -> np.ndarray:
     """Unwrapped phase of ``D(j w) exp(-j w delay)`` [rad], starting at -pi/2 (integrator)."""
     m, k, c = mass, stiffness, damping
     w = np.asarray(omega, dtype=float)
-    return (np.arctan2(c * w, k) - np.pi / 2 - np.arctan2(c * w, k - m * w ** 2) - w * delay)
+    return np.arctan2(c * w, k) - np.pi / 2 - np.arctan2(c * w, k - m * w**2) - w * delay
 
 
-def limit_cycle_frequency(mass: float, stiffness: float, damping: float,
-                          delay: float = 0.0) -> float:
+def limit_cycle_frequency(
+    mass: float, stiffness: float, damping: float, delay: float = 0.0
+) -> float:
     """Frequency where the phase of D(j w) reaches -180 deg. Thesis eq. (4.12).
 
     With ``delay = 0``: ``w_lc = k / sqrt(m k - c^2)``, and ``inf`` when ``m k <= c^2``
@@ -128,7 +141,7 @@ def limit_cycle_frequency(mass: float, stiffness: float, damping: float,
     c = _non_negative('damping', damping)
     tau = _non_negative('delay', delay)
     if tau == 0:
-        disc = m * k - c ** 2
+        disc = m * k - c**2
         return float(k / np.sqrt(disc)) if disc > 0 else float('inf')
     lo, hi = 1e-3 * np.sqrt(k / m), 1e2 * (np.sqrt(k / m) + c / m + 1.0 / tau)
     grid = np.geomspace(lo, hi, 4001)
@@ -139,8 +152,14 @@ def limit_cycle_frequency(mass: float, stiffness: float, damping: float,
     return float(brentq(lambda w: _phase(w, m, k, c, tau) + np.pi, grid[max(i - 1, 0)], grid[i]))
 
 
-def stability_criterion(mass: float, stiffness: float, damping: float, speed: float,
-                        tolerance: float, delay: float = 0.0) -> float:
+def stability_criterion(
+    mass: float,
+    stiffness: float,
+    damping: float,
+    speed: float,
+    tolerance: float,
+    delay: float = 0.0,
+) -> float:
     """Left side of the guaranteed-stability criterion (4.13): stable when < 1.
 
     ``v N_max |D(j w_lc)| = v (2 / (pi B)) |D(j w_lc)|``; 0 when no w_lc exists. ``delay``
@@ -157,16 +176,21 @@ def stability_criterion(mass: float, stiffness: float, damping: float, speed: fl
     w = limit_cycle_frequency(mass, stiffness, damping, delay)
     if not np.isfinite(w):
         return 0.0
-    return float(v * describing_function_max(tolerance) * abs(linear_part(w, mass, stiffness, damping)))
+    return float(
+        v * describing_function_max(tolerance) * abs(linear_part(w, mass, stiffness, damping))
+    )
 
 
-def minimum_tolerance(mass: float, stiffness: float, damping: float, speed: float,
-                      delay: float = 0.0) -> float:
+def minimum_tolerance(
+    mass: float, stiffness: float, damping: float, speed: float, delay: float = 0.0
+) -> float:
     """Smallest B with criterion (4.13) equal to 1 (the boundary itself) [m]."""
     w = limit_cycle_frequency(mass, stiffness, damping, delay)
     if not np.isfinite(w):
         return 0.0
-    return float(2.0 * _positive('speed', speed) * abs(linear_part(w, mass, stiffness, damping)) / np.pi)
+    return float(
+        2.0 * _positive('speed', speed) * abs(linear_part(w, mass, stiffness, damping)) / np.pi
+    )
 
 
 def coast_distance(mass: float, stiffness: float, damping: float, speed: float) -> float:
@@ -192,16 +216,22 @@ def coast_distance(mass: float, stiffness: float, damping: float, speed: float) 
     if np.isclose(zeta, 1.0):
         factor = np.exp(-1.0)
     elif zeta < 1.0:
-        root = np.sqrt(1.0 - zeta ** 2)
+        root = np.sqrt(1.0 - zeta**2)
         factor = np.exp(-zeta * np.arctan2(root, zeta) / root)
     else:
-        root = np.sqrt(zeta ** 2 - 1.0)
+        root = np.sqrt(zeta**2 - 1.0)
         factor = np.exp(-zeta * np.arccosh(zeta) / root)
     return float(v / wn * factor)
 
 
-def recommended_tolerance(mass: float, stiffness: float, damping: float, speed: float,
-                          target: float = DEFAULT_CRITERION_TARGET, delay: float = 0.0) -> float:
+def recommended_tolerance(
+    mass: float,
+    stiffness: float,
+    damping: float,
+    speed: float,
+    target: float = DEFAULT_CRITERION_TARGET,
+    delay: float = 0.0,
+) -> float:
     """Dead band B recommended for a stable response [m].
 
     The larger of ``minimum_tolerance / target`` (the criterion (4.13) at ``target`` < 1,
@@ -210,8 +240,10 @@ def recommended_tolerance(mass: float, stiffness: float, damping: float, speed: 
     """
     if not 0 < target <= 1:
         raise ValueError(f'target must be in (0, 1], got {target!r}')
-    return max(minimum_tolerance(mass, stiffness, damping, speed, delay) / target,
-               coast_distance(mass, stiffness, damping, speed) / COAST_RATIO_LIMIT)
+    return max(
+        minimum_tolerance(mass, stiffness, damping, speed, delay) / target,
+        coast_distance(mass, stiffness, damping, speed) / COAST_RATIO_LIMIT,
+    )
 
 
 @dataclass(frozen=True)
@@ -223,44 +255,74 @@ class StabilityReport:
     damping: float
     speed: float
     tolerance: float | None
-    limit_cycle_frequency: float       # w_lc [rad/s] (inf: none)
-    linear_gain_at_wlc: float          # |D(j w_lc)| [m s/m]
+    limit_cycle_frequency: float  # w_lc [rad/s] (inf: none)
+    linear_gain_at_wlc: float  # |D(j w_lc)| [m s/m]
     describing_function_max: float | None  # 2 / (pi B) [1/m]
-    criterion: float | None            # (4.13) left side; stable when < 1
-    stable: bool | None                # thesis criterion (4.13) < 1
+    criterion: float | None  # (4.13) left side; stable when < 1
+    stable: bool | None  # thesis criterion (4.13) < 1
     meets_recommendation: bool | None  # tolerance >= recommended_tolerance
-    minimum_tolerance: float           # B at criterion 1 [m]
-    coast_distance: float              # see coast_distance() [m]
-    coast_ratio: float | None          # coast_distance / B
-    recommended_tolerance: float       # B at criterion = target [m]
+    minimum_tolerance: float  # B at criterion 1 [m]
+    coast_distance: float  # see coast_distance() [m]
+    coast_ratio: float | None  # coast_distance / B
+    recommended_tolerance: float  # B at criterion = target [m]
     target: float
-    delay: float                       # loop dead time used [s]
+    delay: float  # loop dead time used [s]
 
     def as_dict(self) -> dict:
-        return {k: (None if v is None else (float(v) if isinstance(v, (int, float, np.floating))
-                                             and not isinstance(v, bool) else v))
-                for k, v in self.__dict__.items()}
+        """The report as plain JSON-able values (inf as a string)."""
+        return {
+            k: (
+                None
+                if v is None
+                else (
+                    float(v)
+                    if isinstance(v, (int, float, np.floating)) and not isinstance(v, bool)
+                    else v
+                )
+            )
+            for k, v in self.__dict__.items()
+        }
 
 
-def stability_report(mass: float, stiffness: float, damping: float, speed: float,
-                     tolerance: float | None = None, target: float = DEFAULT_CRITERION_TARGET,
-                     delay: float = 0.0) -> StabilityReport:
+def stability_report(
+    mass: float,
+    stiffness: float,
+    damping: float,
+    speed: float,
+    tolerance: float | None = None,
+    target: float = DEFAULT_CRITERION_TARGET,
+    delay: float = 0.0,
+) -> StabilityReport:
     """The criterion (4.13) and the tolerances for one system; ``tolerance`` optional."""
     w = limit_cycle_frequency(mass, stiffness, damping, delay)
     gain = float(abs(linear_part(w, mass, stiffness, damping))) if np.isfinite(w) else 0.0
-    crit = None if tolerance is None else stability_criterion(mass, stiffness, damping, speed,
-                                                              tolerance, delay)
+    crit = (
+        None
+        if tolerance is None
+        else stability_criterion(mass, stiffness, damping, speed, tolerance, delay)
+    )
     return StabilityReport(
-        mass=float(mass), stiffness=float(stiffness), damping=float(damping), speed=float(speed),
-        tolerance=None if tolerance is None else float(tolerance), limit_cycle_frequency=w,
+        mass=float(mass),
+        stiffness=float(stiffness),
+        damping=float(damping),
+        speed=float(speed),
+        tolerance=None if tolerance is None else float(tolerance),
+        limit_cycle_frequency=w,
         linear_gain_at_wlc=gain,
         describing_function_max=None if tolerance is None else describing_function_max(tolerance),
-        criterion=crit, stable=None if crit is None else crit < 1.0,
-        meets_recommendation=None if tolerance is None else
-        tolerance >= recommended_tolerance(mass, stiffness, damping, speed, target, delay),
+        criterion=crit,
+        stable=None if crit is None else crit < 1.0,
+        meets_recommendation=None
+        if tolerance is None
+        else tolerance >= recommended_tolerance(mass, stiffness, damping, speed, target, delay),
         minimum_tolerance=minimum_tolerance(mass, stiffness, damping, speed, delay),
         coast_distance=coast_distance(mass, stiffness, damping, speed),
-        coast_ratio=None if tolerance is None else
-        coast_distance(mass, stiffness, damping, speed) / tolerance,
-        recommended_tolerance=recommended_tolerance(mass, stiffness, damping, speed, target, delay),
-        target=target, delay=float(delay))
+        coast_ratio=None
+        if tolerance is None
+        else coast_distance(mass, stiffness, damping, speed) / tolerance,
+        recommended_tolerance=recommended_tolerance(
+            mass, stiffness, damping, speed, target, delay
+        ),
+        target=target,
+        delay=float(delay),
+    )

@@ -11,6 +11,7 @@ Opening a supply valve contracts its muscle and raises its tension, so with
 ``e = delta_r - P delta_a`` and ``u = sign(G(C e) + Gf(D (f_r - Q f_a)))`` both loops are
 negative feedback: a positive error opens the supply valve, which reduces the error.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -20,19 +21,12 @@ from numpy.typing import ArrayLike
 
 from tensegrity_control.dead_band import relay, sign_detect
 from tensegrity_control.transforms import Transforms, rig_transforms
+from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
 
 __all__ = ['ControllerConfig', 'ControlOutput', 'control_step', 'limit_demand', 'valve_bits']
 
-#: Muscle nominal length [m] (Festo DMSP-20-290, thesis Table 5.1).
-MUSCLE_NOMINAL_LENGTH = 0.290
-#: Usable motion each way from mid-stroke: 12.5 % of the nominal length (thesis 5.3) [m].
-RIG_MAX_DISPLACEMENT = 0.125 * MUSCLE_NOMINAL_LENGTH
-#: Each muscle's zero: its mid-stroke length, 12.5 % contraction (thesis 5.3) [m].
-RIG_MID_STROKE_LENGTH = MUSCLE_NOMINAL_LENGTH - RIG_MAX_DISPLACEMENT
 #: Default per-muscle force limit [N]; the node delaminated at 780 N (thesis 5.5.1).
 RIG_FORCE_LIMIT = 450.0
-#: Muscle operating pressure limit, gauge [Pa] (6 bar, thesis Table 5.1).
-RIG_PRESSURE_LIMIT = 6.0e5
 
 
 @dataclass(frozen=True)
@@ -77,31 +71,34 @@ class ControllerConfig:
 class ControlOutput:
     """Every signal of one control step (the fields of tensegrity_msgs/ControllerState)."""
 
-    position_demand: np.ndarray       # delta_r after limiting [m], d
-    force_demand: np.ndarray          # f_r [N], a - d
-    position_feedback: np.ndarray     # delta_c = P delta_a [m], d
-    force_feedback: np.ndarray        # f_d = Q f_a [N], a - d
-    position_error: np.ndarray        # delta_r - delta_c [m], d
-    force_error: np.ndarray           # f_r - f_d [N], a - d
+    position_demand: np.ndarray  # delta_r after limiting [m], d
+    force_demand: np.ndarray  # f_r [N], a - d
+    position_feedback: np.ndarray  # delta_c = P delta_a [m], d
+    force_feedback: np.ndarray  # f_d = Q f_a [N], a - d
+    position_error: np.ndarray  # delta_r - delta_c [m], d
+    force_error: np.ndarray  # f_r - f_d [N], a - d
     actuator_position_error: np.ndarray  # C (delta_r - delta_c) [m], a
-    actuator_force_error: np.ndarray     # D (f_r - f_d) [N], a
-    uc: np.ndarray                    # G(C e), a
-    ud: np.ndarray                    # Gf(D e_f), a
-    u: np.ndarray                     # valve command after the safety limits, a
-    demand_clamped: bool              # the position demand was scaled into range
-    supply_blocked: np.ndarray        # per muscle: supply refused (force or pressure limit)
+    actuator_force_error: np.ndarray  # D (f_r - f_d) [N], a
+    uc: np.ndarray  # G(C e), a
+    ud: np.ndarray  # Gf(D e_f), a
+    u: np.ndarray  # valve command after the safety limits, a
+    demand_clamped: bool  # the position demand was scaled into range
+    supply_blocked: np.ndarray  # per muscle: supply refused (force or pressure limit)
 
     @property
     def supply(self) -> np.ndarray:
+        """Per muscle: the supply valve opens."""
         return self.u > 0
 
     @property
     def discharge(self) -> np.ndarray:
+        """Per muscle: the discharge valve opens."""
         return self.u < 0
 
 
-def limit_demand(position_demand: ArrayLike, transforms: Transforms,
-                 max_displacement: float) -> tuple[np.ndarray, bool]:
+def limit_demand(
+    position_demand: ArrayLike, transforms: Transforms, max_displacement: float
+) -> tuple[np.ndarray, bool]:
     """Scale a workspace demand so that no muscle needs more than ``max_displacement``.
 
     The actuator displacements a demand needs are the least-norm ``P^+ delta_r`` (the
@@ -143,10 +140,17 @@ def _checked(name: str, value: ArrayLike, size: int) -> np.ndarray:
     return arr
 
 
-def control_step(config: ControllerConfig, position_demand: ArrayLike, force_demand: ArrayLike,
-                 displacement: ArrayLike, force: ArrayLike,
-                 pressure: ArrayLike | None = None) -> ControlOutput:
-    """One step of the multi-axis dead-band controller. Thesis Fig. 4.18, eqs. (4.2), (4.14)-(4.17).
+def control_step(
+    config: ControllerConfig,
+    position_demand: ArrayLike,
+    force_demand: ArrayLike,
+    displacement: ArrayLike,
+    force: ArrayLike,
+    pressure: ArrayLike | None = None,
+) -> ControlOutput:
+    """One step of the multi-axis dead-band controller.
+
+    Thesis Fig. 4.18, eqs. (4.2), (4.14)-(4.17).
 
     Parameters
     ----------
@@ -179,8 +183,9 @@ def control_step(config: ControllerConfig, position_demand: ArrayLike, force_dem
     """
     t = config.transforms
     a, d = t.num_actuators, t.num_dofs
-    dr, clamped = limit_demand(_checked('position_demand', position_demand, d), t,
-                               config.max_displacement)
+    dr, clamped = limit_demand(
+        _checked('position_demand', position_demand, d), t, config.max_displacement
+    )
     fr = _checked('force_demand', force_demand, a - d)
     da = _checked('displacement', displacement, a)
     fa = _checked('force', force, a)
@@ -194,7 +199,7 @@ def control_step(config: ControllerConfig, position_demand: ArrayLike, force_dem
     # (The tolerances were checked by ControllerConfig, the errors are finite.)
     uc = relay(ea, config.position_tolerance)
     ud = relay(efa, config.force_tolerance)
-    u = sign_detect(uc + ud)   # int8: the sum is in [-2, 2]
+    u = sign_detect(uc + ud)  # int8: the sum is in [-2, 2]
 
     blocked = fa > config.force_limit
     if pressure is not None:

@@ -8,6 +8,7 @@ per DOF the steady-state error (mean |error| over the last 20 % of every constan
 segment), the force error, a limit-cycle verdict and, for sinusoidal demands, phase lag
 and amplitude ratio.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,16 +19,17 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_tools.bag import BagError, BagInfo, read_bag
-
 from tensegrity_control.response_metrics import DOF_NAMES, response_metrics
+from tensegrity_tools.bag import BagError, BagInfo, read_bag
 
 
 def _decode(bag: Path, topics: list[str]):
     import struct
+
     from mcap.exceptions import McapError
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
+
     out = {t: [] for t in topics}
     files = sorted(bag.glob('*.mcap')) if bag.is_dir() else [bag]
     with open(files[0], 'rb') as f:
@@ -35,14 +37,22 @@ def _decode(bag: Path, topics: list[str]):
         try:
             for _, channel, message, msg in reader.iter_decoded_messages(topics=topics):
                 out[channel.topic].append((message.log_time, msg))
-        except (McapError, EOFError, ValueError, struct.error) as exc:   # truncated: keep what was read
+        except (
+            McapError,
+            EOFError,
+            ValueError,
+            struct.error,
+        ) as exc:  # truncated: keep what was read
             print(f'tensegrity-plot: stopped reading: {exc}', file=sys.stderr)
     return out
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog='tensegrity-plot', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog='tensegrity-plot',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument('bag', type=Path)
     p.add_argument('--out', type=Path)
     p.add_argument('--namespace', default='/tensegrity')
@@ -74,8 +84,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / 'metrics.json').write_text(json.dumps(metrics, indent=2))
     import matplotlib
+
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
     for k in range(min(3, demand.shape[1])):
         ax[k].plot(t, demand[:, k] * 1e3, 'k--', label='demand')

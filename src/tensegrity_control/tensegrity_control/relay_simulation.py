@@ -10,6 +10,7 @@ step; the mechanics are advanced by classical RK4 over the step. A limit-cycle d
 (:func:`detect_limit_cycle`) looks for sustained switching once each demand level has had
 time to settle.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -19,9 +20,14 @@ import numpy as np
 
 from tensegrity_control.dead_band import dead_band, sign_detect
 
-__all__ = ['RelayResponse', 'LimitCycleVerdict', 'simulate_simplified', 'simulate_simplified_batch',
-           'simulate_antagonistic',
-           'detect_limit_cycle']
+__all__ = [
+    'RelayResponse',
+    'LimitCycleVerdict',
+    'simulate_simplified',
+    'simulate_simplified_batch',
+    'simulate_antagonistic',
+    'detect_limit_cycle',
+]
 
 Demand = Callable[[np.ndarray], np.ndarray]
 
@@ -32,17 +38,23 @@ class LimitCycleVerdict:
 
     limit_cycle: bool
     switches_per_segment: list[int]  # valve switch-ons in the settled part of each segment
-    frequency: float                 # of the switching in the last segment [rad/s] (nan: none)
+    frequency: float  # of the switching in the last segment [rad/s] (nan: none)
 
 
-def detect_limit_cycle(t: np.ndarray, command: np.ndarray, demand: np.ndarray,
-                       settle_fraction: float = 0.5, min_switches: int = 3) -> LimitCycleVerdict:
+def detect_limit_cycle(
+    t: np.ndarray,
+    command: np.ndarray,
+    demand: np.ndarray,
+    settle_fraction: float = 0.5,
+    min_switches: int = 3,
+) -> LimitCycleVerdict:
     """Sustained switching after the response has settled: the limit-cycle detector.
 
     The demand is split into segments of constant value. In each segment the part after
     ``settle_fraction`` of its length counts as settled; a switch is a reversal: a valve
     opening whose direction differs from the previous opening of that channel (repeated
-    pulses the same way are a slow creep into the dead band, not an oscillation). A limit cycle is declared when any
+    pulses the same way are a slow creep into the dead band, not an oscillation). A limit cycle
+    is declared when any
     segment has at least ``min_switches`` switches in its settled part.
 
     Parameters
@@ -89,13 +101,13 @@ def _reversals(cmd: np.ndarray) -> np.ndarray:
 class RelayResponse:
     """Time histories of a relay-loop simulation (SI units)."""
 
-    t: np.ndarray            # [s]
-    demand: np.ndarray       # position demand [m]
-    y: np.ndarray            # mass position [m]
-    velocity: np.ndarray     # mass velocity [m/s]
-    command: np.ndarray      # controller output(s) in {-1, 0, 1}
-    base: np.ndarray         # base position(s) x [m]
-    force: np.ndarray | None = None         # force feedback [N] (antagonistic only)
+    t: np.ndarray  # [s]
+    demand: np.ndarray  # position demand [m]
+    y: np.ndarray  # mass position [m]
+    velocity: np.ndarray  # mass velocity [m/s]
+    command: np.ndarray  # controller output(s) in {-1, 0, 1}
+    base: np.ndarray  # base position(s) x [m]
+    force: np.ndarray | None = None  # force feedback [N] (antagonistic only)
     force_demand: np.ndarray | None = None  # [N]
 
     def limit_cycle(self, **kwargs) -> LimitCycleVerdict:
@@ -117,9 +129,16 @@ def _check_step(duration: float, dt: float) -> int:
     return int(round(duration / dt))
 
 
-def simulate_simplified(mass: float, stiffness: float, damping: float, speed: float,
-                        tolerance: float, demand: Demand, duration: float,
-                        dt: float = 1e-3) -> RelayResponse:
+def simulate_simplified(
+    mass: float,
+    stiffness: float,
+    damping: float,
+    speed: float,
+    tolerance: float,
+    demand: Demand,
+    duration: float,
+    dt: float = 1e-3,
+) -> RelayResponse:
     """Simulate the simplified system (4.3) under the dead band G (4.2). Thesis 4.4.2.
 
     Starts at rest at y = x = 0. The state is (x, y, y'); over each step the base speed
@@ -138,22 +157,34 @@ def simulate_simplified(mass: float, stiffness: float, damping: float, speed: fl
     duration, dt : float
         Simulated time and fixed step [s].
     """
-    batch = simulate_simplified_batch([mass], [stiffness], [damping], [speed], [tolerance],
-                                      demand, duration, dt)
-    return RelayResponse(batch.t, batch.demand, batch.y[:, 0], batch.velocity[:, 0],
-                         batch.command[:, 0], batch.base[:, 0])
+    batch = simulate_simplified_batch(
+        [mass], [stiffness], [damping], [speed], [tolerance], demand, duration, dt
+    )
+    return RelayResponse(
+        batch.t,
+        batch.demand,
+        batch.y[:, 0],
+        batch.velocity[:, 0],
+        batch.command[:, 0],
+        batch.base[:, 0],
+    )
 
 
-def simulate_simplified_batch(mass, stiffness, damping, speed, tolerance, demand: Demand,
-                              duration: float, dt: float = 1e-3) -> RelayResponse:
+def simulate_simplified_batch(
+    mass, stiffness, damping, speed, tolerance, demand: Demand, duration: float, dt: float = 1e-3
+) -> RelayResponse:
     """:func:`simulate_simplified` for many parameter sets at once (arrays broadcast).
 
     Returns a RelayResponse whose ``y``, ``velocity``, ``command`` and ``base`` have shape
     (n_steps, n_cases); ``demand`` is shared.
     """
     n = _check_step(duration, dt)
-    m, k, c, v, B = np.broadcast_arrays(*(np.asarray(p, dtype=float).reshape(-1)
-                                          for p in (mass, stiffness, damping, speed, tolerance)))
+    m, k, c, v, B = np.broadcast_arrays(
+        *(
+            np.asarray(p, dtype=float).reshape(-1)
+            for p in (mass, stiffness, damping, speed, tolerance)
+        )
+    )
     if np.any(m <= 0) or np.any(k <= 0) or np.any(c < 0) or np.any(v <= 0) or np.any(B < 0):
         raise ValueError('need mass, stiffness, speed > 0 and damping, tolerance >= 0')
     t = np.arange(n) * dt
@@ -175,10 +206,19 @@ def simulate_simplified_batch(mass, stiffness, damping, speed, tolerance, demand
     return RelayResponse(t, yd, out[:, 1], out[:, 2], cmd, out[:, 0])
 
 
-def simulate_antagonistic(mass: float, stiffness: float, damping: float, speed: float,
-                          tolerance: float, force_tolerance: float, demand: Demand,
-                          force_demand: float, duration: float, dt: float = 1e-3,
-                          initial_bases: tuple[float, float] = (0.01, -0.01)) -> RelayResponse:
+def simulate_antagonistic(
+    mass: float,
+    stiffness: float,
+    damping: float,
+    speed: float,
+    tolerance: float,
+    force_tolerance: float,
+    demand: Demand,
+    force_demand: float,
+    duration: float,
+    dt: float = 1e-3,
+    initial_bases: tuple[float, float] = (0.01, -0.01),
+) -> RelayResponse:
     """Simulate two antagonistic actuators (4.1) with position and force loops. Thesis 4.3.
 
     ``m y'' = k (x_l - y) + c (x_l' - y') + k (x_r - y) + c (x_r' - y')``; the force
@@ -208,10 +248,12 @@ def simulate_antagonistic(mass: float, stiffness: float, damping: float, speed: 
         vel = v * cmd[i].astype(float)
 
         def deriv(s, vel=vel):
-            acc = (k * (s[0] - s[2]) + c * (vel[0] - s[3]) + k * (s[1] - s[2])
-                   + c * (vel[1] - s[3])) / m
+            acc = (
+                k * (s[0] - s[2]) + c * (vel[0] - s[3]) + k * (s[1] - s[2]) + c * (vel[1] - s[3])
+            ) / m
             return np.array([vel[0], vel[1], s[3], acc])
 
         state = _rk4(deriv, state, dt)
-    return RelayResponse(t, yd, hist[:, 2], hist[:, 3], cmd, hist[:, :2], force,
-                         np.full(n, float(force_demand)))
+    return RelayResponse(
+        t, yd, hist[:, 2], hist[:, 3], cmd, hist[:, :2], force, np.full(n, float(force_demand))
+    )

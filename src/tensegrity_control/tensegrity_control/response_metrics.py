@@ -15,6 +15,7 @@ One function, :func:`response_metrics`, for the offline scenarios
 
 Units: SI in, the dictionary in mm (errors), N and s (its keys say so).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -33,13 +34,17 @@ def _demand_changes(demand: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.any(np.abs(np.diff(demand, axis=0)) > 1e-12, axis=1)) + 1
 
 
-def steady_state_windows(demand: np.ndarray, fraction: float = 0.2,
-                         min_length: int = 10) -> list[slice]:
+def steady_state_windows(
+    demand: np.ndarray, fraction: float = 0.2, min_length: int = 10
+) -> list[slice]:
     """The last ``fraction`` of every constant-demand segment longer than ``min_length``."""
     changes = _demand_changes(demand)
     bounds = np.concatenate([[0], changes, [len(demand)]])
-    return [slice(int(b - fraction * (b - a)), int(b)) for a, b in zip(bounds[:-1], bounds[1:])
-            if b - a > min_length]
+    return [
+        slice(int(b - fraction * (b - a)), int(b))
+        for a, b in zip(bounds[:-1], bounds[1:])
+        if b - a > min_length
+    ]
 
 
 def fit_sine(t: np.ndarray, y: np.ndarray, omega: float) -> tuple[float, float]:
@@ -53,10 +58,18 @@ def _is_piecewise_constant(demand: np.ndarray) -> bool:
     return _demand_changes(demand).size < 0.05 * len(demand)
 
 
-def response_metrics(t: ArrayLike, demand: ArrayLike, feedback: ArrayLike, force: ArrayLike,
-                     force_demand: ArrayLike, u: ArrayLike, period: float | None = None,
-                     fit_after: float = 0.0, window_fraction: float = 0.2,
-                     settle_fraction: float = 0.6) -> dict:
+def response_metrics(
+    t: ArrayLike,
+    demand: ArrayLike,
+    feedback: ArrayLike,
+    force: ArrayLike,
+    force_demand: ArrayLike,
+    u: ArrayLike,
+    period: float | None = None,
+    fit_after: float = 0.0,
+    window_fraction: float = 0.2,
+    settle_fraction: float = 0.6,
+) -> dict:
     """Metrics of one run (see the module docstring).
 
     Parameters
@@ -86,16 +99,21 @@ def response_metrics(t: ArrayLike, demand: ArrayLike, feedback: ArrayLike, force
     feedback = np.asarray(feedback, dtype=float).reshape(len(t), -1)
     force = np.asarray(force, dtype=float)
     force_demand = np.broadcast_to(np.asarray(force_demand, dtype=float), force.shape)
-    names = DOF_NAMES[:demand.shape[1]] if demand.shape[1] <= 3 else \
-        tuple(f'dof{k}' for k in range(demand.shape[1]))
+    names = (
+        DOF_NAMES[: demand.shape[1]]
+        if demand.shape[1] <= 3
+        else tuple(f'dof{k}' for k in range(demand.shape[1]))
+    )
     if _is_piecewise_constant(demand):
         windows = steady_state_windows(demand, window_fraction) or [slice(0, len(t))]
         err = np.concatenate([np.abs(feedback[w] - demand[w]) for w in windows])
         ferr = np.concatenate([np.abs(force[w] - force_demand[w]) for w in windows])
         verdict = detect_limit_cycle(t, u, demand, settle_fraction=settle_fraction)
-        return {'steady_state_error_mm': dict(zip(names, (err.mean(axis=0) * 1e3).round(4).tolist())),
-                'force_error_N': float(ferr.mean().round(3)),
-                'limit_cycle': bool(verdict.limit_cycle)}
+        return {
+            'steady_state_error_mm': dict(zip(names, (err.mean(axis=0) * 1e3).round(4).tolist())),
+            'force_error_N': float(ferr.mean().round(3)),
+            'limit_cycle': bool(verdict.limit_cycle),
+        }
     sel = t >= fit_after
     sines = {}
     for k, name in enumerate(names):
@@ -106,9 +124,15 @@ def response_metrics(t: ArrayLike, demand: ArrayLike, feedback: ArrayLike, force
         amp_d, phase_d = fit_sine(t[sel], d[sel], omega)
         amp_f, phase_f = fit_sine(t[sel], feedback[sel, k], omega)
         lag = (phase_d - phase_f + np.pi) % (2 * np.pi) - np.pi
-        sines[name] = {'amplitude_ratio': round(amp_f / amp_d, 4), 'phase_lag_s': round(lag / omega, 4)}
-    return {'sine': sines, 'force_error_N': float(np.abs(force[sel] - force_demand[sel]).mean().round(3)),
-            'limit_cycle': None}
+        sines[name] = {
+            'amplitude_ratio': round(amp_f / amp_d, 4),
+            'phase_lag_s': round(lag / omega, 4),
+        }
+    return {
+        'sine': sines,
+        'force_error_N': float(np.abs(force[sel] - force_demand[sel]).mean().round(3)),
+        'limit_cycle': None,
+    }
 
 
 def _dominant_omega(t: np.ndarray, y: np.ndarray) -> float:

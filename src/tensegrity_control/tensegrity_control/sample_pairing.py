@@ -5,6 +5,7 @@ arrived. Both streams carry the sensor sample's stamp (integer nanoseconds here)
 may arrive first. A sample whose partner has not come within a few samples is reported
 as missing.
 """
+
 from __future__ import annotations
 
 from collections import OrderedDict
@@ -70,5 +71,6 @@ class SamplePairer(Generic[S, F]):
         return late[0] if late else None
 
     def clear(self) -> None:
+        """Forget every unmatched message."""
         self._sensors.clear()
         self._forces.clear()

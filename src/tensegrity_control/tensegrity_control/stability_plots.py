@@ -6,6 +6,7 @@
 - ``describing_function.png``: N(M) for B = 1 and 1.2 mm (Fig. 4.16);
 - ``nyquist_12kg_1mm.png``: D(j w) against -1 / (v N(M)) (Fig. 4.17).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -17,7 +18,11 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_control.describing_function import describing_function, linear_part
-from tensegrity_control.relay_simulation import RelayResponse, simulate_antagonistic, simulate_simplified
+from tensegrity_control.relay_simulation import (
+    RelayResponse,
+    simulate_antagonistic,
+    simulate_simplified,
+)
 from tensegrity_control.waveforms import square
 
 TABLE_4_2 = dict(stiffness=1e3, damping=50.0, speed=0.014)
@@ -26,6 +31,7 @@ TABLE_4_2 = dict(stiffness=1e3, damping=50.0, speed=0.014)
 def plot_time_response(r: RelayResponse, title: str, window: tuple[float, float] | None = None):
     """Position (and force) against time, with the phase plane for the simplified system."""
     import matplotlib.pyplot as plt
+
     ncols = 2
     fig, axes = plt.subplots(1, ncols, figsize=(11, 3.8))
     axes[0].plot(r.t, r.demand * 1e3, 'k--', label='demand')
@@ -47,7 +53,9 @@ def plot_time_response(r: RelayResponse, title: str, window: tuple[float, float]
 
 
 def plot_describing_function(tolerances=(1e-3, 1.2e-3)):
+    """Figure: the describing function N(M) for each dead band B (thesis Fig. 4.7)."""
     import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(6, 4))
     M = np.linspace(1e-4, 8e-3, 800)
     for B in tolerances:
@@ -58,7 +66,9 @@ def plot_describing_function(tolerances=(1e-3, 1.2e-3)):
 
 
 def plot_nyquist(mass: float, tolerance: float):
+    """Figure: D(jw) against -1/N(M) for one mass and dead band (thesis 4.4)."""
     import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(6, 4.5))
     w = np.logspace(0.3, 2, 600)
     D = linear_part(w, mass, TABLE_4_2['stiffness'], TABLE_4_2['damping'])
@@ -66,16 +76,24 @@ def plot_nyquist(mass: float, tolerance: float):
     M = np.linspace(1.001 * tolerance, 10e-3, 500)
     inv = -1.0 / (TABLE_4_2['speed'] * describing_function(M, tolerance))
     ax.plot(inv, np.zeros_like(inv), 'r', lw=3, label='-1 / (v N(M))')
-    ax.set(xlabel='Re', ylabel='Im', xlim=(-0.6, 0.05), ylim=(-0.4, 0.1),
-           title=f'm = {mass:g} kg, B = {tolerance * 1e3:g} mm')
+    ax.set(
+        xlabel='Re',
+        ylabel='Im',
+        xlim=(-0.6, 0.05),
+        ylim=(-0.4, 0.1),
+        title=f'm = {mass:g} kg, B = {tolerance * 1e3:g} mm',
+    )
     ax.legend()
     return fig
 
 
 def write_all(out: Path) -> list[Path]:
+    """Write every stability figure into ``out``; returns the files."""
     import matplotlib
+
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+
     out.mkdir(parents=True, exist_ok=True)
     written = []
 
@@ -86,23 +104,45 @@ def write_all(out: Path) -> list[Path]:
         written.append(path)
 
     for mass, amp, force in [(10.0, 0.005, 150.0), (10.0, 0.03, 500.0), (15.0, 0.03, 500.0)]:
-        r = simulate_antagonistic(mass, 1e4, 50.0, 0.014, 5e-4, 0.5,
-                                  partial(square, amplitude=amp, period=20.0), force, 40.0)
-        save(plot_time_response(r, f'{amp * 1e3:g} mm, {force:g} N, m = {mass:g} kg'),
-             f'antagonistic_{mass:g}kg_{amp * 1e3:g}mm.png')
+        r = simulate_antagonistic(
+            mass,
+            1e4,
+            50.0,
+            0.014,
+            5e-4,
+            0.5,
+            partial(square, amplitude=amp, period=20.0),
+            force,
+            40.0,
+        )
+        save(
+            plot_time_response(r, f'{amp * 1e3:g} mm, {force:g} N, m = {mass:g} kg'),
+            f'antagonistic_{mass:g}kg_{amp * 1e3:g}mm.png',
+        )
     for mass, B, window in [(6.0, 1e-3, (5, 10)), (12.0, 1e-3, (10, 20)), (12.0, 1.2e-3, (5, 10))]:
-        r = simulate_simplified(mass, tolerance=B, demand=partial(square, amplitude=0.01, period=10.0),
-                                duration=20.0, **TABLE_4_2)
-        save(plot_time_response(r, f'm = {mass:g} kg, B = {B * 1e3:g} mm', window),
-             f'simplified_{mass:g}kg_{B * 1e3:g}mm.png')
+        r = simulate_simplified(
+            mass,
+            tolerance=B,
+            demand=partial(square, amplitude=0.01, period=10.0),
+            duration=20.0,
+            **TABLE_4_2,
+        )
+        save(
+            plot_time_response(r, f'm = {mass:g} kg, B = {B * 1e3:g} mm', window),
+            f'simplified_{mass:g}kg_{B * 1e3:g}mm.png',
+        )
     save(plot_describing_function(), 'describing_function.png')
     save(plot_nyquist(12.0, 1e-3), 'nyquist_12kg_1mm.png')
     return written
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog='tensegrity-stability-plots', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    """Command line of ``tensegrity-stability-plots``."""
+    p = argparse.ArgumentParser(
+        prog='tensegrity-stability-plots',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument('out', type=Path, help='output folder')
     args = p.parse_args(argv)
     for path in write_all(args.out):

@@ -8,6 +8,7 @@ position degrees of freedom:
 - ``Q`` ((a-d) x a) maps actuator forces to virtual forces, ``f_d = Q f_a``;
 - ``D`` (a x (a-d)) maps virtual force errors back to actuator space.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -56,8 +57,15 @@ class Transforms:
     Q: np.ndarray
     D: np.ndarray
 
-    def __init__(self, P: ArrayLike, C: ArrayLike, Q: ArrayLike, D: ArrayLike,
-                 num_actuators: int | None = None, num_dofs: int | None = None):
+    def __init__(
+        self,
+        P: ArrayLike,
+        C: ArrayLike,
+        Q: ArrayLike,
+        D: ArrayLike,
+        num_actuators: int | None = None,
+        num_dofs: int | None = None,
+    ):
         P_arr = np.atleast_2d(np.asarray(P, dtype=float))
         a = int(num_actuators) if num_actuators is not None else P_arr.shape[1]
         d = int(num_dofs) if num_dofs is not None else (P_arr.shape[0] if P_arr.ndim == 2 else 0)
@@ -71,14 +79,17 @@ class Transforms:
 
     @property
     def num_actuators(self) -> int:
+        """Number of actuators a."""
         return self.P.shape[1]
 
     @property
     def num_dofs(self) -> int:
+        """Number of workspace position DOFs d."""
         return self.P.shape[0]
 
     @property
     def num_forces(self) -> int:
+        """Number of virtual force DOFs, a - d."""
         return self.Q.shape[0]
 
     def actuator_displacements(self, position: ArrayLike) -> np.ndarray:

@@ -3,6 +3,7 @@
 Used by the simulations, the scenario runner and the demand generator. Every function
 takes the time array first and returns an array of the same shape.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,14 +27,16 @@ def constant(t: ArrayLike, amplitude: float = 0.0, offset: float = 0.0, **_: flo
     return np.full_like(_t(t), amplitude + offset)
 
 
-def step(t: ArrayLike, amplitude: float, delay: float = 0.0, offset: float = 0.0,
-         **_: float) -> np.ndarray:
+def step(
+    t: ArrayLike, amplitude: float, delay: float = 0.0, offset: float = 0.0, **_: float
+) -> np.ndarray:
     """``offset`` before ``delay``, ``offset + amplitude`` from then on."""
     return offset + np.where(_t(t) >= delay, amplitude, 0.0)
 
 
-def square(t: ArrayLike, amplitude: float, period: float, delay: float = 0.0,
-           offset: float = 0.0) -> np.ndarray:
+def square(
+    t: ArrayLike, amplitude: float, period: float, delay: float = 0.0, offset: float = 0.0
+) -> np.ndarray:
     """Square wave: ``offset`` before ``delay``, then ``+amplitude`` for half a period and
     ``-amplitude`` for the other half (thesis 6.6.2: 10 mm, 3 s, after 3 s at zero).
 
@@ -48,17 +51,19 @@ def square(t: ArrayLike, amplitude: float, period: float, delay: float = 0.0,
     return offset + np.where(t >= delay, wave, 0.0)
 
 
-def sine(t: ArrayLike, amplitude: float, period: float, delay: float = 0.0,
-         offset: float = 0.0) -> np.ndarray:
+def sine(
+    t: ArrayLike, amplitude: float, period: float, delay: float = 0.0, offset: float = 0.0
+) -> np.ndarray:
     """``offset + amplitude sin(2 pi (t - delay) / period)`` after ``delay``, ``offset`` before."""
     t = _t(t)
     wave = amplitude * np.sin(2 * np.pi * (t - delay) / _period(period))
     return offset + np.where(t >= delay, wave, 0.0)
 
 
-def ramp(t: ArrayLike, amplitude: float, period: float, delay: float = 0.0,
-         offset: float = 0.0) -> np.ndarray:
-    """Rises from ``offset`` to ``offset + amplitude`` over ``period`` after ``delay``, then holds."""
+def ramp(
+    t: ArrayLike, amplitude: float, period: float, delay: float = 0.0, offset: float = 0.0
+) -> np.ndarray:
+    """Rise from ``offset`` to ``offset + amplitude`` over ``period`` after ``delay``; hold."""
     t = _t(t)
     return offset + amplitude * np.clip((t - delay) / _period(period), 0.0, 1.0)
 
@@ -71,5 +76,7 @@ def waveform(kind: str, t: ArrayLike, **params: float) -> np.ndarray:
     try:
         fn = WAVEFORMS[kind]
     except KeyError:
-        raise ValueError(f"unknown waveform {kind!r}; choose from {', '.join(WAVEFORMS)}") from None
+        raise ValueError(
+            f"unknown waveform {kind!r}; choose from {', '.join(WAVEFORMS)}"
+        ) from None
     return fn(t, **params)

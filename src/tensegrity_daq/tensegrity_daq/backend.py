@@ -3,9 +3,11 @@
 A backend delivers one hardware-timed sample of 2a analogue voltages per call of
 :meth:`DaqBackend.read` (pressure channels of muscles 0..a-1, then displacement channels)
 and writes the 2a digital outputs (supply valve of each muscle, then discharge valve).
-``close`` must leave every output off. Adding a board means adding a subclass and a name
-in :func:`open_backend`; the node does not change.
+``close`` must leave every output off. This module names no implementation: a board is a
+subclass registered by name in :mod:`tensegrity_daq.backends` (or by another package's
+``tensegrity_daq.backends`` entry point); the node does not change.
 """
+
 from __future__ import annotations
 
 import abc
@@ -13,7 +15,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ['DaqBackend', 'BackendError', 'open_backend']
+__all__ = ['DaqBackend', 'BackendError']
 
 
 class BackendError(RuntimeError):
@@ -24,6 +26,11 @@ class DaqBackend(abc.ABC):
     """One analogue-input sample stream and one set of digital outputs."""
 
     num_muscles: int
+
+    @classmethod
+    def from_config(cls, num_muscles: int, config: Mapping[str, Any]) -> 'DaqBackend':
+        """The backend for ``num_muscles`` muscles, from the board file's settings."""
+        return cls(num_muscles, config)
 
     @abc.abstractmethod
     def start(self, sample_rate: float) -> None:
@@ -48,15 +55,3 @@ class DaqBackend(abc.ABC):
     @abc.abstractmethod
     def close(self) -> None:
         """Write every output off and release the board."""
-
-
-def open_backend(name: str, num_muscles: int, config: Mapping[str, Any]) -> DaqBackend:
-    """The backend called ``name``: 'fake' or 'nidaqmx'."""
-    if name == 'fake':
-        from tensegrity_daq.fake_backend import FakeBackend
-        return FakeBackend(num_muscles, state_file=config.get('fake_state_file', ''),
-                           output_log=config.get('fake_output_log', ''))
-    if name == 'nidaqmx':
-        from tensegrity_daq.nidaqmx_backend import NidaqmxBackend
-        return NidaqmxBackend(num_muscles, config)
-    raise ValueError(f"unknown DAQ backend {name!r}: choose 'fake' or 'nidaqmx'")

@@ -8,6 +8,7 @@ to the atmosphere). Gains are Table 5.5's unless a starting calibration is given
     tensegrity-daq-calibrate --backend nidaqmx --board-file config/daq_board.yaml \\
         --out config/daq_calibration.yaml
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,13 +19,17 @@ from typing import Sequence
 import numpy as np
 import yaml
 
-from tensegrity_daq.backend import BackendError, open_backend
-from tensegrity_daq.calibration import Calibration
+from tensegrity_daq.backend import BackendError
+from tensegrity_daq.backends import open_backend
+from tensegrity_tools.sensor_calibration import Calibration
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog='tensegrity-daq-calibrate', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog='tensegrity-daq-calibrate',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument('--backend', default='nidaqmx', choices=['nidaqmx', 'fake'])
     p.add_argument('--board-file', type=Path)
     p.add_argument('--fake-state-file', default='')
@@ -50,16 +55,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         mean = samples.mean(axis=0)
         cal = cal.with_zero(mean[a:])
         if args.pressure_zero:
-            cal = Calibration(cal.pressure_gain, -cal.pressure_gain * mean[:a], cal.displacement_gain,
-                              cal.displacement_offset, cal.valid_voltage)
+            cal = Calibration(
+                cal.pressure_gain,
+                -cal.pressure_gain * mean[:a],
+                cal.displacement_gain,
+                cal.displacement_offset,
+                cal.valid_voltage,
+            )
     except (ValueError, BackendError, OSError) as exc:
         print(f'tensegrity-daq-calibrate: {exc}', file=sys.stderr)
         return 2
     data = cal.to_dict()
-    data['recorded'] = {'samples': args.samples, 'mean_voltages': [float(v) for v in mean],
-                        'std_voltages': [float(v) for v in samples.std(axis=0)]}
-    args.out.write_text('# Rig calibration written by tensegrity-daq-calibrate (SI: Pa/V, m/V).\n'
-                        + yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+    data['recorded'] = {
+        'samples': args.samples,
+        'mean_voltages': [float(v) for v in mean],
+        'std_voltages': [float(v) for v in samples.std(axis=0)],
+    }
+    args.out.write_text(
+        '# Rig calibration written by tensegrity-daq-calibrate (SI: Pa/V, m/V).\n'
+        + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+    )
     print(f'wrote {args.out}: wire zeros at {np.round(mean[a:], 4).tolist()} V')
     return 0
 

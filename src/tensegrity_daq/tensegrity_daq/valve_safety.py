@@ -9,12 +9,15 @@ The DAQ node's core (no ROS). Whatever the controller says, per muscle:
 4. gauge pressure above the limit -> that muscle's supply valve closed;
 5. never both valves of a muscle open: the command per muscle is a single -1/0/+1.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from tensegrity_tools.valve_command import valve_command_problem
 
 __all__ = ['ValveState', 'valve_outputs', 'HOLD_REASONS']
 
@@ -31,12 +34,19 @@ class ValveState:
 
     @classmethod
     def closed(cls, n: int, reason: str) -> 'ValveState':
+        """Every valve closed, for ``reason``."""
         return cls(np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), (reason,))
 
 
-def valve_outputs(command: ArrayLike | None, command_age: float, watchdog: float,
-                  pressure: ArrayLike, pressure_limit: float, channel_ok: ArrayLike,
-                  hold_all: str = '') -> ValveState:
+def valve_outputs(
+    command: ArrayLike | None,
+    command_age: float,
+    watchdog: float,
+    pressure: ArrayLike,
+    pressure_limit: float,
+    channel_ok: ArrayLike,
+    hold_all: str = '',
+) -> ValveState:
     """Valve outputs for one sample.
 
     Parameters
@@ -62,9 +72,9 @@ def valve_outputs(command: ArrayLike | None, command_age: float, watchdog: float
         return ValveState.closed(n, hold_all)
     if command is None or command_age > watchdog:
         return ValveState.closed(n, 'watchdog')
-    u = np.asarray(command)
-    if u.shape != (n,) or not np.all(np.isin(u, (-1, 0, 1))):
+    if valve_command_problem(command, n):
         return ValveState.closed(n, 'invalid command')
+    u = np.asarray(command)
     reasons = []
     ok = np.asarray(channel_ok, dtype=bool)
     if not ok.all():

@@ -10,6 +10,7 @@
 - :func:`equivalent_stiffness`: the load over the mean displacement along a direction
   when a unit total force is spread over some nodes (as the axial stiffness of Table 3.4).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -22,8 +23,14 @@ from tensegrity_formfind.assembly import dofs_per_node
 from tensegrity_formfind.solver import FormFindResult
 from tensegrity_formfind.structure import Structure
 
-__all__ = ['EquilibriumCounts', 'equilibrium_counts', 'Stability', 'stiffness_eigenvalues',
-           'equivalent_stiffness', 'rigid_body_modes']
+__all__ = [
+    'EquilibriumCounts',
+    'equilibrium_counts',
+    'Stability',
+    'stiffness_eigenvalues',
+    'equivalent_stiffness',
+    'rigid_body_modes',
+]
 
 #: Relative tolerance on singular values / eigenvalues (times the largest).
 RANK_TOLERANCE = 1e-9
@@ -32,13 +39,17 @@ STABILITY_TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class EquilibriumCounts:
+    """Counts of the equilibrium matrix (Pellegrino): rank, mechanisms, self-stresses."""
+
     rank: int
     mechanisms: int
     self_stress: int
-    self_stress_modes: np.ndarray   # (members, s) basis of member-force self-stress states
+    self_stress_modes: np.ndarray  # (members, s) basis of member-force self-stress states
 
 
-def equilibrium_counts(structure: Structure, positions: np.ndarray | None = None) -> EquilibriumCounts:
+def equilibrium_counts(
+    structure: Structure, positions: np.ndarray | None = None
+) -> EquilibriumCounts:
     """Mechanisms and self-stress states from the pin-jointed equilibrium matrix.
 
     ``A t = f``: column i holds member i's unit vector (+e at its '-1' node, -e at its
@@ -84,7 +95,9 @@ def rigid_body_modes(positions: np.ndarray, finite: bool) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Stability:
-    eigenvalues: np.ndarray   # ascending [N/m or N m/rad mixed, as the DOFs]
+    """The stiffness eigenvalues of an equilibrium and the stability verdict."""
+
+    eigenvalues: np.ndarray  # ascending [N/m or N m/rad mixed, as the DOFs]
     stable: bool
     verdict: str
     rigid_body_modes_removed: int
@@ -114,14 +127,19 @@ def stiffness_eigenvalues(result: FormFindResult, count: int | None = None) -> S
         Q = rigid_body_modes(result.positions, result.finite)[keep]
         Q, _ = np.linalg.qr(Q)
         U, _, _ = np.linalg.svd(np.eye(Kk.shape[0]) - Q @ Q.T)
-        basis = U[:, :Kk.shape[0] - 6]
+        basis = U[:, : Kk.shape[0] - 6]
         Kf = basis.T @ (Kk @ basis)
         removed = 6
     n = Kf.shape[0]
     if n > 3000:
         k = count or 12
-        w = spla.eigsh(Kf.tocsc() if hasattr(Kf, 'tocsc') else Kf, k=k, sigma=0, which='LM',
-                       return_eigenvectors=False)
+        w = spla.eigsh(
+            Kf.tocsc() if hasattr(Kf, 'tocsc') else Kf,
+            k=k,
+            sigma=0,
+            which='LM',
+            return_eigenvectors=False,
+        )
         w = np.sort(w)
         scale = abs(spla.eigsh(Kf, k=1, which='LM', return_eigenvectors=False)[0])
     else:
@@ -142,7 +160,9 @@ def stiffness_eigenvalues(result: FormFindResult, count: int | None = None) -> S
     return Stability(w, negative == 0 and zero == 0, verdict, removed)
 
 
-def equivalent_stiffness(result: FormFindResult, nodes: Sequence[str], direction: Sequence[float]) -> float:
+def equivalent_stiffness(
+    result: FormFindResult, nodes: Sequence[str], direction: Sequence[float]
+) -> float:
     """Stiffness [N/m] along ``direction`` of a unit total force spread over ``nodes``.
 
     Solves ``K u = p`` with the constrained tangent stiffness (small-displacement

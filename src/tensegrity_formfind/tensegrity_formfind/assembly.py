@@ -26,6 +26,7 @@ plus the finite-node blocks of (3.31)-(3.38) (the rotation of the joint offsets)
 rotation DOFs are spatial increments: ``R <- exp([dtheta]x) R``. The tests check K
 against a finite-difference Jacobian of R.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -39,6 +40,7 @@ __all__ = ['MemberState', 'member_state', 'residual', 'tangent_stiffness', 'skew
 
 
 def dofs_per_node(finite: bool) -> int:
+    """Degrees of freedom per node: 6 for finite nodes, 3 pin-jointed."""
     return 6 if finite else 3
 
 
@@ -46,21 +48,22 @@ def skew(v: np.ndarray) -> np.ndarray:
     """Cross-product matrices [v]x for an array of vectors (..., 3) -> (..., 3, 3)."""
     z = np.zeros(v.shape[:-1])
     x, y, w = v[..., 0], v[..., 1], v[..., 2]
-    return np.stack([np.stack([z, -w, y], -1), np.stack([w, z, -x], -1),
-                     np.stack([-y, x, z], -1)], -2)
+    return np.stack(
+        [np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2
+    )
 
 
 @dataclass(frozen=True)
 class MemberState:
     """Geometry and forces of every member in one configuration."""
 
-    r_a: np.ndarray       # (m, 3) world joint offsets at the '-1' end
-    r_b: np.ndarray       # (m, 3) ... at the '+1' end
-    vector: np.ndarray    # (m, 3) joint-to-joint vector d
-    length: np.ndarray    # (m,) l
-    unit: np.ndarray      # (m, 3) e
-    force: np.ndarray     # (m,) tension f (negative: compression)
-    slack: np.ndarray     # (m,) cables with l < l0
+    r_a: np.ndarray  # (m, 3) world joint offsets at the '-1' end
+    r_b: np.ndarray  # (m, 3) ... at the '+1' end
+    vector: np.ndarray  # (m, 3) joint-to-joint vector d
+    length: np.ndarray  # (m,) l
+    unit: np.ndarray  # (m, 3) e
+    force: np.ndarray  # (m,) tension f (negative: compression)
+    slack: np.ndarray  # (m,) cables with l < l0
     tangent_k: np.ndarray  # (m,) k_t (0 for slack cables)
 
 
@@ -85,8 +88,8 @@ def _b_matrix(ms: MemberState, finite: bool) -> np.ndarray:
     m = ms.length.size
     eye = np.broadcast_to(np.eye(3), (m, 3, 3))
     if not finite:
-        return np.concatenate([-eye, eye], axis=2)                    # (m, 3, 6)
-    return np.concatenate([-eye, skew(ms.r_a), eye, -skew(ms.r_b)], axis=2)   # (m, 3, 12)
+        return np.concatenate([-eye, eye], axis=2)  # (m, 3, 6)
+    return np.concatenate([-eye, skew(ms.r_a), eye, -skew(ms.r_b)], axis=2)  # (m, 3, 12)
 
 
 def _member_dofs(s: Structure, finite: bool) -> np.ndarray:
@@ -111,7 +114,9 @@ def _member_blocks(ms: MemberState, finite: bool) -> np.ndarray:
     B = _b_matrix(ms, finite)
     e = ms.unit
     eet = e[:, :, None] * e[:, None, :]
-    Km = ms.tangent_k[:, None, None] * eet + (ms.force / ms.length)[:, None, None] * (np.eye(3) - eet)
+    Km = ms.tangent_k[:, None, None] * eet + (ms.force / ms.length)[:, None, None] * (
+        np.eye(3) - eet
+    )
     K = np.einsum('mki,mkl,mlj->mij', B, Km, B)
     if finite:
         g = ms.force[:, None] * e
@@ -121,8 +126,9 @@ def _member_blocks(ms: MemberState, finite: bool) -> np.ndarray:
     return K
 
 
-def tangent_stiffness(s: Structure, ms: MemberState, finite: bool,
-                      sparse: bool = True) -> sp.csr_matrix | np.ndarray:
+def tangent_stiffness(
+    s: Structure, ms: MemberState, finite: bool, sparse: bool = True
+) -> sp.csr_matrix | np.ndarray:
     """Tangent stiffness K = -dR/du (n * dofs_per_node square), sparse CSR or dense."""
     blocks = _member_blocks(ms, finite)
     dofs = _member_dofs(s, finite)

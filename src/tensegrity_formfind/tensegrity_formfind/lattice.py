@@ -9,6 +9,7 @@ and cables A_kC_k+1, B_kC_k+1, C_kA_k+1, C_kB_k+1. Struts run along cube axes (l
 2h) into the node faces, cables along body diagonals (sqrt(3) h) into the corners.
 ``cells`` cells have 3 cells + 3 nodes, 4 cells + 1 struts and 6 cells + 2 cables.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,8 +20,13 @@ __all__ = ['cell_structure', 'prism', 'expanded_octahedron', 'snelson_x']
 
 # The lattice frame is rotated 45 deg about Z from the world frame, so that the cells
 # follow +Y (the long axis), X is the width and Z the height.
-_ROT45 = np.array([[np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0],
-                   [-np.sin(np.pi / 4), np.cos(np.pi / 4), 0.0], [0.0, 0.0, 1.0]])
+_ROT45 = np.array(
+    [
+        [np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0],
+        [-np.sin(np.pi / 4), np.cos(np.pi / 4), 0.0],
+        [0.0, 0.0, 1.0],
+    ]
+)
 
 
 def _lattice_nodes(cells: int) -> list[tuple[str, np.ndarray]]:
@@ -34,17 +40,30 @@ def _lattice_nodes(cells: int) -> list[tuple[str, np.ndarray]]:
         else:
             ab = np.array([1 - k, 1 + k, 0])
             c = np.array([-k, k, 1])
-        nodes += [(f'A{k}', ab.astype(float)), (f'B{k}', ab + np.array([0.0, 0.0, 2.0])),
-                  (f'C{k}', c.astype(float))]
+        nodes += [
+            (f'A{k}', ab.astype(float)),
+            (f'B{k}', ab + np.array([0.0, 0.0, 2.0])),
+            (f'C{k}', c.astype(float)),
+        ]
     return nodes
 
 
-def cell_structure(cells: int, h: float, strut_offset: float, cable_offset: float,
-                   strut_stiffness: float, cable_stiffness: float,
-                   actuated_cell: int | None = None, actuated_stiffness: float | None = None,
-                   strut_rest: float | None = None, cable_rest: float | None = None,
-                   node_size: float = 0.0, node_mass: float = 0.0, fix_layer0: bool = False,
-                   name: str = '') -> Structure:
+def cell_structure(
+    cells: int,
+    h: float,
+    strut_offset: float,
+    cable_offset: float,
+    strut_stiffness: float,
+    cable_stiffness: float,
+    actuated_cell: int | None = None,
+    actuated_stiffness: float | None = None,
+    strut_rest: float | None = None,
+    cable_rest: float | None = None,
+    node_size: float = 0.0,
+    node_mass: float = 0.0,
+    fix_layer0: bool = False,
+    name: str = '',
+) -> Structure:
     """A structure of ``cells`` unit cells (thesis Fig. 3.5 for 3 cells, Fig. 5.8 for 2).
 
     Parameters
@@ -76,12 +95,23 @@ def cell_structure(cells: int, h: float, strut_offset: float, cable_offset: floa
         off = strut_offset if kind == 'strut' else cable_offset
         length = np.linalg.norm(d) - 2 * off
         rest = strut_rest if kind == 'strut' else cable_rest
-        stiff = strut_stiffness if kind == 'strut' else (actuated_stiffness or cable_stiffness) \
-            if kind == 'actuated' else cable_stiffness
-        members.append({'label': f'{a}{b}', 'nodes': [a, b], 'kind': kind,
-                        'rest_length': float(rest if rest is not None else length),
-                        'stiffness': float(stiff),
-                        'offsets': [(u * off).tolist(), (-u * off).tolist()]})
+        stiff = (
+            strut_stiffness
+            if kind == 'strut'
+            else (actuated_stiffness or cable_stiffness)
+            if kind == 'actuated'
+            else cable_stiffness
+        )
+        members.append(
+            {
+                'label': f'{a}{b}',
+                'nodes': [a, b],
+                'kind': kind,
+                'rest_length': float(rest if rest is not None else length),
+                'stiffness': float(stiff),
+                'offsets': [(u * off).tolist(), (-u * off).tolist()],
+            }
+        )
 
     for k in range(cells + 1):
         add(f'A{k}', f'B{k}', 'strut')
@@ -93,21 +123,40 @@ def cell_structure(cells: int, h: float, strut_offset: float, cable_offset: floa
         add(f'B{k}', f'B{n}', 'strut')
         add(f'C{k}', f'C{n}', 'strut')
         kind = 'actuated' if k == actuated_cell else 'cable'
-        for a, b in ((f'A{k}', f'C{n}'), (f'B{k}', f'C{n}'), (f'C{k}', f'A{n}'), (f'C{k}', f'B{n}')):
+        for a, b in (
+            (f'A{k}', f'C{n}'),
+            (f'B{k}', f'C{n}'),
+            (f'C{k}', f'A{n}'),
+            (f'C{k}', f'B{n}'),
+        ):
             add(a, b, kind)
-    data = {'name': name,
-            'nodes': [{'label': lab, 'position': pos[lab].tolist(),
-                       **({'size': node_size} if node_size else {}),
-                       **({'mass': node_mass} if node_mass else {})} for lab, _ in nodes],
-            'members': members}
+    data = {
+        'name': name,
+        'nodes': [
+            {
+                'label': lab,
+                'position': pos[lab].tolist(),
+                **({'size': node_size} if node_size else {}),
+                **({'mass': node_mass} if node_mass else {}),
+            }
+            for lab, _ in nodes
+        ],
+        'members': members,
+    }
     if fix_layer0:
         data['supports'] = [{'node': lab, 'dofs': 'all'} for lab in ('A0', 'B0', 'C0')]
     return Structure.from_dict(data)
 
 
-def prism(n: int, radius: float = 0.1, height: float = 0.2, twist: float | None = None,
-          strut_stiffness: float = 1e6, cable_stiffness: float = 1e4,
-          prestretch: float = 0.02) -> Structure:
+def prism(
+    n: int,
+    radius: float = 0.1,
+    height: float = 0.2,
+    twist: float | None = None,
+    strut_stiffness: float = 1e6,
+    cable_stiffness: float = 1e4,
+    prestretch: float = 0.02,
+) -> Structure:
     """A regular n-strut tensegrity prism.
 
     Bottom and top n-gons of cables, n vertical cables joining vertex i of the bottom
@@ -121,7 +170,7 @@ def prism(n: int, radius: float = 0.1, height: float = 0.2, twist: float | None 
         raise ValueError('a prism needs n >= 3')
     twist = np.pi / 2 + np.pi / n - 0.25 if twist is None else twist
     th = 2 * np.pi * np.arange(n) / n
-    offset = twist - 2 * np.pi / n            # top vertex i relative to bottom vertex i
+    offset = twist - 2 * np.pi / n  # top vertex i relative to bottom vertex i
     bottom = np.c_[radius * np.cos(th), radius * np.sin(th), np.zeros(n)]
     top = np.c_[radius * np.cos(th + offset), radius * np.sin(th + offset), np.full(n, height)]
     X = np.vstack([bottom, top])
@@ -131,23 +180,37 @@ def prism(n: int, radius: float = 0.1, height: float = 0.2, twist: float | None 
     def add(i, j, kind):
         L = float(np.linalg.norm(X[j] - X[i]))
         rest = L if kind == 'strut' else L * (1 - prestretch)
-        members.append({'label': f'{labels[i]}{labels[j]}', 'nodes': [labels[i], labels[j]],
-                        'kind': kind, 'rest_length': rest,
-                        'stiffness': strut_stiffness if kind == 'strut' else cable_stiffness})
+        members.append(
+            {
+                'label': f'{labels[i]}{labels[j]}',
+                'nodes': [labels[i], labels[j]],
+                'kind': kind,
+                'rest_length': rest,
+                'stiffness': strut_stiffness if kind == 'strut' else cable_stiffness,
+            }
+        )
 
     for i in range(n):
         add(i, (i + 1) % n, 'cable')
         add(n + i, n + (i + 1) % n, 'cable')
         add(i, n + i, 'cable')
         add(i, n + (i + 1) % n, 'strut')
-    return Structure.from_dict({'name': f'{n}-strut prism',
-                                'nodes': [{'label': lab, 'position': x.tolist()}
-                                          for lab, x in zip(labels, X)], 'members': members})
+    return Structure.from_dict(
+        {
+            'name': f'{n}-strut prism',
+            'nodes': [{'label': lab, 'position': x.tolist()} for lab, x in zip(labels, X)],
+            'members': members,
+        }
+    )
 
 
-def expanded_octahedron(strut_length: float = 0.3, cable_stiffness: float = 1e4,
-                        strut_stiffness: float = 1e6, prestretch: float = 0.02,
-                        perturb: float = 0.02) -> Structure:
+def expanded_octahedron(
+    strut_length: float = 0.3,
+    cable_stiffness: float = 1e4,
+    strut_stiffness: float = 1e6,
+    prestretch: float = 0.02,
+    perturb: float = 0.02,
+) -> Structure:
     """The expanded octahedron: 6 struts in three parallel pairs, 24 equal cables.
 
     At equilibrium with equal cables the strut : cable length ratio is sqrt(8/3).
@@ -155,7 +218,7 @@ def expanded_octahedron(strut_length: float = 0.3, cable_stiffness: float = 1e4,
     (x, y) = (0, +-a); the start uses ``a`` off the equilibrium by ``perturb``.
     """
     s = strut_length / 2
-    a = strut_length / 4 * (1 + perturb)      # equilibrium: a = L / 4
+    a = strut_length / 4 * (1 + perturb)  # equilibrium: a = L / 4
     X, labels = [], []
     for axis, name in ((0, 'x'), (1, 'y'), (2, 'z')):
         for side, sign in (('p', 1), ('m', -1)):
@@ -168,28 +231,48 @@ def expanded_octahedron(strut_length: float = 0.3, cable_stiffness: float = 1e4,
     X = np.array(X)
     members = []
     for i in range(0, 12, 2):
-        members.append({'label': f'{labels[i]}{labels[i + 1]}', 'nodes': [labels[i], labels[i + 1]],
-                        'kind': 'strut', 'rest_length': float(np.linalg.norm(X[i + 1] - X[i])),
-                        'stiffness': strut_stiffness})
+        members.append(
+            {
+                'label': f'{labels[i]}{labels[i + 1]}',
+                'nodes': [labels[i], labels[i + 1]],
+                'kind': 'strut',
+                'rest_length': float(np.linalg.norm(X[i + 1] - X[i])),
+                'stiffness': strut_stiffness,
+            }
+        )
     # Cables: every node to its 4 nearest nodes of the struts along the other two axes.
     pairs = set()
     for i in range(12):
         d = np.linalg.norm(X - X[i], axis=1)
-        d[i // 4 * 4:i // 4 * 4 + 4] = np.inf
+        d[i // 4 * 4 : i // 4 * 4 + 4] = np.inf
         for j in np.argsort(d)[:4]:
             pairs.add((min(i, j), max(i, j)))
     for i, j in sorted(pairs):
         L = float(np.linalg.norm(X[j] - X[i]))
-        members.append({'label': f'{labels[i]}{labels[j]}', 'nodes': [labels[i], labels[j]],
-                        'kind': 'cable', 'rest_length': L * (1 - prestretch),
-                        'stiffness': cable_stiffness})
-    return Structure.from_dict({'name': 'expanded octahedron',
-                                'nodes': [{'label': lab, 'position': x.tolist()}
-                                          for lab, x in zip(labels, X)], 'members': members})
+        members.append(
+            {
+                'label': f'{labels[i]}{labels[j]}',
+                'nodes': [labels[i], labels[j]],
+                'kind': 'cable',
+                'rest_length': L * (1 - prestretch),
+                'stiffness': cable_stiffness,
+            }
+        )
+    return Structure.from_dict(
+        {
+            'name': 'expanded octahedron',
+            'nodes': [{'label': lab, 'position': x.tolist()} for lab, x in zip(labels, X)],
+            'members': members,
+        }
+    )
 
 
-def snelson_x(size: float = 0.2, cable_stiffness: float = 1e4, strut_stiffness: float = 1e6,
-              prestretch: float = 0.02) -> Structure:
+def snelson_x(
+    size: float = 0.2,
+    cable_stiffness: float = 1e4,
+    strut_stiffness: float = 1e6,
+    prestretch: float = 0.02,
+) -> Structure:
     """Snelson's X: two crossing struts held by four cables in a plane, slightly out of plane.
 
     A planar square with struts along its diagonals, offset out of plane by a small gap
@@ -198,16 +281,23 @@ def snelson_x(size: float = 0.2, cable_stiffness: float = 1e4, strut_stiffness: 
     g = 0.025 * size
     X = np.array([[0, 0, g], [size, size, g], [size, 0, -g], [0, size, -g]], dtype=float)
     labels = ['a', 'b', 'c', 'd']
-    members = [{'label': 'ab', 'nodes': ['a', 'b'], 'kind': 'strut'},
-               {'label': 'cd', 'nodes': ['c', 'd'], 'kind': 'strut'}]
+    members = [
+        {'label': 'ab', 'nodes': ['a', 'b'], 'kind': 'strut'},
+        {'label': 'cd', 'nodes': ['c', 'd'], 'kind': 'strut'},
+    ]
     for i, j in ((0, 2), (2, 1), (1, 3), (3, 0)):
-        members.append({'label': labels[i] + labels[j], 'nodes': [labels[i], labels[j]],
-                        'kind': 'cable'})
+        members.append(
+            {'label': labels[i] + labels[j], 'nodes': [labels[i], labels[j]], 'kind': 'cable'}
+        )
     for m in members:
         i, j = (labels.index(x) for x in m['nodes'])
         L = float(np.linalg.norm(X[j] - X[i]))
         m['rest_length'] = L if m['kind'] == 'strut' else L * (1 - prestretch)
         m['stiffness'] = strut_stiffness if m['kind'] == 'strut' else cable_stiffness
-    return Structure.from_dict({'name': 'Snelson X', 'nodes': [{'label': lab, 'position': x.tolist()}
-                                                                for lab, x in zip(labels, X)],
-                                'members': members})
+    return Structure.from_dict(
+        {
+            'name': 'Snelson X',
+            'nodes': [{'label': lab, 'position': x.tolist()} for lab, x in zip(labels, X)],
+            'members': members,
+        }
+    )

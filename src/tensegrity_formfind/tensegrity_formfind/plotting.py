@@ -1,4 +1,5 @@
 """Pictures of form-finding results: members coloured by force (thesis Figs. 3.6-3.9)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -8,7 +9,8 @@ __all__ = ['plot_result']
 
 def plot_result(result, views: bool = True, title: str | None = None):
     """A 3-D view with members coloured by force [N] and, with ``views``, the top, front
-    and side orthogonal views (Figs. 3.7-3.9). Returns the matplotlib figure."""
+    and side orthogonal views (Figs. 3.7-3.9). Returns the matplotlib figure.
+    """
     import matplotlib.pyplot as plt
     from matplotlib import cm, colors
 
@@ -32,15 +34,24 @@ def plot_result(result, views: bool = True, title: str | None = None):
     ax.set(xlabel='x [m]', ylabel='y [m]', zlabel='z [m]')
     ax.set_box_aspect(np.ptp(result.positions, axis=0) + 1e-3)
     ax.set_title(title or s.name or 'equilibrium')
-    fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.6,
-                 label='member force [N] (tension +)')
+    fig.colorbar(
+        cm.ScalarMappable(norm=norm, cmap=cmap),
+        ax=ax,
+        shrink=0.6,
+        label='member force [N] (tension +)',
+    )
     if views:
-        for pos, (i, j, name) in zip((2, 3, 4), ((0, 1, 'top (x-y)'), (0, 2, 'front (x-z)'),
-                                                (1, 2, 'side (y-z)'))):
+        for pos, (i, j, name) in zip(
+            (2, 3, 4), ((0, 1, 'top (x-y)'), (0, 2, 'front (x-z)'), (1, 2, 'side (y-z)'))
+        ):
             axv = fig.add_subplot(2, 2, pos)
             for m in range(s.num_members):
-                axv.plot([pa[m, i], pb[m, i]], [pa[m, j], pb[m, j]], color=cmap(norm(f[m])),
-                         lw=3.0 if s.compressive[m] else 1.5)
+                axv.plot(
+                    [pa[m, i], pb[m, i]],
+                    [pa[m, j], pb[m, j]],
+                    color=cmap(norm(f[m])),
+                    lw=3.0 if s.compressive[m] else 1.5,
+                )
             axv.set_aspect('equal')
             axv.set_title(name)
             axv.set_xlabel('xyz'[i] + ' [m]')

@@ -5,16 +5,17 @@ changes and loads, runs the solver and answers; it never raises: a bad request g
 ``success=False`` and the reason; a request that does not converge says so with the
 residual reached.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from tensegrity_formfind.analysis import stiffness_eigenvalues
 from tensegrity_formfind.solver import FormFindResult, form_find
 from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import resolve_structure
 
 __all__ = ['FormFindRequest', 'FormFindReply', 'solve_request']
 
@@ -63,21 +64,25 @@ def _fail(message: str) -> FormFindReply:
 
 def _structure(req: FormFindRequest) -> Structure:
     if req.structure_yaml.strip():
-        return Structure.load(req.structure_yaml if '\n' in req.structure_yaml
-                              else req.structure_yaml + '\n')
+        return Structure.load(
+            req.structure_yaml if '\n' in req.structure_yaml else req.structure_yaml + '\n'
+        )
     if not req.structure_path:
         raise ValueError('the request has neither structure_yaml nor structure_path')
-    path = Path(req.structure_path)
-    if not path.is_file():
-        raise ValueError(f'structure_path {req.structure_path!r} is not a file')
+    try:
+        path = resolve_structure(req.structure_path, from_cwd=False)
+    except FileNotFoundError as exc:
+        raise ValueError(f'structure_path: {exc}') from exc
     return Structure.load(path)
 
 
 def solve_request(req: FormFindRequest) -> FormFindReply:
     """Validate ``req``, form-find its structure and answer it (never raises)."""
     if req.n_actuate[0] != req.n_actuate[1]:
-        return _fail(f'actuate_members has {req.n_actuate[0]} entries but actuate_fractions '
-                     f'{req.n_actuate[1]}')
+        return _fail(
+            f'actuate_members has {req.n_actuate[0]} entries but actuate_fractions '
+            f'{req.n_actuate[1]}'
+        )
     if req.n_loads[0] != req.n_loads[1]:
         return _fail(f'load_nodes has {req.n_loads[0]} entries but loads {req.n_loads[1]}')
     if not np.isfinite(req.tolerance) or req.tolerance < 0:
@@ -89,8 +94,12 @@ def solve_request(req: FormFindRequest) -> FormFindReply:
     if s.num_nodes > MAX_NODES:
         return _fail(f'{s.num_nodes} nodes: the service solves at most {MAX_NODES}')
     try:
-        r = form_find(s, finite=not req.pin_jointed, tolerance=req.tolerance or None,
-                      max_iterations=req.max_iterations or 200)
+        r = form_find(
+            s,
+            finite=not req.pin_jointed,
+            tolerance=req.tolerance or None,
+            max_iterations=req.max_iterations or 200,
+        )
         st = stiffness_eigenvalues(r)
     except (ValueError, np.linalg.LinAlgError) as exc:
         return _fail(f'form-finding failed: {exc}')
@@ -98,9 +107,19 @@ def solve_request(req: FormFindRequest) -> FormFindReply:
     if r.wrong_sense.any():
         bad = [s.member_labels[i] for i in np.flatnonzero(r.wrong_sense)]
         message += f'; members in the wrong sense (slack cable or strut in tension): {bad}'
-    return FormFindReply(success=r.converged, message=message, iterations=r.iterations,
-                         residual=r.residual_force, node_labels=list(s.node_labels),
-                         positions=r.positions, angles=r.angles,
-                         member_labels=list(s.member_labels), forces=r.forces, lengths=r.lengths,
-                         eigenvalues=st.eigenvalues, stable=st.stable, stability=st.verdict,
-                         result=r)
+    return FormFindReply(
+        success=r.converged,
+        message=message,
+        iterations=r.iterations,
+        residual=r.residual_force,
+        node_labels=list(s.node_labels),
+        positions=r.positions,
+        angles=r.angles,
+        member_labels=list(s.member_labels),
+        forces=r.forces,
+        lengths=r.lengths,
+        eigenvalues=st.eigenvalues,
+        stable=st.stable,
+        stability=st.verdict,
+        result=r,
+    )

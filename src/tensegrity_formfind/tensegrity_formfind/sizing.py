@@ -9,6 +9,7 @@
   diameter equates the two, ``D^4 = 8 Ks A L^2 / (pi^4 Es)`` (3.43);
 - a cable for a tension Ft: ``Dc = sqrt(4 Ft / (pi sigma))`` (3.47).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
@@ -19,9 +20,21 @@ from tensegrity_formfind.analysis import equivalent_stiffness
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
 
-__all__ = ['sheet_buckling_coefficient', 'sheet_buckling_load', 'euler_buckling_load',
-           'optimum_strut', 'optimum_tube_fixed_area', 'cable_diameter', 'tube_stiffness_to_mass', 'TubeSize',
-           'Material', 'CARBON_FIBRE', 'ALUMINIUM', 'ResizeResult', 'resize_under_load']
+__all__ = [
+    'sheet_buckling_coefficient',
+    'sheet_buckling_load',
+    'euler_buckling_load',
+    'optimum_strut',
+    'optimum_tube_fixed_area',
+    'cable_diameter',
+    'tube_stiffness_to_mass',
+    'TubeSize',
+    'Material',
+    'CARBON_FIBRE',
+    'ALUMINIUM',
+    'ResizeResult',
+    'resize_under_load',
+]
 
 
 @dataclass(frozen=True)
@@ -31,9 +44,9 @@ class Material:
     youngs_modulus: float
     poisson_ratio: float = 0.3
     density: float = 1600.0
-    strength: float = 1.2e9        # allowable tensile stress (after a safety factor) [Pa]
-    kappa: float = 0.85            # end-condition coefficient (simply supported)
-    probability: float = 0.4       # probability factor p for wall irregularities (0.2-0.4)
+    strength: float = 1.2e9  # allowable tensile stress (after a safety factor) [Pa]
+    kappa: float = 0.85  # end-condition coefficient (simply supported)
+    probability: float = 0.4  # probability factor p for wall irregularities (0.2-0.4)
 
 
 #: Table 3.2 (carbon fibre) and section 3.6.1's aluminium example.
@@ -43,28 +56,38 @@ ALUMINIUM = Material(youngs_modulus=69e9, density=2700.0, strength=2.0e8)
 
 @dataclass(frozen=True)
 class TubeSize:
-    diameter: float      # D [m]
-    thickness: float     # t [m]
-    load: float          # the buckling load it carries [N]
+    """A tube: outer diameter and wall thickness [m]."""
+
+    diameter: float  # D [m]
+    thickness: float  # t [m]
+    load: float  # the buckling load it carries [N]
 
     @property
     def area(self) -> float:
+        """Cross-section area [m^2]."""
         return np.pi * self.diameter * self.thickness
 
 
 def sheet_buckling_coefficient(m: Material) -> float:
     """Ks [Pa] of eq. (3.40)."""
-    return 2 * np.pi * m.kappa * m.probability * m.youngs_modulus / np.sqrt(3 * (1 - m.poisson_ratio ** 2))
+    return (
+        2
+        * np.pi
+        * m.kappa
+        * m.probability
+        * m.youngs_modulus
+        / np.sqrt(3 * (1 - m.poisson_ratio**2))
+    )
 
 
 def sheet_buckling_load(thickness: float, m: Material) -> float:
     """Fs = Ks t^2 [N]. Eq. (3.39)."""
-    return sheet_buckling_coefficient(m) * thickness ** 2
+    return sheet_buckling_coefficient(m) * thickness**2
 
 
 def euler_buckling_load(diameter: float, thickness: float, length: float, m: Material) -> float:
     """Fe = pi^2 Es I / L^2 with I = pi D^3 t / 8 [N]. Eqs. (3.41)-(3.42)."""
-    return np.pi ** 2 * m.youngs_modulus * (np.pi * diameter ** 3 * thickness / 8) / length ** 2
+    return np.pi**2 * m.youngs_modulus * (np.pi * diameter**3 * thickness / 8) / length**2
 
 
 def optimum_strut(compression: float, length: float, m: Material = CARBON_FIBRE) -> TubeSize:
@@ -79,7 +102,7 @@ def optimum_strut(compression: float, length: float, m: Material = CARBON_FIBRE)
     if compression <= 0 or length <= 0:
         raise ValueError('compression and length must be > 0')
     t = np.sqrt(compression / sheet_buckling_coefficient(m))
-    D = (8 * compression * length ** 2 / (np.pi ** 3 * m.youngs_modulus * t)) ** (1 / 3)
+    D = (8 * compression * length**2 / (np.pi**3 * m.youngs_modulus * t)) ** (1 / 3)
     return TubeSize(float(D), float(t), float(compression))
 
 
@@ -95,7 +118,7 @@ def optimum_tube_fixed_area(area: float, length: float, m: Material) -> TubeSize
     if area <= 0 or length <= 0:
         raise ValueError('area and length must be > 0')
     Ks = sheet_buckling_coefficient(m)
-    D = (8 * Ks * area * length ** 2 / (np.pi ** 4 * m.youngs_modulus)) ** 0.25
+    D = (8 * Ks * area * length**2 / (np.pi**4 * m.youngs_modulus)) ** 0.25
     t = area / (np.pi * D)
     return TubeSize(float(D), float(t), float(sheet_buckling_load(t, m)))
 
@@ -146,17 +169,20 @@ class ResizeResult:
 
     @property
     def stiffness_to_mass(self) -> float:
+        """Axial stiffness per unit mass, E A / (rho A) [m^2/s^2]."""
         return self.axial_stiffness / self.mass if self.mass > 0 else float('nan')
 
 
-def _resized(s: Structure, strut: TubeSize, dc: float, cable_rest: float, m: Material) -> Structure:
+def _resized(
+    s: Structure, strut: TubeSize, dc: float, cable_rest: float, m: Material
+) -> Structure:
     stiff = s.stiffness.copy()
     rest = s.rest_lengths.copy()
     struts = s.compressive
     stiff[struts] = m.youngs_modulus * strut.area / s.rest_lengths[struts]
     cables = ~struts
     rest[cables] = cable_rest
-    stiff[cables] = m.youngs_modulus * np.pi * dc ** 2 / 4 / rest[cables]
+    stiff[cables] = m.youngs_modulus * np.pi * dc**2 / 4 / rest[cables]
     return replace(s, stiffness=stiff, rest_lengths=rest)
 
 
@@ -168,17 +194,25 @@ def _loaded_equilibrium(s: Structure, forces: np.ndarray, unloaded):
     """Ramp the load in LOAD_STEPS increments, each starting from the last equilibrium."""
     result = unloaded
     for step in range(1, LOAD_STEPS + 1):
-        result = form_find(replace(s, forces=forces * step / LOAD_STEPS), max_iterations=200,
-                           start=result)
+        result = form_find(
+            replace(s, forces=forces * step / LOAD_STEPS), max_iterations=200, start=result
+        )
         if not result.converged:
             break
     return result
 
 
-def resize_under_load(structure: Structure, load_nodes: dict[str, np.ndarray], stiffness_nodes: list[str],
-                      direction: np.ndarray, material: Material = CARBON_FIBRE,
-                      tolerance: float = 50.0, max_iterations: int = 100,
-                      cable_step: float = 2e-4, min_tension: float = 1.0) -> ResizeResult:
+def resize_under_load(
+    structure: Structure,
+    load_nodes: dict[str, np.ndarray],
+    stiffness_nodes: list[str],
+    direction: np.ndarray,
+    material: Material = CARBON_FIBRE,
+    tolerance: float = 50.0,
+    max_iterations: int = 100,
+    cable_step: float = 2e-4,
+    min_tension: float = 1.0,
+) -> ResizeResult:
     """Resize struts and cables until the largest forces settle (thesis 3.6.1).
 
     Each iteration form-finds the structure unloaded and under ``load_nodes`` (node ->
@@ -195,7 +229,7 @@ def resize_under_load(structure: Structure, load_nodes: dict[str, np.ndarray], s
     strut, dc = None, None
     loaded = s.with_loads(load_nodes)
     for it in range(1, max_iterations + 1):
-        if strut is None:       # not sized yet: the given members, the current cable length
+        if strut is None:  # not sized yet: the given members, the current cable length
             rest = s.rest_lengths.copy()
             rest[~s.compressive] = cable_rest
             current = replace(s, rest_lengths=rest)
@@ -217,19 +251,28 @@ def resize_under_load(structure: Structure, load_nodes: dict[str, np.ndarray], s
         strut = optimum_strut(fc, strut_len, material)
         dc = cable_diameter(ft, material)
         if np.min(r1.forces[cables]) < min_tension:
-            cable_rest -= cable_step      # a cable went slack under the load: more pre-stress
+            cable_rest -= cable_step  # a cable went slack under the load: more pre-stress
             history.clear()
             continue
         history.append((fc, ft))
-        if len(history) >= 2 and abs(history[-1][0] - history[-2][0]) < tolerance and \
-                abs(history[-1][1] - history[-2][1]) < tolerance:
+        if (
+            len(history) >= 2
+            and abs(history[-1][0] - history[-2][0]) < tolerance
+            and abs(history[-1][1] - history[-2][1]) < tolerance
+        ):
             break
     if len(history) < 2:
         raise RuntimeError(f'resizing did not settle in {max_iterations} iterations')
     final = _resized(s, strut, dc, cable_rest, material)
     r0 = form_find(final)
-    mass = float(material.density * (np.sum(strut.area * final.rest_lengths[final.compressive])
-                                     + np.sum(np.pi * dc ** 2 / 4 * final.rest_lengths[~final.compressive])))
+    mass = float(
+        material.density
+        * (
+            np.sum(strut.area * final.rest_lengths[final.compressive])
+            + np.sum(np.pi * dc**2 / 4 * final.rest_lengths[~final.compressive])
+        )
+    )
     k = equivalent_stiffness(r0, stiffness_nodes, direction)
-    return ResizeResult(strut, dc, cable_rest, history[-1][0], history[-1][1], it, history,
-                        final, mass, k)
+    return ResizeResult(
+        strut, dc, cable_rest, history[-1][0], history[-1][1], it, history, final, mass, k
+    )

@@ -1,9 +1,10 @@
 """``tensegrity-size``: strut and cable sizing of thesis 3.6 (SI inputs; mm in the output).
 
-    tensegrity-size strut --compression 3562 --length 0.2278          # Table 3.3
-    tensegrity-size tube --mass 0.2 --length 0.2 --material aluminium  # 3.6.1
-    tensegrity-size cable --tension 3090.6
+tensegrity-size strut --compression 3562 --length 0.2278          # Table 3.3
+tensegrity-size tube --mass 0.2 --length 0.2 --material aluminium  # 3.6.1
+tensegrity-size cable --tension 3090.6
 """
+
 from __future__ import annotations
 
 import argparse
@@ -11,15 +12,23 @@ import json
 import sys
 from typing import Sequence
 
-from tensegrity_formfind.sizing import (ALUMINIUM, CARBON_FIBRE, cable_diameter, optimum_strut,
-                                        optimum_tube_fixed_area)
+from tensegrity_formfind.sizing import (
+    ALUMINIUM,
+    CARBON_FIBRE,
+    cable_diameter,
+    optimum_strut,
+    optimum_tube_fixed_area,
+)
 
 MATERIALS = {'carbon': CARBON_FIBRE, 'aluminium': ALUMINIUM}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog='tensegrity-size', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog='tensegrity-size',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = p.add_subparsers(dest='what', required=True)
     s = sub.add_parser('strut', help='lightest tube for a compression')
     s.add_argument('--compression', type=float, required=True, help='[N]')
@@ -37,10 +46,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.what == 'strut':
             r = optimum_strut(args.compression, args.length, m)
-            out = {'diameter_mm': r.diameter * 1e3, 'thickness_mm': r.thickness * 1e3, 'load_N': r.load}
+            out = {
+                'diameter_mm': r.diameter * 1e3,
+                'thickness_mm': r.thickness * 1e3,
+                'load_N': r.load,
+            }
         elif args.what == 'tube':
             r = optimum_tube_fixed_area(args.mass / (m.density * args.length), args.length, m)
-            out = {'diameter_mm': r.diameter * 1e3, 'thickness_mm': r.thickness * 1e3, 'load_N': r.load}
+            out = {
+                'diameter_mm': r.diameter * 1e3,
+                'thickness_mm': r.thickness * 1e3,
+                'load_N': r.load,
+            }
         else:
             out = {'diameter_mm': cable_diameter(args.tension, m) * 1e3}
     except ValueError as exc:

@@ -17,6 +17,7 @@ Guest's iterative stiffness method updates the node positions by the tangent sti
 Termination: RMS residual force <= ``tolerance`` [N] and RMS residual moment divided by the
 mean member length <= ``tolerance``, or ``max_iterations``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -27,8 +28,13 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.spatial.transform import Rotation
 
-from tensegrity_formfind.assembly import (MemberState, dofs_per_node, member_state, residual,
-                                          tangent_stiffness)
+from tensegrity_formfind.assembly import (
+    MemberState,
+    dofs_per_node,
+    member_state,
+    residual,
+    tangent_stiffness,
+)
 from tensegrity_formfind.structure import Structure
 
 __all__ = ['FormFindResult', 'form_find', 'free_dofs', 'DEFAULT_RELATIVE_TOLERANCE']
@@ -70,27 +76,33 @@ class FormFindResult:
 
     @property
     def angles(self) -> np.ndarray:
+        """Node rotations (phi, theta, psi) [rad], n x 3 (zeros pin-jointed)."""
         zyx = Rotation.from_matrix(self.rotations).as_euler('ZYX')
         return zyx[:, ::-1].copy()
 
     @property
     def lengths(self) -> np.ndarray:
+        """Member lengths between the joints [m]."""
         return self.members.length
 
     @property
     def forces(self) -> np.ndarray:
+        """Member forces, tension positive [N]."""
         return self.members.force
 
     @property
     def force_densities(self) -> np.ndarray:
+        """Force densities, force / length [N/m]."""
         return self.members.force / self.members.length
 
     @property
     def slack(self) -> np.ndarray:
+        """Per member: a cable at zero tension."""
         return self.members.slack
 
     @property
     def wrong_sense(self) -> np.ndarray:
+        """Per member: a cable in compression or a strut in tension."""
         s = self.structure
         return (s.compressive & (self.forces > 0)) | self.slack
 
@@ -101,6 +113,7 @@ class FormFindResult:
     def plot(self, **kwargs):
         """3-D picture with members coloured by force (see :mod:`tensegrity_formfind.plotting`)."""
         from tensegrity_formfind.plotting import plot_result
+
         return plot_result(self, **kwargs)
 
 
@@ -142,7 +155,7 @@ def _three_two_one(X: np.ndarray, nd: int) -> np.ndarray:
 
 
 def _rms(v: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(v ** 2))) if v.size else 0.0
+    return float(np.sqrt(np.mean(v**2))) if v.size else 0.0
 
 
 def _split(R_free: np.ndarray, free: np.ndarray, nd: int) -> tuple[np.ndarray, np.ndarray]:
@@ -168,8 +181,15 @@ def _solve(K: sp.csr_matrix, rhs: np.ndarray, dense: bool) -> np.ndarray:
     return out
 
 
-def _apply(X: np.ndarray, R: np.ndarray, step: np.ndarray, free: np.ndarray, nd: int,
-           finite: bool, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+def _apply(
+    X: np.ndarray,
+    R: np.ndarray,
+    step: np.ndarray,
+    free: np.ndarray,
+    nd: int,
+    finite: bool,
+    alpha: float,
+) -> tuple[np.ndarray, np.ndarray]:
     full = np.zeros(free.size)
     full[free] = alpha * step
     per = full.reshape(-1, nd)
@@ -180,10 +200,16 @@ def _apply(X: np.ndarray, R: np.ndarray, step: np.ndarray, free: np.ndarray, nd:
     return X2, R2
 
 
-def form_find(structure: Structure, finite: bool = True, tolerance: float | None = None,
-              max_iterations: int = 200, step_control: bool = True, dense: bool = False,
-              progress: Callable[[int, float], None] | None = None,
-              start: FormFindResult | None = None) -> FormFindResult:
+def form_find(
+    structure: Structure,
+    finite: bool = True,
+    tolerance: float | None = None,
+    max_iterations: int = 200,
+    step_control: bool = True,
+    dense: bool = False,
+    progress: Callable[[int, float], None] | None = None,
+    start: FormFindResult | None = None,
+) -> FormFindResult:
     """Find an equilibrium of ``structure`` from its initial node positions.
 
     Parameters
@@ -226,8 +252,11 @@ def form_find(structure: Structure, finite: bool = True, tolerance: float | None
     nd = dofs_per_node(finite)
     free = free_dofs(s, finite)
     X = s.positions.copy() if start is None else start.positions.copy()
-    R = np.broadcast_to(np.eye(3), (s.num_nodes, 3, 3)).copy() if start is None or not finite \
+    R = (
+        np.broadcast_to(np.eye(3), (s.num_nodes, 3, 3)).copy()
+        if start is None or not finite
         else start.rotations.copy()
+    )
     L = float(np.mean(s.rest_lengths))
     min_len = float(np.min(s.rest_lengths))
 
@@ -243,8 +272,11 @@ def form_find(structure: Structure, finite: bool = True, tolerance: float | None
 
     def merit(res):
         f, mo = _split(res[free], free, nd)
-        return float(np.sum(f ** 2) + np.sum((mo / L) ** 2)), _rms(f[_mask(free, nd, 0)]), \
-            _rms(mo[_mask(free, nd, 1)] / L) if finite else 0.0
+        return (
+            float(np.sum(f**2) + np.sum((mo / L) ** 2)),
+            _rms(f[_mask(free, nd, 0)]),
+            _rms(mo[_mask(free, nd, 1)] / L) if finite else 0.0,
+        )
 
     phi, rf, rm = merit(res)
     history = [rf]
@@ -291,9 +323,22 @@ def form_find(structure: Structure, finite: bool = True, tolerance: float | None
         message = f'converged in {iteration} iterations'
     elif not message:
         message = f'not converged after {iteration} iterations (RMS residual {rf:.3g} N)'
-    reactions = np.where(free, 0.0, -res)   # what the supports must provide
-    return FormFindResult(s, finite, X, R, ms, bool(converged), iteration, rf, rm, history,
-                          reactions.reshape(-1, nd), free, message)
+    reactions = np.where(free, 0.0, -res)  # what the supports must provide
+    return FormFindResult(
+        s,
+        finite,
+        X,
+        R,
+        ms,
+        bool(converged),
+        iteration,
+        rf,
+        rm,
+        history,
+        reactions.reshape(-1, nd),
+        free,
+        message,
+    )
 
 
 def _mask(free: np.ndarray, nd: int, part: int) -> np.ndarray:
@@ -302,7 +347,9 @@ def _mask(free: np.ndarray, nd: int, part: int) -> np.ndarray:
     return sel.ravel()
 
 
-def _step_limit(step: np.ndarray, free: np.ndarray, nd: int, finite: bool, min_len: float) -> float:
+def _step_limit(
+    step: np.ndarray, free: np.ndarray, nd: int, finite: bool, min_len: float
+) -> float:
     full = np.zeros(free.size)
     full[free] = step
     per = full.reshape(-1, nd)

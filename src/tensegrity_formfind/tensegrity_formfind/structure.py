@@ -28,6 +28,7 @@ equilibrium; a cable shorter than its rest length is slack (no force) and flagge
 ``Structure.load`` raises ``ValueError`` naming the field and the reason for an unknown
 node, a zero length, a negative stiffness, a duplicate member or a disconnected structure.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
@@ -93,10 +94,12 @@ class Structure:
     # --- sizes -----------------------------------------------------------------------
     @property
     def num_nodes(self) -> int:
+        """Number of nodes."""
         return len(self.node_labels)
 
     @property
     def num_members(self) -> int:
+        """Number of members."""
         return len(self.member_labels)
 
     @property
@@ -106,15 +109,18 @@ class Structure:
 
     @property
     def has_supports(self) -> bool:
+        """True when any node has a fixed degree of freedom."""
         return bool(self.fixed.any())
 
     def node_index(self, label: str) -> int:
+        """Index of the node called ``label`` (ValueError if there is none)."""
         try:
             return self.node_labels.index(label)
         except ValueError:
             raise ValueError(f'unknown node {label!r}') from None
 
     def member_index(self, label: str) -> int:
+        """Index of the member called ``label`` (ValueError if there is none)."""
         try:
             return self.member_labels.index(label)
         except ValueError:
@@ -133,10 +139,14 @@ class Structure:
 
     def as_pin_jointed(self) -> 'Structure':
         """The node-centre model: joints moved to the node centres, each rest length
-        extended by its two offsets (thesis 3.2-3.3: members meet at a point)."""
-        extra = np.linalg.norm(self.offsets[:, 0], axis=1) + np.linalg.norm(self.offsets[:, 1], axis=1)
-        return replace(self, rest_lengths=self.rest_lengths + extra,
-                       offsets=np.zeros_like(self.offsets))
+        extended by its two offsets (thesis 3.2-3.3: members meet at a point).
+        """
+        extra = np.linalg.norm(self.offsets[:, 0], axis=1) + np.linalg.norm(
+            self.offsets[:, 1], axis=1
+        )
+        return replace(
+            self, rest_lengths=self.rest_lengths + extra, offsets=np.zeros_like(self.offsets)
+        )
 
     def with_loads(self, loads: Mapping[str, Sequence[float]]) -> 'Structure':
         """A copy with external forces [N] added at the named nodes."""
@@ -150,10 +160,15 @@ class Structure:
         keep = np.array([lab not in set(labels) for lab in self.member_labels])
         for lab in labels:
             self.member_index(lab)
-        return replace(self, member_labels=[m for m, k in zip(self.member_labels, keep) if k],
-                       connectivity=self.connectivity[keep], kinds=self.kinds[keep],
-                       rest_lengths=self.rest_lengths[keep], stiffness=self.stiffness[keep],
-                       offsets=self.offsets[keep])
+        return replace(
+            self,
+            member_labels=[m for m, k in zip(self.member_labels, keep) if k],
+            connectivity=self.connectivity[keep],
+            kinds=self.kinds[keep],
+            rest_lengths=self.rest_lengths[keep],
+            stiffness=self.stiffness[keep],
+            offsets=self.offsets[keep],
+        )
 
     # --- files -----------------------------------------------------------------------------
     @classmethod
@@ -194,8 +209,9 @@ class Structure:
             labels.append(label)
             positions.append(_vector(f'{path}.position', node['position']))
             sizes.append(_number(f'{path}.size', node['size']) if 'size' in node else 0.0)
-            masses.append(_number(f'{path}.mass', node['mass'], positive=False)
-                          if 'mass' in node else 0.0)
+            masses.append(
+                _number(f'{path}.mass', node['mass'], positive=False) if 'mass' in node else 0.0
+            )
         index = {lab: k for k, lab in enumerate(labels)}
         members = data.get('members')
         if not isinstance(members, list) or not members:
@@ -247,7 +263,10 @@ class Structure:
         for i, sup in enumerate(data.get('supports') or []):
             path = f'supports[{i}]'
             if not isinstance(sup, Mapping) or str(sup.get('node')) not in index:
-                raise ValueError(f'{path}.node: unknown node {sup.get("node") if isinstance(sup, Mapping) else sup!r}')
+                raise ValueError(
+                    f'{path}.node: unknown node '
+                    f'{sup.get("node") if isinstance(sup, Mapping) else sup!r}'
+                )
             dofs = sup.get('dofs', 'all')
             dofs = list(DOF_NAMES) if dofs == 'all' else dofs
             if not isinstance(dofs, list) or any(d not in DOF_NAMES for d in dofs):
@@ -263,10 +282,23 @@ class Structure:
             k = index[str(load['node'])]
             forces[k] += _vector(f'{path}.force', load.get('force', [0, 0, 0]))
             moments[k] += _vector(f'{path}.moment', load.get('moment', [0, 0, 0]))
-        s = cls(labels, np.array(positions), mlabels, np.array(conn, dtype=int),
-                np.array(kinds), np.array(rest), np.array(stiff), np.array(offsets),
-                fixed, forces, moments, np.array(sizes), np.array(masses),
-                name=str(data.get('name', '')), description=str(data.get('description', '')))
+        s = cls(
+            labels,
+            np.array(positions),
+            mlabels,
+            np.array(conn, dtype=int),
+            np.array(kinds),
+            np.array(rest),
+            np.array(stiff),
+            np.array(offsets),
+            fixed,
+            forces,
+            moments,
+            np.array(sizes),
+            np.array(masses),
+            name=str(data.get('name', '')),
+            description=str(data.get('description', '')),
+        )
         s._check_connected()
         return s
 
@@ -285,8 +317,10 @@ class Structure:
                     frontier.append(j)
         if len(seen) != self.num_nodes:
             lonely = [self.node_labels[k] for k in range(self.num_nodes) if k not in seen]
-            raise ValueError(f'structure is disconnected: node(s) {lonely[:10]} not connected '
-                             f'to {self.node_labels[0]!r}')
+            raise ValueError(
+                f'structure is disconnected: node(s) {lonely[:10]} not connected '
+                f'to {self.node_labels[0]!r}'
+            )
 
     def to_dict(self) -> dict:
         """The file format's mapping (inverse of :meth:`from_dict`)."""
@@ -301,23 +335,43 @@ class Structure:
         members = []
         for i, lab in enumerate(self.member_labels):
             a, b = self.connectivity[i]
-            mem = {'label': lab, 'nodes': [self.node_labels[a], self.node_labels[b]],
-                   'kind': str(self.kinds[i]), 'rest_length': float(self.rest_lengths[i]),
-                   'stiffness': float(self.stiffness[i])}
+            mem = {
+                'label': lab,
+                'nodes': [self.node_labels[a], self.node_labels[b]],
+                'kind': str(self.kinds[i]),
+                'rest_length': float(self.rest_lengths[i]),
+                'stiffness': float(self.stiffness[i]),
+            }
             if np.any(self.offsets[i]):
                 mem['offsets'] = [[float(x) for x in self.offsets[i, j]] for j in range(2)]
             members.append(mem)
-        out = {'name': self.name, 'description': self.description, 'nodes': nodes,
-               'members': members}
-        supports = [{'node': self.node_labels[k],
-                     'dofs': 'all' if self.fixed[k].all() else
-                     [d for d, f in zip(DOF_NAMES, self.fixed[k]) if f]}
-                    for k in range(self.num_nodes) if self.fixed[k].any()]
+        out = {
+            'name': self.name,
+            'description': self.description,
+            'nodes': nodes,
+            'members': members,
+        }
+        supports = [
+            {
+                'node': self.node_labels[k],
+                'dofs': 'all'
+                if self.fixed[k].all()
+                else [d for d, f in zip(DOF_NAMES, self.fixed[k]) if f],
+            }
+            for k in range(self.num_nodes)
+            if self.fixed[k].any()
+        ]
         if supports:
             out['supports'] = supports
-        loads = [{'node': self.node_labels[k], 'force': [float(x) for x in self.forces[k]],
-                  'moment': [float(x) for x in self.moments[k]]}
-                 for k in range(self.num_nodes) if self.forces[k].any() or self.moments[k].any()]
+        loads = [
+            {
+                'node': self.node_labels[k],
+                'force': [float(x) for x in self.forces[k]],
+                'moment': [float(x) for x in self.moments[k]],
+            }
+            for k in range(self.num_nodes)
+            if self.forces[k].any() or self.moments[k].any()
+        ]
         if loads:
             out['loads'] = loads
         return out

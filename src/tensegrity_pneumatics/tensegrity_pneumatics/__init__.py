@@ -1,1 +1,3 @@
-"""Pneumatic artificial muscle, valve and supply-line models, force lookup table and node (thesis ch. 6)."""
+"""Pneumatic artificial muscle, valve and supply-line models, force lookup table and node
+(thesis ch. 6).
+"""

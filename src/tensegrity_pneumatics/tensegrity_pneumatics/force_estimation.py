@@ -5,6 +5,7 @@ Per muscle: the contraction from its displacement and zero length, the table's f
 outside the table, ``INVALID`` when the input cannot be trusted (NaN, outside the sensor's
 range, a faulty channel); an invalid input gives a NaN force, never a plausible number.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -56,10 +57,12 @@ class ForceEstimator:
 
     @property
     def num_muscles(self) -> int:
+        """Number of muscles."""
         return self.zero_lengths.size
 
-    def estimate(self, pressure: ArrayLike, displacement: ArrayLike,
-                 channel_ok: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    def estimate(
+        self, pressure: ArrayLike, displacement: ArrayLike, channel_ok: ArrayLike | None = None
+    ) -> tuple[np.ndarray, np.ndarray, list[str]]:
         """Forces [N], flags (uint8) and a list of problems in words, for one sample.
 
         Raises
@@ -71,9 +74,12 @@ class ForceEstimator:
         d = np.asarray(displacement, dtype=float).ravel()
         a = self.num_muscles
         if p.size != a or d.size != a:
-            raise ValueError(f'sample has {p.size} pressures and {d.size} displacements, '
-                             f'expected {a} each')
-        invalid = np.zeros(a, dtype=bool) if channel_ok is None else ~np.asarray(channel_ok, dtype=bool)
+            raise ValueError(
+                f'sample has {p.size} pressures and {d.size} displacements, expected {a} each'
+            )
+        invalid = (
+            np.zeros(a, dtype=bool) if channel_ok is None else ~np.asarray(channel_ok, dtype=bool)
+        )
         # (NaN fails both comparisons, so it is out of range too.)
         bad_p = ~((p >= self.pressure_range[0]) & (p <= self.pressure_range[1]))
         bad_d = ~((d >= self.displacement_range[0]) & (d <= self.displacement_range[1]))
@@ -85,16 +91,22 @@ class ForceEstimator:
         kappa = contraction_from_displacement(d, self.zero_lengths, self.nominal_length)
         result = self.table.lookup(p, kappa)
         force = np.where(invalid, np.nan, result.force)
-        flags = np.where(invalid, FLAG_INVALID_INPUT, np.where(result.clamped, FLAG_CLAMPED, FLAG_OK))
+        flags = np.where(
+            invalid, FLAG_INVALID_INPUT, np.where(result.clamped, FLAG_CLAMPED, FLAG_OK)
+        )
         return force, flags.astype(np.uint8), problems
 
     def _problems(self, faulty: np.ndarray, bad_p: np.ndarray, bad_d: np.ndarray) -> list[str]:
         problems = []
         if faulty.any():
             problems.append(f'faulty channel(s) of muscle(s) {np.flatnonzero(faulty).tolist()}')
-        for name, bad, (lo, hi) in (('pressure', bad_p, self.pressure_range),
-                                    ('displacement', bad_d, self.displacement_range)):
+        for name, bad, (lo, hi) in (
+            ('pressure', bad_p, self.pressure_range),
+            ('displacement', bad_d, self.displacement_range),
+        ):
             if bad.any():
-                problems.append(f'{name} of muscle(s) {np.flatnonzero(bad).tolist()} invalid or '
-                                f'outside [{lo:g}, {hi:g}]')
+                problems.append(
+                    f'{name} of muscle(s) {np.flatnonzero(bad).tolist()} invalid or '
+                    f'outside [{lo:g}, {hi:g}]'
+                )
         return problems

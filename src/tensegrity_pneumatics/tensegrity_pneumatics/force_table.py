@@ -5,7 +5,8 @@ and displacement with a table measured on an Instron machine; the force is never
 negative (a muscle only pulls).
 
 Axes: gauge pressure [Pa] and relative contraction ``kappa = 1 - L / L_nominal`` (0 at the
-nominal, unpressurised length; 0.25 is the DMSP's maximum). Interpolation is bilinear (checked in the tests against
+nominal, unpressurised length; 0.25 is the DMSP's maximum). Interpolation is bilinear
+(checked in the tests against
 :class:`scipy.interpolate.RegularGridInterpolator`); a point outside the table is clamped
 to its edge and flagged.
 
@@ -21,6 +22,7 @@ CSV format (``ForceTable.from_csv`` / ``to_csv``)::
 
 Rows and columns strictly increasing, every force finite and >= 0.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,16 +32,24 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['ForceTable', 'LookupResult', 'default_table', 'convert_dmsp20_300_map',
-           'contraction_from_displacement', 'bilinear_force', 'DEFAULT_TABLE_FILE']
+__all__ = [
+    'ForceTable',
+    'LookupResult',
+    'default_table',
+    'convert_dmsp20_300_map',
+    'contraction_from_displacement',
+    'bilinear_force',
+    'DEFAULT_TABLE_FILE',
+]
 
 DEFAULT_TABLE_FILE = Path(__file__).parent / 'data' / 'dmsp20_290_force_table.csv'
 #: Zero-contraction length of the published DMSP-20-300 map [m] (see the CSV's header).
 DMSP20_300_ZERO_LENGTH = 0.296
 
 
-def contraction_from_displacement(displacement: ArrayLike, zero_length: ArrayLike,
-                                  nominal_length: float) -> np.ndarray:
+def contraction_from_displacement(
+    displacement: ArrayLike, zero_length: ArrayLike, nominal_length: float
+) -> np.ndarray:
     """Relative contraction of a muscle displaced from its zero length.
 
     ``L = zero_length - displacement`` (displacement positive = contraction, as in
@@ -77,8 +87,12 @@ def bilinear_force(P, C, F, p, c):
     j = min(max(np.searchsorted(C, cc, side='right') - 1, 0), C.size - 2)
     u = (pc - P[i]) / (P[i + 1] - P[i])
     v = (cc - C[j]) / (C[j + 1] - C[j])
-    f = ((1 - u) * (1 - v) * F[i, j] + (1 - u) * v * F[i, j + 1]
-         + u * (1 - v) * F[i + 1, j] + u * v * F[i + 1, j + 1])
+    f = (
+        (1 - u) * (1 - v) * F[i, j]
+        + (1 - u) * v * F[i, j + 1]
+        + u * (1 - v) * F[i + 1, j]
+        + u * v * F[i + 1, j + 1]
+    )
     return max(f, 0.0), (pc != p) or (cc != c)
 
 
@@ -108,8 +122,9 @@ class ForceTable:
         On a shape mismatch, unsorted axes, or a negative or non-finite force.
     """
 
-    def __init__(self, pressures: ArrayLike, contractions: ArrayLike, forces: ArrayLike,
-                 source: str = ''):
+    def __init__(
+        self, pressures: ArrayLike, contractions: ArrayLike, forces: ArrayLike, source: str = ''
+    ):
         p = np.asarray(pressures, dtype=float)
         c = np.asarray(contractions, dtype=float)
         f = np.asarray(forces, dtype=float)
@@ -119,14 +134,17 @@ class ForceTable:
             if not np.all(np.isfinite(axis)) or np.any(np.diff(axis) <= 0):
                 raise ValueError(f'{name} must be finite and strictly increasing')
         if f.shape != (p.size, c.size):
-            raise ValueError(f'forces must be {p.size} x {c.size} (pressures x contractions), '
-                             f'got {f.shape}')
+            raise ValueError(
+                f'forces must be {p.size} x {c.size} (pressures x contractions), got {f.shape}'
+            )
         if not np.all(np.isfinite(f)):
             raise ValueError('forces contain NaN or infinite values')
         if np.any(f < 0):
             i, j = np.argwhere(f < 0)[0]
-            raise ValueError(f'negative force {f[i, j]} N at {p[i]} Pa, contraction {c[j]} '
-                             '(a muscle only pulls)')
+            raise ValueError(
+                f'negative force {f[i, j]} N at {p[i]} Pa, contraction {c[j]} '
+                '(a muscle only pulls)'
+            )
         self.pressures, self.contractions, self.forces, self.source = p, c, f, source
 
     def lookup(self, pressure: ArrayLike, contraction: ArrayLike) -> LookupResult:
@@ -142,12 +160,20 @@ class ForceTable:
         >>> r.force.round(1).tolist(), r.clamped.tolist()
         ([1460.1, 0.0], [False, True])
         """
-        p, c = np.broadcast_arrays(np.asarray(pressure, dtype=float),
-                                   np.asarray(contraction, dtype=float))
+        p, c = np.broadcast_arrays(
+            np.asarray(pressure, dtype=float), np.asarray(contraction, dtype=float)
+        )
         force = np.empty(p.shape)
         clamped = np.empty(p.shape, dtype=bool)
-        _lookup_many(self.pressures, self.contractions, self.forces, p.ravel(), c.ravel(),
-                     force.reshape(-1), clamped.reshape(-1))
+        _lookup_many(
+            self.pressures,
+            self.contractions,
+            self.forces,
+            p.ravel(),
+            c.ravel(),
+            force.reshape(-1),
+            clamped.reshape(-1),
+        )
         return LookupResult(force, clamped)
 
     # --- files ------------------------------------------------------------------------
@@ -180,7 +206,9 @@ class ForceTable:
                 continue
             cells = [x.strip() for x in text.split(',')]
             try:
-                values = [float(x) for x in cells[1:]] if header is None else [float(x) for x in cells]
+                values = (
+                    [float(x) for x in cells[1:]] if header is None else [float(x) for x in cells]
+                )
             except ValueError:
                 raise ValueError(f'{path}:{number}: not a number in {text!r}') from None
             if header is None:
@@ -189,8 +217,9 @@ class ForceTable:
                 header = values
             else:
                 if len(values) != len(header) + 1:
-                    raise ValueError(f'{path}:{number}: {len(values)} values, expected '
-                                     f'{len(header) + 1}')
+                    raise ValueError(
+                        f'{path}:{number}: {len(values)} values, expected {len(header) + 1}'
+                    )
                 rows.append(values)
         if header is None or not rows:
             raise ValueError(f'{path}: no table found')
@@ -201,7 +230,9 @@ class ForceTable:
                 raise ValueError(f"{path}: axis 'displacement_m' needs '# nominal_length_m: ...'")
             columns = columns / float(meta['nominal_length_m'])
         elif axis != 'contraction':
-            raise ValueError(f"{path}: axis must be 'contraction' or 'displacement_m', got {axis!r}")
+            raise ValueError(
+                f"{path}: axis must be 'contraction' or 'displacement_m', got {axis!r}"
+            )
         data = np.asarray(rows)
         try:
             return cls(data[:, 0], columns, data[:, 1:], source=' '.join(comments))
@@ -211,14 +242,18 @@ class ForceTable:
     def to_csv(self, path: str | Path, comment: str = '') -> None:
         """Write the table (contraction axis) in this module's CSV format."""
         lines = [f'# {line}' for line in (comment or self.source).splitlines() if line]
-        lines += ['# axis: contraction',
-                  'pressure_pa,' + ','.join(f'{c:.6g}' for c in self.contractions)]
+        lines += [
+            '# axis: contraction',
+            'pressure_pa,' + ','.join(f'{c:.6g}' for c in self.contractions),
+        ]
         for p, row in zip(self.pressures, self.forces):
             lines.append(f'{p:.6g},' + ','.join(f'{f:.6g}' for f in row))
         Path(path).write_text('\n'.join(lines) + '\n')
 
 
-def convert_dmsp20_300_map(path: str | Path, zero_length: float = DMSP20_300_ZERO_LENGTH) -> ForceTable:
+def convert_dmsp20_300_map(
+    path: str | Path, zero_length: float = DMSP20_300_ZERO_LENGTH
+) -> ForceTable:
     """The published DMSP-20-300 force map as a table on relative contraction.
 
     The map (Martens & Boblan 2017, Appendix A1; header of the file) gives forces at six
@@ -246,9 +281,13 @@ def convert_dmsp20_300_map(path: str | Path, zero_length: float = DMSP20_300_ZER
     contractions = (1.0 - lengths / zero_length)[order]
     pressures = np.concatenate([[0.0], data[:, 0]])
     forces = np.vstack([np.zeros(len(lengths)), data[:, 1:]])[:, order]
-    source = '\n'.join(comments + [
-        f'Mapped onto contraction kappa = 1 - L / {zero_length} m (see force_table.py); '
-        'a zero row at 0 Pa added.'])
+    source = '\n'.join(
+        comments
+        + [
+            f'Mapped onto contraction kappa = 1 - L / {zero_length} m (see force_table.py); '
+            'a zero row at 0 Pa added.'
+        ]
+    )
     return ForceTable(pressures, contractions, forces, source=source)
 
 

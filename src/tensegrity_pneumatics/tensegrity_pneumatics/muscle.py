@@ -7,6 +7,7 @@
 - mass continuity (6.1): ``m' = m_in - m_out`` (one valve open at a time);
 - no-load length polynomial (Table 6.1): L [cm] of P [bar abs].
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -14,11 +15,30 @@ from numpy.typing import ArrayLike
 
 from tensegrity_pneumatics.parameters import MuscleParameters, PneumaticParameters
 
-__all__ = ['volume', 'volume_derivative', 'no_load_length', 'no_load_length_derivative',
-           'pressure_rate', 'air_mass']
+__all__ = [
+    'volume',
+    'volume_derivative',
+    'no_load_length',
+    'no_load_length_derivative',
+    'pressure_rate',
+    'air_mass',
+    'MUSCLE_NOMINAL_LENGTH',
+    'RIG_MAX_DISPLACEMENT',
+    'RIG_MID_STROKE_LENGTH',
+    'RIG_PRESSURE_LIMIT',
+]
 
-_CM = 100.0     # cm per m
-_BAR = 1.0e5    # Pa per bar
+#: Muscle nominal length [m] (Festo DMSP-20-290, thesis Table 5.1).
+MUSCLE_NOMINAL_LENGTH = 0.290
+#: Usable motion each way from mid-stroke: 12.5 % of the nominal length (thesis 5.3) [m].
+RIG_MAX_DISPLACEMENT = 0.125 * MUSCLE_NOMINAL_LENGTH
+#: Each muscle's zero: its mid-stroke length, 12.5 % contraction (thesis 5.3) [m].
+RIG_MID_STROKE_LENGTH = MUSCLE_NOMINAL_LENGTH - RIG_MAX_DISPLACEMENT
+#: Muscle operating pressure limit, gauge [Pa] (6 bar, thesis Table 5.1).
+RIG_PRESSURE_LIMIT = 6.0e5
+
+_CM = 100.0  # cm per m
+_BAR = 1.0e5  # Pa per bar
 
 
 def volume(length: ArrayLike, muscle: MuscleParameters) -> np.ndarray:
@@ -31,16 +51,16 @@ def volume(length: ArrayLike, muscle: MuscleParameters) -> np.ndarray:
     81.0
     """
     L = np.asarray(length, dtype=float) * _CM
-    re2 = muscle.volume_slope * L ** 2 + muscle.volume_intercept
+    re2 = muscle.volume_slope * L**2 + muscle.volume_intercept
     if np.any(re2 <= 0):
         raise ValueError('length outside the volume model (re^2 <= 0)')
-    return np.pi * re2 * L / _CM ** 3
+    return np.pi * re2 * L / _CM**3
 
 
 def volume_derivative(length: ArrayLike, muscle: MuscleParameters) -> np.ndarray:
     """dV/dL [m^3/m]: ``pi (3 b1 L^2 + b0)`` in cm units, converted."""
     L = np.asarray(length, dtype=float) * _CM
-    return np.pi * (3.0 * muscle.volume_slope * L ** 2 + muscle.volume_intercept) / _CM ** 2
+    return np.pi * (3.0 * muscle.volume_slope * L**2 + muscle.volume_intercept) / _CM**2
 
 
 def no_load_length(pressure: ArrayLike, muscle: MuscleParameters) -> np.ndarray:
@@ -63,8 +83,13 @@ def no_load_length_derivative(pressure: ArrayLike, muscle: MuscleParameters) -> 
     return np.polyval(np.polyder(muscle.no_load_length), P) / _CM / _BAR
 
 
-def pressure_rate(pressure: ArrayLike, vol: ArrayLike, vol_rate: ArrayLike, mass_rate: ArrayLike,
-                  params: PneumaticParameters) -> np.ndarray:
+def pressure_rate(
+    pressure: ArrayLike,
+    vol: ArrayLike,
+    vol_rate: ArrayLike,
+    mass_rate: ArrayLike,
+    params: PneumaticParameters,
+) -> np.ndarray:
     """dP/dt [Pa/s] of the muscle air. Thesis eq. (6.10).
 
     Parameters
@@ -76,8 +101,10 @@ def pressure_rate(pressure: ArrayLike, vol: ArrayLike, vol_rate: ArrayLike, mass
     k = params.heat_capacity_ratio
     P = np.asarray(pressure, dtype=float)
     V = np.asarray(vol, dtype=float)
-    return -k * P * np.asarray(vol_rate) / V + k * params.gas_constant * params.temperature * \
-        np.asarray(mass_rate) / V
+    return (
+        -k * P * np.asarray(vol_rate) / V
+        + k * params.gas_constant * params.temperature * np.asarray(mass_rate) / V
+    )
 
 
 def air_mass(pressure: ArrayLike, vol: ArrayLike, params: PneumaticParameters) -> np.ndarray:

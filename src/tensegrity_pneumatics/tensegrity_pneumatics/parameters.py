@@ -5,6 +5,7 @@ entry's meaning and unit (SI throughout). :func:`load_parameters` merges a user 
 the defaults and raises ``ValueError`` naming the field for an unknown key, a wrong type or
 a value out of range.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
@@ -13,8 +14,14 @@ from typing import Any, Mapping
 
 import yaml
 
-__all__ = ['ValveParameters', 'SupplyLineParameters', 'MuscleParameters', 'PneumaticParameters',
-           'load_parameters', 'DEFAULT_FILE']
+__all__ = [
+    'ValveParameters',
+    'SupplyLineParameters',
+    'MuscleParameters',
+    'PneumaticParameters',
+    'load_parameters',
+    'DEFAULT_FILE',
+]
 
 DEFAULT_FILE = Path(__file__).parent / 'data' / 'pneumatics.yaml'
 
@@ -40,9 +47,15 @@ class ValveParameters:
     discharge_area: float = 0.435e-6
     response_time: float = 0.01
 
-    _RANGES = {'discharge_coefficient': (0, 1), 'mass_flow_parameter': (0, 1),
-               'mass_flow_ratio': (0, 100), 'critical_pressure_ratio': (0, 1),
-               'supply_area': (0, 1e-3), 'discharge_area': (0, 1e-3), 'response_time': (-1e-12, 1)}
+    _RANGES = {
+        'discharge_coefficient': (0, 1),
+        'mass_flow_parameter': (0, 1),
+        'mass_flow_ratio': (0, 100),
+        'critical_pressure_ratio': (0, 1),
+        'supply_area': (0, 1e-3),
+        'discharge_area': (0, 1e-3),
+        'response_time': (-1e-12, 1),
+    }
 
 
 @dataclass(frozen=True)
@@ -57,8 +70,12 @@ class SupplyLineParameters:
     friction_factor: float = 0.0083
     loss_scale: float = 50.0
 
-    _RANGES = {'diameter': (0, 1), 'length': (0, 1000), 'friction_factor': (0, 1),
-               'loss_scale': (0, 1e4)}
+    _RANGES = {
+        'diameter': (0, 1),
+        'length': (0, 1000),
+        'friction_factor': (0, 1),
+        'loss_scale': (0, 1e4),
+    }
     _CHOICES = {'model': ('compressible', 'incompressible'), 'friction': ('fixed', 'blasius')}
 
 
@@ -72,8 +89,12 @@ class MuscleParameters:
     volume_intercept: float = 6.735
     no_load_length: tuple[float, ...] = (-0.0219, 0.3793, -2.0976, 2.7791, 28.0692)
 
-    _RANGES = {'nominal_length': (0, 10), 'nominal_diameter': (0, 1), 'volume_slope': (-1, 1),
-               'volume_intercept': (0, 1e3)}
+    _RANGES = {
+        'nominal_length': (0, 10),
+        'nominal_diameter': (0, 1),
+        'volume_slope': (-1, 1),
+        'volume_intercept': (0, 1e3),
+    }
 
 
 @dataclass(frozen=True)
@@ -90,21 +111,31 @@ class PneumaticParameters:
     supply_line: SupplyLineParameters = SupplyLineParameters()
     muscle: MuscleParameters = MuscleParameters()
 
-    _RANGES = {'supply_pressure': (0, 1e8), 'atmospheric_pressure': (0, 1e7),
-               'temperature': (0, 2000), 'gas_constant': (0, 1e5),
-               'heat_capacity_ratio': (1, 2), 'viscosity': (0, 1)}
+    _RANGES = {
+        'supply_pressure': (0, 1e8),
+        'atmospheric_pressure': (0, 1e7),
+        'temperature': (0, 2000),
+        'gas_constant': (0, 1e5),
+        'heat_capacity_ratio': (1, 2),
+        'viscosity': (0, 1),
+    }
 
 
-_SECTIONS = {'valve': ValveParameters, 'supply_line': SupplyLineParameters,
-             'muscle': MuscleParameters}
+_SECTIONS = {
+    'valve': ValveParameters,
+    'supply_line': SupplyLineParameters,
+    'muscle': MuscleParameters,
+}
 
 
 def _build(cls, data: Mapping[str, Any], prefix: str, base):
     names = {f.name for f in fields(cls)}
     unknown = set(data) - names
     if unknown:
-        raise ValueError(f'{prefix.rstrip(".") or "parameters"}: unknown key(s) {sorted(unknown)}; '
-                         f'known: {sorted(names)}')
+        raise ValueError(
+            f'{prefix.rstrip(".") or "parameters"}: unknown key(s) {sorted(unknown)}; '
+            f'known: {sorted(names)}'
+        )
     updates = {}
     for key, value in data.items():
         path = prefix + key
@@ -123,16 +154,18 @@ def _build(cls, data: Mapping[str, Any], prefix: str, base):
         elif key == 'no_load_length':
             if not isinstance(value, (list, tuple)) or len(value) < 1:
                 raise ValueError(f'{path}: expected a list of polynomial coefficients')
-            updates[key] = tuple(_check_range(f'{path}[{i}]', v, None, None)
-                                 for i, v in enumerate(value))
+            updates[key] = tuple(
+                _check_range(f'{path}[{i}]', v, None, None) for i, v in enumerate(value)
+            )
         else:
             lo, hi = cls._RANGES[key]
             updates[key] = _check_range(path, value, lo, hi)
     return replace(base, **updates)
 
 
-def load_parameters(path: str | Path | None = None,
-                    overrides: Mapping[str, Any] | None = None) -> PneumaticParameters:
+def load_parameters(
+    path: str | Path | None = None, overrides: Mapping[str, Any] | None = None
+) -> PneumaticParameters:
     """Load the defaults, then ``path`` (YAML) and ``overrides`` over them.
 
     Raises
@@ -145,8 +178,9 @@ def load_parameters(path: str | Path | None = None,
     >>> load_parameters(overrides={'muscle': {'volume_intercept': 5.666}}).muscle.volume_intercept
     5.666
     """
-    params = _build(PneumaticParameters, yaml.safe_load(DEFAULT_FILE.read_text()), '',
-                    PneumaticParameters())
+    params = _build(
+        PneumaticParameters, yaml.safe_load(DEFAULT_FILE.read_text()), '', PneumaticParameters()
+    )
     for source in (path, overrides):
         if source is None:
             continue

@@ -21,6 +21,7 @@ velocities live at half steps) at ``dt`` (default 0.1 ms; the rig's highest mode
 limits it to 0.28 ms), compiled with numba; valve commands are held
 over each call of :meth:`Plant.advance` (the 10 ms sample).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -28,36 +29,36 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from tensegrity_control.multi_axis import RIG_MID_STROKE_LENGTH
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.force_table import ForceTable, bilinear_force, default_table
+from tensegrity_pneumatics.muscle import RIG_MID_STROKE_LENGTH
 from tensegrity_pneumatics.parameters import PneumaticParameters, load_parameters
 
 __all__ = ['PlantConfig', 'Plant', 'MUSCLE_MASS']
 
 #: Muscle moving mass from Table 6.3 [kg]: cylinders of 40 mm x 200 mm and 40 mm x 245 mm
 #: at 400 kg/m^3 plus the short grey cylinder 14 mm x 100 mm at 2000 kg/m^3.
-MUSCLE_MASS = 400.0 * np.pi * 0.02 ** 2 * (0.200 + 0.245) + 2000.0 * np.pi * 0.007 ** 2 * 0.100
+MUSCLE_MASS = 400.0 * np.pi * 0.02**2 * (0.200 + 0.245) + 2000.0 * np.pi * 0.007**2 * 0.100
 
 
 @dataclass
 class PlantConfig:
     """Settings of the simulated rig (SI)."""
 
-    dt: float = 1e-4                      # integration step [s]
+    dt: float = 1e-4  # integration step [s]
     gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
-    member_damping_ratio: float = 0.02    # of each strut/cable's axial mode
-    muscle_damping: float = 150.0         # [N s/m] along each muscle (Table 6.3)
-    strut_density: float = 2025.0         # [kg/m^3] solid 12.8 mm rods (Table 6.3)
+    member_damping_ratio: float = 0.02  # of each strut/cable's axial mode
+    muscle_damping: float = 150.0  # [N s/m] along each muscle (Table 6.3)
+    strut_density: float = 2025.0  # [kg/m^3] solid 12.8 mm rods (Table 6.3)
     strut_diameter: float = 0.0128
-    cable_density: float = 1000.0         # [kg/m^3] 3 mm square section (Table 6.3)
+    cable_density: float = 1000.0  # [kg/m^3] 3 mm square section (Table 6.3)
     cable_side: float = 0.003
     muscle_mass: float = MUSCLE_MASS
-    initial_pressure: float = 3.0e5       # [Pa abs] all muscles at 3 bar abs (6.6.1)
-    muscle_zero_length: float = RIG_MID_STROKE_LENGTH   # mid-stroke [m]
-    ideal_muscles: bool = False           # muscles as linear springs (energy checks)
-    ideal_muscle_stiffness: float = 1e4   # [N/m]
+    initial_pressure: float = 3.0e5  # [Pa abs] all muscles at 3 bar abs (6.6.1)
+    muscle_zero_length: float = RIG_MID_STROKE_LENGTH  # mid-stroke [m]
+    ideal_muscles: bool = False  # muscles as linear springs (energy checks)
+    ideal_muscle_stiffness: float = 1e4  # [N/m]
     pneumatics: PneumaticParameters = field(default_factory=load_parameters)
     table: ForceTable = field(default_factory=default_table)
 
@@ -68,9 +69,9 @@ def _mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
     L = np.linalg.norm(s.positions[b] - s.positions[a], axis=1)
     for i in range(s.num_members):
         if s.kinds[i] == 'strut':
-            m = cfg.strut_density * np.pi * cfg.strut_diameter ** 2 / 4 * L[i]
+            m = cfg.strut_density * np.pi * cfg.strut_diameter**2 / 4 * L[i]
         elif s.kinds[i] == 'cable':
-            m = cfg.cable_density * cfg.cable_side ** 2 * L[i]
+            m = cfg.cable_density * cfg.cable_side**2 * L[i]
         else:
             m = cfg.muscle_mass
         block = m / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]])
@@ -122,7 +123,8 @@ def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
     """One implicit Euler step of (6.16): the root in [patm, ps] of
     ``g(p) = p - pu - dt Rs T / (A l) (ms'(p) - m_in')``, g increasing (g' >= 1).
     Newton from the last pressure, kept inside a shrinking bracket (bisection when a
-    Newton step leaves it): two or three iterations where plain bisection needs 40."""
+    Newton step leaves it): two or three iterations where plain bisection needs 40.
+    """
     c = dt * rst / (area * length)
     lo, hi = patm, ps
     p = min(max(pu, lo), hi)
@@ -145,9 +147,36 @@ def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
 
 
 @numba.njit(cache=True)
-def _advance(X, V, free, Minv_free, conn, kind, rest, stiff, damp, g_force, muscles, fitting,
-             P_abs, m_air, s_sup, s_dis, pu, cmd, steps, dt, prm, TP, TC, TF, ideal, ideal_k,
-             out_force, out_length):
+def _advance(
+    X,
+    V,
+    free,
+    Minv_free,
+    conn,
+    kind,
+    rest,
+    stiff,
+    damp,
+    g_force,
+    muscles,
+    fitting,
+    P_abs,
+    m_air,
+    s_sup,
+    s_dis,
+    pu,
+    cmd,
+    steps,
+    dt,
+    prm,
+    TP,
+    TC,
+    TF,
+    ideal,
+    ideal_k,
+    out_force,
+    out_length,
+):
     # prm: [patm, ps, T, Rs, k, cd, cm, ck, pcr, a_sup, a_dis, tau, b1, b0, Lnom,
     #       line_on, line_area, line_len, line_res, muscle_damping]
     patm, ps, T, Rs, kk = prm[0], prm[1], prm[2], prm[3], prm[4]
@@ -172,15 +201,15 @@ def _advance(X, V, free, Minv_free, conn, kind, rest, stiff, damp, g_force, musc
             d2 = X[b, 2] - X[a, 2]
             L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
             e0, e1, e2 = d0 / L, d1 / L, d2 / L
-            Ldot = ((V[b, 0] - V[a, 0]) * e0 + (V[b, 1] - V[a, 1]) * e1 + (V[b, 2] - V[a, 2]) * e2)
-            if kind[i] == 2:           # muscle
+            Ldot = (V[b, 0] - V[a, 0]) * e0 + (V[b, 1] - V[a, 1]) * e1 + (V[b, 2] - V[a, 2]) * e2
+            if kind[i] == 2:  # muscle
                 j = muscles[i]
                 if ideal:
                     f = ideal_k * (L - rest[i])
                     if f < 0.0:
                         f = 0.0
                 else:
-                    Lm = L - fitting[j]         # the muscle itself, without its fittings
+                    Lm = L - fitting[j]  # the muscle itself, without its fittings
                     contraction = 1.0 - Lm / Lnom
                     f = bilinear_force(TP, TC, TF, P_abs[j] - patm, contraction)[0] + cmus * Ldot
                     if f < 0.0:
@@ -195,7 +224,9 @@ def _advance(X, V, free, Minv_free, conn, kind, rest, stiff, damp, g_force, musc
                         m_in = s_sup[j] * _valve_flow(up, P_abs[j], a_sup, cd, cm, ck, pcr, kk, T)
                     m_out = 0.0
                     if s_dis[j] > 1e-9:
-                        m_out = s_dis[j] * _valve_flow(P_abs[j], patm, a_dis, cd, cm, ck, pcr, kk, T)
+                        m_out = s_dis[j] * _valve_flow(
+                            P_abs[j], patm, a_dis, cd, cm, ck, pcr, kk, T
+                        )
                     total_in += m_in
                     mdot = m_in - m_out
                     pdot = -kk * P_abs[j] * vdot / vol + kk * rst * mdot / vol
@@ -216,7 +247,7 @@ def _advance(X, V, free, Minv_free, conn, kind, rest, stiff, damp, g_force, musc
             else:
                 f = stiff[i] * (L - rest[i]) + damp[i] * Ldot
                 if kind[i] == 1 and stiff[i] * (L - rest[i]) < 0.0:
-                    f = 0.0            # slack cable
+                    f = 0.0  # slack cable
             # Tension f pulls a towards b and b towards a.
             F[a, 0] += f * e0
             F[a, 1] += f * e1
@@ -247,7 +278,9 @@ def _advance(X, V, free, Minv_free, conn, kind, rest, stiff, damp, g_force, musc
         if kind[i] == 2:
             a = conn[i, 0]
             b = conn[i, 1]
-            L = np.sqrt((X[b, 0] - X[a, 0]) ** 2 + (X[b, 1] - X[a, 1]) ** 2 + (X[b, 2] - X[a, 2]) ** 2)
+            L = np.sqrt(
+                (X[b, 0] - X[a, 0]) ** 2 + (X[b, 1] - X[a, 1]) ** 2 + (X[b, 2] - X[a, 2]) ** 2
+            )
             out_length[muscles[i]] = L - fitting[muscles[i]]
     return pu
 
@@ -273,10 +306,12 @@ class Plant:
         M = _mass_matrix(s, cfg)
         free = ~self.fixed
         self.free = np.flatnonzero(free)
-        self.Minv_free = np.linalg.inv(M[np.ix_(free, free)])   # M^-1 on the free nodes
+        self.Minv_free = np.linalg.inv(M[np.ix_(free, free)])  # M^-1 on the free nodes
         self.mass_matrix = M
         self.conn = s.connectivity.astype(np.int64)
-        self.kind = np.where(s.kinds == 'strut', 0, np.where(s.kinds == 'cable', 1, 2)).astype(np.int64)
+        self.kind = np.where(s.kinds == 'strut', 0, np.where(s.kinds == 'cable', 1, 2)).astype(
+            np.int64
+        )
         p = s.as_pin_jointed()
         self.rest = p.rest_lengths.astype(float).copy()
         self.stiff = p.stiffness.astype(float).copy()
@@ -289,16 +324,31 @@ class Plant:
         self.g_force = np.outer(node_mass, np.asarray(cfg.gravity, dtype=float))
         pp = cfg.pneumatics
         line = pp.supply_line
-        area = np.pi * line.diameter ** 2 / 4
-        self.prm = np.array([pp.atmospheric_pressure, pp.supply_pressure, pp.temperature,
-                             pp.gas_constant, pp.heat_capacity_ratio, pp.valve.discharge_coefficient,
-                             pp.valve.mass_flow_parameter, pp.valve.mass_flow_ratio,
-                             pp.valve.critical_pressure_ratio, pp.valve.supply_area,
-                             pp.valve.discharge_area, pp.valve.response_time,
-                             pp.muscle.volume_slope, pp.muscle.volume_intercept,
-                             pp.muscle.nominal_length, 1.0 if line.enabled else 0.0, area,
-                             line.length, line.loss_scale * 4 * line.friction_factor * line.length / line.diameter,
-                             cfg.muscle_damping])
+        area = np.pi * line.diameter**2 / 4
+        self.prm = np.array(
+            [
+                pp.atmospheric_pressure,
+                pp.supply_pressure,
+                pp.temperature,
+                pp.gas_constant,
+                pp.heat_capacity_ratio,
+                pp.valve.discharge_coefficient,
+                pp.valve.mass_flow_parameter,
+                pp.valve.mass_flow_ratio,
+                pp.valve.critical_pressure_ratio,
+                pp.valve.supply_area,
+                pp.valve.discharge_area,
+                pp.valve.response_time,
+                pp.muscle.volume_slope,
+                pp.muscle.volume_intercept,
+                pp.muscle.nominal_length,
+                1.0 if line.enabled else 0.0,
+                area,
+                line.length,
+                line.loss_scale * 4 * line.friction_factor * line.length / line.diameter,
+                cfg.muscle_damping,
+            ]
+        )
         self.table = cfg.table
         self.reset(eq.positions)
 
@@ -317,7 +367,10 @@ class Plant:
         self.pressure = np.full(a, self.cfg.initial_pressure)
         L = self._lengths_from_positions()
         from tensegrity_pneumatics.muscle import air_mass, volume
-        self.air = air_mass(self.pressure, volume(L, self.cfg.pneumatics.muscle), self.cfg.pneumatics)
+
+        self.air = air_mass(
+            self.pressure, volume(L, self.cfg.pneumatics.muscle), self.cfg.pneumatics
+        )
         self.s_sup = np.zeros(a)
         self.s_dis = np.zeros(a)
         self.pu = self.cfg.pneumatics.supply_pressure
@@ -338,6 +391,7 @@ class Plant:
         return self.cfg.muscle_zero_length - self.length
 
     def gauge_pressure(self) -> np.ndarray:
+        """Gauge pressure of each muscle [Pa]."""
         return self.pressure - self.cfg.pneumatics.atmospheric_pressure
 
     def advance(self, commands, duration: float) -> None:
@@ -346,17 +400,40 @@ class Plant:
         if cmd.shape != (self.num_muscles,) or np.abs(cmd).max() > 1:
             raise ValueError(f'commands must be {self.num_muscles} values in -1, 0, 1')
         steps = int(round(duration / self.cfg.dt))
-        self.pu = _advance(self.X, self.V, self.free, self.Minv_free, self.conn, self.kind, self.rest,
-                           self.stiff, self.damp, self.g_force, self.muscle_index,
-                           self.fitting, self.pressure, self.air, self.s_sup,
-                           self.s_dis, self.pu, cmd, steps, self.cfg.dt, self.prm,
-                           self.table.pressures, self.table.contractions, self.table.forces,
-                           self.cfg.ideal_muscles, self.cfg.ideal_muscle_stiffness,
-                           self.force, self.length)
+        self.pu = _advance(
+            self.X,
+            self.V,
+            self.free,
+            self.Minv_free,
+            self.conn,
+            self.kind,
+            self.rest,
+            self.stiff,
+            self.damp,
+            self.g_force,
+            self.muscle_index,
+            self.fitting,
+            self.pressure,
+            self.air,
+            self.s_sup,
+            self.s_dis,
+            self.pu,
+            cmd,
+            steps,
+            self.cfg.dt,
+            self.prm,
+            self.table.pressures,
+            self.table.contractions,
+            self.table.forces,
+            self.cfg.ideal_muscles,
+            self.cfg.ideal_muscle_stiffness,
+            self.force,
+            self.length,
+        )
         self.time += steps * self.cfg.dt
 
     def mechanical_energy(self) -> float:
-        """Kinetic + elastic + gravitational energy [J] (ideal muscles only for the spring part)."""
+        """Kinetic + elastic + gravitational energy [J] (muscle springs: ideal muscles only)."""
         kinetic = 0.5 * sum(self.V[:, c] @ self.mass_matrix @ self.V[:, c] for c in range(3))
         a, b = self.conn.T
         L = np.linalg.norm(self.X[b] - self.X[a], axis=1)

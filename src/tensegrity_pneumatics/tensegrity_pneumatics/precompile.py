@@ -1,10 +1,13 @@
-"""Compile the numba kernels into their on-disk cache: ``python -m tensegrity_pneumatics.precompile``.
+"""Compile the numba kernels into their on-disk cache.
+
+``python -m tensegrity_pneumatics.precompile [STRUCTURE]``.
 
 ``scripts/setup.sh`` runs it, so that the first start of the force lookup node or the
 simulated plant loads its kernels from the cache (about 0.5 s) instead of compiling them
 (5 s on an idle core here, several times that with the graph's processes starting at
 once). With the cache up to date it takes 0.4 s (2 s with the imports).
 """
+
 from __future__ import annotations
 
 import sys
@@ -14,11 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import STRUCTURES_DIR, resolve_structure
 from tensegrity_pneumatics.force_table import default_table
 from tensegrity_pneumatics.plant import Plant
 
-#: The rig's structure file, beside the packages in a source checkout.
-RIG_FILE = Path(__file__).resolve().parents[3] / 'config' / 'structures' / 'rig.yaml'
+#: The rig's structure file (packaged).
+RIG_FILE = STRUCTURES_DIR / 'rig.yaml'
 
 
 def precompile(structure_file: Path = RIG_FILE) -> float:
@@ -31,10 +35,12 @@ def precompile(structure_file: Path = RIG_FILE) -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Command line: ``python -m tensegrity_pneumatics.precompile [STRUCTURE]``."""
     args = sys.argv[1:] if argv is None else argv
-    path = Path(args[0]) if args else RIG_FILE
-    if not path.is_file():
-        print(f'precompile: structure file {path} not found', file=sys.stderr)
+    try:
+        path = resolve_structure(args[0]) if args else RIG_FILE
+    except FileNotFoundError as exc:
+        print(f'precompile: {exc}', file=sys.stderr)
         return 2
     print(f'numba kernels ready in {precompile(path):.1f} s')
     return 0

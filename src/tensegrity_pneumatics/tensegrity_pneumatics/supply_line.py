@@ -11,19 +11,25 @@ Table 6.2 (which stands for the fittings and bends):
 f is the Fanning friction factor: fixed (Table 6.2: 0.0083) or Blasius
 ``f = 0.079 Re^-0.25`` (6.21) with ``Re = 4 m' / (pi D mu)`` (6.20).
 """
+
 from __future__ import annotations
 
 import numpy as np
 
 from tensegrity_pneumatics.parameters import PneumaticParameters
 
-__all__ = ['reynolds_number', 'blasius_friction', 'supply_inflow', 'upstream_pressure_rate',
-           'line_area']
+__all__ = [
+    'reynolds_number',
+    'blasius_friction',
+    'supply_inflow',
+    'upstream_pressure_rate',
+    'line_area',
+]
 
 
 def line_area(params: PneumaticParameters) -> float:
     """Tube cross-section A = pi D^2 / 4 [m^2] (Table 6.2: 1.2566e-5 m^2)."""
-    return np.pi * params.supply_line.diameter ** 2 / 4.0
+    return np.pi * params.supply_line.diameter**2 / 4.0
 
 
 def reynolds_number(mass_rate: float, params: PneumaticParameters) -> float:
@@ -48,7 +54,7 @@ def blasius_friction(reynolds: float) -> float:
     """
     if reynolds <= 0:
         raise ValueError('Reynolds number must be > 0')
-    return 0.079 * reynolds ** -0.25
+    return 0.079 * reynolds**-0.25
 
 
 #: Fixed-point iterations for the Blasius friction factor (f depends on the flow weakly,
@@ -66,7 +72,9 @@ def supply_inflow(upstream: float, params: PneumaticParameters) -> float:
     flow = _inflow_at(upstream, params, params.supply_line.friction_factor)
     if params.supply_line.friction == 'blasius':
         for _ in range(_BLASIUS_ITERATIONS):
-            flow = _inflow_at(upstream, params, blasius_friction(max(reynolds_number(flow, params), 1.0)))
+            flow = _inflow_at(
+                upstream, params, blasius_friction(max(reynolds_number(flow, params), 1.0))
+            )
     return flow
 
 
@@ -84,10 +92,15 @@ def _inflow_at(upstream: float, params: PneumaticParameters, f: float) -> float:
         v = np.sqrt((hi - lo) * line.diameter / (line.loss_scale * 2.0 * f * line.length * rho))
         return sign * rho * v * A
     resistance = line.loss_scale * 4.0 * f * line.length / line.diameter + 2.0 * np.log(hi / lo)
-    return sign * A * np.sqrt((hi ** 2 - lo ** 2) / (rst * resistance))
+    return sign * A * np.sqrt((hi**2 - lo**2) / (rst * resistance))
 
 
 def upstream_pressure_rate(inflow: float, outflow: float, params: PneumaticParameters) -> float:
     """dPu/dt = Rs T / (A l) (ms' - m_in') [Pa/s]. Eq. (6.16)."""
     line = params.supply_line
-    return params.gas_constant * params.temperature / (line_area(params) * line.length) * (inflow - outflow)
+    return (
+        params.gas_constant
+        * params.temperature
+        / (line_area(params) * line.length)
+        * (inflow - outflow)
+    )

@@ -7,6 +7,7 @@ each sample", with a small smoothness penalty (discrete Laplacian) so that nodes
 nearby samples are filled in; the solve is sparse (``scipy.sparse.linalg.lsqr``). Forces
 are clipped at 0 (a muscle only pulls) and the fit residual is reported.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -27,8 +28,8 @@ class TableFit:
     """A fitted table and how well it reproduces the samples."""
 
     table: ForceTable
-    rms_residual: float    # [N]
-    max_residual: float    # [N]
+    rms_residual: float  # [N]
+    max_residual: float  # [N]
     samples: int
 
 
@@ -40,13 +41,25 @@ def _bilinear_weights(x: np.ndarray, grid: np.ndarray) -> tuple[np.ndarray, np.n
 
 def _laplacian(n: int, m: int) -> sp.csr_matrix:
     def second_difference(k):
-        return sp.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(k - 2, k)) if k > 2 else sp.csr_matrix((0, k))
-    return sp.vstack([sp.kron(second_difference(n), sp.eye(m)), sp.kron(sp.eye(n), second_difference(m))]).tocsr()
+        return (
+            sp.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(k - 2, k))
+            if k > 2
+            else sp.csr_matrix((0, k))
+        )
+
+    return sp.vstack(
+        [sp.kron(second_difference(n), sp.eye(m)), sp.kron(sp.eye(n), second_difference(m))]
+    ).tocsr()
 
 
-def fit_force_table(pressure: ArrayLike, contraction: ArrayLike, force: ArrayLike,
-                    pressures: ArrayLike, contractions: ArrayLike,
-                    smoothing: float = 1e-3) -> TableFit:
+def fit_force_table(
+    pressure: ArrayLike,
+    contraction: ArrayLike,
+    force: ArrayLike,
+    pressures: ArrayLike,
+    contractions: ArrayLike,
+    smoothing: float = 1e-3,
+) -> TableFit:
     """Least-squares bilinear table through scattered samples.
 
     Parameters
@@ -80,7 +93,9 @@ def fit_force_table(pressure: ArrayLike, contraction: ArrayLike, force: ArrayLik
     ip, wp = _bilinear_weights(p, gp)
     ic, wc = _bilinear_weights(c, gc)
     rows = np.repeat(np.arange(p.size), 4)
-    cols = np.stack([ip * m + ic, ip * m + ic + 1, (ip + 1) * m + ic, (ip + 1) * m + ic + 1], 1).ravel()
+    cols = np.stack(
+        [ip * m + ic, ip * m + ic + 1, (ip + 1) * m + ic, (ip + 1) * m + ic + 1], 1
+    ).ravel()
     vals = np.stack([(1 - wp) * (1 - wc), (1 - wp) * wc, wp * (1 - wc), wp * wc], 1).ravel()
     A = sp.csr_matrix((vals, (rows, cols)), shape=(p.size, n * m))
     scale = np.sqrt(smoothing * p.size / max(n * m, 1))
@@ -88,25 +103,36 @@ def fit_force_table(pressure: ArrayLike, contraction: ArrayLike, force: ArrayLik
     system = sp.vstack([A, L]).tocsr()
     rhs = np.concatenate([f, np.zeros(L.shape[0])])
     nodes = lsqr(system, rhs, atol=1e-12, btol=1e-12, iter_lim=20 * n * m)[0]
-    table = ForceTable(gp, gc, np.maximum(nodes.reshape(n, m), 0.0),
-                       source=f'fitted to {p.size} samples (tensegrity_pneumatics.table_fit)')
+    table = ForceTable(
+        gp,
+        gc,
+        np.maximum(nodes.reshape(n, m), 0.0),
+        source=f'fitted to {p.size} samples (tensegrity_pneumatics.table_fit)',
+    )
     residual = table.lookup(p, c).force - f
-    return TableFit(table, float(np.sqrt(np.mean(residual ** 2))), float(np.max(np.abs(residual))),
-                    int(p.size))
+    return TableFit(
+        table, float(np.sqrt(np.mean(residual**2))), float(np.max(np.abs(residual))), int(p.size)
+    )
 
 
 def read_samples(path: str | Path, nominal_length: float | None = None):
     """Read samples from a CSV with header ``pressure_pa,contraction,force_n`` (or
     ``pressure_pa,displacement_m,force_n`` with ``nominal_length``: displacement from the
-    nominal length, positive = contraction). Returns (pressure, contraction, force)."""
+    nominal length, positive = contraction). Returns (pressure, contraction, force).
+    """
     path = Path(path)
     try:
-        lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith('#')]
+        lines = [
+            ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith('#')
+        ]
     except OSError as exc:
         raise ValueError(f'cannot read samples {path}: {exc.strerror}') from exc
     header = [h.strip() for h in lines[0].split(',')]
-    if header[0] != 'pressure_pa' or header[2] != 'force_n' or \
-            header[1] not in ('contraction', 'displacement_m'):
+    if (
+        header[0] != 'pressure_pa'
+        or header[2] != 'force_n'
+        or header[1] not in ('contraction', 'displacement_m')
+    ):
         raise ValueError(f'{path}: header must be pressure_pa,contraction|displacement_m,force_n')
     try:
         data = np.array([[float(x) for x in ln.split(',')] for ln in lines[1:]])

@@ -17,11 +17,12 @@ A bag is a folder with ``<name>_0.mcap`` and ``metadata.yaml``:
 Readers (:func:`read_bag`) tolerate a truncated file: what can be read is returned and the
 damage is reported.
 """
+
 from __future__ import annotations
 
 import os
-import struct
 import re
+import struct
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,8 +30,16 @@ from typing import Iterator
 
 import yaml
 
-__all__ = ['message_definition', 'type_hash', 'qos_profile_yaml', 'BagWriter', 'read_bag',
-           'BagInfo', 'bag_info', 'BagError']
+__all__ = [
+    'message_definition',
+    'type_hash',
+    'qos_profile_yaml',
+    'BagWriter',
+    'read_bag',
+    'BagInfo',
+    'bag_info',
+    'BagError',
+]
 
 SEPARATOR = '=' * 80
 ROSBAG2_VERSION = 9
@@ -58,8 +67,23 @@ def _interface_file(type_name: str, suffix: str) -> Path:
     raise BagError(f'no {suffix} file for {type_name} on AMENT_PREFIX_PATH')
 
 
-_BUILTIN = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
-            'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
+_BUILTIN = {
+    'bool',
+    'byte',
+    'char',
+    'float32',
+    'float64',
+    'int8',
+    'uint8',
+    'int16',
+    'uint16',
+    'int32',
+    'uint32',
+    'int64',
+    'uint64',
+    'string',
+    'wstring',
+}
 
 
 def _field_types(text: str, pkg: str) -> list[str]:
@@ -67,7 +91,7 @@ def _field_types(text: str, pkg: str) -> list[str]:
     for line in text.splitlines():
         line = line.split('#', 1)[0].strip()
         parts = line.split()
-        if len(parts) < 2 or '=' in line:     # blank, comment or a constant
+        if len(parts) < 2 or '=' in line:  # blank, comment or a constant
             continue
         base = re.sub(r'\[.*\]$', '', parts[0])
         base = re.sub(r'<=\d+$', '', base)
@@ -103,6 +127,7 @@ def message_definition(type_name: str) -> str:
 def type_hash(type_name: str) -> str:
     """The RIHS01 type hash from the interface's generated type description (.json)."""
     import json
+
     data = json.loads(_interface_file(type_name, '.json').read_text())
     for entry in data.get('type_hashes', []):
         if entry.get('type_name') == type_name:
@@ -110,13 +135,26 @@ def type_hash(type_name: str) -> str:
     raise BagError(f'no type hash for {type_name}')
 
 
-def qos_profile_yaml(reliability: str = 'reliable', durability: str = 'volatile',
-                     depth: int = 10, history: str = 'keep_last') -> str:
+def qos_profile_yaml(
+    reliability: str = 'reliable',
+    durability: str = 'volatile',
+    depth: int = 10,
+    history: str = 'keep_last',
+) -> str:
     """One offered QoS profile in rosbag2 version-9 YAML (a one-element list)."""
-    profile = [{'history': history, 'depth': depth, 'reliability': reliability,
-                'durability': durability, 'deadline': dict(_INFINITE), 'lifespan': dict(_INFINITE),
-                'liveliness': 'automatic', 'liveliness_lease_duration': dict(_INFINITE),
-                'avoid_ros_namespace_conventions': False}]
+    profile = [
+        {
+            'history': history,
+            'depth': depth,
+            'reliability': reliability,
+            'durability': durability,
+            'deadline': dict(_INFINITE),
+            'lifespan': dict(_INFINITE),
+            'liveliness': 'automatic',
+            'liveliness_lease_duration': dict(_INFINITE),
+            'avoid_ros_namespace_conventions': False,
+        }
+    ]
     return yaml.safe_dump(profile, sort_keys=False)
 
 
@@ -135,12 +173,14 @@ class BagWriter:
 
     def __init__(self, folder: str | Path, chunk_seconds: float = 1.0):
         from mcap.writer import CompressionType, Writer
+
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=False)
         self.file_name = f'{self.folder.name}_0.mcap'
         self._stream = open(self.folder / self.file_name, 'wb')
-        self._writer = Writer(self._stream, compression=CompressionType.ZSTD,
-                              chunk_size=4 * 1024 * 1024)
+        self._writer = Writer(
+            self._stream, compression=CompressionType.ZSTD, chunk_size=4 * 1024 * 1024
+        )
         self._writer.start(profile='ros2', library='tensegrity_tools.bag')
         self._schemas: dict[str, int] = {}
         self.topics: dict[str, _Topic] = {}
@@ -152,24 +192,40 @@ class BagWriter:
         self._write_metadata()
 
     def add_topic(self, name: str, type_name: str, qos: str | None = None) -> None:
+        """Add a topic (once) with its type and offered QoS (YAML)."""
         if name in self.topics:
             return
         if type_name not in self._schemas:
             self._schemas[type_name] = self._writer.register_schema(
-                name=type_name, encoding='ros2msg', data=message_definition(type_name).encode())
+                name=type_name, encoding='ros2msg', data=message_definition(type_name).encode()
+            )
         qos = qos or qos_profile_yaml()
         h = type_hash(type_name)
-        cid = self._writer.register_channel(topic=name, message_encoding='cdr',
-                                            schema_id=self._schemas[type_name],
-                                            metadata={'offered_qos_profiles': qos, 'topic_type_hash': h})
+        cid = self._writer.register_channel(
+            topic=name,
+            message_encoding='cdr',
+            schema_id=self._schemas[type_name],
+            metadata={'offered_qos_profiles': qos, 'topic_type_hash': h},
+        )
         self.topics[name] = _Topic(name, type_name, cid, qos, h)
 
-    def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None,
-              flush: bool = True) -> None:
+    def write(
+        self,
+        topic: str,
+        data: bytes,
+        log_time_ns: int,
+        publish_time_ns: int | None = None,
+        flush: bool = True,
+    ) -> None:
         """Add one serialized message; with ``flush``, close the chunk once a second."""
         t = self.topics[topic]
-        self._writer.add_message(channel_id=t.channel_id, log_time=log_time_ns, data=data,
-                                 publish_time=publish_time_ns or log_time_ns, sequence=t.count)
+        self._writer.add_message(
+            channel_id=t.channel_id,
+            log_time=log_time_ns,
+            data=data,
+            publish_time=publish_time_ns or log_time_ns,
+            sequence=t.count,
+        )
         t.count += 1
         self.start_ns = log_time_ns if self.start_ns is None else min(self.start_ns, log_time_ns)
         self.end_ns = log_time_ns if self.end_ns is None else max(self.end_ns, log_time_ns)
@@ -189,6 +245,7 @@ class BagWriter:
         self._write_metadata()
 
     def close(self) -> None:
+        """Finish the MCAP file (summary, index) and write metadata.yaml."""
         if self.closed:
             return
         self._writer.finish()
@@ -200,19 +257,41 @@ class BagWriter:
         start = self.start_ns or 0
         duration = (self.end_ns - self.start_ns) if self.start_ns is not None else 0
         total = sum(t.count for t in self.topics.values())
-        info = {'rosbag2_bagfile_information': {
-            'version': ROSBAG2_VERSION, 'storage_identifier': 'mcap',
-            'duration': {'nanoseconds': duration}, 'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': total,
-            'topics_with_message_count': [
-                {'topic_metadata': {'name': t.name, 'type': t.type, 'serialization_format': 'cdr',
-                                    'offered_qos_profiles': t.qos, 'type_description_hash': t.hash},
-                 'message_count': t.count} for t in self.topics.values()],
-            'compression_format': '', 'compression_mode': '',
-            'relative_file_paths': [self.file_name],
-            'files': [{'path': self.file_name, 'starting_time': {'nanoseconds_since_epoch': start},
-                       'duration': {'nanoseconds': duration}, 'message_count': total}],
-            'custom_data': {}, 'ros_distro': 'jazzy'}}
+        info = {
+            'rosbag2_bagfile_information': {
+                'version': ROSBAG2_VERSION,
+                'storage_identifier': 'mcap',
+                'duration': {'nanoseconds': duration},
+                'starting_time': {'nanoseconds_since_epoch': start},
+                'message_count': total,
+                'topics_with_message_count': [
+                    {
+                        'topic_metadata': {
+                            'name': t.name,
+                            'type': t.type,
+                            'serialization_format': 'cdr',
+                            'offered_qos_profiles': t.qos,
+                            'type_description_hash': t.hash,
+                        },
+                        'message_count': t.count,
+                    }
+                    for t in self.topics.values()
+                ],
+                'compression_format': '',
+                'compression_mode': '',
+                'relative_file_paths': [self.file_name],
+                'files': [
+                    {
+                        'path': self.file_name,
+                        'starting_time': {'nanoseconds_since_epoch': start},
+                        'duration': {'nanoseconds': duration},
+                        'message_count': total,
+                    }
+                ],
+                'custom_data': {},
+                'ros_distro': 'jazzy',
+            }
+        }
         tmp = self.folder / 'metadata.yaml.tmp'
         tmp.write_text(yaml.safe_dump(info, sort_keys=False))
         tmp.replace(self.folder / 'metadata.yaml')
@@ -229,14 +308,17 @@ class BagMessage:
 
 @dataclass
 class BagInfo:
+    """What a bag holds: topics, counts, time span, and any damage found."""
+
     path: Path
-    topics: dict[str, tuple[str, int]] = field(default_factory=dict)   # name -> (type, count)
+    topics: dict[str, tuple[str, int]] = field(default_factory=dict)  # name -> (type, count)
     start_ns: int = 0
     end_ns: int = 0
     damaged: str = ''
 
     @property
     def duration(self) -> float:
+        """From the first to the last message [s]."""
         return (self.end_ns - self.start_ns) * 1e-9
 
 
@@ -251,13 +333,16 @@ def _mcap_file(path: Path) -> Path:
     return path
 
 
-def read_bag(path: str | Path, topics: list[str] | None = None,
-             report: BagInfo | None = None) -> Iterator[BagMessage]:
+def read_bag(
+    path: str | Path, topics: list[str] | None = None, report: BagInfo | None = None
+) -> Iterator[BagMessage]:
     """Messages of a bag in file order. A truncated or corrupt file yields what can be read
-    and notes the damage in ``report.damaged``."""
+    and notes the damage in ``report.damaged``.
+    """
     from mcap.exceptions import McapError
-    from mcap.stream_reader import StreamReader
     from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
     f = _mcap_file(Path(path))
     schemas, channels = {}, {}
     try:
@@ -271,7 +356,9 @@ def read_bag(path: str | Path, topics: list[str] | None = None,
                     topic, type_name = channels.get(record.channel_id, ('', ''))
                     if topics and topic not in topics:
                         continue
-                    yield BagMessage(topic, type_name, record.data, record.log_time, record.publish_time)
+                    yield BagMessage(
+                        topic, type_name, record.data, record.log_time, record.publish_time
+                    )
     except (McapError, EOFError, ValueError, OSError, struct.error) as exc:
         if report is not None:
             report.damaged = f'{type(exc).__name__}: {exc}'

@@ -1,7 +1,8 @@
 """``tensegrity-bag``: record, play and inspect MCAP bags (rosbag2 conventions) without rosbag2.
 
     tensegrity-bag record [-o DIR] [TOPICS...]     # default: /tensegrity/* and /diagnostics
-    tensegrity-bag play BAG [--rate R] [--start S] [--loop] [--topics T ...] [--remap A:=B] [--clock]
+    tensegrity-bag play BAG [--rate R] [--start S] [--loop] [--topics T ...] [--remap A:=B]
+                        [--clock]
                         [--delay S] [--wait-subscribers S] [--ack-timeout S]
     tensegrity-bag info BAG
 
@@ -9,6 +10,7 @@ Recording uses raw (serialized) subscriptions, so messages are stored byte for b
 Ctrl-C or SIGTERM closes the file cleanly; after a SIGKILL at most the last second is lost.
 A bag is a folder readable by ``ros2 bag info`` / ``ros2 bag play`` on a full Jazzy install.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -36,6 +38,7 @@ def _wanted(topic: str, explicit: list[str]) -> bool:
 def cmd_record(args) -> int:
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
+
     out = Path(args.output or f'rosbag2_{datetime.now():%Y_%m_%d-%H_%M_%S}')
     try:
         writer = BagWriter(out)
@@ -57,16 +60,21 @@ def cmd_record(args) -> int:
                 continue
             publishers = node.get_publishers_info_by_topic(name)
             if not publishers:
-                continue          # nothing to record yet
+                continue  # nothing to record yet
             offered = publishers[0].qos_profile
             try:
                 cls = import_type(types[0])
                 with lock:
-                    writer.add_topic(name, types[0], qos_profile_yaml(
-                        reliability=offered.reliability.name.lower(),
-                        durability=offered.durability.name.lower(),
-                        depth=int(offered.depth) or 10,
-                        history=offered.history.name.lower()))
+                    writer.add_topic(
+                        name,
+                        types[0],
+                        qos_profile_yaml(
+                            reliability=offered.reliability.name.lower(),
+                            durability=offered.durability.name.lower(),
+                            depth=int(offered.depth) or 10,
+                            history=offered.history.name.lower(),
+                        ),
+                    )
             except (ValueError, BagError) as exc:
                 node.get_logger().warn(f'not recording {name}: {exc}')
                 subs[name] = None
@@ -75,6 +83,7 @@ def cmd_record(args) -> int:
             def callback(data, topic=name):
                 with lock:
                     writer.write(topic, bytes(data), time.time_ns(), flush=False)
+
             subs[name] = node.create_subscription(cls, name, callback, qos, raw=True)
             print(f'recording {name} [{types[0]}]', file=sys.stderr, flush=True)
 
@@ -82,7 +91,9 @@ def cmd_record(args) -> int:
     # this thread only closes a chunk (fsync) once a second, under the writer's lock, so
     # that flushing never delays taking messages.
     import threading
+
     from rclpy.executors import SingleThreadedExecutor
+
     lock = threading.Lock()
     node.create_timer(DISCOVERY_PERIOD_S / 5, subscribe_new)
     executor = SingleThreadedExecutor()
@@ -126,6 +137,7 @@ def cmd_play(args) -> int:
     import rclpy
     from rclpy.qos import QoSProfile
     from rclpy.time import Time
+
     remap = dict(r.split(':=', 1) for r in args.remap or [])
     report = BagInfo(Path(args.bag))
     try:
@@ -134,29 +146,36 @@ def cmd_play(args) -> int:
         print(f'tensegrity-bag: {exc}', file=sys.stderr)
         return 2
     if report.damaged:
-        print(f'tensegrity-bag: the bag is damaged ({report.damaged}); playing the '
-              f'{len(messages)} messages that could be read', file=sys.stderr)
+        print(
+            f'tensegrity-bag: the bag is damaged ({report.damaged}); playing the '
+            f'{len(messages)} messages that could be read',
+            file=sys.stderr,
+        )
     if not messages:
         print('tensegrity-bag: no messages to play', file=sys.stderr)
         return 1
     if args.rate <= 0:
         print('tensegrity-bag: --rate must be > 0', file=sys.stderr)
         return 2
-    rclpy.init(args=_ROS_ARGV)   # not sys.argv: rcl would take --remap's A:=B as its own
+    rclpy.init(args=_ROS_ARGV)  # not sys.argv: rcl would take --remap's A:=B as its own
     node = rclpy.create_node('tensegrity_bag_player')
     pubs = {}
     for m in messages:
         if m.topic not in pubs:
-            pubs[m.topic] = node.create_publisher(import_type(m.type), remap.get(m.topic, m.topic),
-                                                  QoSProfile(depth=1000))
+            pubs[m.topic] = node.create_publisher(
+                import_type(m.type), remap.get(m.topic, m.topic), QoSProfile(depth=1000)
+            )
     clock_pub = None
     if args.clock:
         from rosgraph_msgs.msg import Clock
+
         clock_pub = node.create_publisher(Clock, '/clock', 10)
     t0 = messages[0].log_time + int(args.start * 1e9)
     messages = [m for m in messages if m.log_time >= t0]
     deadline = time.monotonic() + args.wait_subscribers
-    while time.monotonic() < deadline and not all(p.get_subscription_count() for p in pubs.values()):
+    while time.monotonic() < deadline and not all(
+        p.get_subscription_count() for p in pubs.values()
+    ):
         rclpy.spin_once(node, timeout_sec=0.05)
     time.sleep(args.delay)
     try:
@@ -168,14 +187,19 @@ def cmd_play(args) -> int:
                     rclpy.spin_once(node, timeout_sec=min(0.01, due - now))
                 if clock_pub is not None:
                     from rosgraph_msgs.msg import Clock
+
                     clock_pub.publish(Clock(clock=Time(nanoseconds=m.log_time).to_msg()))
                 pubs[m.topic].publish(m.data)
             if not args.loop:
                 break
         from tensegrity_tools.ros_delivery import wait_acknowledged
+
         for topic in wait_acknowledged(pubs.values(), args.ack_timeout):
-            print(f'tensegrity-bag: {topic}: not every message acknowledged within '
-                  f'{args.ack_timeout:g} s', file=sys.stderr)
+            print(
+                f'tensegrity-bag: {topic}: not every message acknowledged within '
+                f'{args.ack_timeout:g} s',
+                file=sys.stderr,
+            )
     except KeyboardInterrupt:
         pass
     finally:
@@ -185,8 +209,11 @@ def cmd_play(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog='tensegrity-bag', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog='tensegrity-bag',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = p.add_subparsers(dest='command', required=True)
     r = sub.add_parser('record')
     r.add_argument('-o', '--output', help='bag folder (must not exist)')
@@ -204,11 +231,19 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument('--remap', action='append', metavar='FROM:=TO')
     pl.add_argument('--clock', action='store_true', help='publish /clock from the bag times')
     pl.add_argument('--delay', type=float, default=0.5, help='wait S seconds before playing')
-    pl.add_argument('--wait-subscribers', type=float, default=0.0,
-                    help='first wait up to S seconds for a subscriber on every topic')
-    pl.add_argument('--ack-timeout', type=float, default=5.0,
-                    help='at the end wait up to S seconds until reliable subscribers have '
-                         'acknowledged every message (0: do not wait)')
+    pl.add_argument(
+        '--wait-subscribers',
+        type=float,
+        default=0.0,
+        help='first wait up to S seconds for a subscriber on every topic',
+    )
+    pl.add_argument(
+        '--ack-timeout',
+        type=float,
+        default=5.0,
+        help='at the end wait up to S seconds until reliable subscribers have '
+        'acknowledged every message (0: do not wait)',
+    )
     pl.set_defaults(func=cmd_play)
     return p
 

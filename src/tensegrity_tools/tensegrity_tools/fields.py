@@ -4,6 +4,7 @@ rosidl's Python setters accept ``array.array`` of the field's own type code with
 checking every element; a list is checked element by element, which costs more than
 the control step itself. Use these when filling messages in a real-time callback.
 """
+
 from __future__ import annotations
 
 import array

@@ -4,6 +4,7 @@ The stand-in for ``rosidl_runtime_py`` (not on the package index) used by the co
 tools: ``tensegrity-topic pub`` fills a message from YAML, ``echo`` prints one as YAML or
 JSON. Works on any rosidl-generated Python message class.
 """
+
 from __future__ import annotations
 
 import array
@@ -50,8 +51,10 @@ def _is_message(value: Any) -> bool:
 def message_to_data(msg: Any) -> Any:
     """Convert a message (recursively) to dicts, lists and Python scalars."""
     if _is_message(msg):
-        return {field: message_to_data(getattr(msg, field))
-                for field in type(msg).get_fields_and_field_types()}
+        return {
+            field: message_to_data(getattr(msg, field))
+            for field in type(msg).get_fields_and_field_types()
+        }
     if isinstance(msg, (list, tuple, array.array, np.ndarray)):
         return [message_to_data(v) for v in msg]
     if isinstance(msg, np.generic):
@@ -90,7 +93,7 @@ def _convert(current: Any, field_type: str, value: Any) -> Any:
     if _is_message(current):
         return data_to_message(type(current), value)
     if field_type.startswith('sequence<') or field_type.endswith(']'):
-        element = field_type[len('sequence<'):-1] if field_type.startswith('sequence<') else ''
+        element = field_type[len('sequence<') : -1] if field_type.startswith('sequence<') else ''
         if '/' in element:
             cls = import_type(element.split(',')[0])
             return [data_to_message(cls, v) for v in value]

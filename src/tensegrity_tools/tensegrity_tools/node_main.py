@@ -12,14 +12,17 @@ raise KeyboardInterrupt in the main thread, which the executor sees within one w
 (a 50 ms timer bounds it). (rclpy's experimental EventsExecutor would dispatch faster,
 but in the Jazzy wheels here it neither fires timers nor returns on a signal.)
 """
+
 from __future__ import annotations
 
 import gc
 import signal
+import traceback
 from typing import Callable, Sequence
 
 import rclpy
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -33,36 +36,63 @@ def _interrupt(signum, frame):  # noqa: ARG001 (signal handler signature)
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
-    """Build the node with ``factory`` and spin it until a signal; returns an exit code."""
+    """Build the node with ``factory`` and spin it until a signal; returns an exit code.
+
+    0 after a signal; 2 when the node refuses to start (a ``ValueError`` or an invalid
+    parameter while it is built: its configuration); 1 when a callback raised while
+    spinning (logged with its traceback). In every case the node's ``destroy_node`` runs
+    while the context is still up.
+    """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     previous = {s: signal.signal(s, _interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     node = None
     code = 0
     try:
-        node = factory()
-        # Everything built so far (modules, numba, the node) lives for the whole run: keep
-        # it out of the garbage collector's full passes, which otherwise stall the loop for
-        # tens of milliseconds now and then.
-        gc.freeze()
-        # On the steady clock: a node with use_sim_time and no /clock must still wake.
-        node.create_timer(_WAKE_PERIOD_S, _no_op, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
+        node = _build(factory)
+        if node is None:
+            code = 2
+        else:
+            code = _spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as exc:  # invalid parameters or configuration at start-up
-        (node.get_logger() if node else rclpy.logging.get_logger('main')).fatal(str(exc))
-        code = 2
     finally:
-        for s, handler in previous.items():
-            signal.signal(s, signal.SIG_IGN)   # a second Ctrl-C must not cut the cleanup
+        for s in previous:
+            signal.signal(s, signal.SIG_IGN)  # a second Ctrl-C must not cut the cleanup
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
         for s, handler in previous.items():
             signal.signal(s, handler)
     return code
+
+
+def _build(factory: Callable[[], Node]) -> Node | None:
+    """The node, or None (logged) if its configuration is invalid."""
+    try:
+        return factory()
+    except (ValueError, ParameterException) as exc:  # invalid parameters or configuration
+        rclpy.logging.get_logger('main').fatal(f'refusing to start: {exc}')
+        return None
+
+
+def _spin(node: Node) -> int:
+    """Spin ``node`` until a signal (0) or an exception from a callback (1)."""
+    # Everything built so far (modules, numba, the node) lives for the whole run: keep
+    # it out of the garbage collector's full passes, which otherwise stall the loop for
+    # tens of milliseconds now and then.
+    gc.freeze()
+    # On the steady clock: a node with use_sim_time and no /clock must still wake.
+    node.create_timer(_WAKE_PERIOD_S, _no_op, clock=Clock(clock_type=ClockType.STEADY_TIME))
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    except Exception:  # noqa: BLE001 (any fault in a callback ends the node, reported)
+        node.get_logger().fatal('a callback raised; stopping:\n' + traceback.format_exc())
+        return 1
+    return 0
 
 
 def _no_op() -> None:

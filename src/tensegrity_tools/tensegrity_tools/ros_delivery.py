@@ -5,6 +5,7 @@ when they are re-sent after the next heartbeat (up to 3 s with Fast DDS's defaul
 command-line tool that publishes and exits at once would take them with it: it waits
 for every subscriber's acknowledgement first, with :func:`wait_acknowledged`.
 """
+
 from __future__ import annotations
 
 from typing import Iterable
@@ -18,7 +19,8 @@ __all__ = ['wait_acknowledged']
 def wait_acknowledged(publishers: Iterable[Publisher], timeout: float) -> list[str]:
     """Wait up to ``timeout`` [s] per publisher until reliable subscribers have
     acknowledged everything published; returns the topics still unacknowledged.
-    ``timeout <= 0`` does not wait (and reports nothing)."""
+    ``timeout <= 0`` does not wait (and reports nothing).
+    """
     if timeout <= 0:
         return []
     limit = Duration(nanoseconds=int(timeout * 1e9))

@@ -1,36 +1,25 @@
-"""Helpers for publishing faults on ``/diagnostics`` (diagnostic_msgs/DiagnosticArray).
+"""ROS adapter: statuses published on ``/diagnostics`` (diagnostic_msgs/DiagnosticArray).
 
-Every node reports through one :class:`DiagnosticsReporter`: the current level and
-message of each named status plus counters, sent when a status changes and at a steady
-rate otherwise, as ``diagnostic_aggregator`` expects.
+Every node reports through one :class:`DiagnosticsReporter`, a
+:class:`tensegrity_tools.status.StatusBoard` that publishes: the current level and message
+of each named status plus its counters, at once when a status changes and at a steady rate
+otherwise, as ``diagnostic_aggregator`` expects. Each status is named
+``<fully qualified node name>: <status>``, with the node's name as its hardware id.
 """
-from __future__ import annotations
 
-from dataclasses import dataclass, field
+from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
 from tensegrity_tools.ros_loop_entities import loop_publisher
-
-OK = DiagnosticStatus.OK
-WARN = DiagnosticStatus.WARN
-ERROR = DiagnosticStatus.ERROR
-STALE = DiagnosticStatus.STALE
+from tensegrity_tools.status import ERROR, OK, STALE, WARN, StatusBoard
 
 __all__ = ['DiagnosticsReporter', 'OK', 'WARN', 'ERROR', 'STALE']
 
 
-@dataclass
-class _Status:
-    level: bytes = OK
-    message: str = 'ok'
-    counters: dict[str, int] = field(default_factory=dict)
-    values: dict[str, str] = field(default_factory=dict)
-
-
-class DiagnosticsReporter:
-    """Collects status of a node and publishes it on ``/diagnostics``.
+class DiagnosticsReporter(StatusBoard):
+    """Collects the statuses of a node and publishes them on ``/diagnostics``.
 
     Parameters
     ----------
@@ -40,40 +29,30 @@ class DiagnosticsReporter:
     """
 
     def __init__(self, node: Node, period: float = 1.0):
+        super().__init__()
         self._node = node
         self._pub = loop_publisher(node, DiagnosticArray, '/diagnostics', 10)
-        self._statuses: dict[str, _Status] = {}
         self._timer = node.create_timer(period, self.publish)
 
-    def _status(self, name: str) -> _Status:
-        return self._statuses.setdefault(name, _Status())
-
-    def set(self, name: str, level: bytes, message: str, **values: object) -> None:
-        """Set a status; publishes at once when its level or message changed."""
-        status = self._status(name)
-        changed = (status.level, status.message) != (level, message)
-        status.level, status.message = level, message
-        status.values.update({k: str(v) for k, v in values.items()})
-        if changed:
-            self.publish()
-
-    def count(self, name: str, counter: str, increment: int = 1) -> int:
-        """Add to a named counter of a status; returns the new count."""
-        status = self._status(name)
-        status.counters[counter] = status.counters.get(counter, 0) + increment
-        return status.counters[counter]
-
-    def level(self, name: str) -> bytes:
-        return self._status(name).level
+    def changed(self, name: str) -> None:
+        """Publish at once when a status changed."""
+        self.publish()
 
     def publish(self) -> None:
+        """Publish every status on ``/diagnostics``."""
         msg = DiagnosticArray()
         msg.header.stamp = self._node.get_clock().now().to_msg()
         hardware_id = self._node.get_fully_qualified_name()
-        for name, st in self._statuses.items():
+        for name, st in self.snapshot().items():
             kv = [KeyValue(key=k, value=str(v)) for k, v in st.counters.items()]
             kv += [KeyValue(key=k, value=v) for k, v in st.values.items()]
-            msg.status.append(DiagnosticStatus(level=st.level, name=f'{hardware_id}: {name}',
-                                               message=st.message, hardware_id=hardware_id,
-                                               values=kv))
+            msg.status.append(
+                DiagnosticStatus(
+                    level=bytes([st.level]),
+                    name=f'{hardware_id}: {name}',
+                    message=st.message,
+                    hardware_id=hardware_id,
+                    values=kv,
+                )
+            )
         self._pub.publish(msg)

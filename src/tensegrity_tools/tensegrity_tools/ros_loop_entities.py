@@ -11,6 +11,7 @@ parameters) keep rclpy's defaults and their warnings.
 
 ``bench/graph_latency.py`` measures the effect (see bench/README.md).
 """
+
 from __future__ import annotations
 
 from typing import Any, Callable
@@ -26,13 +27,25 @@ __all__ = ['loop_publisher', 'loop_subscription']
 
 def loop_publisher(node: Node, msg_type: Any, topic: str, qos: QoSProfile | int) -> Publisher:
     """``node.create_publisher`` without event handlers (see the module docstring)."""
-    return node.create_publisher(msg_type, topic, qos,
-                                 event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+    return node.create_publisher(
+        msg_type, topic, qos, event_callbacks=PublisherEventCallbacks(use_default_callbacks=False)
+    )
 
 
-def loop_subscription(node: Node, msg_type: Any, topic: str, callback: Callable[[Any], None],
-                      qos: QoSProfile | int, raw: bool = False) -> Subscription:
+def loop_subscription(
+    node: Node,
+    msg_type: Any,
+    topic: str,
+    callback: Callable[[Any], None],
+    qos: QoSProfile | int,
+    raw: bool = False,
+) -> Subscription:
     """``node.create_subscription`` without event handlers (see the module docstring)."""
     return node.create_subscription(
-        msg_type, topic, callback, qos, raw=raw,
-        event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        msg_type,
+        topic,
+        callback,
+        qos,
+        raw=raw,
+        event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False),
+    )

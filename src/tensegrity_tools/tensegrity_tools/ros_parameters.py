@@ -1,11 +1,89 @@
-"""ROS adapter: parameter descriptors shared by the nodes."""
+"""ROS adapter: every node declares its parameters from one table of :class:`ParameterSpec`.
+
+Each entry gives the default, a description, the unit (SI, shown in the description as
+``[unit]``, as ``ros2 param describe`` prints it), an optional range that rclpy enforces,
+and whether the parameter is read-only (set at start-up only)::
+
+    PARAMETERS = {
+        'sample_rate': ParameterSpec(100.0, 'sample rate', 'Hz', (1.0, 10000.0), read_only=True),
+    }
+    values = declare_parameters(node, PARAMETERS)   # {'sample_rate': 100.0}
+
+A node that allows run-time changes validates a change in its on-set callback (accept or
+refuse, changing nothing) and applies it in its post-set callback.
+"""
+
 from __future__ import annotations
 
-from rcl_interfaces.msg import ParameterDescriptor
+from dataclasses import dataclass
+from typing import Any, Mapping
 
-__all__ = ['read_only']
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+__all__ = ['ParameterSpec', 'declare_parameters', 'describe']
 
 
-def read_only(description: str) -> ParameterDescriptor:
-    """A descriptor for a parameter that is set at start-up only."""
-    return ParameterDescriptor(description=description, read_only=True)
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One parameter of a node.
+
+    Parameters
+    ----------
+    default : bool, int, float, str or list
+        The default value (its type is the parameter's type; an empty list allows any
+        array type).
+    description : str
+        What the parameter sets.
+    unit : str
+        SI unit ('' for none), appended to the description as ``[unit]``.
+    limits : (low, high), optional
+        Inclusive range for an int or float parameter, enforced by rclpy.
+    read_only : bool
+        Set at start-up only.
+    """
+
+    default: Any
+    description: str
+    unit: str = ''
+    limits: tuple[float, float] | None = None
+    read_only: bool = False
+
+    def descriptor(self) -> ParameterDescriptor:
+        """The rcl_interfaces descriptor of this parameter."""
+        text = f'{self.description} [{self.unit}]' if self.unit else self.description
+        d = ParameterDescriptor(
+            description=text,
+            read_only=self.read_only,
+            dynamic_typing=isinstance(self.default, list) and not self.default,
+        )
+        if self.limits is not None and isinstance(self.default, bool):
+            raise ValueError('a bool parameter has no range')
+        if self.limits is not None and isinstance(self.default, float):
+            d.floating_point_range = [
+                FloatingPointRange(
+                    from_value=float(self.limits[0]), to_value=float(self.limits[1])
+                )
+            ]
+        elif self.limits is not None and isinstance(self.default, int):
+            d.integer_range = [
+                IntegerRange(from_value=int(self.limits[0]), to_value=int(self.limits[1]), step=1)
+            ]
+        return d
+
+
+def declare_parameters(node: Any, specs: Mapping[str, ParameterSpec]) -> dict[str, Any]:
+    """Declare every parameter of ``specs`` on ``node``; returns name -> value."""
+    return {
+        name: node.declare_parameter(name, spec.default, spec.descriptor()).value
+        for name, spec in specs.items()
+    }
+
+
+def describe(specs: Mapping[str, ParameterSpec]) -> str:
+    """A Markdown table of the parameters (for the READMEs)."""
+    rows = ['| parameter | default | description |', '|---|---|---|']
+    for name, spec in specs.items():
+        extra = ' (read-only)' if spec.read_only else ''
+        unit = f' [{spec.unit}]' if spec.unit else ''
+        rows.append(f'| `{name}` | `{spec.default!r}` | {spec.description}{unit}{extra} |')
+    return '\n'.join(rows)

@@ -8,8 +8,9 @@ with ros2cli::
         "{position: [0.01, 0.0, 0.0], force: [200.0]}"
     tensegrity-topic echo /tensegrity/valve/command --count 5 --json
     tensegrity-topic call /tensegrity/form_find tensegrity_msgs/srv/FormFind \\
-        "{structure_path: config/structures/rig.yaml}"
+        "{structure_path: rig.yaml}"
 """
+
 from __future__ import annotations
 
 import argparse
@@ -41,6 +42,7 @@ def _print(data: Any, as_json: bool) -> None:
 
 def _spin_until(node: Any, condition, timeout: float) -> bool:
     import rclpy
+
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if condition():
@@ -73,7 +75,10 @@ def cmd_list(node: Any, args: argparse.Namespace) -> int:
 
 def cmd_echo(node: Any, args: argparse.Namespace) -> int:
     import rclpy
-    cls = import_type(args.type or _topic_type(node, args.topic, args.timeout or DISCOVERY_TIMEOUT_S))
+
+    cls = import_type(
+        args.type or _topic_type(node, args.topic, args.timeout or DISCOVERY_TIMEOUT_S)
+    )
     received: list[Any] = []
     node.create_subscription(cls, args.topic, received.append, 100)
     printed = 0
@@ -84,14 +89,17 @@ def cmd_echo(node: Any, args: argparse.Namespace) -> int:
             _print(message_to_data(received.pop(0)), args.json)
             printed += 1
         if deadline is not None and time.monotonic() > deadline:
-            print(f'tensegrity-topic: {printed} message(s) within {args.timeout:g} s',
-                  file=sys.stderr)
+            print(
+                f'tensegrity-topic: {printed} message(s) within {args.timeout:g} s',
+                file=sys.stderr,
+            )
             return 0 if printed else 1
     return 0
 
 
 def cmd_pub(node: Any, args: argparse.Namespace) -> int:
     import rclpy
+
     cls = import_type(args.type)
     msg = data_to_message(cls, _parse_data(args.data))
     pub = node.create_publisher(cls, args.topic, 10)
@@ -110,13 +118,15 @@ def cmd_pub(node: Any, args: argparse.Namespace) -> int:
         while time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=max(0.0, end - time.monotonic()))
     from tensegrity_tools.ros_delivery import wait_acknowledged
-    wait_acknowledged([pub], 2.0)   # before the writer goes away
+
+    wait_acknowledged([pub], 2.0)  # before the writer goes away
     print(f'published {sent} message(s) on {args.topic}', file=sys.stderr)
     return 0
 
 
 def cmd_call(node: Any, args: argparse.Namespace) -> int:
     import rclpy
+
     srv = import_type(args.type)
     client = node.create_client(srv, args.service)
     if not client.wait_for_service(timeout_sec=args.timeout):
@@ -133,8 +143,11 @@ def cmd_call(node: Any, args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='tensegrity-topic', description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog='tensegrity-topic',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = parser.add_subparsers(dest='command', required=True)
     p = sub.add_parser('list', help='list topics and their types')
     p.add_argument('--types', '-t', action='store_true', help='show types')
@@ -152,10 +165,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('type')
     p.add_argument('data', nargs='?', default='{}')
     p.add_argument('--rate', '-r', type=float, default=0.0, help='repeat at R Hz')
-    p.add_argument('--times', '-t', type=int, default=0, help='publish N times (0: once, '
-                   'or forever with --rate)')
-    p.add_argument('--wait-subscribers', type=float, default=DISCOVERY_TIMEOUT_S,
-                   help='wait up to S seconds for a subscriber first')
+    p.add_argument(
+        '--times',
+        '-t',
+        type=int,
+        default=0,
+        help='publish N times (0: once, or forever with --rate)',
+    )
+    p.add_argument(
+        '--wait-subscribers',
+        type=float,
+        default=DISCOVERY_TIMEOUT_S,
+        help='wait up to S seconds for a subscriber first',
+    )
     p.add_argument('--stamp', action='store_true', help='set header.stamp to now')
     p.set_defaults(func=cmd_pub)
     p = sub.add_parser('call', help='call a service (YAML request)')
@@ -172,7 +194,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    rclpy.init(args=['tensegrity-topic'])   # not sys.argv: rcl parses A:=B there
+
+    rclpy.init(args=['tensegrity-topic'])  # not sys.argv: rcl parses A:=B there
     node = rclpy.create_node('tensegrity_topic_cli', start_parameter_services=False)
     try:
         return args.func(node, args)

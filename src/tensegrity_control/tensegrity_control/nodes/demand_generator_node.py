@@ -5,33 +5,60 @@ sine | ramp), ``amplitudes`` [m], ``periods`` [s], ``offsets`` [m], ``delays`` [
 ``force`` [N] (virtual force demands), ``rate`` [Hz] (50). Time starts when the node does
 (or, with use_sim_time, at the first /clock).
 """
+
 from __future__ import annotations
 
 from rclpy.node import Node
-from tensegrity_msgs.msg import Demand
-from tensegrity_tools.node_main import run_node
-from tensegrity_tools.ros_parameters import read_only
 
 from tensegrity_control.demand_signal import DemandSignal, DofWave
+from tensegrity_msgs.msg import Demand
+from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+
+PARAMETERS = {
+    'kinds': ParameterSpec(
+        ['square', 'constant', 'constant'],
+        'waveform per DOF: constant | step | square | sine | ramp',
+        read_only=True,
+    ),
+    'amplitudes': ParameterSpec([0.01, 0.0, 0.0], 'amplitude per DOF', 'm', read_only=True),
+    'periods': ParameterSpec([3.0, 3.0, 3.0], 'period per DOF', 's', read_only=True),
+    'offsets': ParameterSpec([0.0, 0.0, 0.0], 'offset per DOF', 'm', read_only=True),
+    'delays': ParameterSpec([3.0, 3.0, 3.0], "start of each DOF's wave", 's', read_only=True),
+    'force': ParameterSpec([200.0], 'virtual force demands', 'N', read_only=True),
+    'rate': ParameterSpec(50.0, 'publishing rate', 'Hz', (0.1, 10000.0), read_only=True),
+}
 
 
 class DemandGeneratorNode(Node):
+    """Publishes a demand computed from per-DOF waveforms."""
+
     def __init__(self):
         super().__init__('demand_generator')
-        kinds = self.declare_parameter('kinds', ['square', 'constant', 'constant'], read_only('per DOF')).value
+        v = declare_parameters(self, PARAMETERS)
+        kinds, amps, periods, offsets, delays, force, rate = (
+            v['kinds'],
+            v['amplitudes'],
+            v['periods'],
+            v['offsets'],
+            v['delays'],
+            v['force'],
+            v['rate'],
+        )
         n = len(kinds)
-        amps = self.declare_parameter('amplitudes', [0.01] + [0.0] * (n - 1), read_only('[m]')).value
-        periods = self.declare_parameter('periods', [3.0] * n, read_only('[s]')).value
-        offsets = self.declare_parameter('offsets', [0.0] * n, read_only('[m]')).value
-        delays = self.declare_parameter('delays', [3.0] * n, read_only('[s]')).value
-        force = self.declare_parameter('force', [200.0], read_only('[N]')).value
-        rate = self.declare_parameter('rate', 50.0, read_only('[Hz]')).value
         if not all(len(x) == n for x in (amps, periods, offsets, delays)):
-            raise ValueError('kinds, amplitudes, periods, offsets and delays need one entry per DOF')
+            raise ValueError(
+                'kinds, amplitudes, periods, offsets and delays need one entry per DOF'
+            )
         if not rate > 0:
             raise ValueError('rate must be > 0')
-        self.signal = DemandSignal(tuple(DofWave(k, a, p, o, d) for k, a, p, o, d in
-                                         zip(kinds, amps, periods, offsets, delays)), tuple(force))
+        self.signal = DemandSignal(
+            tuple(
+                DofWave(k, a, p, o, d)
+                for k, a, p, o, d in zip(kinds, amps, periods, offsets, delays)
+            ),
+            tuple(force),
+        )
         self.publisher = self.create_publisher(Demand, 'demand', 10)
         self.start = None
         self.create_timer(1.0 / rate, self.timer_callback)

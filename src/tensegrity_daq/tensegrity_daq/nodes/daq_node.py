@@ -8,6 +8,7 @@ never both valves of a muscle, two commanding publishers, manual mode, shutdown.
 Faults and counters go to ``/diagnostics``. In ``manual_mode`` the valves move only
 through the ``set_valves`` service (the rig's momentary switches, thesis 5.4).
 """
+
 from __future__ import annotations
 
 import threading
@@ -17,20 +18,41 @@ from pathlib import Path
 import numpy as np
 import yaml
 from rclpy.node import Node
+
+from tensegrity_daq.backend import BackendError
+from tensegrity_daq.backends import open_backend
+from tensegrity_daq.valve_safety import ValveState, valve_outputs
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.srv import SetValves
-from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.fields import float64_field, uint8_field
-from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.node_main import run_node
-from tensegrity_tools.ros_parameters import read_only
-
-from tensegrity_daq.backend import BackendError, open_backend
-from tensegrity_daq.calibration import Calibration
-from tensegrity_daq.valve_safety import ValveState, valve_outputs
+from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+from tensegrity_tools.sensor_calibration import Calibration
+from tensegrity_tools.valve_command import parse_valve_command, valve_command_problem
 
 #: How often the executor checks for a second publisher on valve/command [s].
 PUBLISHER_CHECK_PERIOD = 0.1
+
+
+PARAMETERS = {
+    'backend': ParameterSpec(
+        'fake', "board backend: 'nidaqmx' or 'fake' (tensegrity_daq.backends)", read_only=True
+    ),
+    'board_file': ParameterSpec('', 'device, AI channels, DO lines (YAML)', read_only=True),
+    'calibration_file': ParameterSpec('', 'calibration YAML (required)', read_only=True),
+    'sample_rate': ParameterSpec(100.0, 'sample rate', 'Hz', read_only=True),
+    'watchdog_timeout': ParameterSpec(
+        0.05, 'no command for this long -> all valves closed', 's', read_only=True
+    ),
+    'pressure_limit': ParameterSpec(
+        6.0e5, 'gauge pressure above which supply closes', 'Pa', read_only=True
+    ),
+    'manual_mode': ParameterSpec(False, 'valves only through set_valves', read_only=True),
+    'fake_state_file': ParameterSpec('', 'fake backend: voltages JSON', read_only=True),
+    'fake_output_log': ParameterSpec('', 'fake backend: output log', read_only=True),
+}
 
 
 class DaqNode(Node):
@@ -38,20 +60,25 @@ class DaqNode(Node):
 
     def __init__(self):
         super().__init__('daq')
-        self.backend_name = self.declare_parameter('backend', 'fake', read_only("'nidaqmx' or 'fake'")).value
-        board_file = self.declare_parameter('board_file', '', read_only('device, AI channels, DO lines (YAML)')).value
-        calibration_file = self.declare_parameter('calibration_file', '', read_only('calibration YAML (required)')).value
-        self.rate = self.declare_parameter('sample_rate', 100.0, read_only('sample rate [Hz]')).value
-        self.watchdog = self.declare_parameter('watchdog_timeout', 0.05,
-                                               read_only('no command for this long -> all valves closed [s]')).value
-        self.pressure_limit = self.declare_parameter('pressure_limit', 6.0e5,
-                                                     read_only('gauge pressure above which supply closes [Pa]')).value
-        self.manual = self.declare_parameter('manual_mode', False, read_only('valves only through set_valves')).value
-        fake_state = self.declare_parameter('fake_state_file', '', read_only('fake backend: voltages JSON')).value
-        fake_log = self.declare_parameter('fake_output_log', '', read_only('fake backend: output log')).value
+        v = declare_parameters(self, PARAMETERS)
+        self.backend_name, board_file, calibration_file = (
+            v['backend'],
+            v['board_file'],
+            v['calibration_file'],
+        )
+        self.rate, self.watchdog, self.pressure_limit = (
+            v['sample_rate'],
+            v['watchdog_timeout'],
+            v['pressure_limit'],
+        )
+        self.manual, fake_state, fake_log = (
+            v['manual_mode'],
+            v['fake_state_file'],
+            v['fake_output_log'],
+        )
         if not (self.rate > 0 and self.watchdog > 0 and self.pressure_limit > 0):
             raise ValueError('sample_rate, watchdog_timeout and pressure_limit must be > 0')
-        self.calibration = Calibration.load(calibration_file)   # ValueError: refuse to start
+        self.calibration = Calibration.load(calibration_file)  # ValueError: refuse to start
         self.a = self.calibration.num_muscles
         board = yaml.safe_load(Path(board_file).read_text()) if board_file else {}
         board = dict(board or {}, fake_state_file=fake_state, fake_output_log=fake_log)
@@ -80,16 +107,20 @@ class DaqNode(Node):
             raise ValueError(f'cannot start the {self.backend_name} board: {exc}') from exc
         self.thread = threading.Thread(target=self.acquire, name='acquisition', daemon=True)
         self.thread.start()
-        self.get_logger().info(f'{self.backend_name} backend at {self.rate:g} Hz, {self.a} muscles'
-                               f'{", MANUAL mode" if self.manual else ""}')
+        self.get_logger().info(
+            f'{self.backend_name} backend at {self.rate:g} Hz, {self.a} muscles'
+            f'{", MANUAL mode" if self.manual else ""}'
+        )
 
     # --- ROS callbacks --------------------------------------------------------------------
     def command_callback(self, msg: ValveCommand) -> None:
-        u = np.asarray(msg.command, dtype=int)
-        if u.shape != (self.a,) or not np.all(np.isin(u, (-1, 0, 1))):
+        try:
+            u = parse_valve_command(msg.command, self.a)
+        except ValueError:
             self.diagnostics.count('valves', 'invalid_commands')
-            self.get_logger().error(f'invalid valve command {list(msg.command)}: holding',
-                                    throttle_duration_sec=1.0)
+            self.get_logger().error(
+                f'invalid valve command {list(msg.command)}: holding', throttle_duration_sec=1.0
+            )
             u = None
         with self.lock:
             self.command = u
@@ -102,8 +133,10 @@ class DaqNode(Node):
         conflict = ', '.join(names) if len(infos) > 1 else ''
         if conflict != self.conflict:
             if conflict:
-                self.get_logger().error(f'{len(infos)} publishers on valve/command ({conflict}): '
-                                        'all valves closed until one is gone')
+                self.get_logger().error(
+                    f'{len(infos)} publishers on valve/command ({conflict}): '
+                    'all valves closed until one is gone'
+                )
                 self.diagnostics.set('valves', ERROR, f'two commanders: {conflict}')
             else:
                 self.get_logger().info('one publisher on valve/command again')
@@ -111,18 +144,23 @@ class DaqNode(Node):
             self.conflict = conflict
 
     def set_valves_callback(self, request: SetValves.Request, response: SetValves.Response):
+        problem = valve_command_problem(request.command, self.a)
         u = np.asarray(request.command, dtype=int)
         if not self.manual:
-            response.success, response.message = False, 'not in manual mode (parameter manual_mode)'
-        elif u.shape != (self.a,) or not np.all(np.isin(u, (-1, 0, 1))):
-            response.success, response.message = False, f'need {self.a} values in -1, 0, 1'
+            response.success, response.message = (
+                False,
+                'not in manual mode (parameter manual_mode)',
+            )
+        elif problem:
+            response.success, response.message = False, problem
         elif not (np.isfinite(request.duration) and request.duration >= 0):
             response.success, response.message = False, 'duration must be >= 0 [s]'
         else:
             with self.lock:
                 self.manual_command = u
-                self.manual_until = (time.monotonic() + request.duration) if request.duration > 0 \
-                    else float('inf')
+                self.manual_until = (
+                    (time.monotonic() + request.duration) if request.duration > 0 else float('inf')
+                )
             response.success, response.message = True, 'ok'
         return response
 
@@ -140,16 +178,24 @@ class DaqNode(Node):
                 n = self.diagnostics.count('acquisition', 'overruns', queued)
                 self.diagnostics.set('acquisition', WARN, f'{n} samples overrun (fell behind)')
             pressure, displacement, status = self.calibration.convert(voltages)
-            msg = MuscleSensors(pressure=float64_field(pressure), displacement=float64_field(displacement),
-                                voltage=float64_field(voltages), channel_status=uint8_field(status))
+            msg = MuscleSensors(
+                pressure=float64_field(pressure),
+                displacement=float64_field(displacement),
+                voltage=float64_field(voltages),
+                channel_status=uint8_field(status),
+            )
             msg.header.stamp = stamp
             self.publisher.publish(msg)
-            channel_ok = (status[:self.a] == 0) & (status[self.a:] == 0)
+            channel_ok = (status[: self.a] == 0) & (status[self.a :] == 0)
             if not channel_ok.all():
                 bad = np.flatnonzero(status).tolist()
                 self.diagnostics.count('sensors', 'faulty_samples')
-                self.diagnostics.set('sensors', ERROR, f'channel(s) {bad} out of range: '
-                                     f'{[round(float(voltages[i]), 3) for i in bad]} V')
+                self.diagnostics.set(
+                    'sensors',
+                    ERROR,
+                    f'channel(s) {bad} out of range: '
+                    f'{[round(float(voltages[i]), 3) for i in bad]} V',
+                )
             elif self.diagnostics.level('sensors') != OK:
                 self.diagnostics.set('sensors', OK, 'ok')
             self._apply(pressure, channel_ok)
@@ -158,13 +204,16 @@ class DaqNode(Node):
         now = time.monotonic()
         with self.lock:
             if self.manual:
-                command = self.manual_command if now <= self.manual_until else np.zeros(self.a, int)
+                command = (
+                    self.manual_command if now <= self.manual_until else np.zeros(self.a, int)
+                )
                 age = 0.0
             else:
                 command, age = self.command, now - self.command_time
             hold = 'shutdown' if self.stopping.is_set() else ('conflict' if self.conflict else '')
-        state = valve_outputs(command, age, self.watchdog, pressure, self.pressure_limit,
-                              channel_ok, hold)
+        state = valve_outputs(
+            command, age, self.watchdog, pressure, self.pressure_limit, channel_ok, hold
+        )
         try:
             self.backend.write(state.supply, state.discharge)
         except BackendError as exc:
@@ -174,8 +223,11 @@ class DaqNode(Node):
             if 'watchdog' in state.reasons and command is not None:
                 self.diagnostics.count('valves', 'watchdog_trips')
             text = ', '.join(state.reasons) if state.reasons else 'ok'
-            level = OK if not state.reasons else (WARN if state.reasons == ('watchdog',) and command is None
-                                                  else ERROR)
+            level = (
+                OK
+                if not state.reasons
+                else (WARN if state.reasons == ('watchdog',) and command is None else ERROR)
+            )
             self.diagnostics.set('valves', level, f'valves: {text}')
         self.state = state
 

@@ -6,6 +6,7 @@ The last result is published as ``form_find/markers`` (visualization_msgs/Marker
 latched): members as lines coloured by force (blue compression, red tension), nodes as
 cubes, for RViz (fixed frame ``world``).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -14,11 +15,15 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
-from tensegrity_msgs.srv import FormFind
-
-from tensegrity_tools.node_main import run_node
 
 from tensegrity_formfind.service import FormFindRequest, solve_request
+from tensegrity_msgs.srv import FormFind
+from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+
+PARAMETERS = {
+    'frame_id': ParameterSpec('world', 'frame of form_find/markers', read_only=True),
+}
 
 
 class FormFindServiceNode(Node):
@@ -26,14 +31,15 @@ class FormFindServiceNode(Node):
 
     def __init__(self):
         super().__init__('formfind_service')
-        self.frame_id = self.declare_parameter('frame_id', 'world').value
+        self.frame_id = declare_parameters(self, PARAMETERS)['frame_id']
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.markers = self.create_publisher(MarkerArray, 'form_find/markers', latched)
         self.service = self.create_service(FormFind, 'form_find', self.form_find_callback)
         self.get_logger().info(f'serving {self.service.srv_name}')
 
-    def form_find_callback(self, request: FormFind.Request,
-                           response: FormFind.Response) -> FormFind.Response:
+    def form_find_callback(
+        self, request: FormFind.Request, response: FormFind.Response
+    ) -> FormFind.Response:
         req = FormFindRequest(
             structure_yaml=request.structure_yaml,
             structure_path=request.structure_path,
@@ -54,10 +60,12 @@ class FormFindServiceNode(Node):
         response.iterations = int(result.iterations)
         response.residual = float(result.residual)
         response.node_labels = list(result.node_labels)
-        response.node_positions = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
-                                   for p in result.positions]
-        response.node_angles = [Vector3(x=float(a[0]), y=float(a[1]), z=float(a[2]))
-                                for a in result.angles]
+        response.node_positions = [
+            Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in result.positions
+        ]
+        response.node_angles = [
+            Vector3(x=float(a[0]), y=float(a[1]), z=float(a[2])) for a in result.angles
+        ]
         response.member_labels = list(result.member_labels)
         response.member_forces = [float(f) for f in result.forces]
         response.member_lengths = [float(v) for v in result.lengths]

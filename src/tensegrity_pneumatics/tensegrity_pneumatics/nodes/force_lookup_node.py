@@ -4,20 +4,44 @@ Subscribes ``muscle/sensors`` (MuscleSensors) and publishes ``muscle/forces``
 (MuscleForces) with the sensor sample's stamp: one output for every input. Invalid input
 is flagged in the output and on ``/diagnostics`` and never turned into a force.
 """
+
 from __future__ import annotations
 
 from rclpy.node import Node
-from tensegrity_control.multi_axis import RIG_MID_STROKE_LENGTH
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from tensegrity_msgs.msg import MuscleForces, MuscleSensors
-from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
-from tensegrity_tools.fields import float64_field, uint8_field
-from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
-from tensegrity_tools.node_main import run_node
-from tensegrity_tools.ros_parameters import read_only
 
+from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
+from tensegrity_pneumatics.muscle import MUSCLE_NOMINAL_LENGTH, RIG_MID_STROKE_LENGTH
+from tensegrity_tools.fields import float64_field, uint8_field
+from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+
+PARAMETERS = {
+    'table_file': ParameterSpec(
+        '', 'force table CSV (empty: the packaged DMSP-20-290 table)', read_only=True
+    ),
+    'num_muscles': ParameterSpec(4, 'number of muscles', read_only=True),
+    'zero_lengths': ParameterSpec(
+        [],
+        'length of each muscle at zero displacement (empty: '
+        f'mid-stroke, {RIG_MID_STROKE_LENGTH} m)',
+        'm',
+        read_only=True,
+    ),
+    'nominal_length': ParameterSpec(
+        MUSCLE_NOMINAL_LENGTH, 'unpressurised muscle length', 'm', read_only=True
+    ),
+    'pressure_range': ParameterSpec(
+        [-0.1e5, 10.1e5], 'valid gauge pressure: low, high', 'Pa', read_only=True
+    ),
+    'displacement_range': ParameterSpec(
+        [-0.0625, 0.0625], 'valid displacement: low, high', 'm', read_only=True
+    ),
+}
 
 
 class ForceLookupNode(Node):
@@ -25,17 +49,15 @@ class ForceLookupNode(Node):
 
     def __init__(self):
         super().__init__('force_lookup')
-        table_file = self.declare_parameter(
-            'table_file', '', read_only('force table CSV (empty: the packaged DMSP-20-290 table)')).value
-        num = self.declare_parameter('num_muscles', 4, read_only('number of muscles')).value
-        zero = self.declare_parameter('zero_lengths', [RIG_MID_STROKE_LENGTH] * num,
-                                      read_only('length of each muscle at zero displacement [m]')).value
-        nominal = self.declare_parameter('nominal_length', 0.290,
-                                         read_only('unpressurised muscle length [m]')).value
-        p_range = self.declare_parameter('pressure_range', [-0.1e5, 10.1e5],
-                                         read_only('valid gauge pressure [Pa]: low, high')).value
-        d_range = self.declare_parameter('displacement_range', [-0.0625, 0.0625],
-                                         read_only('valid displacement [m]: low, high')).value
+        v = declare_parameters(self, PARAMETERS)
+        table_file, num, zero, nominal = (
+            v['table_file'],
+            v['num_muscles'],
+            v['zero_lengths'],
+            v['nominal_length'],
+        )
+        p_range, d_range = v['pressure_range'], v['displacement_range']
+        zero = list(zero) or [RIG_MID_STROKE_LENGTH] * num
         table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
         if len(zero) != num:
             raise ValueError(f'zero_lengths has {len(zero)} entries for {num} muscles')
@@ -48,8 +70,9 @@ class ForceLookupNode(Node):
         self.diagnostics.set('lookup', OK, 'ok')
         # Keep every sample: reliable KEEP_ALL, so that a busy moment applies back-pressure
         # to the writer instead of dropping samples (one output per input at 1 kHz).
-        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                         history=HistoryPolicy.KEEP_ALL)
+        qos = QoSProfile(
+            depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL
+        )
         self.publisher = loop_publisher(self, MuscleForces, 'muscle/forces', qos)
         loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, qos)
         self.get_logger().info(f'{num} muscles, table {table_file or DEFAULT_TABLE_FILE}')
@@ -63,8 +86,9 @@ class ForceLookupNode(Node):
         if len(status) == 2 * a:
             channel_ok = [status[i] == 0 and status[a + i] == 0 for i in range(a)]
         try:
-            force, flags, problems = self.estimator.estimate(msg.pressure, msg.displacement,
-                                                             channel_ok)
+            force, flags, problems = self.estimator.estimate(
+                msg.pressure, msg.displacement, channel_ok
+            )
         except ValueError as exc:
             out.force = [float('nan')] * a
             out.flag = [MuscleForces.FLAG_INVALID_INPUT] * a

@@ -16,29 +16,32 @@ Modes (parameter ``mode``):
   until ``muscle/sensors`` has ``start_subscribers`` subscribers (e.g. the force lookup,
   the controller and a recorder), so that none of them misses the start.
 """
+
 from __future__ import annotations
 
 import threading
 import time
 
 import numpy as np
+from geometry_msgs.msg import Point
 from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
-from tensegrity_formfind.structure import Structure
-from tensegrity_msgs.msg import MuscleSensors, ValveCommand
-from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
-from tensegrity_tools.fields import float64_field, uint8_field
-from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
-from tensegrity_tools.node_main import run_node
-from tensegrity_tools.ros_parameters import read_only
 from visualization_msgs.msg import Marker, MarkerArray
-from geometry_msgs.msg import Point
 
+from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import resolve_structure
+from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.plant import Plant, PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
+from tensegrity_tools.fields import float64_field, uint8_field
+from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+from tensegrity_tools.valve_command import parse_valve_command
 
 #: Wall time after which lockstep republishes the pending sample (a late subscriber) [s].
 LOCKSTEP_REPUBLISH_S = 1.0
@@ -47,24 +50,44 @@ LOCKSTEP_TICK_S = 0.01
 MARKER_PERIOD_S = 0.1
 
 
+PARAMETERS = {
+    'structure_file': ParameterSpec(
+        'rig.yaml',
+        'rig structure (form-finding YAML): a path or a packaged structure',
+        read_only=True,
+    ),
+    'pneumatics_file': ParameterSpec(
+        '', "pneumatic parameters YAML ('' = Table 6.2)", read_only=True
+    ),
+    'table_file': ParameterSpec('', "force table CSV ('' = the packaged one)", read_only=True),
+    'sample_rate': ParameterSpec(100.0, 'sample rate', 'Hz', read_only=True),
+    'mode': ParameterSpec('realtime', 'realtime | lockstep', read_only=True),
+    'watchdog_timeout': ParameterSpec(
+        0.05, 'realtime: a command older than this holds', 's', read_only=True
+    ),
+    'noise_voltage': ParameterSpec(0.0, 'sensor noise, standard deviation', 'V', read_only=True),
+    'seed': ParameterSpec(0, 'noise seed', read_only=True),
+    'dt': ParameterSpec(1e-4, 'integration step', 's', read_only=True),
+    'start_subscribers': ParameterSpec(
+        0, 'lockstep: first sample once muscle/sensors has this many subscribers', read_only=True
+    ),
+}
+
+
 class PlantNode(Node):
     """The simulated rig."""
 
     def __init__(self):
         super().__init__('plant')
-        structure_file = self.declare_parameter('structure_file', 'config/structures/rig.yaml',
-                                                read_only('rig structure (form-finding YAML)')).value
-        pneumatics_file = self.declare_parameter('pneumatics_file', '', read_only('pneumatic parameters YAML')).value
-        table_file = self.declare_parameter('table_file', '', read_only('force table CSV')).value
-        self.rate = self.declare_parameter('sample_rate', 100.0, read_only('[Hz]')).value
-        self.mode = self.declare_parameter('mode', 'realtime', read_only('realtime | lockstep')).value
-        self.watchdog = self.declare_parameter('watchdog_timeout', 0.05, read_only('[s]')).value
-        noise = self.declare_parameter('noise_voltage', 0.0, read_only('sensor noise std [V]')).value
-        seed = self.declare_parameter('seed', 0, read_only('noise seed')).value
-        dt = self.declare_parameter('dt', 1e-4, read_only('integration step [s]')).value
-        self.start_subscribers = self.declare_parameter(
-            'start_subscribers', 0,
-            read_only('lockstep: first sample once muscle/sensors has this many subscribers')).value
+        v = declare_parameters(self, PARAMETERS)
+        structure_file, pneumatics_file, table_file = (
+            v['structure_file'],
+            v['pneumatics_file'],
+            v['table_file'],
+        )
+        self.rate, self.mode, self.watchdog = v['sample_rate'], v['mode'], v['watchdog_timeout']
+        noise, seed, dt = v['noise_voltage'], v['seed'], v['dt']
+        self.start_subscribers = v['start_subscribers']
         if self.mode not in ('realtime', 'lockstep'):
             raise ValueError(f"mode must be 'realtime' or 'lockstep', got {self.mode!r}")
         if not (self.rate > 0 and self.watchdog > 0 and 0 < dt < 1.0 / self.rate):
@@ -72,9 +95,12 @@ class PlantNode(Node):
         if self.start_subscribers < 0:
             raise ValueError(f'start_subscribers must be >= 0, got {self.start_subscribers}')
         self.started = self.mode != 'lockstep' or self.start_subscribers == 0
-        cfg = PlantConfig(dt=dt, pneumatics=load_parameters(pneumatics_file or None),
-                          table=ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE))
-        self.plant = Plant(Structure.load(structure_file), cfg)
+        cfg = PlantConfig(
+            dt=dt,
+            pneumatics=load_parameters(pneumatics_file or None),
+            table=ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE),
+        )
+        self.plant = Plant(Structure.load(resolve_structure(structure_file)), cfg)
         # Load (or compile) the integrator now, not in the first sample period.
         self.plant.advance(np.zeros(self.plant.num_muscles, dtype=int), 0.0)
         self.plant.reset()
@@ -98,16 +124,20 @@ class PlantNode(Node):
             self.create_timer(self.period, self.realtime_callback)
         self.create_timer(MARKER_PERIOD_S, self.markers_callback)
         self.diagnostics.set('plant', OK, f'{self.mode}, {self.plant.num_muscles} muscles')
-        self.get_logger().info(f'simulated rig ({structure_file}), {self.mode} at {self.rate:g} Hz')
+        self.get_logger().info(
+            f'simulated rig ({structure_file}), {self.mode} at {self.rate:g} Hz'
+        )
 
     # --- commands -------------------------------------------------------------------------
     def command_callback(self, msg: ValveCommand) -> None:
-        u = np.asarray(msg.command, dtype=int)
-        if u.shape != (self.plant.num_muscles,) or not np.all(np.isin(u, (-1, 0, 1))):
+        try:
+            u = parse_valve_command(msg.command, self.plant.num_muscles)
+        except ValueError:
             self.diagnostics.count('plant', 'invalid_commands')
             self.diagnostics.set('plant', WARN, f'invalid command {list(msg.command)} rejected')
-            self.get_logger().error(f'invalid valve command {list(msg.command)}: rejected',
-                                    throttle_duration_sec=1.0)
+            self.get_logger().error(
+                f'invalid valve command {list(msg.command)}: rejected', throttle_duration_sec=1.0
+            )
             return
         with self.lock:
             self.command = u
@@ -115,14 +145,19 @@ class PlantNode(Node):
             stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             self.answered = stamp
         if self.mode == 'lockstep' and self.pending is not None and stamp == self.pending_stamp:
-            self.lockstep_callback()      # the answer: advance now, not at the next tick
+            self.lockstep_callback()  # the answer: advance now, not at the next tick
 
     # --- sampling ---------------------------------------------------------------------------
     def _sample(self, stamp) -> MuscleSensors:
         volts, pressure, displacement, status = self.sensors.measure(
-            self.plant.gauge_pressure(), self.plant.displacement())
-        msg = MuscleSensors(pressure=float64_field(pressure), displacement=float64_field(displacement),
-                            voltage=float64_field(volts), channel_status=uint8_field(status))
+            self.plant.gauge_pressure(), self.plant.displacement()
+        )
+        msg = MuscleSensors(
+            pressure=float64_field(pressure),
+            displacement=float64_field(displacement),
+            voltage=float64_field(volts),
+            channel_status=uint8_field(status),
+        )
         msg.header.stamp = stamp
         return msg
 
@@ -151,7 +186,7 @@ class PlantNode(Node):
             u = self.command.copy()
         if not answered:
             if time.monotonic() - self.pending_wall > LOCKSTEP_REPUBLISH_S:
-                self.sensor_pub.publish(self.pending)     # someone joined late
+                self.sensor_pub.publish(self.pending)  # someone joined late
                 self.pending_wall = time.monotonic()
             return
         self.plant.advance(u, self.period)

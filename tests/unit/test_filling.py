@@ -1,11 +1,12 @@
 """Reproductions of thesis 6.4.2 (filling) and 6.4.3 (emptying)."""
+
 import numpy as np
 import pytest
 
-from tensegrity_pneumatics.filling_test import simulate_emptying, simulate_filling
+from tensegrity_pneumatics.filling import simulate_emptying, simulate_filling
 from tensegrity_pneumatics.parameters import load_parameters
 
-MEASURED_PEAK = 4.7176e-4   # kg/s, thesis 6.3
+MEASURED_PEAK = 4.7176e-4  # kg/s, thesis 6.3
 
 
 def _params(b0):
@@ -14,8 +15,11 @@ def _params(b0):
 
 @pytest.fixture(scope='module')
 def runs():
-    return {(line, b0): simulate_filling(_params(b0), supply_line=line)
-            for line in (False, True) for b0 in (5.666, 6.735)}
+    return {
+        (line, b0): simulate_filling(_params(b0), supply_line=line)
+        for line in (False, True)
+        for b0 in (5.666, 6.735)
+    }
 
 
 def test_peak_inflow_with_supply_line_near_measured(runs):
@@ -53,6 +57,6 @@ def test_emptying_from_7_bar():
     closed = r.t < 0.5
     np.testing.assert_allclose(r.pressure[closed], 7e5, rtol=1e-9)
     assert r.pressure[-1] < 1.1 * p.atmospheric_pressure
-    assert np.all(np.diff(r.pressure) <= 1e-2)   # [Pa], integrator noise
+    assert np.all(np.diff(r.pressure) <= 1e-2)  # [Pa], integrator noise
     np.testing.assert_allclose(r.mass - r.mass[0], r.inflow_integral, rtol=1e-6, atol=1e-10)
-    assert r.length[-1] > r.length[0]   # the muscle extends as it empties
+    assert r.length[-1] > r.length[0]  # the muscle extends as it empties

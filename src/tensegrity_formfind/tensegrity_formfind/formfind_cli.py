@@ -1,12 +1,13 @@
 """``tensegrity-formfind``: form-find a structure file and report, save or draw the result.
 
-    tensegrity-formfind config/structures/thesis_example.yaml \\
+    tensegrity-formfind thesis_example.yaml \\
         --actuate A1C2=-14.8 --actuate B1C2=-14.8 --actuate C1A2=20.2 --actuate C1B2=20.2 \\
         --plot bend.png --out bend.yaml
 
 ``--actuate MEMBER=PERCENT`` changes a rest length by PERCENT % (negative: contract);
 ``--load NODE=FX,FY,FZ`` adds a force [N]. Output lengths in m, forces in N.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,6 +21,7 @@ import yaml
 from tensegrity_formfind.report import result_summary
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import packaged_structures, resolve_structure
 
 
 def _pairs(items: Sequence[str], what: str) -> dict[str, str]:
@@ -33,9 +35,16 @@ def _pairs(items: Sequence[str], what: str) -> dict[str, str]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog='tensegrity-formfind', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument('file', help='structure YAML (tensegrity_formfind format)')
+    p = argparse.ArgumentParser(
+        prog='tensegrity-formfind',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        'file',
+        help='structure YAML (tensegrity_formfind format): a path, or the '
+        'name of a packaged one (' + ', '.join(packaged_structures()) + ')',
+    )
     p.add_argument('--actuate', action='append', metavar='MEMBER=PERCENT')
     p.add_argument('--load', action='append', metavar='NODE=FX,FY,FZ')
     p.add_argument('--pin-jointed', action='store_true', help='3 DOF per node (no rotation)')
@@ -51,16 +60,19 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        s = Structure.load(args.file)
+        s = Structure.load(resolve_structure(args.file))
         changes = {k: float(v) / 100.0 for k, v in _pairs(args.actuate, '--actuate').items()}
-        loads = {k: [float(x) for x in v.split(',')] for k, v in _pairs(args.load, '--load').items()}
+        loads = {
+            k: [float(x) for x in v.split(',')] for k, v in _pairs(args.load, '--load').items()
+        }
         s = s.with_rest_length_changes(changes).with_loads(loads)
-    except ValueError as exc:
+    except (ValueError, FileNotFoundError) as exc:
         print(f'tensegrity-formfind: {exc}', file=sys.stderr)
         return 2
     bar = None
     if not args.no_progress and sys.stderr.isatty():
         from tqdm import tqdm
+
         bar = tqdm(total=args.max_iterations, desc='form-finding', unit='it', leave=False)
 
     def progress(i, rms):
@@ -68,8 +80,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             bar.update(1)
             bar.set_postfix(residual=f'{rms:.2e} N')
 
-    result = form_find(s, finite=not args.pin_jointed, tolerance=args.tolerance,
-                       max_iterations=args.max_iterations, progress=progress)
+    result = form_find(
+        s,
+        finite=not args.pin_jointed,
+        tolerance=args.tolerance,
+        max_iterations=args.max_iterations,
+        progress=progress,
+    )
     if bar is not None:
         bar.close()
     summary = result_summary(result)
@@ -78,12 +95,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.out.write_text(yaml.safe_dump(summary, sort_keys=False))
     if args.plot:
         import matplotlib
+
         matplotlib.use('Agg')
         fig = result.plot()
         fig.savefig(args.plot, dpi=110)
     try:
         print(text)
-    except BrokenPipeError:   # e.g. piped into head
+    except BrokenPipeError:  # e.g. piped into head
         pass
     return 0 if result.converged else 1
 

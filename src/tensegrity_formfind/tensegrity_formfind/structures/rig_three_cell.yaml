@@ -17,7 +17,7 @@
 #       actuated_cell=1, actuated_stiffness=1e4, node_size=0.054, node_mass=0.125971,
 #       fix_layer0=True), cable rest lengths - 0.25 mm, muscle rest lengths - 20 mm.
 # A plant variant: tensegrity-scenario example-square10-b04, or the plant node with
-# structure_file:=config/structures/rig_three_cell.yaml.
+# structure_file:=rig_three_cell.yaml.
 name: rig-scale thesis example (3 cells)
 description: 'The thesis example structure (Fig. 3.5) at rig scale: three cells, four muscles (A1C2, B1C2, C1A2, C1B2 = muscles 0..3, thesis members 15, 18, 21, 24) in the middle cell'
 nodes:

@@ -20,6 +20,7 @@ File (YAML)::
     displacement_gain: [-0.025, ...]     # m/V
     displacement_offset: [0.125, ...]    # m
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -49,17 +50,23 @@ class Calibration:
 
     @property
     def num_muscles(self) -> int:
+        """Number of muscles."""
         return self.pressure_gain.size
 
     @classmethod
     def nominal(cls, num_muscles: int = 4, zero_voltage: float = 5.0) -> 'Calibration':
         """Table 5.5 gains, zero displacement at ``zero_voltage`` on every wire sensor."""
         a = num_muscles
-        return cls(np.full(a, PRESSURE_GAIN), np.zeros(a), np.full(a, DISPLACEMENT_GAIN),
-                   np.full(a, -DISPLACEMENT_GAIN * zero_voltage))
+        return cls(
+            np.full(a, PRESSURE_GAIN),
+            np.zeros(a),
+            np.full(a, DISPLACEMENT_GAIN),
+            np.full(a, -DISPLACEMENT_GAIN * zero_voltage),
+        )
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> 'Calibration':
+        """The calibration from a mapping (a YAML file's content), checked."""
         if not isinstance(data, Mapping):
             raise ValueError('calibration: expected a mapping')
         unknown = set(data) - set(_FIELDS) - {'num_muscles', 'valid_voltage', 'notes', 'recorded'}
@@ -77,7 +84,9 @@ class Calibration:
             except (TypeError, ValueError):
                 raise ValueError(f'calibration.{name}: expected {a} numbers') from None
             if v.shape != (a,) or not np.all(np.isfinite(v)):
-                raise ValueError(f'calibration.{name}: expected {a} finite numbers, got {data[name]!r}')
+                raise ValueError(
+                    f'calibration.{name}: expected {a} finite numbers, got {data[name]!r}'
+                )
             if name.endswith('gain') and np.any(v == 0):
                 raise ValueError(f'calibration.{name}: a gain of zero')
             arrays[name] = v
@@ -91,8 +100,10 @@ class Calibration:
         """Read a calibration file; a missing or malformed file raises ValueError."""
         path = Path(path)
         if not str(path) or not path.is_file():
-            raise ValueError(f'calibration file {str(path)!r} not found: record one with '
-                             'tensegrity-daq-calibrate')
+            raise ValueError(
+                f'calibration file {str(path)!r} not found: record one with '
+                'tensegrity-daq-calibrate'
+            )
         try:
             data = yaml.safe_load(path.read_text())
         except yaml.YAMLError as exc:
@@ -103,6 +114,7 @@ class Calibration:
             raise ValueError(f'calibration file {path}: {exc}') from None
 
     def to_dict(self) -> dict:
+        """The calibration as a mapping (for YAML)."""
         out = {'num_muscles': self.num_muscles, 'valid_voltage': list(self.valid_voltage)}
         for name in _FIELDS:
             out[name] = [float(x) for x in getattr(self, name)]
@@ -118,7 +130,9 @@ class Calibration:
         if v.shape != (2 * a,):
             raise ValueError(f'expected {2 * a} voltages, got {v.shape}')
         lo, hi = self.valid_voltage
-        status = np.where(np.isnan(v), 3, np.where(v < lo, 1, np.where(v > hi, 2, 0))).astype(np.uint8)
+        status = np.where(np.isnan(v), 3, np.where(v < lo, 1, np.where(v > hi, 2, 0))).astype(
+            np.uint8
+        )
         pressure = self.pressure_gain * v[:a] + self.pressure_offset
         displacement = self.displacement_gain * v[a:] + self.displacement_offset
         return pressure, displacement, status
@@ -131,5 +145,10 @@ class Calibration:
         lo, hi = self.valid_voltage
         if np.any((v < lo) | (v > hi)):
             raise ValueError(f'zero voltages {v.tolist()} outside the sensor range {lo}..{hi} V')
-        return Calibration(self.pressure_gain, self.pressure_offset, self.displacement_gain,
-                           -self.displacement_gain * v, self.valid_voltage)
+        return Calibration(
+            self.pressure_gain,
+            self.pressure_offset,
+            self.displacement_gain,
+            -self.displacement_gain * v,
+            self.valid_voltage,
+        )

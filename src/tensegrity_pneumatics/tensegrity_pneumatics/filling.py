@@ -8,6 +8,7 @@ valve opening follows a first-order lag of the valve response time.
 Because the length is a function of pressure, ``V' = dV/dL dL/dP P'`` and (6.10) is solved
 for P': ``P' (1 + k P V_P / V) = k Rs T m' / V`` with ``V_P = dV/dL dL/dP``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,8 +18,12 @@ from scipy.integrate import solve_ivp
 
 from tensegrity_pneumatics import muscle
 from tensegrity_pneumatics.parameters import PneumaticParameters
-from tensegrity_pneumatics.supply_line import (blasius_friction, reynolds_number, supply_inflow,
-                                               upstream_pressure_rate)
+from tensegrity_pneumatics.supply_line import (
+    blasius_friction,
+    reynolds_number,
+    supply_inflow,
+    upstream_pressure_rate,
+)
 from tensegrity_pneumatics.valve_flow import mass_flow
 
 __all__ = ['FillingResult', 'simulate_filling', 'simulate_emptying']
@@ -32,12 +37,12 @@ class FillingResult:
     """Time histories (SI, absolute pressures) and summary figures of a filling/emptying run."""
 
     t: np.ndarray
-    pressure: np.ndarray        # muscle [Pa abs]
-    upstream: np.ndarray        # valve upstream [Pa abs] (supply pressure without the line)
-    mass: np.ndarray            # air in the muscle [kg]
-    mass_flow: np.ndarray       # into the muscle (negative: out) [kg/s]
-    length: np.ndarray          # [m]
-    volume: np.ndarray          # [m^3]
+    pressure: np.ndarray  # muscle [Pa abs]
+    upstream: np.ndarray  # valve upstream [Pa abs] (supply pressure without the line)
+    mass: np.ndarray  # air in the muscle [kg]
+    mass_flow: np.ndarray  # into the muscle (negative: out) [kg/s]
+    length: np.ndarray  # [m]
+    volume: np.ndarray  # [m^3]
     inflow_integral: np.ndarray  # integral of mass_flow from 0 [kg]
 
     @property
@@ -53,15 +58,21 @@ class FillingResult:
         return float(self.t[crossed[0]]) if crossed.size else float('nan')
 
     def summary(self, params: PneumaticParameters) -> dict:
+        """The run's figures (peak flow, times) as plain values."""
         re = reynolds_number(self.peak_flow, params)
-        return {'peak_flow_kg_s': self.peak_flow, 'peak_reynolds': re,
-                'friction_factor_at_peak': blasius_friction(re),
-                'time_to_90_percent_s': self.time_to_fraction(0.9),
-                'final_pressure_pa': float(self.pressure[-1]),
-                'final_length_m': float(self.length[-1])}
+        return {
+            'peak_flow_kg_s': self.peak_flow,
+            'peak_reynolds': re,
+            'friction_factor_at_peak': blasius_friction(re),
+            'time_to_90_percent_s': self.time_to_fraction(0.9),
+            'final_pressure_pa': float(self.pressure[-1]),
+            'final_length_m': float(self.length[-1]),
+        }
 
     def plot(self, ax=None, label: str = ''):
+        """Plot the pressure against time [bar, s] on ``ax``."""
         import matplotlib.pyplot as plt
+
         if ax is None:
             _, ax = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
         ax[0].plot(self.t, self.mass_flow * 1e4, label=label)
@@ -73,7 +84,9 @@ class FillingResult:
         return ax
 
 
-def _pressure_rate(P: float, mdot: float, params: PneumaticParameters) -> tuple[float, float, float]:
+def _pressure_rate(
+    P: float, mdot: float, params: PneumaticParameters
+) -> tuple[float, float, float]:
     m = params.muscle
     L = float(muscle.no_load_length(P, m))
     V = float(muscle.volume(L, m))
@@ -85,15 +98,27 @@ def _pressure_rate(P: float, mdot: float, params: PneumaticParameters) -> tuple[
 
 def _run(params: PneumaticParameters, rhs, y0, duration: float, n_out: int) -> tuple:
     t_eval = np.linspace(0.0, duration, n_out)
-    sol = solve_ivp(rhs, (0.0, duration), y0, t_eval=t_eval, max_step=MAX_STEP, rtol=1e-6,
-                    atol=[1.0, 1e-12, 1.0, 1e-9, 1e-12][:len(y0)], method='RK45')
+    sol = solve_ivp(
+        rhs,
+        (0.0, duration),
+        y0,
+        t_eval=t_eval,
+        max_step=MAX_STEP,
+        rtol=1e-6,
+        atol=[1.0, 1e-12, 1.0, 1e-9, 1e-12][: len(y0)],
+        method='RK45',
+    )
     if not sol.success:
         raise RuntimeError(f'integration failed: {sol.message}')
     return sol
 
 
-def simulate_filling(params: PneumaticParameters, supply_line: bool | None = None,
-                     duration: float = 6.0, n_out: int = 6001) -> FillingResult:
+def simulate_filling(
+    params: PneumaticParameters,
+    supply_line: bool | None = None,
+    duration: float = 6.0,
+    n_out: int = 6001,
+) -> FillingResult:
     """Fill an unloaded muscle from atmospheric pressure (thesis 6.4.2, Figs. 6.6-6.8).
 
     ``supply_line`` overrides ``params.supply_line.enabled``. State: muscle pressure P, air
@@ -111,7 +136,9 @@ def simulate_filling(params: PneumaticParameters, supply_line: bool | None = Non
         pu = Pu if use_line else params.supply_pressure
         mdot = s * float(mass_flow(pu, P, area, params))
         Pdot, _, _ = _pressure_rate(P, mdot, params)
-        Pudot = upstream_pressure_rate(supply_inflow(Pu, params), mdot, params) if use_line else 0.0
+        Pudot = (
+            upstream_pressure_rate(supply_inflow(Pu, params), mdot, params) if use_line else 0.0
+        )
         sdot = (1.0 - s) / tau if tau > 0 else 0.0
         return [Pdot, mdot, Pudot, sdot, mdot]
 
@@ -120,9 +147,13 @@ def simulate_filling(params: PneumaticParameters, supply_line: bool | None = Non
     return _result(sol, params, use_line, area, into_muscle=True)
 
 
-def simulate_emptying(params: PneumaticParameters, initial_pressure: float | None = None,
-                      closed_time: float = 0.5, duration: float = 8.0,
-                      n_out: int = 8001) -> FillingResult:
+def simulate_emptying(
+    params: PneumaticParameters,
+    initial_pressure: float | None = None,
+    closed_time: float = 0.5,
+    duration: float = 8.0,
+    n_out: int = 8001,
+) -> FillingResult:
     """Empty an unloaded muscle through the discharge valve (thesis 6.4.3, Fig. 6.9).
 
     Both valves are closed for ``closed_time``, then the discharge valve opens to the
@@ -146,8 +177,9 @@ def simulate_emptying(params: PneumaticParameters, initial_pressure: float | Non
     return _result(sol, params, False, area, into_muscle=False)
 
 
-def _result(sol, params: PneumaticParameters, use_line: bool, area: float,
-            into_muscle: bool) -> FillingResult:
+def _result(
+    sol, params: PneumaticParameters, use_line: bool, area: float, into_muscle: bool
+) -> FillingResult:
     P, m, Pu, s, integral = sol.y
     if into_muscle:
         pu = Pu if use_line else np.full_like(P, params.supply_pressure)
@@ -156,5 +188,6 @@ def _result(sol, params: PneumaticParameters, use_line: bool, area: float,
         pu = np.full_like(P, params.atmospheric_pressure)
         flow = -s * mass_flow(P, params.atmospheric_pressure, area, params)
     L = muscle.no_load_length(P, params.muscle)
-    return FillingResult(sol.t, P, Pu if use_line else pu, m, flow, L,
-                         muscle.volume(L, params.muscle), integral)
+    return FillingResult(
+        sol.t, P, Pu if use_line else pu, m, flow, L, muscle.volume(L, params.muscle), integral
+    )

@@ -1,0 +1,316 @@
+"""Closed-loop scenarios of thesis 6.6 and 7.2, offline: controller core + plant in lockstep.
+
+``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]``.
+Every 10 ms sample: the plant's sensors (quantised, as the DAQ would report them), the
+force lookup, the controller's :class:`~tensegrity_control.supervisor.Supervisor` (so
+every hold of the rig's controller applies offline too: a stale sensor stream, missing or
+invalid forces) and its control step, the valve command held over the next sample for at
+most the plant's command watchdog (50 ms), as the DAQ does.
+
+Metrics per scenario (:mod:`tensegrity_control.response_metrics`, the same as
+``tensegrity-plot`` computes from a bag): per DOF the steady-state error, the force error,
+a limit-cycle verdict, and for sines the phase lag and amplitude ratio of each demanded DOF
+(fitted after the first period).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from tensegrity_control.multi_axis import ControllerConfig
+from tensegrity_control.response_metrics import DOF_NAMES, response_metrics
+from tensegrity_control.supervisor import ForceSample, SensorSample, Supervisor, SupervisorSettings
+from tensegrity_control.waveforms import waveform
+from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import resolve_structure
+from tensegrity_pneumatics.force_estimation import ForceEstimator
+from tensegrity_pneumatics.force_table import default_table
+from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.sensor_model import SensorModel
+
+__all__ = ['Scenario', 'SCENARIOS', 'run_scenario', 'ScenarioResult', 'ScenarioError']
+
+SAMPLE = 0.01
+#: A command older than this is not applied (the DAQ's and the plant node's watchdog) [s].
+COMMAND_WATCHDOG = 0.05
+
+
+class ScenarioError(RuntimeError):
+    """A scenario run that cannot go on (the model left its valid range)."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A demand: per DOF (kind, amplitude [m], period [s]) after ``delay``; force [N]; B."""
+
+    name: str
+    waves: tuple[tuple[str, float, float], ...]
+    force: float
+    tolerance: float
+    force_tolerance: float = 3.0
+    delay: float = 3.0
+    duration: float = 15.0
+    structure: str = 'rig.yaml'
+
+
+def _per_dof(kind, amp, period, dof):
+    w = [('constant', 0.0, period)] * 3
+    w[dof] = (kind, amp, period)
+    return tuple(w)
+
+
+SCENARIOS = {
+    'square10-b02': Scenario('square10-b02', _per_dof('square', 0.010, 3.0, 0), 200.0, 0.2e-3),
+    'square10-b04': Scenario('square10-b04', _per_dof('square', 0.010, 3.0, 0), 200.0, 0.4e-3),
+    'square10-shear-b04': Scenario(
+        'square10-shear-b04', _per_dof('square', 0.010, 3.0, 1), 200.0, 0.4e-3
+    ),
+    'square10-twist-b04': Scenario(
+        'square10-twist-b04', _per_dof('square', 0.010, 3.0, 2), 200.0, 0.4e-3
+    ),
+    'sine10': Scenario('sine10', _per_dof('sine', 0.010, 3.0, 0), 200.0, 0.4e-3),
+    'square40': Scenario(
+        'square40', _per_dof('square', 0.040, 10.0, 0), 100.0, 0.4e-3, duration=23.0
+    ),
+    'sine40': Scenario('sine40', _per_dof('sine', 0.040, 10.0, 0), 100.0, 0.4e-3, duration=23.0),
+    'mixed-square': Scenario(
+        'mixed-square',
+        (('square', 0.014, 3.0), ('square', 0.012, 3.0), ('square', 0.010, 3.0)),
+        150.0,
+        0.4e-3,
+    ),
+    'mixed-sine': Scenario(
+        'mixed-sine',
+        (('sine', 0.014, 3.0), ('sine', 0.012, 3.0), ('sine', 0.010, 3.0)),
+        150.0,
+        0.4e-3,
+    ),
+    'onecell-square10-b02': Scenario(
+        'onecell-square10-b02',
+        _per_dof('square', 0.010, 3.0, 0),
+        200.0,
+        0.2e-3,
+        structure='rig_one_cell.yaml',
+    ),
+    # The thesis example (three cells, muscles in the middle one) at rig scale.
+    'example-square10-b04': Scenario(
+        'example-square10-b04',
+        _per_dof('square', 0.010, 3.0, 0),
+        200.0,
+        0.4e-3,
+        structure='rig_three_cell.yaml',
+    ),
+    'example-sine10': Scenario(
+        'example-sine10',
+        _per_dof('sine', 0.010, 3.0, 0),
+        200.0,
+        0.4e-3,
+        structure='rig_three_cell.yaml',
+    ),
+}
+
+
+@dataclass
+class ScenarioResult:
+    """The signals of one scenario run, one row per 10 ms sample, and its metrics."""
+
+    scenario: Scenario
+    t: np.ndarray
+    demand: np.ndarray  # (n, 3) [m]
+    feedback: np.ndarray  # (n, 3) [m]
+    force: np.ndarray  # (n,) mean muscle force [N]
+    pressure: np.ndarray  # (n, a) gauge [Pa]
+    muscle_force: np.ndarray  # (n, a) [N]
+    displacement: np.ndarray  # (n, a) [m]
+    u: np.ndarray  # (n, a) valve commands applied
+    hold_reason: list[str] = field(default_factory=list)  # per sample: '' = controlling
+    metrics: dict = field(default_factory=dict)
+
+    def plot(self, out: Path) -> list[Path]:
+        """Write ``<name>_response.png`` and ``<name>_muscles.png`` into ``out``."""
+        import matplotlib
+
+        matplotlib.use('Agg')
+        import matplotlib.pyplot as plt
+
+        out.mkdir(parents=True, exist_ok=True)
+        fig, ax = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
+        for k in range(3):
+            ax[k].plot(self.t, self.demand[:, k] * 1e3, 'k--', label='demand')
+            ax[k].plot(self.t, self.feedback[:, k] * 1e3, label='response')
+            ax[k].set_ylabel(f'{DOF_NAMES[k]} [mm]')
+        ax[0].legend()
+        ax[3].plot(self.t, self.force)
+        ax[3].axhline(self.scenario.force, color='k', ls='--')
+        ax[3].set(ylabel='mean force [N]', xlabel='time [s]')
+        fig.suptitle(self.scenario.name)
+        a = out / f'{self.scenario.name}_response.png'
+        fig.savefig(a, dpi=100)
+        fig2, ax2 = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+        ax2[0].plot(self.t, self.muscle_force)
+        ax2[0].set_ylabel('muscle force [N]')
+        ax2[1].plot(self.t, self.pressure / 1e5)
+        ax2[1].set_ylabel('pressure [bar gauge]')
+        ax2[2].plot(self.t, self.displacement * 1e3)
+        ax2[2].set(ylabel='displacement [mm]', xlabel='time [s]')
+        b = out / f'{self.scenario.name}_muscles.png'
+        fig2.savefig(b, dpi=100)
+        plt.close('all')
+        return [a, b]
+
+
+def _demand(sc: Scenario, t: np.ndarray) -> np.ndarray:
+    cols = []
+    for kind, amp, period in sc.waves:
+        if kind == 'constant':
+            cols.append(np.zeros_like(t))
+        else:
+            cols.append(waveform(kind, t, amplitude=amp, period=period, delay=sc.delay))
+    return np.stack(cols, axis=1)
+
+
+def run_scenario(
+    sc: Scenario,
+    duration: float | None = None,
+    dt: float = 1e-4,
+    plant_config: PlantConfig | None = None,
+    noise_voltage: float = 0.0,
+    seed: int = 0,
+    sensor_dropout: tuple[float, float] | None = None,
+) -> ScenarioResult:
+    """Run one scenario offline and compute its metrics.
+
+    ``plant_config`` replaces the default plant settings (then ``dt`` is its own);
+    ``noise_voltage`` adds Gaussian noise [V] to every sensor voltage (seeded), for studies
+    of the model's sensitivity; ``sensor_dropout = (start, end)`` [s] delivers no sensor
+    sample to the controller in that window (a stalled DAQ or link), whose holds the
+    result's ``hold_reason`` records.
+    """
+    T = duration or sc.duration
+    n = int(round(T / SAMPLE))
+    t = np.arange(n) * SAMPLE
+    demand = _demand(sc, t)
+    plant = Plant(
+        Structure.load(resolve_structure(sc.structure)), plant_config or PlantConfig(dt=dt)
+    )
+    a = plant.num_muscles
+    sensors = SensorModel(a, noise_voltage, seed)
+    estimator = ForceEstimator(default_table(), np.full(a, plant.cfg.muscle_zero_length))
+    cfg = ControllerConfig(position_tolerance=sc.tolerance, force_tolerance=sc.force_tolerance)
+    supervisor = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE))
+    transforms = cfg.transforms
+    fb = np.zeros((n, 3))
+    force = np.zeros(n)
+    pressure = np.zeros((n, a))
+    mforce = np.zeros((n, a))
+    disp = np.zeros((n, a))
+    u_log = np.zeros((n, a), dtype=np.int8)
+    holds = [''] * n
+    u, u_time = np.zeros(a, dtype=np.int8), -np.inf
+    for i in range(n):
+        now = int(round(t[i] * 1e9))
+        _, p, d, status = sensors.measure(plant.gauge_pressure(), plant.displacement())
+        f, flags, problems = estimator.estimate(p, d)
+        if problems:  # the node would hold every valve; offline, the run is over
+            raise ScenarioError(
+                f'{sc.name}: at t = {t[i]:.2f} s the simulated rig left the '
+                f'sensors\' range ({"; ".join(problems)})'
+            )
+        supervisor.on_demand(demand[i], [sc.force])
+        delivered = sensor_dropout is None or not (sensor_dropout[0] <= t[i] < sensor_dropout[1])
+        commands = [supervisor.on_tick(now)]
+        if delivered:
+            commands += [
+                supervisor.on_sensors(SensorSample(now, d, p, status), now),
+                supervisor.on_forces(ForceSample(now, f, flags)),
+            ]
+        for command in commands:
+            if command is not None:
+                u, u_time, holds[i] = command.u, t[i], command.hold_reason
+        applied = u if t[i] - u_time <= COMMAND_WATCHDOG else np.zeros(a, dtype=np.int8)
+        fb[i], force[i], pressure[i], mforce[i], disp[i], u_log[i] = (
+            transforms.P @ d,
+            (transforms.Q @ f)[0],
+            p,
+            f,
+            d,
+            applied,
+        )
+        plant.advance(applied, SAMPLE)
+    r = ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
+    r.metrics = metrics(r)
+    return r
+
+
+def metrics(r: ScenarioResult) -> dict:
+    """The run's metrics (:func:`tensegrity_control.response_metrics.response_metrics`);
+    sines are fitted after their first period.
+    """
+    sc = r.scenario
+    sine_periods = [period for kind, _, period in sc.waves if kind == 'sine']
+    out: dict = {
+        'scenario': sc.name,
+        'tolerance_mm': sc.tolerance * 1e3,
+        'force_demand_N': sc.force,
+    }
+    out.update(
+        response_metrics(
+            r.t,
+            r.demand,
+            r.feedback,
+            r.force,
+            sc.force,
+            r.u,
+            period=sine_periods[0] if sine_periods else None,
+            fit_after=sc.delay + (sine_periods[0] if sine_periods else 0.0),
+        )
+    )
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog='tensegrity-scenario',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument('name', choices=sorted(SCENARIOS))
+    p.add_argument('--json', action='store_true')
+    p.add_argument('--plots', type=Path)
+    p.add_argument('--duration', type=float)
+    p.add_argument(
+        '--noise',
+        type=float,
+        default=0.0,
+        help='sensor noise, standard deviation [V] (1 mV = 25 um of displacement, 100 Pa)',
+    )
+    p.add_argument('--seed', type=int, default=0)
+    args = p.parse_args(argv)
+    if args.noise < 0:
+        p.error('--noise must be >= 0')
+    try:
+        r = run_scenario(
+            SCENARIOS[args.name], args.duration, noise_voltage=args.noise, seed=args.seed
+        )
+    except ScenarioError as exc:
+        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
+        return 1
+    if args.plots:
+        r.plot(args.plots)
+    print(
+        json.dumps(r.metrics, indent=2)
+        if args.json
+        else '\n'.join(f'{k}: {v}' for k, v in r.metrics.items())
+    )
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

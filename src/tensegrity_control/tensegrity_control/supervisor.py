@@ -1,0 +1,355 @@
+"""The controller's supervision: which samples get a control step, and every hold (no ROS).
+
+The controller node and the offline scenarios drive the same :class:`Supervisor`, so every
+offline study runs the safety rules the rig runs. Its inputs are a demand, sensor samples
+and the forces computed from them (each with the sensor sample's stamp, integer ns), and
+the clock; each call returns the :class:`Command` to publish, if any. The maths of a step
+is :func:`tensegrity_control.multi_axis.control_step` (thesis 4.5, Fig. 4.18).
+
+All valves hold (a :class:`Command` with ``u = 0`` and a reason):
+
+- before the first valid demand;
+- when a sample's force does not arrive within ``stale_samples`` sample periods;
+- when a sensor channel is faulty, a force is flagged invalid, or the feedback has the
+  wrong size or NaN entries;
+- when no sensor sample has arrived for ``stale_samples`` sample periods (stale feedback,
+  which supersedes any other reason, so that it is always reported);
+- on shutdown.
+
+Statuses ``control`` and ``demand`` (levels and counters of ``/diagnostics``) go to a
+:class:`tensegrity_tools.status.StatusBoard`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tensegrity_control.multi_axis import ControllerConfig, ControlOutput, control_step
+from tensegrity_control.sample_pairing import SamplePairer
+from tensegrity_control.transforms import Transforms
+from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
+from tensegrity_tools.status import ERROR, OK, WARN, StatusBoard
+
+__all__ = [
+    'SensorSample',
+    'ForceSample',
+    'Command',
+    'SupervisorSettings',
+    'Supervisor',
+    'settings_from_parameters',
+    'STALE_REASON',
+]
+
+#: How a hold for stale feedback starts its reason (controller/state, /diagnostics).
+STALE_REASON = 'feedback older than'
+#: Sensor channel status of a good reading (tensegrity_msgs/MuscleSensors.STATUS_OK).
+CHANNEL_OK = 0
+
+Log = Callable[[int, str], None]
+
+
+@dataclass(frozen=True)
+class SensorSample:
+    """One sensor sample (the fields of tensegrity_msgs/MuscleSensors)."""
+
+    stamp: int  # sample time [ns]
+    displacement: Sequence[float]  # [m], a, contraction positive
+    pressure: Sequence[float]  # gauge [Pa], a
+    channel_status: Sequence[int]  # 2a (pressure channels, then displacement); 0 = ok
+
+
+@dataclass(frozen=True)
+class ForceSample:
+    """The forces computed from one sensor sample (tensegrity_msgs/MuscleForces)."""
+
+    stamp: int  # the sensor sample's stamp [ns]
+    force: Sequence[float]  # tension [N], a
+    flag: Sequence[int]  # per muscle; FLAG_INVALID_INPUT set = no force
+
+
+@dataclass(frozen=True)
+class Command:
+    """What to publish: a valve command and the controller's state for one sample."""
+
+    stamp: int | None  # the sensor sample answered [ns] (None: none seen yet)
+    u: np.ndarray  # int8 per muscle: +1 supply, -1 discharge, 0 hold
+    output: ControlOutput | None  # every signal of the step; None when holding
+    hold_reason: str  # empty when not holding
+
+    @property
+    def holding(self) -> bool:
+        """True when every valve is held (no control step)."""
+        return self.output is None
+
+
+@dataclass(frozen=True)
+class SupervisorSettings:
+    """The controller's settings: the control law's and the supervision's.
+
+    Parameters
+    ----------
+    config : ControllerConfig
+        Transforms, dead bands and limits of the control step.
+    sample_period : float
+        Sensor sample period [s].
+    stale_samples : int
+        Hold when the feedback is older than this many sample periods.
+    default_force_demand : float
+        Force demand [N] used when a demand has no force entries.
+    """
+
+    config: ControllerConfig = field(default_factory=ControllerConfig)
+    sample_period: float = 0.01
+    stale_samples: int = 3
+    default_force_demand: float = 200.0
+
+    def __post_init__(self):
+        if not (np.isfinite(self.sample_period) and self.sample_period > 0):
+            raise ValueError(f'sample_period must be finite and > 0, got {self.sample_period!r}')
+        if int(self.stale_samples) < 1:
+            raise ValueError(f'stale_samples must be >= 1, got {self.stale_samples!r}')
+        if not np.isfinite(self.default_force_demand):
+            raise ValueError('default_force_demand must be finite')
+
+    @property
+    def stale_ns(self) -> int:
+        """The stale limit [ns]."""
+        return int(self.stale_samples * self.sample_period * 1e9)
+
+
+def settings_from_parameters(values: Mapping[str, object]) -> SupervisorSettings:
+    """Build (and so validate) the settings from the controller node's parameter values.
+
+    ``P`` and ``Q`` are row-major flat lists; ``C`` and ``D`` too, empty for the defaults
+    ``P^T`` and ``a Q^T``.
+
+    Raises
+    ------
+    ValueError
+        If a value or the combination is invalid (the message says which).
+    """
+    for name, value in values.items():
+        if isinstance(value, float) and not np.isfinite(value):
+            raise ValueError(f'{name} must be finite, got {value}')
+    a, d = int(values['num_actuators']), int(values['num_dofs'])
+    spec = {'P': list(values['P']), 'Q': list(values['Q']), 'num_actuators': a, 'num_dofs': d}
+    for key, shape in (('C', (a, d)), ('D', (a, a - d))):
+        flat = np.asarray(values[key], dtype=float)
+        if flat.size == 0:
+            continue  # the default: P^T, a Q^T
+        if flat.size != shape[0] * shape[1]:
+            raise ValueError(f'{key} must have {shape[0]} x {shape[1]} entries, got {flat.size}')
+        spec[key] = flat.reshape(shape)
+    config = ControllerConfig(
+        transforms=Transforms.from_config(spec),
+        position_tolerance=float(values['position_tolerance']),
+        force_tolerance=float(values['force_tolerance']),
+        max_displacement=float(values['max_displacement']),
+        force_limit=float(values['force_limit']),
+        pressure_limit=float(values['pressure_limit']),
+    )
+    return SupervisorSettings(
+        config,
+        float(values['sample_period']),
+        int(values['stale_samples']),
+        float(values['default_force_demand']),
+    )
+
+
+def _no_log(level: int, text: str) -> None:
+    """The default log: nothing."""
+
+
+class Supervisor:
+    """Sample pairing, demand validation, staleness and every hold of the controller.
+
+    Parameters
+    ----------
+    settings : SupervisorSettings
+    status : StatusBoard, optional
+        Where the statuses ``control`` and ``demand`` go (default: a board of its own).
+    log : callable, optional
+        ``log(level, text)`` for transitions (levels of :mod:`tensegrity_tools.status`).
+
+    Examples
+    --------
+    >>> sup = Supervisor(SupervisorSettings())
+    >>> sup.on_demand([0.01, 0.0, 0.0], [200.0])
+    ''
+    >>> sup.on_sensors(SensorSample(0, [0.0] * 4, [2e5] * 4, [0] * 8), now=0)  # no force yet
+    >>> sup.on_forces(ForceSample(0, [200.0] * 4, [0] * 4)).u.tolist()
+    [1, 1, -1, -1]
+    """
+
+    def __init__(
+        self,
+        settings: SupervisorSettings,
+        status: StatusBoard | None = None,
+        log: Log | None = None,
+    ):
+        self.settings = settings
+        self.status = status if status is not None else StatusBoard()
+        self._log = log or _no_log
+        self.demand: tuple[np.ndarray, np.ndarray] | None = None
+        self.pairer: SamplePairer[SensorSample, ForceSample] = SamplePairer()
+        self.last_feedback_time: int | None = None  # arrival of the last sensor sample [ns]
+        self.last_sensor_stamp: int | None = None
+        self.hold_reason = 'no demand yet'
+        self.steps = 0
+        self.status.set('control', WARN, 'holding: no demand yet')
+
+    @property
+    def config(self) -> ControllerConfig:
+        """The control step's settings."""
+        return self.settings.config
+
+    # --- settings and demands -------------------------------------------------------------
+    def configure(self, settings: SupervisorSettings) -> None:
+        """Apply new settings; a demand of the old size is dropped (hold until a new one)."""
+        old, new = self.config.transforms, settings.config.transforms
+        if (old.num_actuators, old.num_dofs) != (new.num_actuators, new.num_dofs):
+            self.demand = None
+            self.hold_reason = 'no demand yet (a or d changed)'
+        self.settings = settings
+
+    def demand_problem(self, position: ArrayLike, force: ArrayLike) -> str:
+        """Why a demand is invalid ('' if it is valid); ``force`` empty = the default."""
+        t = self.config.transforms
+        position = np.asarray(position, dtype=float)
+        force = np.asarray(force, dtype=float)
+        if position.size != t.num_dofs:
+            return f'position has {position.size} entries, expected {t.num_dofs}'
+        if force.size not in (0, t.num_forces):
+            return f'force has {force.size} entries, expected {t.num_forces} (or none)'
+        if not (np.all(np.isfinite(position)) and np.all(np.isfinite(force))):
+            return 'NaN or infinite entries'
+        return ''
+
+    def on_demand(self, position: ArrayLike, force: ArrayLike) -> str:
+        """Take a demand (position [m], force [N]; no force entries = the default).
+
+        Returns '' when accepted, else the reason; a rejected demand keeps the last
+        valid one.
+        """
+        problem = self.demand_problem(position, force)
+        if problem:
+            n = self.status.count('demand', 'rejected')
+            self.status.set('demand', ERROR, f'demand rejected: {problem}')
+            self._log(
+                ERROR, f'demand rejected ({problem}); keeping the last valid one [{n} rejected]'
+            )
+            return problem
+        force = np.asarray(force, dtype=float)
+        if force.size == 0:
+            force = np.full(self.config.transforms.num_forces, self.settings.default_force_demand)
+        self.demand = (np.asarray(position, dtype=float), force)
+        self.status.set('demand', OK, 'ok')
+        return ''
+
+    # --- feedback and time ------------------------------------------------------------------
+    def on_sensors(self, sample: SensorSample, now: int) -> Command | None:
+        """A sensor sample arrived at ``now`` [ns]: a step if its force is here already, a
+        hold for an older sample whose force never came, or nothing.
+        """
+        self.last_feedback_time = now
+        self.last_sensor_stamp = sample.stamp
+        pair = self.pairer.add_sensor(sample.stamp, sample)
+        if pair:
+            return self._step(*pair)
+        late = self.pairer.missing_force(self.settings.stale_ns)
+        if late is None:
+            return None
+        # The hold answers the sample left without a force (this one may still get its own).
+        self.status.count('control', 'missing_forces')
+        return self._hold(late, f'no force for the sample stamped {late * 1e-9:.3f} s')
+
+    def on_forces(self, forces: ForceSample) -> Command | None:
+        """The forces of a sample arrived: a step if its sensor sample is here."""
+        pair = self.pairer.add_force(forces.stamp, forces)
+        return self._step(*pair) if pair else None
+
+    def on_tick(self, now: int) -> Command | None:
+        """The clock reads ``now`` [ns]: a hold if the sensor stream has gone stale.
+
+        The age is that of the sensor stream, not of the last control step: a controller
+        that has only held (its forces never came) must still notice the plant going
+        away. Stale feedback supersedes any other reason for holding, so that it is
+        reported, and the all-hold sent again, once it happens.
+        """
+        if self.last_feedback_time is None:
+            return None
+        age = now - self.last_feedback_time
+        if age <= self.settings.stale_ns or self.hold_reason.startswith(STALE_REASON):
+            return None
+        self.status.count('control', 'stale_feedback')
+        return self._hold(
+            self.last_sensor_stamp,
+            f'{STALE_REASON} {self.settings.stale_samples} samples ({age * 1e-6:.0f} ms)',
+        )
+
+    def shutdown(self) -> Command:
+        """The final all-hold command, answering the last sample seen."""
+        self.hold_reason = 'shutdown'
+        return Command(self.last_sensor_stamp, self._zeros(), None, self.hold_reason)
+
+    # --- steps and holds ----------------------------------------------------------------------
+    def input_fault(self, sensors: SensorSample, forces: ForceSample) -> str:
+        """Why a (sensor, force) pair cannot be used ('' if it can)."""
+        a = self.config.transforms.num_actuators
+        if len(sensors.displacement) != a or len(forces.force) != a or len(sensors.pressure) != a:
+            return f'feedback for {len(sensors.displacement)} muscles, expected {a}'
+        bad = [i for i, s in enumerate(sensors.channel_status) if s != CHANNEL_OK]
+        if bad:
+            return f'sensor channel(s) {bad} faulty'
+        bad = [i for i, f in enumerate(forces.flag) if f & FLAG_INVALID_INPUT]
+        if bad or not np.all(np.isfinite(forces.force)):
+            return f'force of muscle(s) {bad} invalid'
+        if not (
+            np.all(np.isfinite(sensors.displacement)) and np.all(np.isfinite(sensors.pressure))
+        ):
+            return 'NaN in the sensor sample'
+        return ''
+
+    def _step(self, sensors: SensorSample, forces: ForceSample) -> Command:
+        fault = self.input_fault(sensors, forces)
+        if fault:
+            self.status.count('control', 'input_faults')
+            return self._hold(sensors.stamp, fault)
+        if self.demand is None:
+            return self._hold(sensors.stamp, 'no demand yet')
+        out = control_step(
+            self.config,
+            self.demand[0],
+            self.demand[1],
+            sensors.displacement,
+            forces.force,
+            sensors.pressure,
+        )
+        self.steps += 1
+        if self.hold_reason:
+            self._log(OK, f'control resumed (was holding: {self.hold_reason})')
+            self.hold_reason = ''
+        clamped = out.demand_clamped
+        self.status.set(
+            'control',
+            WARN if clamped else OK,
+            'demand clamped to the muscle stroke' if clamped else 'ok',
+            steps=self.steps,
+        )
+        return Command(sensors.stamp, out.u, out, '')
+
+    def _hold(self, stamp: int | None, reason: str) -> Command:
+        if reason != self.hold_reason:
+            self._log(WARN, f'holding all valves: {reason}')
+        self.hold_reason = reason
+        self.status.set(
+            'control', ERROR if 'no demand' not in reason else WARN, f'holding: {reason}'
+        )
+        return Command(stamp, self._zeros(), None, reason)
+
+    def _zeros(self) -> np.ndarray:
+        return np.zeros(self.config.transforms.num_actuators, dtype=np.int8)

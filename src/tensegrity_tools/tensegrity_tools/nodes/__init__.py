@@ -1,1 +1,0 @@
-"""ROS 2 node adapters (the only modules that import rclpy)."""

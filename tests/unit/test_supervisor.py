@@ -1,0 +1,210 @@
+"""The controller's supervision core: every hold, rejection and recovery, without DDS."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tensegrity_control.multi_axis import ControllerConfig, control_step
+from tensegrity_control.scenario import SCENARIOS, run_scenario
+from tensegrity_control.supervisor import (
+    STALE_REASON,
+    ForceSample,
+    SensorSample,
+    Supervisor,
+    SupervisorSettings,
+    settings_from_parameters,
+)
+from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
+from tensegrity_tools.status import ERROR, OK, WARN
+
+MS = 1_000_000  # ns
+PERIOD = 10 * MS
+FORCES = [200.0] * 4
+
+
+def sample(k: int, displacement=(0.0,) * 4, status=(0,) * 8) -> SensorSample:
+    return SensorSample(k * PERIOD, list(displacement), [2e5] * 4, list(status))
+
+
+def forces(k: int, force=FORCES, flag=(0,) * 4) -> ForceSample:
+    return ForceSample(k * PERIOD, list(force), list(flag))
+
+
+def step(sup: Supervisor, k: int, **kw):
+    """Sensor sample k arriving on time, then its force: the command answering it."""
+    assert sup.on_sensors(sample(k, **kw), now=k * PERIOD) is None
+    return sup.on_forces(forces(k))
+
+
+@pytest.fixture
+def sup() -> Supervisor:
+    s = Supervisor(SupervisorSettings())
+    assert s.on_demand([0.01, 0.0, 0.0], [200.0]) == ''
+    return s
+
+
+def test_holds_before_the_first_demand():
+    s = Supervisor(SupervisorSettings())
+    cmd = step(s, 0)
+    assert cmd.holding and cmd.hold_reason == 'no demand yet' and not cmd.u.any()
+    assert s.status.level('control') == WARN
+
+
+def test_a_step_equals_control_step(sup):
+    cmd = step(sup, 0, displacement=(0.001, 0.0, -0.002, 0.0))
+    ref = control_step(
+        ControllerConfig(), [0.01, 0, 0], [200.0], [0.001, 0.0, -0.002, 0.0], FORCES, [2e5] * 4
+    )
+    assert not cmd.holding and cmd.stamp == 0
+    np.testing.assert_array_equal(cmd.u, ref.u)
+    np.testing.assert_array_equal(cmd.output.position_error, ref.position_error)
+    assert sup.status.level('control') == OK
+
+
+def test_force_first_then_sensor_pairs_too(sup):
+    assert sup.on_forces(forces(0)) is None
+    cmd = sup.on_sensors(sample(0), now=0)
+    assert cmd is not None and cmd.stamp == 0 and not cmd.holding
+
+
+@pytest.mark.parametrize(
+    'position, force, reason',
+    [
+        ([0.01, 0.0], [200.0], 'position has 2 entries, expected 3'),
+        ([0.01, 0.0, 0.0], [200.0, 1.0], 'force has 2 entries'),
+        ([np.nan, 0.0, 0.0], [200.0], 'NaN or infinite'),
+        ([0.0, 0.0, 0.0], [np.inf], 'NaN or infinite'),
+    ],
+)
+def test_invalid_demands_are_rejected_and_the_last_valid_one_kept(sup, position, force, reason):
+    assert reason in sup.on_demand(position, force)
+    assert sup.status.level('demand') == ERROR
+    assert sup.status.counter('demand', 'rejected') == 1
+    np.testing.assert_array_equal(sup.demand[0], [0.01, 0.0, 0.0])
+    assert not step(sup, 0).holding
+
+
+def test_a_demand_without_forces_takes_the_default():
+    s = Supervisor(SupervisorSettings(default_force_demand=150.0))
+    assert s.on_demand([0.0, 0.0, 0.0], []) == ''
+    assert s.demand[1].tolist() == [150.0]
+
+
+@pytest.mark.parametrize(
+    'kw, reason',
+    [
+        ({'status': (0, 0, 2, 0, 0, 0, 0, 0)}, 'sensor channel(s) [2] faulty'),
+        ({'displacement': (0.0, np.nan, 0.0, 0.0)}, 'NaN in the sensor sample'),
+        ({'displacement': (0.0, 0.0, 0.0)}, 'feedback for 3 muscles, expected 4'),
+    ],
+)
+def test_faulty_sensor_samples_hold_then_recover(sup, kw, reason):
+    cmd = step(sup, 0, **kw)
+    assert cmd.holding and cmd.hold_reason == reason and cmd.stamp == 0
+    assert sup.status.level('control') == ERROR
+    assert sup.status.counter('control', 'input_faults') == 1
+    assert not step(sup, 1).holding
+    assert sup.status.level('control') == OK
+
+
+def test_invalid_forces_hold(sup):
+    sup.on_sensors(sample(0), now=0)
+    cmd = sup.on_forces(forces(0, flag=(0, FLAG_INVALID_INPUT, 0, 0)))
+    assert cmd.holding and cmd.hold_reason == 'force of muscle(s) [1] invalid'
+    sup.on_sensors(sample(1), now=PERIOD)
+    cmd = sup.on_forces(forces(1, force=[200.0, np.nan, 200.0, 200.0]))
+    assert cmd.holding and 'invalid' in cmd.hold_reason
+
+
+def test_a_force_that_never_comes_holds_for_its_sample(sup):
+    stale = SupervisorSettings().stale_samples
+    assert sup.on_sensors(sample(0), now=0) is None
+    for k in range(1, stale):
+        assert sup.on_sensors(sample(k), now=k * PERIOD) is None
+    cmd = sup.on_sensors(sample(stale), now=stale * PERIOD)
+    assert cmd.holding and cmd.stamp == 0
+    assert cmd.hold_reason == 'no force for the sample stamped 0.000 s'
+    assert sup.status.counter('control', 'missing_forces') == 1
+    assert not sup.on_forces(forces(stale)).holding  # a later sample still gets its step
+
+
+def test_stale_feedback_holds_once_and_recovers(sup):
+    step(sup, 0)
+    limit = SupervisorSettings().stale_ns
+    assert sup.on_tick(limit) is None  # exactly at the limit: not stale
+    cmd = sup.on_tick(limit + 1)
+    assert cmd.holding and cmd.hold_reason.startswith(STALE_REASON) and cmd.stamp == 0
+    assert sup.on_tick(limit + 10 * MS) is None  # reported once
+    assert sup.status.counter('control', 'stale_feedback') == 1
+    assert sup.status.level('control') == ERROR
+    assert not step(sup, 5).holding  # a fresh sample resumes control
+
+
+def test_stale_feedback_supersedes_a_missing_force_hold(sup):
+    """A controller holding for missing forces must still report the plant going away."""
+    for k in range(4):
+        sup.on_sensors(sample(k), now=k * PERIOD)
+    assert sup.hold_reason.startswith('no force')
+    cmd = sup.on_tick(3 * PERIOD + SupervisorSettings().stale_ns + 1)
+    assert cmd is not None and cmd.hold_reason.startswith(STALE_REASON)
+
+
+def test_no_tick_hold_before_any_sample():
+    assert Supervisor(SupervisorSettings()).on_tick(10**12) is None
+
+
+def test_shutdown_answers_the_last_sample(sup):
+    step(sup, 7)
+    cmd = sup.shutdown()
+    assert cmd.holding and cmd.stamp == 7 * PERIOD and cmd.hold_reason == 'shutdown'
+
+
+def test_changing_a_or_d_drops_the_demand(sup):
+    values = {
+        'num_actuators': 3,
+        'num_dofs': 2,
+        'P': [1, 0, -1, 0, 1, -1],
+        'C': [],
+        'Q': [1 / 3] * 3,
+        'D': [],
+        'position_tolerance': 4e-4,
+        'force_tolerance': 3.0,
+        'max_displacement': 0.036,
+        'force_limit': 450.0,
+        'pressure_limit': 6e5,
+        'sample_period': 0.01,
+        'stale_samples': 3,
+        'default_force_demand': 200.0,
+    }
+    sup.configure(settings_from_parameters(values))
+    assert sup.demand is None and 'a or d changed' in sup.hold_reason
+
+
+@pytest.mark.parametrize(
+    'key, value, match',
+    [
+        ('C', [1.0, 2.0], 'C must have 4 x 3 entries'),
+        ('position_tolerance', float('nan'), 'must be finite'),
+        ('sample_period', 0.0, 'sample_period'),
+        ('stale_samples', 0, 'stale_samples'),
+    ],
+)
+def test_settings_from_parameters_rejects(key, value, match):
+    from tensegrity_control.nodes.controller_node import PARAMETERS
+
+    values = {name: spec.default for name, spec in PARAMETERS.items()}
+    values[key] = value
+    with pytest.raises(ValueError, match=match):
+        settings_from_parameters(values)
+
+
+def test_a_scenario_whose_sensors_go_stale_holds():
+    """The offline runner applies the rig's supervision: a stalled sensor stream holds."""
+    r = run_scenario(SCENARIOS['square10-b04'], duration=5.0, sensor_dropout=(4.0, 4.5))
+    t = r.t
+    during = (t >= 4.05) & (t < 4.5)
+    assert all(h.startswith(STALE_REASON) for h, d in zip(r.hold_reason, during) if d and h)
+    assert any(h.startswith(STALE_REASON) for h in r.hold_reason)
+    assert not r.u[during & (t >= 4.06)].any()  # held after the stale limit + watchdog
+    assert r.hold_reason[-1] == ''  # and control resumed
