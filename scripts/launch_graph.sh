@@ -3,17 +3,23 @@
 # logs in a run folder. Ctrl-C or SIGTERM stops every node (SIGINT, then SIGKILL after 5 s).
 # Used by launch_sim.sh and launch_rig.sh; a graph file lists "executable params-file" lines.
 #
-#   scripts/launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID]
+#   scripts/launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID] [--stop-on-exit]
+#
+# A node that exits on its own is reported with its exit code (2: refused its
+# configuration, 3: the DAQ's acquisition failed, 137: SIGKILL); with --stop-on-exit (the
+# rig's graph) the whole graph is then stopped, since a graph without its DAQ or controller
+# holds every valve but no longer does the job.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 GRAPH="${1:?usage: launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID]}"
 shift
-RUN_DIR="" NS="/tensegrity"
+RUN_DIR="" NS="/tensegrity" STOP_ON_EXIT=0
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --run-dir) RUN_DIR="$2"; shift 2 ;;
         --namespace) NS="$2"; shift 2 ;;
         --domain) export ROS_DOMAIN_ID="$2"; shift 2 ;;
+        --stop-on-exit) STOP_ON_EXIT=1; shift ;;
         *) echo "unknown option $1" >&2; exit 2 ;;
     esac
 done
@@ -60,8 +66,13 @@ echo "[launch] graph up in namespace $NS, domain ${ROS_DOMAIN_ID:-0}; Ctrl-C sto
 while true; do
     for i in "${!PIDS[@]}"; do
         if ! kill -0 "${PIDS[$i]}" 2>/dev/null && [[ -n "${NAMES[$i]}" ]]; then
-            echo "[launch] ${NAMES[$i]} exited; see $RUN_DIR/${NAMES[$i]}.log" >&2
+            wait "${PIDS[$i]}" 2>/dev/null
+            echo "[launch] ${NAMES[$i]} exited with code $?; see $RUN_DIR/${NAMES[$i]}.log" >&2
             NAMES[$i]=""
+            if [[ $STOP_ON_EXIT == 1 ]]; then
+                echo "[launch] --stop-on-exit: stopping the graph" >&2
+                stop_all
+            fi
         fi
     done
     sleep 0.5 &

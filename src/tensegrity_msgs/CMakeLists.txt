@@ -3,6 +3,7 @@ project(tensegrity_msgs)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 
@@ -12,9 +13,10 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Demand.msg"
   "msg/ValveCommand.msg"
   "msg/ControllerState.msg"
+  "msg/ValveState.msg"
   "srv/FormFind.srv"
   "srv/SetValves.srv"
-  DEPENDENCIES std_msgs geometry_msgs
+  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -14,6 +15,10 @@ from rcl_interfaces.srv import SetParameters
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 
 NS = '/ctl_test'
+
+
+def _ns(stamp) -> int:
+    return stamp.sec * 10**9 + stamp.nanosec
 
 
 class Rig:
@@ -53,7 +58,7 @@ class Rig:
         # matched by the same time.
         self.ros.send_until(
             self.sample,
-            lambda: any(c.header.stamp.sec == self.stamp for c in self.commands),
+            lambda: any(_ns(c.header.stamp) == self.stamp for c in self.commands),
             20,
             'the controller to answer a sample',
         )
@@ -70,14 +75,15 @@ class Rig:
         status=(0,) * 8,
         flag=(0,) * 4,
     ):
-        self.stamp += 1
+        # Stamped like a DAQ: the sending time (the controller judges age by it).
+        self.stamp = max(self.ros.node.get_clock().now().nanoseconds, self.stamp + 1)
         s = MuscleSensors(
             pressure=[2e5] * 4,
             displacement=[float(x) for x in displacement],
             voltage=[2.0] * 4 + [5.0] * 4,
             channel_status=list(status),
         )
-        s.header.stamp.sec, s.header.stamp.nanosec = self.stamp, 5
+        s.header.stamp.sec, s.header.stamp.nanosec = divmod(self.stamp, 10**9)
         self.sensors.publish(s)
         if send_force:
             f = MuscleForces(force=[float(x) for x in force], flag=list(flag))
@@ -87,14 +93,14 @@ class Rig:
 
     def answer(self, stamp, timeout=5.0) -> ValveCommand:
         def found():
-            return any(c.header.stamp.sec == stamp for c in self.commands)
+            return any(_ns(c.header.stamp) == stamp for c in self.commands)
 
         self.ros.wait(found, timeout, f'the command for sample {stamp}')
-        return [c for c in self.commands if c.header.stamp.sec == stamp][-1]
+        return [c for c in self.commands if _ns(c.header.stamp) == stamp][-1]
 
     def state_for(self, stamp) -> ControllerState:
-        self.ros.wait(lambda: any(s.header.stamp.sec == stamp for s in self.states), 5, 'state')
-        return [s for s in self.states if s.header.stamp.sec == stamp][-1]
+        self.ros.wait(lambda: any(_ns(s.header.stamp) == stamp for s in self.states), 5, 'state')
+        return [s for s in self.states if _ns(s.header.stamp) == stamp][-1]
 
     def close(self):
         for e in (self.sensors, self.forces, self.demand):
@@ -167,6 +173,7 @@ def test_faults_hold_all_valves(rig):
     # A sample whose force never comes: hold once 3 samples have passed.
     missing = rig.sample(send_force=False)
     for _ in range(3):
+        rig.ros.spin_for(0.012)  # a sample period apart, as a DAQ sends them
         rig.sample(send_force=False)
     rig.ros.wait(
         lambda: any(s.holding and 'no force' in s.hold_reason for s in rig.states),
@@ -311,4 +318,127 @@ def test_sim_time_node_without_clock_still_stops_cleanly(ros, graph):
         ros.wait(lambda: rig.commands, 5, 'the final all-hold command')
         assert list(rig.commands[-1].command) == [0, 0, 0, 0]
     finally:
+        rig.close()
+
+
+def _double(x):
+    return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(x))
+
+
+def _diag_error(rig, text):
+    return any(
+        s.level == DiagnosticStatus.ERROR and text in s.message
+        for d in rig.diags
+        for s in d.status
+    )
+
+
+def test_out_of_range_demands_and_limits_are_rejected_and_the_last_valid_kept(rig):
+    ros = rig.ros
+    rig.diags = []
+    sub = ros.node.create_subscription(DiagnosticArray, '/diagnostics', rig.diags.append, 100)
+    try:
+        rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
+        ros.spin_for(0.2)
+        for force in (-100.0, 0.0, 5000.0):
+            rig.demand.publish(Demand(position=[-0.01, 0.0, 0.0], force=[force]))
+            ros.wait(lambda: _diag_error(rig, 'outside [20, 450] N'), 5, f'{force} N rejected')
+            rig.diags.clear()
+        stamp = rig.sample()
+        assert list(rig.answer(stamp).command) == [1, 1, -1, -1]  # still the valid demand
+        for name, value, reason in (
+            ('force_limit', _double(1000.0), ''),  # above 700 N: rclpy's range
+            ('pressure_limit', _double(7.0e5), ''),  # above the muscle's 6 bar
+            ('position_tolerance', _double(0.0), ''),  # B = 0 would chatter
+            (
+                'C',
+                ParameterValue(
+                    type=ParameterType.PARAMETER_DOUBLE_ARRAY,
+                    double_array_value=(-rig_c()).tolist(),
+                ),
+                'positive feedback',
+            ),
+            (
+                'use_sim_time',
+                ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=True),
+                'start-up only',
+            ),
+        ):
+            result = _set(ros, name, value)
+            assert not result.successful and reason in result.reason, (name, result.reason)
+        stamp = rig.sample()
+        assert list(rig.answer(stamp).command) == [1, 1, -1, -1]  # the last valid settings
+    finally:
+        ros.node.destroy_subscription(sub)
+
+
+def rig_c():
+    from tensegrity_control.transforms import rig_transforms
+
+    return rig_transforms().C.ravel()
+
+
+def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, graph):
+    """SIGSTOP the controller while the samples keep coming, then SIGCONT: the backlog
+    is answered with holds; no command is computed from a sample older than the limit."""
+    ns = NS + '_stall'
+    proc = graph.launch(
+        ['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'stale_samples:=3'],
+        name='controller_stall',
+    )
+    rig = Rig(ros, ns)
+    arrivals = []  # (receive time, command)
+    sub = ros.node.create_subscription(
+        ValveCommand,
+        f'{ns}/valve/command',
+        lambda m: arrivals.append((ros.node.get_clock().now().nanoseconds, m)),
+        1000,
+    )
+    clock = ros.node.get_clock()
+
+    def live_sample():
+        s = MuscleSensors(
+            pressure=[2e5] * 4,
+            displacement=[0.0] * 4,
+            voltage=[2.0] * 4 + [5.0] * 4,
+            channel_status=[0] * 8,
+        )
+        s.header.stamp = clock.now().to_msg()
+        rig.sensors.publish(s)
+        rig.forces.publish(MuscleForces(header=s.header, force=[200.0] * 4, flag=[0] * 4))
+
+    try:
+        ros.wait(lambda: rig.sensors.get_subscription_count() > 0, 20, 'controller subscriptions')
+        rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
+        ros.send_until(
+            live_sample,
+            lambda: any(any(m.command) for _, m in arrivals),
+            20,
+            'commands for live samples',
+            interval=0.01,
+        )
+        end = time.monotonic() + 2.0
+        stopped = False
+        while time.monotonic() < end:
+            live_sample()
+            ros.spin_for(0.01)
+            if not stopped and time.monotonic() > end - 1.5:
+                proc.send_signal(signal.SIGSTOP)
+                stopped, resume = True, time.monotonic() + 0.5
+            if stopped and resume and time.monotonic() > resume:
+                proc.send_signal(signal.SIGCONT)
+                resume = None
+        ros.spin_for(0.5)
+        limit = 0.030e9
+        ages = [
+            (t - (m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), m) for t, m in arrivals
+        ]
+        moving = [age for age, m in ages if any(m.command)]
+        # A command is computed within the limit of its sample; 20 ms for its transport.
+        assert moving and max(moving) < limit + 0.020e9, max(moving) * 1e-6
+        old_holds = [age for age, m in ages if not any(m.command) and age > limit + 0.020e9]
+        assert old_holds, 'the backlog after the stall was answered with holds'
+    finally:
+        proc.send_signal(signal.SIGCONT)
+        ros.node.destroy_subscription(sub)
         rig.close()

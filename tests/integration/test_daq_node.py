@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
-from tensegrity_msgs.msg import MuscleSensors, ValveCommand
+from tensegrity_msgs.msg import Demand, MuscleSensors, ValveCommand
 from tensegrity_msgs.srv import SetValves
 
 NS = '/daq_test'
@@ -70,12 +70,15 @@ class Rig:
         out = self.outputs()[-1]
         return out['supply'], out['discharge']
 
-    def command(self, u, seconds=0.3, rate=100.0):
-        """Publish u at ``rate`` for ``seconds``; returns the time of the last one."""
+    def command(self, u, seconds=0.3, rate=100.0, stamp=None):
+        """Publish u at ``rate`` for ``seconds``, each answering the newest sample (as a
+        controller does) or stamped ``stamp``; returns the time of the last one."""
         end = time.monotonic() + seconds
         last = time.monotonic()
         while time.monotonic() < end:
-            self.commands.publish(ValveCommand(command=list(u)))
+            msg = ValveCommand(command=list(u))
+            msg.header.stamp = stamp if stamp is not None else self.samples[-1].header.stamp
+            self.commands.publish(msg)
             last = time.monotonic()
             self.ros.spin_for(1.0 / rate)
         return last
@@ -137,25 +140,23 @@ def test_commands_drive_valves_and_watchdog_closes_them(ros, rig):
     assert closed is not None and closed - last < 0.050 + 0.015  # watchdog + one sample
 
 
-def test_killed_controller_means_all_closed(ros, graph, rig):
+def test_killed_controller_means_all_closed(ros, graph, rig, repo):
+    """The real force lookup and controller drive the DAQ; SIGKILL the controller."""
     ros.node.destroy_publisher(rig.commands)  # the controller process is the only commander
     rig.commands = None
-    ros.spin_for(0.3)
+    common = ['--ros-args', '-r', f'__ns:={NS}']
+    graph.launch(['force_lookup', *common], name='force_lookup')
     ctl = graph.launch(
-        [
-            'tensegrity-topic',
-            'pub',
-            f'{NS}/valve/command',
-            'tensegrity_msgs/msg/ValveCommand',
-            '{command: [1, 1, 0, 0]}',
-            '--rate',
-            '100',
-            '--times',
-            '100000',
-        ],
-        name='fake_controller',
+        ['controller', *common, '--params-file', f'{repo}/config/controller.yaml'],
+        name='controller',
     )
-    ros.wait(lambda: rig.valves()[0] == [True, True, False, False], 20, 'the valves to open')
+    demand = ros.node.create_publisher(Demand, f'{NS}/demand', 10)
+    ros.send_until(
+        lambda: demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0])),
+        lambda: rig.valves()[0] == [True, True, False, False],
+        30,
+        'the controller to open the valves',
+    )
     killed = time.monotonic()
     ctl.send_signal(signal.SIGKILL)
     ros.spin_for(0.3)
@@ -186,7 +187,7 @@ def test_broken_wire_sets_status_and_diagnostics(ros, rig):
 
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
 def test_signal_closes_all_valves_before_exit(ros, graph, tmp_path, repo, sig):
-    r = Rig(ros, graph, tmp_path, repo, watchdog_timeout=10.0)
+    r = Rig(ros, graph, tmp_path, repo, watchdog_timeout=1.0)
     try:
         r.command([1, -1, 1, -1])
         assert r.valves()[0] == [True, False, True, False]

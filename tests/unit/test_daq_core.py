@@ -119,7 +119,7 @@ def test_fake_backend_timing_state_and_log(tmp_path):
 
     t0 = time.monotonic()
     for _ in range(20):
-        v, _ = b.read(1.0)
+        v, _, _ = b.read(1.0)
     assert 0.08 < time.monotonic() - t0 < 0.2  # 20 samples at 200 Hz
     assert v.tolist() == [1.0] * 8
     b.write(np.array([1, 0, 0, 0], bool), np.zeros(4, bool))

@@ -34,7 +34,7 @@ def forces(k: int, force=FORCES, flag=(0,) * 4) -> ForceSample:
 def step(sup: Supervisor, k: int, **kw):
     """Sensor sample k arriving on time, then its force: the command answering it."""
     assert sup.on_sensors(sample(k, **kw), now=k * PERIOD) is None
-    return sup.on_forces(forces(k))
+    return sup.on_forces(forces(k), now=k * PERIOD)
 
 
 @pytest.fixture
@@ -63,7 +63,7 @@ def test_a_step_equals_control_step(sup):
 
 
 def test_force_first_then_sensor_pairs_too(sup):
-    assert sup.on_forces(forces(0)) is None
+    assert sup.on_forces(forces(0), now=0) is None
     cmd = sup.on_sensors(sample(0), now=0)
     assert cmd is not None and cmd.stamp == 0 and not cmd.holding
 
@@ -110,10 +110,10 @@ def test_faulty_sensor_samples_hold_then_recover(sup, kw, reason):
 
 def test_invalid_forces_hold(sup):
     sup.on_sensors(sample(0), now=0)
-    cmd = sup.on_forces(forces(0, flag=(0, FLAG_INVALID_INPUT, 0, 0)))
+    cmd = sup.on_forces(forces(0, flag=(0, FLAG_INVALID_INPUT, 0, 0)), now=0)
     assert cmd.holding and cmd.hold_reason == 'force of muscle(s) [1] invalid'
     sup.on_sensors(sample(1), now=PERIOD)
-    cmd = sup.on_forces(forces(1, force=[200.0, np.nan, 200.0, 200.0]))
+    cmd = sup.on_forces(forces(1, force=[200.0, np.nan, 200.0, 200.0]), now=PERIOD)
     assert cmd.holding and 'invalid' in cmd.hold_reason
 
 
@@ -126,7 +126,9 @@ def test_a_force_that_never_comes_holds_for_its_sample(sup):
     assert cmd.holding and cmd.stamp == 0
     assert cmd.hold_reason == 'no force for the sample stamped 0.000 s'
     assert sup.status.counter('control', 'missing_forces') == 1
-    assert not sup.on_forces(forces(stale)).holding  # a later sample still gets its step
+    assert not sup.on_forces(
+        forces(stale), now=stale * PERIOD
+    ).holding  # a later sample still gets its step
 
 
 def test_stale_feedback_holds_once_and_recovers(sup):
@@ -208,3 +210,59 @@ def test_a_scenario_whose_sensors_go_stale_holds():
     assert any(h.startswith(STALE_REASON) for h in r.hold_reason)
     assert not r.u[during & (t >= 4.06)].any()  # held after the stale limit + watchdog
     assert r.hold_reason[-1] == ''  # and control resumed
+
+
+def test_a_backlog_after_a_stall_is_answered_with_holds_only(sup):
+    """A stalled, then released stream: no command from a sample older than the limit."""
+    for k in range(5):
+        assert not step(sup, k).holding
+    stall = 500 * MS  # the stream stalls for half a second, then 50 queued samples arrive at once
+    release = 5 * PERIOD + stall
+    answers = []
+    for k in range(5, 55):
+        sup.on_sensors(sample(k), now=release)
+        answers.append(sup.on_forces(forces(k), now=release))
+    limit = SupervisorSettings().stale_ns
+    for k, cmd in zip(range(5, 55), answers):
+        if release - k * PERIOD > limit + PERIOD:  # older than the limit (and the latency)
+            assert cmd.holding and 'ms old' in cmd.hold_reason, k
+    assert sup.status.counter('control', 'old_feedback') > 0
+    assert not step(sup, 56 + stall // PERIOD).holding  # fresh samples: control again
+
+
+def test_age_is_independent_of_the_clock_offset_between_hosts():
+    for offset in (-2_000 * MS, 0, 2_000 * MS):
+        s = Supervisor(SupervisorSettings())
+        s.on_demand([0.01, 0.0, 0.0], [200.0])
+        for k in range(10):
+            s.on_sensors(sample(k), now=k * PERIOD + offset + MS)
+            assert not s.on_forces(forces(k), now=k * PERIOD + offset + MS).holding
+        # The same sample 50 ms late on any clock: old.
+        s.on_sensors(sample(10), now=10 * PERIOD + offset + 51 * MS)
+        assert s.on_forces(forces(10), now=10 * PERIOD + offset + 51 * MS).holding
+
+
+def test_only_the_newest_sample_is_answered(sup):
+    sup.on_sensors(sample(1), now=PERIOD)
+    sup.on_sensors(sample(2), now=2 * PERIOD)
+    assert not sup.on_forces(forces(2), now=2 * PERIOD).holding
+    assert sup.on_forces(forces(1), now=2 * PERIOD) is None  # older than one answered
+    assert sup.status.counter('control', 'unanswered_old_samples') == 1
+
+
+def test_a_sample_far_behind_the_newest_never_gets_a_command(sup):
+    sup.on_sensors(sample(1), now=PERIOD)
+    held = sup.on_sensors(sample(6), now=PERIOD)  # newer stamps arrive (a burst)
+    assert held.holding and held.stamp == PERIOD  # sample 1 is given up: no force in time
+    assert sup.on_forces(forces(1), now=PERIOD) is None  # its force, late: no command
+    assert not sup.on_forces(forces(6), now=PERIOD).holding
+
+
+def test_stamps_jumping_backwards_restart_the_stream(sup):
+    for k in range(100, 110):
+        step(sup, k)
+    cmd = sup.on_sensors(sample(0), now=110 * PERIOD)  # the plant restarted from t = 0
+    assert cmd.holding and 'jumped backwards' in cmd.hold_reason
+    assert sup.status.counter('control', 'stamp_restarts') == 1
+    sup.on_sensors(sample(1), now=111 * PERIOD)
+    assert not sup.on_forces(forces(1), now=111 * PERIOD).holding  # control resumes

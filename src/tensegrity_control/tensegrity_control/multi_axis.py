@@ -23,10 +23,21 @@ from tensegrity_control.dead_band import relay, sign_detect
 from tensegrity_control.transforms import Transforms, rig_transforms
 from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
 
-__all__ = ['ControllerConfig', 'ControlOutput', 'control_step', 'limit_demand', 'valve_bits']
+__all__ = [
+    'ControllerConfig',
+    'ControlOutput',
+    'control_step',
+    'feedback_sign_problem',
+    'limit_demand',
+    'valve_bits',
+]
 
 #: Default per-muscle force limit [N]; the node delaminated at 780 N (thesis 5.5.1).
 RIG_FORCE_LIMIT = 450.0
+#: The tension at which the rig's node failed (thesis 5.5.1) [N].
+NODE_FAILURE_FORCE = 780.0
+#: The largest force limit the controller accepts: 10 % below the node failure [N].
+FORCE_LIMIT_MAX = 0.9 * NODE_FAILURE_FORCE
 
 
 @dataclass(frozen=True)
@@ -65,6 +76,33 @@ class ControllerConfig:
             value = getattr(self, name)
             if not np.isfinite(value) or value <= 0:
                 raise ValueError(f'{name} must be finite and > 0, got {value!r}')
+        problem = feedback_sign_problem(self.transforms)
+        if problem:
+            raise ValueError(problem)
+
+
+def feedback_sign_problem(transforms: Transforms) -> str:
+    """Why the loops are not negative feedback ('' if they are).
+
+    An error ``e`` moves the actuators by ``C e`` and the feedback by ``P C e``: the
+    position loops are negative feedback only if ``P C`` is positive definite (its
+    symmetric part, so ``e^T P C e > 0`` for every error), the force loops only if
+    ``Q D`` is. A sign-flipped C or D fails this.
+
+    Examples
+    --------
+    >>> feedback_sign_problem(rig_transforms())
+    ''
+    """
+    t = transforms
+    for name, m in (('P C', t.P @ t.C), ('Q D', t.Q @ t.D)):
+        if m.size and np.linalg.eigvalsh(0.5 * (m + m.T)).min() <= 1e-12:
+            return (
+                f'{name} is not positive definite (eigenvalues of its symmetric part: '
+                f'{np.round(np.linalg.eigvalsh(0.5 * (m + m.T)), 6).tolist()}): '
+                'that loop would be positive feedback'
+            )
+    return ''
 
 
 @dataclass(frozen=True)

@@ -229,7 +229,7 @@ def run_scenario(
         if delivered:
             commands += [
                 supervisor.on_sensors(SensorSample(now, d, p, status), now),
-                supervisor.on_forces(ForceSample(now, f, flags)),
+                supervisor.on_forces(ForceSample(now, f, flags), now),
             ]
         for command in commands:
             if command is not None:

@@ -14,7 +14,16 @@ All valves hold (a :class:`Command` with ``u = 0`` and a reason):
   wrong size or NaN entries;
 - when no sensor sample has arrived for ``stale_samples`` sample periods (stale feedback,
   which supersedes any other reason, so that it is always reported);
+- when a sample is older than ``stale_samples`` periods when its step would run: by its
+  stamp against the clock (:class:`~tensegrity_control.feedback_age.FeedbackAge`, which
+  needs no common clock with the sampling host) or against the newest stamp seen. A
+  backlog released after a stall is answered with holds, never with commands;
+- for the first sample after the stamps jumped backwards (a restarted plant, a looped
+  replay): the pairing is reset and control resumes with the next sample;
 - on shutdown.
+
+Only the newest sample is answered: a pair that completes for a sample older than one
+already answered gets no command at all.
 
 Statuses ``control`` and ``demand`` (levels and counters of ``/diagnostics``) go to a
 :class:`tensegrity_tools.status.StatusBoard`.
@@ -28,6 +37,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tensegrity_control.feedback_age import FeedbackAge
 from tensegrity_control.multi_axis import ControllerConfig, ControlOutput, control_step
 from tensegrity_control.sample_pairing import SamplePairer
 from tensegrity_control.transforms import Transforms
@@ -48,6 +58,9 @@ __all__ = [
 STALE_REASON = 'feedback older than'
 #: Sensor channel status of a good reading (tensegrity_msgs/MuscleSensors.STATUS_OK).
 CHANNEL_OK = 0
+#: The smallest force demand accepted [N]: a pre-load that keeps every cable taut (at
+#: zero the structure goes slack; the thesis's demands are 100-200 N).
+FORCE_DEMAND_MIN = 20.0
 
 Log = Callable[[int, str], None]
 
@@ -181,7 +194,7 @@ class Supervisor:
     >>> sup.on_demand([0.01, 0.0, 0.0], [200.0])
     ''
     >>> sup.on_sensors(SensorSample(0, [0.0] * 4, [2e5] * 4, [0] * 8), now=0)  # no force yet
-    >>> sup.on_forces(ForceSample(0, [200.0] * 4, [0] * 4)).u.tolist()
+    >>> sup.on_forces(ForceSample(0, [200.0] * 4, [0] * 4), now=0).u.tolist()
     [1, 1, -1, -1]
     """
 
@@ -198,6 +211,8 @@ class Supervisor:
         self.pairer: SamplePairer[SensorSample, ForceSample] = SamplePairer()
         self.last_feedback_time: int | None = None  # arrival of the last sensor sample [ns]
         self.last_sensor_stamp: int | None = None
+        self.last_answered: int | None = None  # stamp of the newest sample answered
+        self.feedback_age = FeedbackAge()
         self.hold_reason = 'no demand yet'
         self.steps = 0
         self.status.set('control', WARN, 'holding: no demand yet')
@@ -227,6 +242,12 @@ class Supervisor:
             return f'force has {force.size} entries, expected {t.num_forces} (or none)'
         if not (np.all(np.isfinite(position)) and np.all(np.isfinite(force))):
             return 'NaN or infinite entries'
+        limit = self.config.force_limit
+        if force.size and not np.all((force >= FORCE_DEMAND_MIN) & (force <= limit)):
+            return (
+                f'force demand {force.tolist()} N outside [{FORCE_DEMAND_MIN:g}, {limit:g}] N '
+                '(the pre-load that keeps the cables taut, the force limit)'
+            )
         return ''
 
     def on_demand(self, position: ArrayLike, force: ArrayLike) -> str:
@@ -255,11 +276,15 @@ class Supervisor:
         """A sensor sample arrived at ``now`` [ns]: a step if its force is here already, a
         hold for an older sample whose force never came, or nothing.
         """
+        newest = self.pairer.newest_sensor_stamp
+        if newest is not None and sample.stamp < newest - self.settings.stale_ns:
+            return self._restart(sample, now)
         self.last_feedback_time = now
         self.last_sensor_stamp = sample.stamp
+        self.feedback_age.observe(sample.stamp, now, self.settings.stale_ns)
         pair = self.pairer.add_sensor(sample.stamp, sample)
         if pair:
-            return self._step(*pair)
+            return self._step(*pair, now)
         late = self.pairer.missing_force(self.settings.stale_ns)
         if late is None:
             return None
@@ -267,10 +292,22 @@ class Supervisor:
         self.status.count('control', 'missing_forces')
         return self._hold(late, f'no force for the sample stamped {late * 1e-9:.3f} s')
 
-    def on_forces(self, forces: ForceSample) -> Command | None:
-        """The forces of a sample arrived: a step if its sensor sample is here."""
+    def on_forces(self, forces: ForceSample, now: int) -> Command | None:
+        """The forces of a sample arrived at ``now`` [ns]: a step if its sensor sample is here."""
         pair = self.pairer.add_force(forces.stamp, forces)
-        return self._step(*pair) if pair else None
+        return self._step(*pair, now) if pair else None
+
+    def _restart(self, sample: SensorSample, now: int) -> Command:
+        """The stamps jumped backwards: forget the old stream, hold this first sample."""
+        self.pairer.clear()
+        self.pairer.newest_sensor_stamp = sample.stamp
+        self.feedback_age.reset()
+        self.feedback_age.observe(sample.stamp, now, self.settings.stale_ns)
+        self.last_answered = None
+        self.last_feedback_time = now
+        self.last_sensor_stamp = sample.stamp
+        self.status.count('control', 'stamp_restarts')
+        return self._hold(sample.stamp, 'sample stamps jumped backwards: restarting')
 
     def on_tick(self, now: int) -> Command | None:
         """The clock reads ``now`` [ns]: a hold if the sensor stream has gone stale.
@@ -314,7 +351,26 @@ class Supervisor:
             return 'NaN in the sensor sample'
         return ''
 
-    def _step(self, sensors: SensorSample, forces: ForceSample) -> Command:
+    def feedback_problem(self, stamp: int, now: int) -> str:
+        """Why the sample stamped ``stamp`` is too old to act on at ``now`` ('' if not)."""
+        limit = self.settings.stale_ns
+        age = self.feedback_age.age(stamp, now)
+        if age > limit:
+            return f'feedback {age * 1e-6:.0f} ms old (limit {limit * 1e-6:.0f} ms)'
+        newest = self.pairer.newest_sensor_stamp
+        if newest is not None and newest - stamp > limit:
+            return f'feedback {(newest - stamp) * 1e-6:.0f} ms behind the newest sample'
+        return ''
+
+    def _step(self, sensors: SensorSample, forces: ForceSample, now: int) -> Command | None:
+        if self.last_answered is not None and sensors.stamp <= self.last_answered:
+            self.status.count('control', 'unanswered_old_samples')
+            return None
+        self.last_answered = sensors.stamp
+        old = self.feedback_problem(sensors.stamp, now)
+        if old:
+            self.status.count('control', 'old_feedback')
+            return self._hold(sensors.stamp, old)
         fault = self.input_fault(sensors, forces)
         if fault:
             self.status.count('control', 'input_faults')

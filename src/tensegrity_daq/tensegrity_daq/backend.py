@@ -37,10 +37,13 @@ class DaqBackend(abc.ABC):
         """Configure and start hardware-timed sampling at ``sample_rate`` [Hz]."""
 
     @abc.abstractmethod
-    def read(self, timeout: float) -> tuple[np.ndarray, int]:
-        """Block until the next sample; return (2a voltages [V], samples still queued).
+    def read(self, timeout: float) -> tuple[np.ndarray, int, int | None]:
+        """Block until the next sample; return (2a voltages [V], samples skipped, index).
 
-        A queued count above 0 means the caller fell behind (an overrun).
+        When the caller fell behind, the newest queued sample is returned and the older
+        ones are skipped (their count is the overrun). ``index`` is the sample's number
+        since the task started (0, 1, ...; None if the board has no sample clock), so that
+        the caller stamps it with its own time, not with the time it was read.
 
         Raises
         ------

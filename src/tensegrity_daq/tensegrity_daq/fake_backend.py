@@ -48,6 +48,8 @@ class FakeBackend(DaqBackend):
         ]
         self.stall = False
         self.fail = False
+        self.crash = ''
+        self.index = -1
         self.period = 0.01
         self._next = None
         self.outputs = (np.zeros(num_muscles, bool), np.zeros(num_muscles, bool))
@@ -56,6 +58,7 @@ class FakeBackend(DaqBackend):
     def start(self, sample_rate: float) -> None:
         """Start the sample clock at ``sample_rate`` [Hz], outputs off."""
         self.period = 1.0 / sample_rate
+        self.index = -1
         self._next = time.monotonic() + self.period
         self.write(np.zeros(self.num_muscles, bool), np.zeros(self.num_muscles, bool))
 
@@ -74,12 +77,20 @@ class FakeBackend(DaqBackend):
             self.voltages = np.asarray(state['voltages'], dtype=float)
         self.stall = bool(state.get('stall', False))
         self.fail = bool(state.get('fail', False))
+        self.crash = str(state.get('crash', ''))
 
-    def read(self, timeout: float) -> tuple[np.ndarray, int]:
-        """The next sample on the software clock (see :meth:`DaqBackend.read`)."""
+    def read(self, timeout: float) -> tuple[np.ndarray, int, int | None]:
+        """The next sample on the software clock (see :meth:`DaqBackend.read`).
+
+        State-file keys that inject faults: ``fail`` (a BackendError), ``stall`` (no
+        sample), ``crash`` (a RuntimeError: a fault the node does not expect) and
+        ``voltages`` of the wrong length (a malformed sample).
+        """
         self._poll_state()
         if self.fail:
             raise BackendError('fake board failure (state file)')
+        if self.crash:
+            raise RuntimeError(f'fake board crash (state file): {self.crash}')
         now = time.monotonic()
         if self.stall:
             time.sleep(timeout)
@@ -90,7 +101,8 @@ class FakeBackend(DaqBackend):
             self._next += behind * self.period
         time.sleep(max(0.0, self._next - now))
         self._next += self.period
-        return self.voltages.copy(), behind
+        self.index += behind + 1
+        return self.voltages.copy(), behind, self.index
 
     def write(self, supply: np.ndarray, discharge: np.ndarray) -> None:
         """Set the outputs; refuses both valves of a muscle open."""

@@ -15,6 +15,7 @@ but in the Jazzy wheels here it neither fires timers nor returns on a signal.)
 
 from __future__ import annotations
 
+import _thread
 import gc
 import signal
 import traceback
@@ -33,6 +34,22 @@ _WAKE_PERIOD_S = 0.05
 
 def _interrupt(signum, frame):  # noqa: ARG001 (signal handler signature)
     raise KeyboardInterrupt
+
+
+#: Exit code asked for by :func:`request_exit` (0: none).
+_requested_exit = 0
+
+
+def request_exit(code: int) -> None:
+    """End the running node from any thread with exit ``code`` (its cleanup runs first).
+
+    For faults found outside the executor (a node's own thread): the main thread gets a
+    KeyboardInterrupt at its next wake-up (within 50 ms), ``destroy_node`` runs, and
+    :func:`run_node` returns ``code``.
+    """
+    global _requested_exit
+    _requested_exit = max(_requested_exit, int(code))
+    _thread.interrupt_main(signal.SIGINT)
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
@@ -56,6 +73,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        code = max(code, _requested_exit)
         for s in previous:
             signal.signal(s, signal.SIG_IGN)  # a second Ctrl-C must not cut the cleanup
         if node is not None:

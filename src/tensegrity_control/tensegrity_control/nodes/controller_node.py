@@ -20,8 +20,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
 
-from tensegrity_control.multi_axis import RIG_FORCE_LIMIT
+from tensegrity_control.multi_axis import FORCE_LIMIT_MAX, RIG_FORCE_LIMIT
 from tensegrity_control.supervisor import (
+    FORCE_DEMAND_MIN,
     Command,
     ForceSample,
     SensorSample,
@@ -40,37 +41,52 @@ from tensegrity_tools.status import ERROR, WARN
 
 _RIG = rig_transforms()
 
+# Ranges are the rig's limits (README "Safety"): a value outside is refused with the reason.
 PARAMETERS = {
     'position_tolerance': ParameterSpec(
-        4.0e-4, 'dead band B of the position loops, actuator space', 'm', (0.0, 0.1)
+        4.0e-4,
+        'dead band B of the position loops, actuator space (> 0, at most the stroke)',
+        'm',
+        (1e-5, RIG_MAX_DISPLACEMENT),
     ),
     'force_tolerance': ParameterSpec(
-        3.0, 'dead band Bf of the force loops, actuator space', 'N', (0.0, 1000.0)
+        3.0, 'dead band Bf of the force loops, actuator space (> 0)', 'N', (0.1, 100.0)
     ),
     'num_actuators': ParameterSpec(4, 'number of muscles a', '', (2, 64)),
     'num_dofs': ParameterSpec(3, 'number of position DOFs d (1 <= d < a)', '', (1, 63)),
     'P': ParameterSpec(
         _RIG.P.ravel().tolist(), 'P (d x a), row-major: actuator -> workspace position'
     ),
-    'C': ParameterSpec([], 'C (a x d), row-major; empty = P^T'),
+    'C': ParameterSpec([], 'C (a x d), row-major; empty = P^T; P C must be positive definite'),
     'Q': ParameterSpec(
         _RIG.Q.ravel().tolist(), 'Q ((a-d) x a), row-major: actuator -> virtual force'
     ),
-    'D': ParameterSpec([], 'D (a x (a-d)), row-major; empty = a Q^T'),
+    'D': ParameterSpec(
+        [], 'D (a x (a-d)), row-major; empty = a Q^T; Q D must be positive definite'
+    ),
     'max_displacement': ParameterSpec(
-        RIG_MAX_DISPLACEMENT, 'largest muscle displacement a demand may need', 'm', (1e-4, 1.0)
+        RIG_MAX_DISPLACEMENT,
+        'largest muscle displacement a demand may need (at most the stroke, 36.25 mm)',
+        'm',
+        (1e-4, RIG_MAX_DISPLACEMENT),
     ),
     'force_limit': ParameterSpec(
-        RIG_FORCE_LIMIT, 'above this tension a supply valve never opens', 'N', (1.0, 1e4)
+        RIG_FORCE_LIMIT,
+        'above this tension a supply valve never opens (at most 700 N: the node failed at 780 N)',
+        'N',
+        (1.0, FORCE_LIMIT_MAX),
     ),
     'pressure_limit': ParameterSpec(
         RIG_PRESSURE_LIMIT,
-        'above this gauge pressure a supply valve never opens',
+        'above this gauge pressure a supply valve never opens (at most the muscle rating)',
         'Pa',
-        (1e3, 1e7),
+        (1e3, RIG_PRESSURE_LIMIT),
     ),
     'default_force_demand': ParameterSpec(
-        200.0, 'force demand used when a Demand has no force entries', 'N', (0.0, 1e4)
+        200.0,
+        'force demand used when a Demand has no force entries',
+        'N',
+        (FORCE_DEMAND_MIN, FORCE_LIMIT_MAX),
     ),
     'sample_period': ParameterSpec(0.01, 'sensor sample period', 's', (1e-4, 1.0)),
     'stale_samples': ParameterSpec(
@@ -116,6 +132,10 @@ class ControllerNode(Node):
 
     def validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
         """On-set: accept a change only if the whole new set is consistent."""
+        if any(p.name == 'use_sim_time' for p in params):
+            reason = 'use_sim_time is set at start-up only (a switch would stop the watchdog)'
+            self.get_logger().error(f'parameter change rejected: {reason}')
+            return SetParametersResult(successful=False, reason=reason)
         try:
             settings_from_parameters(self._merged(params))
         except (ValueError, TypeError) as exc:
@@ -125,8 +145,14 @@ class ControllerNode(Node):
 
     def apply_parameters(self, params: list[Parameter]) -> None:
         """Post-set: apply an accepted change."""
+        old_period = self.values['sample_period']
         self.values = self._merged(params)
-        self.supervisor.configure(settings_from_parameters(self.values))
+        settings = settings_from_parameters(self.values)
+        self.supervisor.configure(settings)
+        if settings.sample_period != old_period:  # the watchdog follows the sample period
+            self.watchdog.cancel()
+            self.destroy_timer(self.watchdog)
+            self.watchdog = self.create_timer(settings.sample_period, self.watchdog_callback)
         self.get_logger().info('parameters updated: ' + ', '.join(p.name for p in params))
 
     # --- callbacks ----------------------------------------------------------------------
@@ -138,7 +164,8 @@ class ControllerNode(Node):
         self.publish(self.supervisor.on_sensors(sample, self.get_clock().now().nanoseconds))
 
     def forces_callback(self, msg: MuscleForces) -> None:
-        self.publish(self.supervisor.on_forces(ForceSample(_stamp_ns(msg), msg.force, msg.flag)))
+        forces = ForceSample(_stamp_ns(msg), msg.force, msg.flag)
+        self.publish(self.supervisor.on_forces(forces, self.get_clock().now().nanoseconds))
 
     def watchdog_callback(self) -> None:
         self.publish(self.supervisor.on_tick(self.get_clock().now().nanoseconds))

@@ -3,29 +3,42 @@
 An acquisition thread blocks on the backend's hardware-timed sample (default 100 Hz),
 converts the 8 voltages with the calibration, publishes ``muscle/sensors`` stamped with the
 sample time, and writes the valves with the last ``valve/command`` after every interlock
-(:mod:`tensegrity_daq.valve_safety`): command watchdog, over-pressure, sensor faults,
-never both valves of a muscle, two commanding publishers, manual mode, shutdown.
-Faults and counters go to ``/diagnostics``. In ``manual_mode`` the valves move only
-through the ``set_valves`` service (the rig's momentary switches, thesis 5.4).
+(:mod:`tensegrity_daq.valve_safety`): command watchdog, over-pressure, sensor faults and
+implausible sensors, never both valves of a muscle, two commanding publishers, manual
+mode, shutdown. What was written is published on ``valve/state`` every sample.
+
+Commands answer samples: a command whose stamp is not one of the last ``command_window``
+sample stamps opens nothing (it is dropped and counted), so replayed, backlogged and
+duplicated commands are harmless (:mod:`tensegrity_tools.command_window`).
+
+Any exception in the acquisition thread closes every valve, reports the reason on
+``/diagnostics`` and in the log, and ends the node with exit code 3. In ``manual_mode``
+the valves move only through the ``set_valves`` service (the rig's momentary switches,
+thesis 5.4), in pulses of at most ``max_manual_pulse``.
 """
 
 from __future__ import annotations
 
 import threading
 import time
+import traceback
 from pathlib import Path
 
 import numpy as np
 import yaml
 from rclpy.node import Node
+from rclpy.time import Time
 
 from tensegrity_daq.backend import BackendError
 from tensegrity_daq.backends import open_backend
+from tensegrity_daq.plausibility import SupplyPlausibility, displacement_status
 from tensegrity_daq.valve_safety import ValveState, valve_outputs
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
+from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_msgs.srv import SetValves
-from tensegrity_tools.fields import float64_field, uint8_field
-from tensegrity_tools.node_main import run_node
+from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
+from tensegrity_tools.fields import float64_field, int8_field, uint8_field
+from tensegrity_tools.node_main import request_exit, run_node
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
@@ -34,7 +47,12 @@ from tensegrity_tools.valve_command import parse_valve_command, valve_command_pr
 
 #: How often the executor checks for a second publisher on valve/command [s].
 PUBLISHER_CHECK_PERIOD = 0.1
-
+#: The muscle's rated pressure, gauge [Pa] (DMSP-20, thesis Table 5.1): no limit above it.
+MUSCLE_RATED_PRESSURE = 6.0e5
+#: Exit code of a node whose acquisition failed (0 signal, 1 callback, 2 configuration).
+EXIT_ACQUISITION_FAULT = 3
+#: Status of a pressure channel found implausible (tensegrity_msgs/MuscleSensors).
+STATUS_INVALID = 3
 
 PARAMETERS = {
     'backend': ParameterSpec(
@@ -42,17 +60,57 @@ PARAMETERS = {
     ),
     'board_file': ParameterSpec('', 'device, AI channels, DO lines (YAML)', read_only=True),
     'calibration_file': ParameterSpec('', 'calibration YAML (required)', read_only=True),
-    'sample_rate': ParameterSpec(100.0, 'sample rate', 'Hz', read_only=True),
+    'sample_rate': ParameterSpec(100.0, 'sample rate', 'Hz', (1.0, 5000.0), read_only=True),
     'watchdog_timeout': ParameterSpec(
-        0.05, 'no command for this long -> all valves closed', 's', read_only=True
+        0.05, 'no command for this long -> all valves closed', 's', (0.001, 1.0), read_only=True
     ),
     'pressure_limit': ParameterSpec(
-        6.0e5, 'gauge pressure above which supply closes', 'Pa', read_only=True
+        5.5e5,
+        'gauge pressure above which the supply valve closes (below the 6 bar gauge supply, '
+        'never above the muscle rating of 6 bar)',
+        'Pa',
+        (1.0e4, MUSCLE_RATED_PRESSURE),
+        read_only=True,
+    ),
+    'command_window': ParameterSpec(
+        DEFAULT_WINDOW,
+        'a command is applied only if it answers one of this many newest samples',
+        '',
+        (1, 100),
+        read_only=True,
+    ),
+    'max_manual_pulse': ParameterSpec(
+        2.0,
+        'longest manual valve pulse (set_valves; duration 0 = this)',
+        's',
+        (0.01, 2.0),
+        read_only=True,
+    ),
+    'displacement_limits': ParameterSpec(
+        [-0.045, 0.045],
+        'plausible displacement: low, high (the stroke is +-36.25 mm); outside -> channel fault',
+        'm',
+        read_only=True,
+    ),
+    'plausibility_samples': ParameterSpec(
+        50,
+        'supply open this many samples with the pressure rising less than 5 kPa (below the '
+        'supply) flags the pressure channel (0: off)',
+        '',
+        (0, 100000),
+        read_only=True,
+    ),
+    'supply_pressure': ParameterSpec(
+        6.0e5, 'supply pressure, gauge (7 bar abs)', 'Pa', (1.0e4, 1.0e6), read_only=True
     ),
     'manual_mode': ParameterSpec(False, 'valves only through set_valves', read_only=True),
     'fake_state_file': ParameterSpec('', 'fake backend: voltages JSON', read_only=True),
     'fake_output_log': ParameterSpec('', 'fake backend: output log', read_only=True),
 }
+
+
+def _stamp_ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 class DaqNode(Node):
@@ -61,49 +119,51 @@ class DaqNode(Node):
     def __init__(self):
         super().__init__('daq')
         v = declare_parameters(self, PARAMETERS)
-        self.backend_name, board_file, calibration_file = (
-            v['backend'],
-            v['board_file'],
-            v['calibration_file'],
-        )
-        self.rate, self.watchdog, self.pressure_limit = (
-            v['sample_rate'],
-            v['watchdog_timeout'],
-            v['pressure_limit'],
-        )
-        self.manual, fake_state, fake_log = (
-            v['manual_mode'],
-            v['fake_state_file'],
-            v['fake_output_log'],
-        )
-        if not (self.rate > 0 and self.watchdog > 0 and self.pressure_limit > 0):
-            raise ValueError('sample_rate, watchdog_timeout and pressure_limit must be > 0')
-        self.calibration = Calibration.load(calibration_file)  # ValueError: refuse to start
+        self.backend_name = v['backend']
+        self.rate, self.watchdog = v['sample_rate'], v['watchdog_timeout']
+        self.pressure_limit, self.manual = v['pressure_limit'], v['manual_mode']
+        self.max_pulse = v['max_manual_pulse']
+        self.displacement_limits = tuple(v['displacement_limits'])
+        if len(self.displacement_limits) != 2 or not (
+            self.displacement_limits[0] < 0 < self.displacement_limits[1]
+        ):
+            raise ValueError('displacement_limits must be [low < 0, high > 0] [m]')
+        self.calibration = Calibration.load(v['calibration_file'])  # ValueError: refuse
         self.a = self.calibration.num_muscles
-        board = yaml.safe_load(Path(board_file).read_text()) if board_file else {}
-        board = dict(board or {}, fake_state_file=fake_state, fake_output_log=fake_log)
+        self.plausibility = SupplyPlausibility(
+            self.a, v['plausibility_samples'], supply_pressure=v['supply_pressure']
+        )
+        board = yaml.safe_load(Path(v['board_file']).read_text()) if v['board_file'] else {}
+        board = dict(
+            board or {}, fake_state_file=v['fake_state_file'], fake_output_log=v['fake_output_log']
+        )
         try:
             self.backend = open_backend(self.backend_name, self.a, board)
         except BackendError as exc:
             raise ValueError(str(exc)) from exc
 
         self.lock = threading.Lock()
+        self.window = CommandWindow(v['command_window'])
         self.command: np.ndarray | None = None
         self.command_time = 0.0
+        self.command_stamp = Time().to_msg()
         self.manual_command = np.zeros(self.a, dtype=int)
         self.manual_until = 0.0
         self.conflict = ''
         self.stopping = threading.Event()
         self.state = ValveState.closed(self.a, 'start')
+        self.exit_code = 0
 
         self.diagnostics = DiagnosticsReporter(self)
         self.publisher = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
+        self.state_pub = loop_publisher(self, ValveStateMsg, 'valve/state', 100)
         loop_subscription(self, ValveCommand, 'valve/command', self.command_callback, 10)
         self.create_service(SetValves, 'set_valves', self.set_valves_callback)
         self.create_timer(PUBLISHER_CHECK_PERIOD, self.publishers_callback)
         try:
             self.backend.start(self.rate)
         except BackendError as exc:
+            self._close_backend()
             raise ValueError(f'cannot start the {self.backend_name} board: {exc}') from exc
         self.thread = threading.Thread(target=self.acquire, name='acquisition', daemon=True)
         self.thread.start()
@@ -123,8 +183,20 @@ class DaqNode(Node):
             )
             u = None
         with self.lock:
-            self.command = u
-            self.command_time = time.monotonic()
+            if u is not None and not self.window.accepts(_stamp_ns(msg.header.stamp), u):
+                dropped = self.window.dropped
+            else:
+                dropped = 0
+                self.command = u
+                self.command_time = time.monotonic()
+                self.command_stamp = msg.header.stamp
+        if dropped:
+            self.diagnostics.count('valves', 'dropped_commands')
+            self.get_logger().warn(
+                f'command stamped {_stamp_ns(msg.header.stamp) * 1e-9:.3f} s answers none of the '
+                f'last samples: dropped [{dropped}]',
+                throttle_duration_sec=1.0,
+            )
 
     def publishers_callback(self) -> None:
         """Two publishers on valve/command (two controllers): all closed, name both."""
@@ -145,7 +217,6 @@ class DaqNode(Node):
 
     def set_valves_callback(self, request: SetValves.Request, response: SetValves.Response):
         problem = valve_command_problem(request.command, self.a)
-        u = np.asarray(request.command, dtype=int)
         if not self.manual:
             response.success, response.message = (
                 False,
@@ -156,61 +227,94 @@ class DaqNode(Node):
         elif not (np.isfinite(request.duration) and request.duration >= 0):
             response.success, response.message = False, 'duration must be >= 0 [s]'
         else:
+            duration = min(request.duration or self.max_pulse, self.max_pulse)
             with self.lock:
-                self.manual_command = u
-                self.manual_until = (
-                    (time.monotonic() + request.duration) if request.duration > 0 else float('inf')
-                )
-            response.success, response.message = True, 'ok'
+                self.manual_command = np.asarray(request.command, dtype=int)
+                self.manual_until = time.monotonic() + duration
+            capped = duration < request.duration or request.duration == 0
+            response.success = True
+            response.message = f'ok, capped at {duration:g} s' if capped else 'ok'
         return response
 
     # --- acquisition thread ---------------------------------------------------------------
     def acquire(self) -> None:
+        """The acquisition loop; any exception closes the valves and ends the node."""
+        try:
+            self._acquire_loop()
+        except Exception as exc:  # noqa: BLE001 (every fault must close the valves)
+            self._fatal(exc)
+
+    def _acquire_loop(self) -> None:
         timeout = max(10.0 / self.rate, 0.1)
+        period_ns = int(round(1e9 / self.rate))
+        start_ns = None
         while not self.stopping.is_set():
             try:
-                voltages, queued = self.backend.read(timeout)
+                voltages, queued, index = self.backend.read(timeout)
             except BackendError as exc:
                 self._fault(f'board: {exc}')
+                start_ns = None  # a restarted task counts from 0 again
                 continue
-            stamp = self.get_clock().now().to_msg()
+            now_ns = self.get_clock().now().nanoseconds
+            if index is None:
+                stamp_ns = now_ns
+            else:  # the sample's own time: the task start plus its index
+                if start_ns is None:
+                    start_ns = now_ns - index * period_ns
+                stamp_ns = start_ns + index * period_ns
             if queued > 0:
                 n = self.diagnostics.count('acquisition', 'overruns', queued)
                 self.diagnostics.set('acquisition', WARN, f'{n} samples overrun (fell behind)')
-            pressure, displacement, status = self.calibration.convert(voltages)
-            msg = MuscleSensors(
-                pressure=float64_field(pressure),
-                displacement=float64_field(displacement),
-                voltage=float64_field(voltages),
-                channel_status=uint8_field(status),
-            )
-            msg.header.stamp = stamp
-            self.publisher.publish(msg)
-            channel_ok = (status[: self.a] == 0) & (status[self.a :] == 0)
-            if not channel_ok.all():
-                bad = np.flatnonzero(status).tolist()
-                self.diagnostics.count('sensors', 'faulty_samples')
-                self.diagnostics.set(
-                    'sensors',
-                    ERROR,
-                    f'channel(s) {bad} out of range: '
-                    f'{[round(float(voltages[i]), 3) for i in bad]} V',
-                )
-            elif self.diagnostics.level('sensors') != OK:
-                self.diagnostics.set('sensors', OK, 'ok')
-            self._apply(pressure, channel_ok)
+            self._sample(voltages, stamp_ns)
 
-    def _apply(self, pressure: np.ndarray, channel_ok: np.ndarray) -> None:
+    def _sample(self, voltages: np.ndarray, stamp_ns: int) -> None:
+        pressure, displacement, status = self.calibration.convert(voltages)
+        a = self.a
+        status = status.copy()
+        wire = displacement_status(displacement, self.displacement_limits)
+        status[a:] = np.where(status[a:] == 0, wire, status[a:])
+        status[:a][self.plausibility.flagged] = STATUS_INVALID
+        stamp = Time(nanoseconds=stamp_ns).to_msg()
+        msg = MuscleSensors(
+            pressure=float64_field(pressure),
+            displacement=float64_field(displacement),
+            voltage=float64_field(voltages),
+            channel_status=uint8_field(status),
+        )
+        msg.header.stamp = stamp
+        self.publisher.publish(msg)
+        with self.lock:
+            self.window.sampled(stamp_ns)
+        channel_ok = (status[:a] == 0) & (status[a:] == 0)
+        self._report_sensors(status, voltages, channel_ok)
+        self._apply(pressure, channel_ok, stamp)
+
+    def _report_sensors(self, status: np.ndarray, voltages: np.ndarray, ok: np.ndarray) -> None:
+        if not ok.all():
+            bad = np.flatnonzero(status).tolist()
+            self.diagnostics.count('sensors', 'faulty_samples')
+            implausible = np.flatnonzero(self.plausibility.flagged).tolist()
+            extra = f'; pressure of muscle(s) {implausible} not rising' if implausible else ''
+            self.diagnostics.set(
+                'sensors',
+                ERROR,
+                f'channel(s) {bad} out of range: '
+                f'{[round(float(voltages[i]), 3) for i in bad]} V{extra}',
+            )
+        elif self.diagnostics.level('sensors') != OK:
+            self.diagnostics.set('sensors', OK, 'ok')
+
+    def _apply(self, pressure: np.ndarray, channel_ok: np.ndarray, stamp) -> None:
         now = time.monotonic()
         with self.lock:
             if self.manual:
-                command = (
-                    self.manual_command if now <= self.manual_until else np.zeros(self.a, int)
-                )
+                manual_on = now <= self.manual_until
+                command = self.manual_command if manual_on else np.zeros(self.a, int)
                 age = 0.0
             else:
                 command, age = self.command, now - self.command_time
             hold = 'shutdown' if self.stopping.is_set() else ('conflict' if self.conflict else '')
+            command_stamp, dropped = self.command_stamp, self.window.dropped
         state = valve_outputs(
             command, age, self.watchdog, pressure, self.pressure_limit, channel_ok, hold
         )
@@ -219,17 +323,30 @@ class DaqNode(Node):
         except BackendError as exc:
             self._fault(f'valve write: {exc}')
             return
+        self.plausibility.update(state.supply, pressure)
+        self._publish_state(state, command, command_stamp, dropped, stamp)
         if state.reasons != self.state.reasons:
-            if 'watchdog' in state.reasons and command is not None:
-                self.diagnostics.count('valves', 'watchdog_trips')
-            text = ', '.join(state.reasons) if state.reasons else 'ok'
-            level = (
-                OK
-                if not state.reasons
-                else (WARN if state.reasons == ('watchdog',) and command is None else ERROR)
-            )
-            self.diagnostics.set('valves', level, f'valves: {text}')
+            self._report_valves(state, command)
         self.state = state
+
+    def _publish_state(self, state: ValveState, command, command_stamp, dropped, stamp) -> None:
+        msg = ValveStateMsg(
+            applied=int8_field(state.supply.astype(np.int8) - state.discharge.astype(np.int8)),
+            requested=int8_field(np.zeros(self.a) if command is None else command),
+            command_stamp=command_stamp,
+            overrides=list(state.reasons),
+            dropped_commands=int(dropped),
+        )
+        msg.header.stamp = stamp
+        self.state_pub.publish(msg)
+
+    def _report_valves(self, state: ValveState, command) -> None:
+        if 'watchdog' in state.reasons and command is not None:
+            self.diagnostics.count('valves', 'watchdog_trips')
+        text = ', '.join(state.reasons) if state.reasons else 'ok'
+        idle = state.reasons == ('watchdog',) and command is None
+        level = OK if not state.reasons else (WARN if idle else ERROR)
+        self.diagnostics.set('valves', level, f'valves: {text}')
 
     def _fault(self, text: str) -> None:
         n = self.diagnostics.count('acquisition', 'faults')
@@ -240,15 +357,31 @@ class DaqNode(Node):
         except BackendError:
             pass
 
+    def _fatal(self, exc: Exception) -> None:
+        """An unexpected fault in acquisition: valves closed, reported, the node ends."""
+        text = f'acquisition stopped by {type(exc).__name__}: {exc}'
+        try:
+            self.backend.write(np.zeros(self.a, bool), np.zeros(self.a, bool))
+        except Exception as again:  # noqa: BLE001 (report both)
+            text += f'; closing the valves failed too: {again}'
+        self.state = ValveState.closed(self.a, 'fault')
+        self.diagnostics.set('acquisition', ERROR, text)
+        self.get_logger().fatal(f'{text}: all valves closed, stopping\n{traceback.format_exc()}')
+        self.exit_code = EXIT_ACQUISITION_FAULT
+        request_exit(self.exit_code)
+
+    def _close_backend(self) -> None:
+        try:
+            self.backend.close()
+        except BackendError as exc:
+            self.get_logger().error(f'closing the board: {exc}')
+
     def destroy_node(self) -> None:
         """Stop sampling and close every valve before going away."""
         self.stopping.set()
         if getattr(self, 'thread', None) is not None and self.thread.is_alive():
             self.thread.join(timeout=1.0)
-        try:
-            self.backend.close()
-        except BackendError as exc:
-            self.get_logger().error(f'closing the board: {exc}')
+        self._close_backend()
         super().destroy_node()
 
 

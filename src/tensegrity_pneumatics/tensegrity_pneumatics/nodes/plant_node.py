@@ -32,11 +32,13 @@ from visualization_msgs.msg import Marker, MarkerArray
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
+from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.plant import Plant, PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
-from tensegrity_tools.fields import float64_field, uint8_field
+from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
+from tensegrity_tools.fields import float64_field, int8_field, uint8_field
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
@@ -68,6 +70,13 @@ PARAMETERS = {
     'noise_voltage': ParameterSpec(0.0, 'sensor noise, standard deviation', 'V', read_only=True),
     'seed': ParameterSpec(0, 'noise seed', read_only=True),
     'dt': ParameterSpec(1e-4, 'integration step', 's', read_only=True),
+    'command_window': ParameterSpec(
+        DEFAULT_WINDOW,
+        'a command is applied only if it answers one of this many newest samples',
+        '',
+        (1, 100),
+        read_only=True,
+    ),
     'start_subscribers': ParameterSpec(
         0, 'lockstep: first sample once muscle/sensors has this many subscribers', read_only=True
     ),
@@ -110,11 +119,15 @@ class PlantNode(Node):
         self.command = np.zeros(self.plant.num_muscles, dtype=int)
         self.command_time = -np.inf
         self.answered: int | None = None
+        self.window = CommandWindow(v['command_window'])
+        self.command_stamp = Time().to_msg()
+        self.last_stamp = Time().to_msg()
         self.pending: MuscleSensors | None = None
         self.sim_ns = 0
 
         self.diagnostics = DiagnosticsReporter(self)
         self.sensor_pub = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
+        self.state_pub = loop_publisher(self, ValveStateMsg, 'valve/state', 100)
         self.marker_pub = self.create_publisher(MarkerArray, 'plant/markers', 1)
         loop_subscription(self, ValveCommand, 'valve/command', self.command_callback, 100)
         if self.mode == 'lockstep':
@@ -139,10 +152,19 @@ class PlantNode(Node):
                 f'invalid valve command {list(msg.command)}: rejected', throttle_duration_sec=1.0
             )
             return
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         with self.lock:
+            if not self.window.accepts(stamp, u):  # answers none of the last samples
+                self.diagnostics.count('plant', 'dropped_commands')
+                self.get_logger().warn(
+                    f'command stamped {stamp * 1e-9:.3f} s answers none of the last samples: '
+                    'dropped',
+                    throttle_duration_sec=1.0,
+                )
+                return
             self.command = u
             self.command_time = time.monotonic()
-            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            self.command_stamp = msg.header.stamp
             self.answered = stamp
         if self.mode == 'lockstep' and self.pending is not None and stamp == self.pending_stamp:
             self.lockstep_callback()  # the answer: advance now, not at the next tick
@@ -165,8 +187,31 @@ class PlantNode(Node):
         with self.lock:
             fresh = time.monotonic() - self.command_time <= self.watchdog
             u = self.command.copy() if fresh else np.zeros_like(self.command)
+            requested, command_stamp = self.command.copy(), self.command_stamp
         self.plant.advance(u, self.period)
-        self.sensor_pub.publish(self._sample(self.get_clock().now().to_msg()))
+        overrides = [] if fresh or not requested.any() else ['watchdog']
+        self._publish_state(u, requested, command_stamp, overrides)
+        self._publish_sample(self.get_clock().now().to_msg())
+
+    def _publish_sample(self, stamp) -> MuscleSensors:
+        msg = self._sample(stamp)
+        with self.lock:
+            self.window.sampled(stamp.sec * 1_000_000_000 + stamp.nanosec)
+        self.sensor_pub.publish(msg)
+        self.last_stamp = stamp
+        return msg
+
+    def _publish_state(self, u, requested, command_stamp, overrides) -> None:
+        """valve/state: what was applied over the sample period that just ended."""
+        msg = ValveStateMsg(
+            applied=int8_field(u),
+            requested=int8_field(requested),
+            command_stamp=command_stamp,
+            overrides=overrides,
+            dropped_commands=self.window.dropped,
+        )
+        msg.header.stamp = self.last_stamp
+        self.state_pub.publish(msg)
 
     def lockstep_callback(self) -> None:
         if not self.started:
@@ -176,20 +221,21 @@ class PlantNode(Node):
             self.get_logger().info(f'{self.start_subscribers} subscriber(s): starting')
         if self.pending is None:
             self._publish_clock()
-            self.pending = self._sample(Time(nanoseconds=self.sim_ns).to_msg())
             self.pending_stamp = self.sim_ns
             self.pending_wall = time.monotonic()
-            self.sensor_pub.publish(self.pending)
+            self.pending = self._publish_sample(Time(nanoseconds=self.sim_ns).to_msg())
             return
         with self.lock:
             answered = self.answered == self.pending_stamp
             u = self.command.copy()
+            command_stamp = self.command_stamp
         if not answered:
             if time.monotonic() - self.pending_wall > LOCKSTEP_REPUBLISH_S:
                 self.sensor_pub.publish(self.pending)  # someone joined late
                 self.pending_wall = time.monotonic()
             return
         self.plant.advance(u, self.period)
+        self._publish_state(u, u, command_stamp, [])
         self.sim_ns += int(round(self.period * 1e9))
         self.pending = None
         self.lockstep_callback()
