@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import json
 import signal
+import subprocess
 import time
 
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
-from tensegrity_msgs.msg import Demand, MuscleSensors, ValveCommand
+from tensegrity_msgs.msg import Demand, MuscleSensors, ValveCommand, ValveState
 from tensegrity_msgs.srv import SetValves
 
 NS = '/daq_test'
@@ -272,3 +273,105 @@ def test_refuses_missing_or_malformed_calibration(graph, tmp_path):
     )
     assert proc.popen.wait(timeout=20) == 2
     assert 'pressure_gain' in proc.log()
+
+
+@pytest.mark.parametrize(
+    'fault, reason',
+    [({'crash': 'injected'}, 'RuntimeError'), ({'voltages': [2.0, 2.0, 5.0]}, 'ValueError')],
+)
+def test_an_exception_in_acquisition_closes_every_valve_and_ends_the_node(
+    ros, graph, tmp_path, repo, fault, reason
+):
+    r = Rig(ros, graph, tmp_path, repo, watchdog_timeout=1.0)
+    try:
+        r.command([1, 1, -1, 0])
+        assert r.valves()[0] == [True, True, False, False]
+        injected = time.monotonic()
+        r.set_voltages(fault.pop('voltages', REST), **fault)
+        r.proc.popen.wait(timeout=10)
+        assert r.proc.popen.returncode == 3  # the acquisition fault's exit code
+        closed = _closed_at(r.outputs(), injected)
+        assert closed is not None and closed - injected < 0.010 + 0.015  # within one sample
+        ros.spin_for(0.2)
+        assert r.error_seen(f'acquisition stopped by {reason}')
+    finally:
+        r.close()
+
+
+def test_commands_that_answer_no_recent_sample_move_nothing(ros, rig):
+    """A replayed (or backlogged) command: its stamp is not one of the last samples."""
+    states = []
+    sub = ros.node.create_subscription(ValveState, f'{NS}/valve/state', states.append, 100)
+    try:
+        ros.wait(lambda: len(states) > 3, 10, 'valve/state')
+        old = rig.samples[0].header.stamp  # answered long ago
+        rig.command([1, 1, 1, 1], stamp=old)
+        ros.spin_for(0.1)
+        assert not any(rig.valves()[0]) and not any(rig.valves()[1])
+        assert all(not any(s.applied) for s in states)
+        assert states[-1].dropped_commands >= 20  # 0.3 s at 100 Hz, each dropped
+        rig.command([1, 0, 0, 0])  # answering the newest sample: applied
+        ros.spin_for(0.05)
+        assert any(list(s.applied) == [1, 0, 0, 0] for s in states)
+    finally:
+        ros.node.destroy_subscription(sub)
+
+
+def test_a_manual_pulse_without_an_end_closes_within_its_cap(ros, graph, tmp_path, repo):
+    r = Rig(ros, graph, tmp_path, repo, manual_mode=True, max_manual_pulse=0.3)
+    client = ros.node.create_client(SetValves, f'{NS}/set_valves')
+    try:
+        ros.wait_for_service(client, 10, 'set_valves')
+        future = client.call_async(SetValves.Request(command=[1, 0, 0, 0], duration=0.0))
+        ros.wait(future.done, 5, 'set_valves reply')
+        assert future.result().success and 'capped at 0.3 s' in future.result().message
+        opened = time.monotonic()
+        ros.wait(lambda: r.valves()[0][0], 2, 'the valve to open')
+        ros.spin_for(0.6)
+        closed = _closed_at(r.outputs(), opened)
+        assert closed is not None and closed - opened < 0.3 + 0.05
+    finally:
+        ros.node.destroy_client(client)
+        r.close()
+
+
+def test_bag_play_leaves_valve_commands_out_unless_allowed_and_then_they_move_nothing(
+    ros, rig, tmp_path
+):
+    from rclpy.serialization import serialize_message
+
+    from tensegrity_tools.bag import BagWriter
+
+    bag = tmp_path / 'old_run'
+    writer = BagWriter(bag)
+    topic = f'{NS}/valve/command'
+    writer.add_topic(topic, 'tensegrity_msgs/msg/ValveCommand')
+    t0 = time.time_ns() - 10**9
+    for k in range(100):  # a recorded run: opening commands answering its own samples
+        msg = ValveCommand(command=[1, 1, 1, 1])
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t0 + k * 10**7, 10**9)
+        writer.write(topic, serialize_message(msg), t0 + k * 10**7)
+    writer.close()
+    ros.node.destroy_publisher(rig.commands)  # the player is the only commander
+    rig.commands = None
+    states = []
+    sub = ros.node.create_subscription(ValveState, f'{NS}/valve/state', states.append, 1000)
+    try:
+        refused = subprocess.run(
+            ['tensegrity-bag', 'play', str(bag)], capture_output=True, text=True, timeout=60
+        )
+        assert 'not playing' in refused.stderr and '--allow-actuation' in refused.stderr
+        played = subprocess.Popen(
+            ['tensegrity-bag', 'play', str(bag), '--allow-actuation', '--wait-subscribers', '10'],
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        ros.wait(lambda: played.poll() is not None, 60, 'the player to finish')
+        ros.spin_for(0.2)
+        err = played.stderr.read()
+        assert 'WARNING' in err, err
+        assert states and all(not any(s.applied) for s in states)
+        assert states[-1].dropped_commands >= 90
+        assert not any(o['supply'][0] for o in rig.outputs())
+    finally:
+        ros.node.destroy_subscription(sub)

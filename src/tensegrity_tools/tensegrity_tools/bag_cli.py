@@ -29,6 +29,10 @@ DISCOVERY_PERIOD_S = 0.5
 _ROS_ARGV = ['tensegrity-bag']
 
 
+#: Message types that move valves: not played unless --allow-actuation.
+ACTUATION_TYPES = frozenset({'tensegrity_msgs/msg/ValveCommand'})
+
+
 def _wanted(topic: str, explicit: list[str]) -> bool:
     if explicit:
         return topic in explicit
@@ -151,6 +155,21 @@ def cmd_play(args) -> int:
             f'{len(messages)} messages that could be read',
             file=sys.stderr,
         )
+    actuation = sorted({m.topic for m in messages if m.type in ACTUATION_TYPES})
+    if actuation and not args.allow_actuation:
+        print(
+            f'tensegrity-bag: not playing {", ".join(actuation)} (valve commands: they would '
+            'drive a live rig; --allow-actuation plays them)',
+            file=sys.stderr,
+        )
+        messages = [m for m in messages if m.type not in ACTUATION_TYPES]
+    elif actuation:
+        print(
+            f'tensegrity-bag: WARNING: playing valve commands on {", ".join(actuation)} '
+            '(--allow-actuation); a DAQ or plant applies only commands that answer its own '
+            'newest samples, so recorded ones are dropped there',
+            file=sys.stderr,
+        )
     if not messages:
         print('tensegrity-bag: no messages to play', file=sys.stderr)
         return 1
@@ -230,6 +249,12 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument('--topics', nargs='*')
     pl.add_argument('--remap', action='append', metavar='FROM:=TO')
     pl.add_argument('--clock', action='store_true', help='publish /clock from the bag times')
+    pl.add_argument(
+        '--allow-actuation',
+        action='store_true',
+        help='also play valve commands (tensegrity_msgs/msg/ValveCommand), which are left out '
+        'by default',
+    )
     pl.add_argument('--delay', type=float, default=0.5, help='wait S seconds before playing')
     pl.add_argument(
         '--wait-subscribers',
