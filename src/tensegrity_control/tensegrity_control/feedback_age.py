@@ -8,6 +8,11 @@ sample's *age* is how much later than the best-delivered sample it arrived: zero
 healthy stream, the length of the stall for a backlog released after one, whatever the
 clock offset.
 
+The two clocks also drift apart (a board's sample clock against the host's: tens of ppm),
+so the baseline creeps upwards by :data:`MAX_CLOCK_DRIFT` of the sampled time between
+samples: a drift that slow never makes a healthy stream look old, while a stall of
+seconds moves the baseline by well under a millisecond.
+
 A clock step between the hosts (a larger difference that persists while samples arrive at
 their normal rate, unlike a backlog, which arrives faster than it was sampled) moves the
 baseline after ``rebaseline_samples`` samples; until then every sample looks old and the
@@ -16,7 +21,12 @@ controller holds, which is the safe side.
 
 from __future__ import annotations
 
-__all__ = ['FeedbackAge']
+from collections import deque
+
+__all__ = ['FeedbackAge', 'MAX_CLOCK_DRIFT']
+
+#: The largest drift rate between the sampling clock and this one that is tracked (100 ppm).
+MAX_CLOCK_DRIFT = 1e-4
 
 
 class FeedbackAge:
@@ -42,7 +52,9 @@ class FeedbackAge:
             raise ValueError('rebaseline_samples must be >= 2')
         self.rebaseline_samples = rebaseline_samples
         self.baseline: int | None = None  # smallest arrival - stamp seen [ns]
-        self._old: list[tuple[int, int]] = []  # (stamp, arrival) of consecutive old samples
+        self._last_stamp: int | None = None
+        # (stamp, arrival) of the latest consecutive old samples
+        self._old: deque[tuple[int, int]] = deque(maxlen=rebaseline_samples)
 
     def age(self, stamp: int, now: int) -> int:
         """Age [ns] at time ``now`` of the sample stamped ``stamp`` (0 before any sample)."""
@@ -56,6 +68,9 @@ class FeedbackAge:
         ``stale`` [ns] is the age above which a sample counts as old.
         """
         d = arrival - stamp
+        if self.baseline is not None and self._last_stamp is not None:
+            self.baseline += int(MAX_CLOCK_DRIFT * max(0, stamp - self._last_stamp))
+        self._last_stamp = stamp
         if self.baseline is None or d < self.baseline:
             self.baseline = d
         age = d - self.baseline
@@ -63,7 +78,7 @@ class FeedbackAge:
             self._old.clear()
             return age
         self._old.append((stamp, arrival))
-        if len(self._old) >= self.rebaseline_samples and self._live():
+        if len(self._old) == self.rebaseline_samples and self._live():
             self.baseline = min(a - s for s, a in self._old)
             self._old.clear()
             return arrival - stamp - self.baseline
@@ -77,4 +92,5 @@ class FeedbackAge:
     def reset(self) -> None:
         """Forget the baseline (the sampling clock restarted)."""
         self.baseline = None
+        self._last_stamp = None
         self._old.clear()

@@ -74,3 +74,8 @@ class SamplePairer(Generic[S, F]):
         """Forget every unmatched message."""
         self._sensors.clear()
         self._forces.clear()
+
+    def restart(self, stamp: int) -> None:
+        """Forget everything: the sensor stream restarted at ``stamp`` (its newest now)."""
+        self.clear()
+        self.newest_sensor_stamp = stamp

@@ -223,7 +223,8 @@ def run_scenario(
                 f'{sc.name}: at t = {t[i]:.2f} s the simulated rig left the '
                 f'sensors\' range ({"; ".join(problems)})'
             )
-        supervisor.on_demand(demand[i], [sc.force])
+        if i == 0 or (demand[i] != demand[i - 1]).any():  # a new demand, as a node gets one
+            supervisor.on_demand(demand[i], [sc.force])
         delivered = sensor_dropout is None or not (sensor_dropout[0] <= t[i] < sensor_dropout[1])
         commands = [supervisor.on_tick(now)]
         if delivered:

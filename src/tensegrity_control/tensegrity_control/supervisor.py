@@ -299,8 +299,7 @@ class Supervisor:
 
     def _restart(self, sample: SensorSample, now: int) -> Command:
         """The stamps jumped backwards: forget the old stream, hold this first sample."""
-        self.pairer.clear()
-        self.pairer.newest_sensor_stamp = sample.stamp
+        self.pairer.restart(sample.stamp)
         self.feedback_age.reset()
         self.feedback_age.observe(sample.stamp, now, self.settings.stale_ns)
         self.last_answered = None
@@ -339,17 +338,17 @@ class Supervisor:
         a = self.config.transforms.num_actuators
         if len(sensors.displacement) != a or len(forces.force) != a or len(sensors.pressure) != a:
             return f'feedback for {len(sensors.displacement)} muscles, expected {a}'
-        bad = [i for i, s in enumerate(sensors.channel_status) if s != CHANNEL_OK]
-        if bad:
-            return f'sensor channel(s) {bad} faulty'
-        bad = [i for i, f in enumerate(forces.flag) if f & FLAG_INVALID_INPUT]
-        if bad or not np.all(np.isfinite(forces.force)):
-            return f'force of muscle(s) {bad} invalid'
-        if not (
-            np.all(np.isfinite(sensors.displacement)) and np.all(np.isfinite(sensors.pressure))
-        ):
-            return 'NaN in the sensor sample'
-        return ''
+        status = np.asarray(sensors.channel_status)
+        if (status != CHANNEL_OK).any():
+            return f'sensor channel(s) {np.flatnonzero(status != CHANNEL_OK).tolist()} faulty'
+        invalid = (np.asarray(forces.flag, dtype=np.uint8) & FLAG_INVALID_INPUT) != 0
+        if invalid.any() or not np.isfinite(np.asarray(forces.force, dtype=float)).all():
+            return f'force of muscle(s) {np.flatnonzero(invalid).tolist()} invalid'
+        finite = (
+            np.isfinite(np.asarray(sensors.displacement, dtype=float)).all()
+            and np.isfinite(np.asarray(sensors.pressure, dtype=float)).all()
+        )
+        return '' if finite else 'NaN in the sensor sample'
 
     def feedback_problem(self, stamp: int, now: int) -> str:
         """Why the sample stamped ``stamp`` is too old to act on at ``now`` ('' if not)."""

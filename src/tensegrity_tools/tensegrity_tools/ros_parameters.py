@@ -20,7 +20,7 @@ from typing import Any, Mapping
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-__all__ = ['ParameterSpec', 'declare_parameters', 'describe']
+__all__ = ['ParameterSpec', 'declare_parameters']
 
 
 @dataclass(frozen=True)
@@ -77,13 +77,3 @@ def declare_parameters(node: Any, specs: Mapping[str, ParameterSpec]) -> dict[st
         name: node.declare_parameter(name, spec.default, spec.descriptor()).value
         for name, spec in specs.items()
     }
-
-
-def describe(specs: Mapping[str, ParameterSpec]) -> str:
-    """A Markdown table of the parameters (for the READMEs)."""
-    rows = ['| parameter | default | description |', '|---|---|---|']
-    for name, spec in specs.items():
-        extra = ' (read-only)' if spec.read_only else ''
-        unit = f' [{spec.unit}]' if spec.unit else ''
-        rows.append(f'| `{name}` | `{spec.default!r}` | {spec.description}{unit}{extra} |')
-    return '\n'.join(rows)

@@ -37,11 +37,11 @@ from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_msgs.srv import SetValves
 from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
-from tensegrity_tools.fields import float64_field, int8_field, uint8_field
 from tensegrity_tools.node_main import request_exit, run_node
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+from tensegrity_tools.ros_rig_messages import sensors_message, valve_state_message
 from tensegrity_tools.sensor_calibration import Calibration
 from tensegrity_tools.valve_command import parse_valve_command, valve_command_problem
 
@@ -152,7 +152,6 @@ class DaqNode(Node):
         self.conflict = ''
         self.stopping = threading.Event()
         self.state = ValveState.closed(self.a, 'start')
-        self.exit_code = 0
 
         self.diagnostics = DiagnosticsReporter(self)
         self.publisher = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
@@ -270,19 +269,11 @@ class DaqNode(Node):
     def _sample(self, voltages: np.ndarray, stamp_ns: int) -> None:
         pressure, displacement, status = self.calibration.convert(voltages)
         a = self.a
-        status = status.copy()
         wire = displacement_status(displacement, self.displacement_limits)
         status[a:] = np.where(status[a:] == 0, wire, status[a:])
         status[:a][self.plausibility.flagged] = STATUS_INVALID
         stamp = Time(nanoseconds=stamp_ns).to_msg()
-        msg = MuscleSensors(
-            pressure=float64_field(pressure),
-            displacement=float64_field(displacement),
-            voltage=float64_field(voltages),
-            channel_status=uint8_field(status),
-        )
-        msg.header.stamp = stamp
-        self.publisher.publish(msg)
+        self.publisher.publish(sensors_message(stamp, pressure, displacement, voltages, status))
         with self.lock:
             self.window.sampled(stamp_ns)
         channel_ok = (status[:a] == 0) & (status[a:] == 0)
@@ -330,15 +321,11 @@ class DaqNode(Node):
         self.state = state
 
     def _publish_state(self, state: ValveState, command, command_stamp, dropped, stamp) -> None:
-        msg = ValveStateMsg(
-            applied=int8_field(state.supply.astype(np.int8) - state.discharge.astype(np.int8)),
-            requested=int8_field(np.zeros(self.a) if command is None else command),
-            command_stamp=command_stamp,
-            overrides=list(state.reasons),
-            dropped_commands=int(dropped),
+        applied = state.supply.astype(np.int8) - state.discharge.astype(np.int8)
+        requested = np.zeros(self.a) if command is None else command
+        self.state_pub.publish(
+            valve_state_message(stamp, applied, requested, command_stamp, state.reasons, dropped)
         )
-        msg.header.stamp = stamp
-        self.state_pub.publish(msg)
 
     def _report_valves(self, state: ValveState, command) -> None:
         if 'watchdog' in state.reasons and command is not None:
@@ -367,8 +354,7 @@ class DaqNode(Node):
         self.state = ValveState.closed(self.a, 'fault')
         self.diagnostics.set('acquisition', ERROR, text)
         self.get_logger().fatal(f'{text}: all valves closed, stopping\n{traceback.format_exc()}')
-        self.exit_code = EXIT_ACQUISITION_FAULT
-        request_exit(self.exit_code)
+        request_exit(EXIT_ACQUISITION_FAULT)
 
     def _close_backend(self) -> None:
         try:

@@ -38,11 +38,11 @@ from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.plant import Plant, PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
 from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
-from tensegrity_tools.fields import float64_field, int8_field, uint8_field
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+from tensegrity_tools.ros_rig_messages import sensors_message, valve_state_message
 from tensegrity_tools.valve_command import parse_valve_command
 
 #: Wall time after which lockstep republishes the pending sample (a late subscriber) [s].
@@ -174,14 +174,7 @@ class PlantNode(Node):
         volts, pressure, displacement, status = self.sensors.measure(
             self.plant.gauge_pressure(), self.plant.displacement()
         )
-        msg = MuscleSensors(
-            pressure=float64_field(pressure),
-            displacement=float64_field(displacement),
-            voltage=float64_field(volts),
-            channel_status=uint8_field(status),
-        )
-        msg.header.stamp = stamp
-        return msg
+        return sensors_message(stamp, pressure, displacement, volts, status)
 
     def realtime_callback(self) -> None:
         with self.lock:
@@ -203,15 +196,11 @@ class PlantNode(Node):
 
     def _publish_state(self, u, requested, command_stamp, overrides) -> None:
         """valve/state: what was applied over the sample period that just ended."""
-        msg = ValveStateMsg(
-            applied=int8_field(u),
-            requested=int8_field(requested),
-            command_stamp=command_stamp,
-            overrides=overrides,
-            dropped_commands=self.window.dropped,
+        self.state_pub.publish(
+            valve_state_message(
+                self.last_stamp, u, requested, command_stamp, overrides, self.window.dropped
+            )
         )
-        msg.header.stamp = self.last_stamp
-        self.state_pub.publish(msg)
 
     def lockstep_callback(self) -> None:
         if not self.started:
