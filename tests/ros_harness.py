@@ -229,3 +229,12 @@ class RosSession:
         self.executor.shutdown()
         self.node.destroy_node()
         self.rclpy.try_shutdown()
+
+
+def diagnostics_error(arrays, text: str) -> bool:
+    """True if any received DiagnosticArray has an ERROR status whose message has ``text``."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    return any(
+        s.level == DiagnosticStatus.ERROR and text in s.message for d in arrays for s in d.status
+    )

@@ -7,10 +7,11 @@ import time
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from ros_harness import diagnostics_error
 
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 
@@ -325,14 +326,6 @@ def _double(x):
     return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(x))
 
 
-def _diag_error(rig, text):
-    return any(
-        s.level == DiagnosticStatus.ERROR and text in s.message
-        for d in rig.diags
-        for s in d.status
-    )
-
-
 def test_out_of_range_demands_and_limits_are_rejected_and_the_last_valid_kept(rig):
     ros = rig.ros
     rig.diags = []
@@ -342,7 +335,11 @@ def test_out_of_range_demands_and_limits_are_rejected_and_the_last_valid_kept(ri
         ros.spin_for(0.2)
         for force in (-100.0, 0.0, 5000.0):
             rig.demand.publish(Demand(position=[-0.01, 0.0, 0.0], force=[force]))
-            ros.wait(lambda: _diag_error(rig, 'outside [20, 450] N'), 5, f'{force} N rejected')
+            ros.wait(
+                lambda: diagnostics_error(rig.diags, 'outside [20, 450] N'),
+                5,
+                f'{force} N rejected',
+            )
             rig.diags.clear()
         stamp = rig.sample()
         assert list(rig.answer(stamp).command) == [1, 1, -1, -1]  # still the valid demand

@@ -13,7 +13,8 @@ import time
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
+from ros_harness import diagnostics_error
 
 from tensegrity_msgs.msg import Demand, MuscleSensors, ValveCommand, ValveState
 from tensegrity_msgs.srv import SetValves
@@ -85,11 +86,7 @@ class Rig:
         return last
 
     def error_seen(self, text):
-        return any(
-            s.level == DiagnosticStatus.ERROR and text in s.message
-            for d in self.diags
-            for s in d.status
-        )
+        return diagnostics_error(self.diags, text)
 
     def close(self):
         for s in self.subs:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -194,3 +196,33 @@ def test_plant_and_force_lookup_started_from_root_find_their_default_files(ros, 
     ros.node.create_subscription(MuscleForces, f'{ns}/muscle/forces', forces.append, 100)
     ros.wait(lambda: len(forces) >= 5, 30.0, 'forces computed from the plant started in /')
     assert all(len(f.force) == 4 and all(x > 0 for x in f.force) for f in forces)
+
+
+def test_plant_applies_only_commands_that_answer_its_recent_samples(ros, graph):
+    """As the DAQ does: a stale or replayed command moves no simulated valve."""
+    from tensegrity_msgs.msg import ValveCommand, ValveState
+
+    ns = '/plant_window'
+    graph.launch(['plant', '--ros-args', '-r', f'__ns:={ns}'], name='plant_window')
+    samples, states = [], []
+    ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', samples.append, 100)
+    ros.node.create_subscription(ValveState, f'{ns}/valve/state', states.append, 1000)
+    pub = ros.node.create_publisher(ValveCommand, f'{ns}/valve/command', 10)
+    ros.wait(lambda: len(samples) > 5 and pub.get_subscription_count() > 0, 30, 'the plant')
+
+    def send(stamp, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            msg = ValveCommand(command=[1, 1, 1, 1])
+            msg.header.stamp = stamp() if callable(stamp) else stamp
+            pub.publish(msg)
+            ros.spin_for(0.01)
+
+    old = samples[0].header.stamp
+    ros.spin_for(0.2)
+    n = len(states)
+    send(old, 0.5)
+    assert states[n:] and all(not any(s.applied) for s in states[n:])
+    assert states[-1].dropped_commands >= 20
+    send(lambda: samples[-1].header.stamp, 0.5)  # answering the newest sample: applied
+    assert any(list(s.applied) == [1, 1, 1, 1] for s in states[n:])

@@ -266,3 +266,16 @@ def test_stamps_jumping_backwards_restart_the_stream(sup):
     assert sup.status.counter('control', 'stamp_restarts') == 1
     sup.on_sensors(sample(1), now=111 * PERIOD)
     assert not sup.on_forces(forces(1), now=111 * PERIOD).holding  # control resumes
+
+
+def test_feedback_age_tracks_a_slow_clock_drift_and_still_flags_a_stall():
+    from tensegrity_control.feedback_age import MAX_CLOCK_DRIFT, FeedbackAge
+
+    age, stale = FeedbackAge(), 30 * MS
+    drift = 0.5 * MAX_CLOCK_DRIFT  # the sampling clock runs slow by 50 ppm
+    # an hour of samples: the latency grows by 180 ms in all, yet no sample looks old
+    for k in range(0, 360_000, 100):
+        stamp = k * PERIOD
+        assert age.observe(stamp, int(stamp * (1 + drift)) + MS, stale) <= stale
+    stamp = 360_000 * PERIOD  # then a 0.5 s stall: still old
+    assert age.observe(stamp, int(stamp * (1 + drift)) + MS + 500 * MS, stale) > 400 * MS
