@@ -57,3 +57,14 @@ def test_sine_lag_and_amplitude_ratio(period):
 def test_windows_are_the_last_fifth_of_each_segment():
     demand = np.r_[np.zeros(100), np.ones(50)].reshape(-1, 1)
     assert steady_state_windows(demand) == [slice(80, 100), slice(140, 150)]
+
+
+def test_a_last_segment_cut_short_by_the_end_of_the_run_is_left_out():
+    # 150 samples at 0, 150 at 1, then a step to 2 the recording stopped 20 samples into.
+    demand = np.r_[np.zeros(150), np.ones(150), np.full(20, 2.0)].reshape(-1, 1)
+    assert steady_state_windows(demand) == [slice(120, 150), slice(270, 300)]
+    t = np.arange(demand.shape[0]) * 0.01
+    feedback = demand.copy()
+    feedback[300:] = 1.0  # still at the old demand: 1 m "error" in the cut segment
+    m = response_metrics(t, demand, feedback, np.full(t.size, 200.0), 200.0, np.zeros((t.size, 4)))
+    assert m['steady_state_error_mm'] == {'bend': 0.0}

@@ -5,8 +5,9 @@ One function, :func:`response_metrics`, for the offline scenarios
 
 - piecewise-constant demands (steps, square waves): per DOF the steady-state error, the
   mean |feedback - demand| over the last ``window_fraction`` (20 %) of every segment of
-  constant demand; the force error, the mean |f_d - f_r| over the same windows; and a
-  limit-cycle verdict, :func:`~tensegrity_control.relay_simulation.detect_limit_cycle`
+  constant demand (not a last segment cut short by the end of the run); the force error,
+  the mean |f_d - f_r| over the same windows; and a limit-cycle verdict,
+  :func:`~tensegrity_control.relay_simulation.detect_limit_cycle`
   (valve reversals sustained once each segment has settled);
 - sine demands: per demanded DOF the amplitude ratio and phase lag of the response, from
   a least-squares fit of the fundamental (the period given, or found from the demand's
@@ -37,13 +38,20 @@ def _demand_changes(demand: np.ndarray) -> np.ndarray:
 def steady_state_windows(
     demand: np.ndarray, fraction: float = 0.2, min_length: int = 10
 ) -> list[slice]:
-    """The last ``fraction`` of every constant-demand segment longer than ``min_length``."""
+    """The last ``fraction`` of every constant-demand segment longer than ``min_length``.
+
+    A final segment shorter than half the median of the earlier ones was cut off by the end
+    of the recording (a bag stopped just after a step), not settled: it is left out.
+    """
     changes = _demand_changes(demand)
     bounds = np.concatenate([[0], changes, [len(demand)]])
+    lengths = np.diff(bounds)
+    if lengths.size > 1 and lengths[-1] < 0.5 * np.median(lengths[:-1]):
+        bounds, lengths = bounds[:-1], lengths[:-1]
     return [
-        slice(int(b - fraction * (b - a)), int(b))
-        for a, b in zip(bounds[:-1], bounds[1:])
-        if b - a > min_length
+        slice(int(b - fraction * n), int(b))
+        for b, n in zip(bounds[1:], lengths)
+        if n > min_length
     ]
 
 

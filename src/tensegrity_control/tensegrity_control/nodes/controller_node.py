@@ -34,10 +34,13 @@ from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSen
 from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
 from tensegrity_tools.fields import float64_field, int8_field
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_delivery import wait_acknowledged
 from tensegrity_tools.ros_diagnostics import DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 from tensegrity_tools.status import ERROR, WARN
+
+FINAL_HOLD_ACK_TIMEOUT = 0.5  # [s] bounded wait for the final all-hold to be acknowledged
 
 _RIG = rig_transforms()
 
@@ -211,9 +214,14 @@ class ControllerNode(Node):
         self.state_pub.publish(state)
 
     def destroy_node(self) -> None:
-        """Send a final all-hold command before going away."""
+        """Send a final all-hold command, and let it arrive, before going away.
+
+        The wait for acknowledgements is bounded (``FINAL_HOLD_ACK_TIMEOUT``): the DAQ
+        closes the valves on its own watchdog anyway, this only makes the hold explicit.
+        """
         try:
             self.command_pub.publish(self._command(self.supervisor.shutdown()))
+            wait_acknowledged([self.command_pub], FINAL_HOLD_ACK_TIMEOUT)
         finally:
             super().destroy_node()
 
