@@ -49,9 +49,7 @@ def steady_state_windows(
     if lengths.size > 1 and lengths[-1] < 0.5 * np.median(lengths[:-1]):
         bounds, lengths = bounds[:-1], lengths[:-1]
     return [
-        slice(int(b - fraction * n), int(b))
-        for b, n in zip(bounds[1:], lengths)
-        if n > min_length
+        slice(int(b - fraction * n), int(b)) for b, n in zip(bounds[1:], lengths) if n > min_length
     ]
 
 
