@@ -28,6 +28,7 @@ setup(
         'console_scripts': [
             'daq = tensegrity_daq.nodes.daq_node:main',
             'tensegrity-daq-calibrate = tensegrity_daq.calibrate_cli:main',
+            'tensegrity-daq-setup = tensegrity_daq.setup_cli:main',
         ],
     },
 )

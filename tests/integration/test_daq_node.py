@@ -295,6 +295,24 @@ def test_an_exception_in_acquisition_closes_every_valve_and_ends_the_node(
         r.close()
 
 
+def test_a_board_read_error_closes_the_valves_and_sampling_restarts(ros, rig):
+    """A read error (NI -200279, a timeout): valves closed, task restarted, control resumes."""
+    rig.command([1, 0, 0, 0])
+    assert rig.valves()[0] == [True, False, False, False]
+    failed = time.monotonic()
+    rig.set_voltages(REST, fail=True)
+    ros.wait(lambda: rig.error_seen('board: fake board failure'), 5, 'the board fault reported')
+    closed = _closed_at(rig.outputs(), failed)
+    assert closed is not None and closed - failed < 0.010 + 0.015, (failed, rig.outputs())
+    rig.set_voltages(REST)
+    n = len(rig.samples)
+    ros.wait(lambda: len(rig.samples) > n + 5, 5, 'samples after the restart')
+    stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in rig.samples]
+    assert np.all(np.diff(stamps) > 0)  # the restarted task is stamped after the old one
+    rig.command([0, 1, 0, 0])
+    assert rig.valves()[0] == [False, True, False, False]
+
+
 def test_commands_that_answer_no_recent_sample_move_nothing(ros, rig):
     """A replayed (or backlogged) command: its stamp is not one of the last samples."""
     states = []

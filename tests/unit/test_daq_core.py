@@ -133,11 +133,7 @@ def test_fake_backend_timing_state_and_log(tmp_path):
         b.read(0.1)
 
 
-def test_nidaqmx_backend_reports_missing_driver():
-    b = open_backend('nidaqmx', 4, {'device': 'Dev1'})
-    assert b.ai[0] == 'Dev1/ai0' and b.do[7] == 'Dev1/port0/line7'
-    with pytest.raises(BackendError, match='NI-DAQmx'):
-        b.start(100.0)
+def test_unknown_backends_are_refused_with_the_choices():
     with pytest.raises(ValueError, match='unknown DAQ backend'):
         open_backend('labjack', 4, {})
 

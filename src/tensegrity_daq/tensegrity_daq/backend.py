@@ -51,6 +51,13 @@ class DaqBackend(abc.ABC):
             On a timeout or a driver error.
         """
 
+    def restart(self) -> None:
+        """Restart sampling after :meth:`read` raised (the caller has closed the valves).
+
+        The next index counts from 0 again. The default does nothing: a backend whose next
+        read recovers by itself. Raises BackendError if the board cannot restart.
+        """
+
     @abc.abstractmethod
     def write(self, supply: np.ndarray, discharge: np.ndarray) -> None:
         """Set the 2a digital outputs (True = valve open)."""

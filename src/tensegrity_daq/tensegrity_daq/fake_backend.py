@@ -54,6 +54,7 @@ class FakeBackend(DaqBackend):
         self._next = None
         self.outputs = (np.zeros(num_muscles, bool), np.zeros(num_muscles, bool))
         self.writes = 0
+        self.restarts = 0
 
     def start(self, sample_rate: float) -> None:
         """Start the sample clock at ``sample_rate`` [Hz], outputs off."""
@@ -61,6 +62,12 @@ class FakeBackend(DaqBackend):
         self.index = -1
         self._next = time.monotonic() + self.period
         self.write(np.zeros(self.num_muscles, bool), np.zeros(self.num_muscles, bool))
+
+    def restart(self) -> None:
+        """Restart the sample clock (index from 0 again), as a real task restart does."""
+        self.restarts += 1
+        self.index = -1
+        self._next = time.monotonic() + self.period
 
     def _poll_state(self) -> None:
         if self.state_file is None or not self.state_file.exists():

@@ -252,6 +252,7 @@ class DaqNode(Node):
                 voltages, queued, index = self.backend.read(timeout)
             except BackendError as exc:
                 self._fault(f'board: {exc}')
+                self._restart(1.0 / self.rate)
                 start_ns = None  # a restarted task counts from 0 again
                 continue
             now_ns = self.get_clock().now().nanoseconds
@@ -336,13 +337,24 @@ class DaqNode(Node):
         self.diagnostics.set('valves', level, f'valves: {text}')
 
     def _fault(self, text: str) -> None:
+        """A board fault: the valves closed first, then the fault reported."""
+        try:
+            self.backend.write(np.zeros(self.a, bool), np.zeros(self.a, bool))
+        except BackendError as exc:
+            text += f'; closing the valves failed too: {exc}'
         n = self.diagnostics.count('acquisition', 'faults')
         self.diagnostics.set('acquisition', ERROR, text)
         self.get_logger().error(f'{text} [{n}]: valves closed', throttle_duration_sec=1.0)
+
+    def _restart(self, pause: float) -> None:
+        """Restart the board's sampling after a read error (valves already closed)."""
+        self.stopping.wait(pause)  # a board failing at once must not spin the loop
         try:
-            self.backend.write(np.zeros(self.a, bool), np.zeros(self.a, bool))
-        except BackendError:
-            pass
+            self.backend.restart()
+        except BackendError as exc:
+            self._fault(f'board restart: {exc}')
+        else:
+            self.diagnostics.count('acquisition', 'restarts')
 
     def _fatal(self, exc: Exception) -> None:
         """An unexpected fault in acquisition: valves closed, reported, the node ends."""
