@@ -226,3 +226,62 @@ def test_plant_applies_only_commands_that_answer_its_recent_samples(ros, graph):
     assert states[-1].dropped_commands >= 20
     send(lambda: samples[-1].header.stamp, 0.5)  # answering the newest sample: applied
     assert any(list(s.applied) == [1, 1, 1, 1] for s in states[n:])
+
+
+def test_a_lockstep_plant_restarted_from_zero_and_control_resumes(ros, graph, repo):
+    """The plant crashes and is started again: its clock and stamps jump back to 0; the
+    controller restarts its pairing (one held sample) and controls the new run at once."""
+    ns = f'{NS}_restart'
+    common = ['--ros-args', '-r', f'__ns:={ns}']
+    plant = [
+        'plant',
+        *common,
+        '-p',
+        'mode:=lockstep',
+        '-p',
+        'start_subscribers:=2',  # the force lookup and the controller
+        '-p',
+        'structure_file:=rig.yaml',
+    ]
+    graph.launch(['force_lookup', *common, '-p', 'use_sim_time:=true'], name='force_lookup')
+    graph.launch(
+        ['controller', *common, '--params-file', f'{repo}/config/controller.yaml']
+        + ['-p', 'use_sim_time:=true'],
+        name='controller',
+    )
+    states: list[ControllerState] = []
+    arrivals: list[float] = []
+
+    def on_state(msg):
+        states.append(msg)
+        arrivals.append(time.monotonic())
+
+    sub = ros.node.create_subscription(ControllerState, f'{ns}/controller/state', on_state, 1000)
+    demand = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
+
+    def stamp(m):
+        return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+
+    try:
+        ros.wait(lambda: demand.get_subscription_count() > 0, 30, 'the controller')
+        demand.publish(Demand(position=[0.005, 0.0, 0.0], force=[200.0]))
+        ros.spin_for(1.0)
+        first = graph.launch(plant, name='plant')
+        ros.wait(lambda: states and stamp(states[-1]) > 2.0, 60, '2 s of the first run')
+        first.popen.kill()  # a crash: no clean shutdown
+        first.popen.wait(timeout=5)
+        n = len(states)
+        graph.launch(plant, name='plant_again')
+        ros.wait(
+            lambda: any(stamp(m) < 1.0 for m in states[n:]), 60, 'the restarted run (t from 0)'
+        )
+        k = next(i for i in range(n, len(states)) if stamp(states[i]) < 1.0)
+        ros.wait(lambda: len(states) > k + 150, 60, '1.5 s of the restarted run')
+        active = [i for i in range(k, len(states)) if not states[i].holding]
+        assert active, [s.hold_reason for s in states[k : k + 5]]
+        assert arrivals[active[0]] - arrivals[k] < 1.0  # control resumed within a second
+        assert all(not states[i].holding for i in range(active[0], len(states)))
+        assert any(any(states[i].uc) for i in active)  # and it acts on the new run
+    finally:
+        ros.node.destroy_subscription(sub)
+        ros.node.destroy_publisher(demand)

@@ -163,3 +163,27 @@ def test_one_valve_command_check(values, problem):
             parse_valve_command(values, 4)
     else:
         assert parse_valve_command(values, 4).tolist() == values
+
+
+def test_the_valve_dwell_delays_re_opening_never_closing():
+    from tensegrity_daq.valve_safety import VALVE_MAX_FREQUENCY, ValveDwell, ValveState
+
+    dwell = ValveDwell(2, 1 / VALVE_MAX_FREQUENCY)  # 50 ms
+    supply_0 = ValveState(np.array([True, False]), np.zeros(2, bool), ())
+    closed = ValveState(np.zeros(2, bool), np.zeros(2, bool), ())
+    assert dwell.apply(supply_0, 0.00).supply.tolist() == [True, False]  # opens at once
+    assert dwell.apply(closed, 0.01).supply.tolist() == [False, False]  # closes at once
+    held = dwell.apply(supply_0, 0.05)  # 40 ms after closing: too soon
+    assert held.supply.tolist() == [False, False] and held.reasons == ('dwell',)
+    assert dwell.apply(supply_0, 0.06).supply.tolist() == [True, False]  # 50 ms: opens
+    # Switching every 10 ms sample, the valve cycles at most at 20 Hz.
+    opens, was = 0, True
+    for k in range(4, 104):
+        s = dwell.apply(supply_0 if k % 2 else closed, 0.01 * k)
+        opens += bool(s.supply[0] and not was)
+        was = bool(s.supply[0])
+    assert 15 <= opens <= VALVE_MAX_FREQUENCY  # 100 samples = 1 s: at most 20 Hz
+    off = ValveDwell(2, 0.0)
+    assert off.apply(supply_0, 0.0) is supply_0
+    with pytest.raises(ValueError):
+        ValveDwell(2, -1.0)

@@ -7,7 +7,9 @@ The DAQ node's core (no ROS). Whatever the controller says, per muscle:
    shutting down -> all closed;
 3. a faulty sensor channel of a muscle -> that muscle's valves closed;
 4. gauge pressure above the limit -> that muscle's supply valve closed;
-5. never both valves of a muscle open: the command per muscle is a single -1/0/+1.
+5. never both valves of a muscle open: the command per muscle is a single -1/0/+1;
+6. optionally (:class:`ValveDwell`), a valve re-opens only after it has been closed for a
+   minimum dwell (Table 5.2: the valves switch at most at 20 Hz); closing is never delayed.
 """
 
 from __future__ import annotations
@@ -19,7 +21,10 @@ from numpy.typing import ArrayLike
 
 from tensegrity_tools.valve_command import valve_command_problem
 
-__all__ = ['ValveState', 'valve_outputs', 'HOLD_REASONS']
+__all__ = ['ValveState', 'ValveDwell', 'valve_outputs', 'HOLD_REASONS', 'VALVE_MAX_FREQUENCY']
+
+#: The valves' maximum operating frequency (SMC V114A/V124A, thesis Table 5.2) [Hz].
+VALVE_MAX_FREQUENCY = 20.0
 
 HOLD_REASONS = ('watchdog', 'conflict', 'shutdown', 'manual', 'invalid command')
 
@@ -86,3 +91,31 @@ def valve_outputs(
     supply &= ~over
     discharge = (u < 0) & ok
     return ValveState(supply, discharge & ~supply, tuple(reasons))
+
+
+class ValveDwell:
+    """A minimum closed time before a valve re-opens (protects the valves, Table 5.2).
+
+    A cycle (open, then closed) lasts at least the closed time, so ``dwell`` = 1 / 20 Hz =
+    50 ms keeps every valve at or below its rated frequency. Only opening is delayed: a
+    valve an interlock or the controller closes closes at once, so the dwell never keeps a
+    valve open. ``dwell = 0`` turns it off.
+    """
+
+    def __init__(self, num_muscles: int, dwell: float):
+        if not (np.isfinite(dwell) and dwell >= 0):
+            raise ValueError(f'valve dwell must be >= 0 [s], got {dwell!r}')
+        self.dwell = float(dwell)
+        self._open = np.zeros((2, num_muscles), dtype=bool)  # supply, discharge as written
+        self._closed_at = np.full((2, num_muscles), -np.inf)
+
+    def apply(self, state: ValveState, now: float) -> ValveState:
+        """``state`` with every opening that comes too soon after a close held back."""
+        if self.dwell <= 0:
+            return state
+        wanted = np.vstack([state.supply, state.discharge])
+        allowed = wanted & (self._open | (now - self._closed_at >= self.dwell - 1e-9))
+        self._closed_at[self._open & ~allowed] = now
+        self._open = allowed
+        reasons = state.reasons + (('dwell',) if np.any(wanted & ~allowed) else ())
+        return ValveState(allowed[0].copy(), allowed[1].copy(), reasons)

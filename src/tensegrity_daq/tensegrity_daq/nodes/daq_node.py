@@ -32,7 +32,7 @@ from rclpy.time import Time
 from tensegrity_daq.backend import BackendError
 from tensegrity_daq.backends import open_backend
 from tensegrity_daq.plausibility import SupplyPlausibility, displacement_status
-from tensegrity_daq.valve_safety import ValveState, valve_outputs
+from tensegrity_daq.valve_safety import ValveDwell, ValveState, valve_outputs
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_msgs.srv import SetValves
@@ -84,6 +84,14 @@ PARAMETERS = {
         'longest manual valve pulse (set_valves; duration 0 = this)',
         's',
         (0.01, 2.0),
+        read_only=True,
+    ),
+    'min_valve_dwell': ParameterSpec(
+        0.0,
+        'a valve re-opens only after this long closed (0: off; 0.05 keeps the valves at or '
+        'below their rated 20 Hz, thesis Table 5.2); closing is never delayed',
+        's',
+        (0.0, 0.2),
         read_only=True,
     ),
     'displacement_limits': ParameterSpec(
@@ -152,6 +160,7 @@ class DaqNode(Node):
         self.conflict = ''
         self.stopping = threading.Event()
         self.state = ValveState.closed(self.a, 'start')
+        self.dwell = ValveDwell(self.a, v['min_valve_dwell'])
 
         self.diagnostics = DiagnosticsReporter(self)
         self.publisher = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
@@ -310,6 +319,7 @@ class DaqNode(Node):
         state = valve_outputs(
             command, age, self.watchdog, pressure, self.pressure_limit, channel_ok, hold
         )
+        state = self.dwell.apply(state, now)
         try:
             self.backend.write(state.supply, state.discharge)
         except BackendError as exc:
@@ -331,9 +341,12 @@ class DaqNode(Node):
     def _report_valves(self, state: ValveState, command) -> None:
         if 'watchdog' in state.reasons and command is not None:
             self.diagnostics.count('valves', 'watchdog_trips')
+        if 'dwell' in state.reasons:
+            self.diagnostics.count('valves', 'openings_delayed')
+        faults = tuple(r for r in state.reasons if r != 'dwell')  # a dwell is no fault
         text = ', '.join(state.reasons) if state.reasons else 'ok'
-        idle = state.reasons == ('watchdog',) and command is None
-        level = OK if not state.reasons else (WARN if idle else ERROR)
+        idle = faults == ('watchdog',) and command is None
+        level = OK if not faults else (WARN if idle else ERROR)
         self.diagnostics.set('valves', level, f'valves: {text}')
 
     def _fault(self, text: str) -> None:
