@@ -10,6 +10,8 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
 
 from tensegrity_msgs.msg import Demand
 
@@ -69,7 +71,9 @@ def test_record_sigint_and_read_back_with_mcap_ros2(ros, graph, tmp_path):
     )
 
 
-def test_sigkill_loses_at_most_the_last_second(ros, graph, tmp_path):
+def test_sigkill_loses_at_most_the_last_second_and_recover_makes_it_readable_anywhere(
+    ros, graph, tmp_path
+):
     topic = TOPIC + '_killed'
     pub = ros.node.create_publisher(Demand, topic, 10)
     out = tmp_path / 'killed'
@@ -79,11 +83,21 @@ def test_sigkill_loses_at_most_the_last_second(ros, graph, tmp_path):
     rec.popen.wait(timeout=10)
     ros.node.destroy_publisher(pub)
     info = subprocess.run(['tensegrity-bag', 'info', str(out)], capture_output=True, text=True)
-    assert info.returncode == 0, info.stderr
-    count = int(
-        next(line for line in info.stdout.splitlines() if line.startswith('messages:')).split()[1]
-    )
-    assert count >= 300 - 130  # at most about one second (100 samples) lost
+    assert info.returncode == 1 and 'DAMAGED' in info.stdout and 'recover' in info.stderr
+    with pytest.raises(Exception):  # an independent reader refuses the killed bag
+        with AnyReader([out], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+            list(reader.messages())
+    fixed = subprocess.run(['tensegrity-bag', 'recover', str(out)], capture_output=True, text=True)
+    assert fixed.returncode == 0, fixed.stderr
+    assert list(out.glob('*.mcap.damaged'))  # nothing thrown away
+    again = subprocess.run(['tensegrity-bag', 'info', str(out)], capture_output=True, text=True)
+    assert again.returncode == 0 and 'DAMAGED' not in again.stdout
+    with AnyReader([out], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        got = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()]
+    assert len(got) >= 300 - 130  # at most about one second (100 samples) lost
+    first = round(got[0].position[0] / 0.001)
+    # every message decoded, in order, none missing before the lost tail
+    assert [round(m.position[0] / 0.001) for m in got] == list(range(first, first + len(got)))
 
 
 def test_play_republishes_with_timing(ros, graph, tmp_path):
@@ -146,7 +160,7 @@ def test_truncated_bag_reports_damage_and_plays_what_it_can(ros, graph, tmp_path
     data = mcap.read_bytes()
     mcap.write_bytes(data[: int(len(data) * 0.7)])
     info = subprocess.run(['tensegrity-bag', 'info', str(out)], capture_output=True, text=True)
-    assert info.returncode == 0 and 'DAMAGED' in info.stdout
+    assert info.returncode == 1 and 'DAMAGED' in info.stdout
     garbage = tmp_path / 'garbage.mcap'
     garbage.write_bytes(b'not an mcap file at all')
     bad = subprocess.run(['tensegrity-bag', 'info', str(garbage)], capture_output=True, text=True)

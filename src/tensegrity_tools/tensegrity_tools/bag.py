@@ -15,7 +15,12 @@ A bag is a folder with ``<name>_0.mcap`` and ``metadata.yaml``:
   and rewritten at each flush and at the end.
 
 Readers (:func:`read_bag`) tolerate a truncated file: what can be read is returned and the
-damage is reported.
+damage is reported. A recorder killed with SIGKILL leaves a file without its summary and
+end magic, which other readers (``rosbags``, ``ros2 bag``) refuse: :func:`recover_bag`
+rewrites every message that can be read into a properly closed, summarised MCAP with its
+metadata.yaml (as ``mcap recover`` and ``ros2 bag reindex`` do), keeping the original file
+as ``<name>.mcap.damaged``. What is lost is at most the chunk that was being written: at
+most ``chunk_seconds`` (1 s) of messages.
 """
 
 from __future__ import annotations
@@ -38,6 +43,9 @@ __all__ = [
     'read_bag',
     'BagInfo',
     'bag_info',
+    'recover_bag',
+    'leads_with_stamp',
+    'leading_stamp',
     'BagError',
 ]
 
@@ -124,6 +132,30 @@ def message_definition(type_name: str) -> str:
     return '\n'.join(parts) + '\n'
 
 
+_STAMP_TYPES = {'Header', 'std_msgs/Header', 'std_msgs/msg/Header', 'builtin_interfaces/Time'}
+
+
+def leads_with_stamp(type_name: str) -> bool:
+    """True if the type's first field is a ``std_msgs/Header`` or a ``builtin_interfaces/
+    Time`` (``rosgraph_msgs/Clock``): its serialized form then starts with the stamp.
+    """
+    for line in _interface_file(type_name, '.msg').read_text().splitlines():
+        parts = line.split('#', 1)[0].split()
+        if len(parts) >= 2 and '=' not in line:
+            return parts[0] in _STAMP_TYPES
+    return False
+
+
+def leading_stamp(data: bytes) -> int | None:
+    """The stamp [ns] at the start of a little-endian CDR message that leads with one
+    (see :func:`leads_with_stamp`), or None (big-endian or too short).
+    """
+    if len(data) < 12 or data[1] != 0x01:  # encapsulation: CDR, little endian
+        return None
+    sec, nanosec = struct.unpack_from('<iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
 def type_hash(type_name: str) -> str:
     """The RIHS01 type hash from the interface's generated type description (.json)."""
     import json
@@ -171,12 +203,14 @@ class _Topic:
 class BagWriter:
     """Write a rosbag2-compatible MCAP bag folder (see the module docstring)."""
 
-    def __init__(self, folder: str | Path, chunk_seconds: float = 1.0):
+    def __init__(
+        self, folder: str | Path, chunk_seconds: float = 1.0, file_name: str | None = None
+    ):
         from mcap.writer import CompressionType, Writer
 
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=False)
-        self.file_name = f'{self.folder.name}_0.mcap'
+        self.file_name = file_name or f'{self.folder.name}_0.mcap'
         self._stream = open(self.folder / self.file_name, 'wb')
         self._writer = Writer(
             self._stream, compression=CompressionType.ZSTD, chunk_size=4 * 1024 * 1024
@@ -191,16 +225,28 @@ class BagWriter:
         self.closed = False
         self._write_metadata()
 
-    def add_topic(self, name: str, type_name: str, qos: str | None = None) -> None:
-        """Add a topic (once) with its type and offered QoS (YAML)."""
+    def add_topic(
+        self,
+        name: str,
+        type_name: str,
+        qos: str | None = None,
+        definition: bytes | None = None,
+        hash_string: str | None = None,
+    ) -> None:
+        """Add a topic (once) with its type and offered QoS (YAML).
+
+        The schema text and type hash come from the installed interface files, or are
+        given (``definition``, ``hash_string``: copied from another bag).
+        """
         if name in self.topics:
             return
         if type_name not in self._schemas:
+            data = definition if definition is not None else message_definition(type_name).encode()
             self._schemas[type_name] = self._writer.register_schema(
-                name=type_name, encoding='ros2msg', data=message_definition(type_name).encode()
+                name=type_name, encoding='ros2msg', data=data
             )
         qos = qos or qos_profile_yaml()
-        h = type_hash(type_name)
+        h = hash_string or type_hash(type_name)
         cid = self._writer.register_channel(
             topic=name,
             message_encoding='cdr',
@@ -312,6 +358,7 @@ class BagInfo:
 
     path: Path
     topics: dict[str, tuple[str, int]] = field(default_factory=dict)  # name -> (type, count)
+    qos: dict[str, str] = field(default_factory=dict)  # name -> offered QoS profiles (YAML)
     start_ns: int = 0
     end_ns: int = 0
     damaged: str = ''
@@ -352,6 +399,8 @@ def read_bag(
                     schemas[record.id] = record.name
                 elif isinstance(record, Channel):
                     channels[record.id] = (record.topic, schemas.get(record.schema_id, ''))
+                    if report is not None:
+                        report.qos[record.topic] = record.metadata.get('offered_qos_profiles', '')
                 elif isinstance(record, Message):
                     topic, type_name = channels.get(record.channel_id, ('', ''))
                     if topics and topic not in topics:
@@ -375,3 +424,86 @@ def bag_info(path: str | Path) -> BagInfo:
         info.start_ns = m.log_time if not info.start_ns else min(info.start_ns, m.log_time)
         info.end_ns = max(info.end_ns, m.log_time)
     return info
+
+
+@dataclass
+class RecoverReport:
+    """What :func:`recover_bag` did: the bag written, messages kept, the damage found."""
+
+    path: Path
+    messages: int
+    damage: str
+    kept_original: Path | None
+
+
+def _records(f: Path):
+    """(schemas, channels, messages, damage) of an MCAP file, read as far as it goes."""
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    schemas, channels, messages, damage = {}, {}, [], ''
+    try:
+        with open(f, 'rb') as stream:
+            for record in StreamReader(stream, skip_magic=False).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    channels[record.id] = record
+                elif isinstance(record, Message):
+                    messages.append(record)
+    except (McapError, EOFError, ValueError, OSError, struct.error) as exc:
+        damage = f'{type(exc).__name__}: {exc}'
+    if not channels:
+        raise BagError(f'{f}: no readable channel ({damage or "empty"}): nothing to recover')
+    return schemas, channels, messages, damage
+
+
+def recover_bag(path: str | Path, output: str | Path | None = None) -> RecoverReport:
+    """Rewrite a damaged bag (a recorder killed mid-run) into a valid, summarised one.
+
+    Every message that can be read is copied with its log and publish times, the schemas
+    and channels (QoS, type hashes) as they were. With ``output`` None the bag is repaired
+    in place and the damaged file kept beside it as ``<name>.mcap.damaged``; otherwise a
+    new bag folder ``output`` is written and the original left untouched.
+
+    Raises
+    ------
+    BagError
+        If the file holds no readable channel, or ``output`` exists.
+    """
+    src_folder = Path(path) if Path(path).is_dir() else Path(path).parent
+    f = _mcap_file(Path(path))
+    schemas, channels, messages, damage = _records(f)
+    in_place = output is None
+    target = src_folder.parent / f'.{src_folder.name}.recovering' if in_place else Path(output)
+    if target.exists():
+        raise BagError(f'{target} exists')
+    writer = BagWriter(target, chunk_seconds=float('inf'), file_name=f.name if in_place else None)
+    for ch in channels.values():
+        schema = schemas.get(ch.schema_id)
+        if schema is None:
+            continue
+        writer.add_topic(
+            ch.topic,
+            schema.name,
+            ch.metadata.get('offered_qos_profiles') or None,
+            definition=schema.data,
+            hash_string=ch.metadata.get('topic_type_hash') or None,
+        )
+    written = 0
+    for m in sorted(messages, key=lambda m: m.log_time):
+        ch = channels.get(m.channel_id)
+        if ch is None or ch.topic not in writer.topics:
+            continue
+        writer.write(ch.topic, m.data, m.log_time, m.publish_time, flush=False)
+        written += 1
+    writer.close()
+    if not in_place:
+        return RecoverReport(target, written, damage, None)
+    kept = f.with_name(f.name + '.damaged')
+    f.replace(kept)
+    (target / f.name).replace(f)
+    (target / 'metadata.yaml').replace(src_folder / 'metadata.yaml')
+    target.rmdir()
+    return RecoverReport(src_folder, written, damage, kept)
