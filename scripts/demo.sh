@@ -5,18 +5,21 @@
 # everything, and leave a run folder with the bag, the plots and the metrics.
 #
 #   scripts/demo.sh [--realtime] [--scenario square10|sine10|shear10|twist10] [--rig]
+#                   [--runs DIR]
 #
 # --realtime paces the plant by the wall clock (default: lockstep, deterministic).
 # --rig runs the real rig's graph instead of the simulator (needs the NI board).
+# --runs DIR puts the run folder under DIR (default: runs/ in the repository).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-MODE=lockstep SCENARIO=square10 GRAPH=sim
+MODE=lockstep SCENARIO=square10 GRAPH=sim RUNS=
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --realtime) MODE=realtime; shift ;;
         --lockstep) MODE=lockstep; shift ;;
         --scenario) SCENARIO="$2"; shift 2 ;;
         --rig) GRAPH=rig; MODE=realtime; shift ;;
+        --runs) RUNS="$(realpath -m "$2")"; shift 2 ;;
         *) echo "unknown option $1" >&2; exit 2 ;;
     esac
 done
@@ -33,24 +36,33 @@ source "$ROOT/scripts/env.sh"
 cd "$ROOT"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$((10 + RANDOM % 80))}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-RUN_DIR="$ROOT/runs/$(date +%Y%m%d-%H%M%S)-$SCENARIO-$MODE"
+RUN_DIR="${RUNS:-$ROOT/runs}/$(date +%Y%m%d-%H%M%S)-$SCENARIO-$MODE"
 mkdir -p "$RUN_DIR"
 GRAPH_FILE="config/graphs/$GRAPH.graph"
+# 3 s at zero, then two 3 s periods: 9 s of (simulated) time.
+RUN_END=9.0
+SIM_TIME=false RECORD_ARGS=() LEAD=0.0
 if [[ $MODE == lockstep ]]; then
     # The lockstep plant also waits for the recorder (a third subscriber), so that the bag
-    # holds the run from its first sample.
+    # holds the run from its first sample, and stops after the sample at RUN_END: the bag
+    # holds exactly the run (901 samples), whatever else the graph does. The recorder logs
+    # on the plant's clock; the demand is sent 0.1 s ahead, stamped with its time, and the
+    # controller answers a sample only once its demand is in (demand_coverage), so that
+    # the demand changes at the same sample in every run.
     GRAPH_FILE="$RUN_DIR/lockstep.graph"
-    sed 's/start_subscribers:=2/start_subscribers:=3/' config/graphs/sim_lockstep.graph > "$GRAPH_FILE"
+    sed -e "s/start_subscribers:=2/start_subscribers:=3 -p stop_at:=$RUN_END/" \
+        -e "s/^controller \(.*\)/controller \1 -p demand_coverage:=true/" \
+        config/graphs/sim_lockstep.graph > "$GRAPH_FILE"
+    SIM_TIME=true RECORD_ARGS=(--use-sim-time) LEAD=0.1
 fi
-SIM_TIME=false; [[ $MODE == lockstep ]] && SIM_TIME=true
 echo "[demo] $SCENARIO on the $GRAPH graph ($MODE), domain $ROS_DOMAIN_ID; run folder $RUN_DIR"
-tensegrity-bag record -o "$RUN_DIR/bag" > "$RUN_DIR/recorder.log" 2>&1 &
+tensegrity-bag record "${RECORD_ARGS[@]}" -o "$RUN_DIR/bag" > "$RUN_DIR/recorder.log" 2>&1 &
 RECORDER=$!
 bash scripts/launch_graph.sh "$GRAPH_FILE" --run-dir "$RUN_DIR/logs" > "$RUN_DIR/launch.log" 2>&1 &
 LAUNCH=$!
 demand_generator --ros-args -r __ns:=/tensegrity -p use_sim_time:=$SIM_TIME -p "kinds:=$KINDS" \
     -p "amplitudes:=$AMPS" -p 'periods:=[3.0, 3.0, 3.0]' -p 'delays:=[3.0, 3.0, 3.0]' \
-    -p 'force:=[200.0]' > "$RUN_DIR/demand.log" 2>&1 &
+    -p 'force:=[200.0]' -p "lead:=$LEAD" > "$RUN_DIR/demand.log" 2>&1 &
 DEMAND=$!
 cleanup() {
     kill -INT $DEMAND 2>/dev/null || true
@@ -60,21 +72,24 @@ cleanup() {
     wait $RECORDER 2>/dev/null || true
 }
 trap cleanup EXIT
-# Run 9 s of (simulated) time: 3 s at zero and two 3 s periods.
-python - "$SIM_TIME" <<'PY'
+# Run RUN_END s of (simulated) time; in lockstep the plant then stops by itself.
+python - "$SIM_TIME" "$RUN_END" <<'PY'
 import sys, time
 import rclpy
 from rosgraph_msgs.msg import Clock
-sim = sys.argv[1] == 'true'
+sim, end = sys.argv[1] == 'true', float(sys.argv[2])
 if not sim:
-    time.sleep(9.0 + 5.0)     # start-up, then 9 s of wall time
+    time.sleep(end + 5.0)     # start-up, then the run in wall time
     sys.exit(0)
 rclpy.init()
 node = rclpy.create_node('demo_clock_watch')
 seen = []
 node.create_subscription(Clock, '/clock', lambda m: seen.append(m.clock.sec + 1e-9 * m.clock.nanosec), 10)
 deadline = time.monotonic() + 600
-while (not seen or seen[-1] < 9.0) and time.monotonic() < deadline:
+while (not seen or seen[-1] < end) and time.monotonic() < deadline:
+    rclpy.spin_once(node, timeout_sec=0.1)
+end_wall = time.monotonic() + 0.5  # the last sample's command and state reach the recorder
+while time.monotonic() < end_wall:
     rclpy.spin_once(node, timeout_sec=0.1)
 print(f'[demo] simulated {seen[-1] if seen else 0:.2f} s')
 PY
@@ -83,6 +98,7 @@ tensegrity-topic call /tensegrity/form_find tensegrity_msgs/srv/FormFind \
 cleanup
 trap - EXIT
 tensegrity-bag info "$RUN_DIR/bag" > "$RUN_DIR/bag_info.txt"
-tensegrity-plot "$RUN_DIR/bag" --out "$RUN_DIR/plots" > "$RUN_DIR/metrics.json"
+tensegrity-plot "$RUN_DIR/bag" --out "$RUN_DIR/plots" --title "$SCENARIO ($MODE)" \
+    --controller-config config/controller.yaml > "$RUN_DIR/metrics.json"
 sed 's/^/[demo]   /' "$RUN_DIR/metrics.json"
 echo "[demo] done: bag $RUN_DIR/bag, plots and metrics in $RUN_DIR/plots"

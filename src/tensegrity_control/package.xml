@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>tensegrity_msgs</exec_depend>
   <exec_depend>tensegrity_tools</exec_depend>
   <exec_depend>tensegrity_formfind</exec_depend>

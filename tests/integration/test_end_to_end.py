@@ -8,10 +8,11 @@ import signal
 import subprocess
 import time
 
+import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rosgraph_msgs.msg import Clock
 
-from tensegrity_msgs.msg import ControllerState, ValveCommand
+from tensegrity_msgs.msg import ControllerState, MuscleSensors, ValveCommand
 
 NS = '/tensegrity'
 
@@ -52,44 +53,74 @@ def _launch_lockstep(graph, repo, demand_args):
     )
 
 
-def test_square_wave_in_lockstep_metrics_from_the_bag(ros, graph, repo, tmp_path):
-    bag = tmp_path / 'run'
-    rec = graph.launch(['tensegrity-bag', 'record', '-o', str(bag)], name='recorder')
-    _launch_lockstep(
-        graph,
-        repo,
-        [
-            '-p',
-            "kinds:=['square', 'constant', 'constant']",
-            '-p',
-            'amplitudes:=[0.01, 0.0, 0.0]',
-            '-p',
-            'periods:=[3.0, 3.0, 3.0]',
-            '-p',
-            'delays:=[3.0, 3.0, 3.0]',
-            '-p',
-            'force:=[200.0]',
-        ],
-    )
-    clock = []
-    sub = ros.node.create_subscription(Clock, '/clock', clock.append, 10)
-    try:
-        ros.wait(lambda: clock and clock[-1].clock.sec >= 9, 300, '9 s of simulated time')
-    finally:
-        ros.node.destroy_subscription(sub)
-    rec.send_signal(signal.SIGINT)
-    assert rec.popen.wait(timeout=20) == 0
+def _demo(repo, runs):
     out = subprocess.run(
-        ['tensegrity-plot', str(bag), '--out', str(tmp_path / 'plots')],
+        ['bash', f'{repo}/scripts/demo.sh', '--runs', str(runs)],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=600,
     )
-    assert out.returncode == 0, out.stderr
-    metrics = json.loads((tmp_path / 'plots' / 'metrics.json').read_text())
-    assert all(e < 0.4 for e in metrics['steady_state_error_mm'].values()), metrics
-    assert metrics['force_error_N'] < 10.0
-    assert (tmp_path / 'plots' / 'response.png').stat().st_size > 10000
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    (run,) = runs.iterdir()
+    return run
+
+
+def _sensor_log_and_stamps(bag):
+    from rclpy.serialization import deserialize_message
+
+    from tensegrity_msgs.msg import MuscleSensors
+    from tensegrity_tools.bag import read_bag
+
+    pairs = []
+    for m in read_bag(bag, [f'{NS}/muscle/sensors']):
+        s = deserialize_message(m.data, MuscleSensors).header.stamp
+        pairs.append((m.log_time, s.sec * 10**9 + s.nanosec))
+    return pairs
+
+
+def test_the_demo_twice_holds_exactly_the_run_with_identical_metrics(ros, repo, tmp_path):
+    """scripts/demo.sh (lockstep, stop_at, demands sent ahead): the same run, twice."""
+    runs = [_demo(repo, tmp_path / f'runs{k}') for k in range(2)]
+    metrics = [json.loads((r / 'plots' / 'metrics.json').read_text()) for r in runs]
+    assert metrics[0] == metrics[1]
+    # README "Results": the demo's 10 mm bend square wave at 200 N, B = 0.4 mm
+    assert metrics[0]['steady_state_error_mm']['bend'] == pytest.approx(0.14, abs=0.02)
+    assert metrics[0]['force_error_N'] == pytest.approx(1.2, abs=0.2)
+    assert metrics[0]['limit_cycle'] is False
+    for run in runs:
+        info = (run / 'bag_info.txt').read_text()
+        counts = {line.split()[0]: int(line.split()[-1]) for line in info.splitlines()[3:]}
+        # 3 s at zero and two 3 s periods: samples 0 ... 9.00 s, the latched markers too
+        assert counts[f'{NS}/muscle/sensors'] == 901 and counts['/clock'] >= 901
+        assert counts[f'{NS}/form_find/markers'] == 1
+        pairs = _sensor_log_and_stamps(run / 'bag')
+        assert all(log == stamp for log, stamp in pairs)  # one clock: log time = stamp
+        assert pairs[-1][1] == 9 * 10**9
+        assert (run / 'plots' / 'muscles.png').stat().st_size > 10000
+    # Played with --clock (at 3x), the replay is paced by the run's simulated time.
+    got, clock = [], []
+    subs = [
+        ros.node.create_subscription(Clock, '/clock', lambda m: clock.append(m), 1000),
+        ros.node.create_subscription(
+            MuscleSensors, f'{NS}/muscle/sensors', lambda m: got.append(time.monotonic()), 1000
+        ),
+    ]
+    try:
+        player = subprocess.Popen(
+            ['tensegrity-bag', 'play', str(runs[0] / 'bag'), '--clock', '--rate', '3']
+            + ['--topics', f'{NS}/muscle/sensors', '--wait-subscribers', '20'],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+        )
+        ros.wait(lambda: len(got) >= 901, 60, 'the replayed samples')
+        assert player.wait(timeout=30) == 0
+    finally:
+        for sub in subs:
+            ros.node.destroy_subscription(sub)
+    assert got[-1] - got[0] == pytest.approx(9.0 / 3, abs=0.3)
+    seconds = [c.clock.sec + 1e-9 * c.clock.nanosec for c in clock]
+    assert seconds[0] == pytest.approx(0.0, abs=0.011) and seconds[-1] == pytest.approx(9.0)
+    assert all(b >= a for a, b in zip(seconds, seconds[1:]))
 
 
 def test_killed_plant_means_hold_then_resume(ros, graph, repo):

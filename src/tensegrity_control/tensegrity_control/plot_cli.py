@@ -1,8 +1,13 @@
-"""``tensegrity-plot BAG [--out DIR]``: figures and metrics of a recorded run.
+"""``tensegrity-plot BAG [--out DIR] [--title T] [--controller-config YAML]``: figures and
+metrics of a recorded run.
 
 Reads ``/tensegrity/controller/state`` and ``/tensegrity/muscle/sensors`` (and
-``muscle/forces``) from an MCAP bag and writes, like the thesis's figures, demand and
-feedback per DOF with the mean force, and muscle pressure, force and displacement; and
+``muscle/forces``) from an MCAP bag and writes, like the thesis's figures
+(:mod:`tensegrity_control.run_figures`, all on the sample stamps' time base):
+``response.png`` (demand and response per DOF, the mean force) and ``muscles.png`` (per
+muscle, with a legend: force, pressure, contraction from 290 mm), titled with the run's
+name (``--title``, default the bag's folder), B and Bf (from ``--controller-config``, the
+controller's parameter file) and the force demand; and
 ``metrics.json`` (:mod:`tensegrity_control.response_metrics`, as ``tensegrity-scenario``):
 per DOF the steady-state error (mean |error| over the last 20 % of every constant-demand
 segment), the force error, a limit-cycle verdict and, for sinusoidal demands, phase lag
@@ -19,7 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.response_metrics import DOF_NAMES, response_metrics
+from tensegrity_control.response_metrics import response_metrics
 from tensegrity_tools.bag import BagError, BagInfo, read_bag
 
 
@@ -47,6 +52,21 @@ def _decode(bag: Path, topics: list[str]):
     return out
 
 
+def _stamp(m) -> float:
+    return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+
+
+def _tolerances(path: Path | None) -> tuple[float | None, float | None]:
+    """B [m] and Bf [N] from a controller parameter file (``/**: ros__parameters:``)."""
+    if path is None:
+        return None, None
+    import yaml
+
+    params = next(iter((yaml.safe_load(path.read_text()) or {}).values()), {})
+    params = params.get('ros__parameters', {}) if isinstance(params, dict) else {}
+    return params.get('position_tolerance'), params.get('force_tolerance')
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog='tensegrity-plot',
@@ -56,6 +76,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument('bag', type=Path)
     p.add_argument('--out', type=Path)
     p.add_argument('--namespace', default='/tensegrity')
+    p.add_argument('--title', help="the run's name in the figures (default: the bag folder)")
+    p.add_argument(
+        '--controller-config',
+        type=Path,
+        help='controller parameter file: B and Bf for the titles (e.g. config/controller.yaml)',
+    )
     args = p.parse_args(argv)
     ns = args.namespace.rstrip('/')
     topics = [f'{ns}/controller/state', f'{ns}/muscle/sensors', f'{ns}/muscle/forces']
@@ -63,7 +89,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         report = BagInfo(args.bag)
         if not any(True for _ in read_bag(args.bag, topics[:1], report)):
             raise BagError(f'{args.bag}: no {topics[0]} messages')
-    except BagError as exc:
+        tolerances = _tolerances(args.controller_config)
+    except (BagError, OSError, ValueError, AttributeError) as exc:
         print(f'tensegrity-plot: {exc}', file=sys.stderr)
         return 2
     data = _decode(args.bag, topics)
@@ -71,8 +98,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if len(states) < 10:
         print('tensegrity-plot: fewer than 10 control steps in the bag', file=sys.stderr)
         return 2
-    t = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in states])
-    t = t - t[0]
+    sensors = [m for _, m in data[topics[1]]]
+    forces = [m for _, m in data[topics[2]]]
+    t_abs = np.array([_stamp(m) for m in states])
+    t0 = min(t_abs[0], _stamp(sensors[0])) if sensors else t_abs[0]  # the run's start
+    t = t_abs - t0
     demand = np.array([m.position_demand for m in states])
     feedback = np.array([m.position_feedback for m in states])
     force = np.array([m.force_feedback[0] for m in states])
@@ -88,31 +118,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
-    for k in range(min(3, demand.shape[1])):
-        ax[k].plot(t, demand[:, k] * 1e3, 'k--', label='demand')
-        ax[k].plot(t, feedback[:, k] * 1e3, label='feedback')
-        ax[k].set_ylabel(f'{DOF_NAMES[k]} [mm]')
-    ax[0].legend()
-    ax[3].plot(t, force)
-    ax[3].plot(t, force_demand, 'k--')
-    ax[3].set(ylabel='mean force [N]', xlabel='time [s]')
-    fig.savefig(out / 'response.png', dpi=100)
-    sensors = data[topics[1]]
-    if sensors:
-        ts = np.array([lt for lt, _ in sensors]) * 1e-9
-        ts = ts - ts[0]
-        fig2, ax2 = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-        ax2[1].plot(ts, np.array([m.pressure for _, m in sensors]) / 1e5)
-        ax2[1].set_ylabel('pressure [bar gauge]')
-        ax2[2].plot(ts, np.array([m.displacement for _, m in sensors]) * 1e3)
-        ax2[2].set(ylabel='displacement [mm]', xlabel='time [s]')
-        forces = data[topics[2]]
-        if forces:
-            tf = np.array([lt for lt, _ in forces]) * 1e-9
-            ax2[0].plot(tf - tf[0], np.array([m.force for _, m in forces]))
-        ax2[0].set_ylabel('muscle force [N]')
-        fig2.savefig(out / 'muscles.png', dpi=100)
+    from tensegrity_control.run_figures import muscles_figure, response_figure, run_title
+
+    name = args.title or args.bag.resolve().name
+    title = run_title(name, *tolerances, float(np.median(force_demand)))
+    response_figure(t, demand, feedback, force, force_demand, title).savefig(
+        out / 'response.png', dpi=100
+    )
+    if sensors and forces:
+        muscles_figure(
+            np.array([_stamp(m) for m in sensors]) - t0,
+            np.array([m.force for m in forces]),
+            np.array([m.pressure for m in sensors]),
+            np.array([m.displacement for m in sensors]),
+            title,
+            t_force=np.array([_stamp(m) for m in forces]) - t0,
+        ).savefig(out / 'muscles.png', dpi=100)
     plt.close('all')
     print(json.dumps(metrics, indent=2))
     print(f'plots and metrics in {out}', file=sys.stderr)

@@ -25,7 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_control.multi_axis import ControllerConfig
-from tensegrity_control.response_metrics import DOF_NAMES, response_metrics
+from tensegrity_control.response_metrics import response_metrics
 from tensegrity_control.supervisor import ForceSample, SensorSample, Supervisor, SupervisorSettings
 from tensegrity_control.waveforms import waveform
 from tensegrity_formfind.structure import Structure
@@ -140,30 +140,20 @@ class ScenarioResult:
         matplotlib.use('Agg')
         import matplotlib.pyplot as plt
 
+        from tensegrity_control.run_figures import muscles_figure, response_figure, run_title
+
         out.mkdir(parents=True, exist_ok=True)
-        fig, ax = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
-        for k in range(3):
-            ax[k].plot(self.t, self.demand[:, k] * 1e3, 'k--', label='demand')
-            ax[k].plot(self.t, self.feedback[:, k] * 1e3, label='response')
-            ax[k].set_ylabel(f'{DOF_NAMES[k]} [mm]')
-        ax[0].legend()
-        ax[3].plot(self.t, self.force)
-        ax[3].axhline(self.scenario.force, color='k', ls='--')
-        ax[3].set(ylabel='mean force [N]', xlabel='time [s]')
-        fig.suptitle(self.scenario.name)
-        a = out / f'{self.scenario.name}_response.png'
-        fig.savefig(a, dpi=100)
-        fig2, ax2 = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-        ax2[0].plot(self.t, self.muscle_force)
-        ax2[0].set_ylabel('muscle force [N]')
-        ax2[1].plot(self.t, self.pressure / 1e5)
-        ax2[1].set_ylabel('pressure [bar gauge]')
-        ax2[2].plot(self.t, self.displacement * 1e3)
-        ax2[2].set(ylabel='displacement [mm]', xlabel='time [s]')
-        b = out / f'{self.scenario.name}_muscles.png'
-        fig2.savefig(b, dpi=100)
+        sc = self.scenario
+        title = run_title(sc.name, sc.tolerance, sc.force_tolerance, sc.force)
+        paths = [out / f'{sc.name}_response.png', out / f'{sc.name}_muscles.png']
+        response_figure(self.t, self.demand, self.feedback, self.force, sc.force, title).savefig(
+            paths[0], dpi=100
+        )
+        muscles_figure(self.t, self.muscle_force, self.pressure, self.displacement, title).savefig(
+            paths[1], dpi=100
+        )
         plt.close('all')
-        return [a, b]
+        return paths
 
 
 def _demand(sc: Scenario, t: np.ndarray) -> np.ndarray:

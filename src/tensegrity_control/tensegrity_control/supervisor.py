@@ -31,6 +31,7 @@ Statuses ``control`` and ``demand`` (levels and counters of ``/diagnostics``) go
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
@@ -61,6 +62,9 @@ CHANNEL_OK = 0
 #: The smallest force demand accepted [N]: a pre-load that keeps every cable taut (at
 #: zero the structure goes slack; the thesis's demands are 100-200 N).
 FORCE_DEMAND_MIN = 20.0
+#: The furthest ahead of the newest sample a demand may be scheduled [ns]; a stamp further
+#: ahead means the clocks are apart, and the demand applies at once.
+DEMAND_LEAD_MAX = 1_000_000_000
 
 Log = Callable[[int, str], None]
 
@@ -113,12 +117,17 @@ class SupervisorSettings:
         Hold when the feedback is older than this many sample periods.
     default_force_demand : float
         Force demand [N] used when a demand has no force entries.
+    demand_coverage : bool
+        Answer a sample only once a demand stamped at or after it has arrived (a lockstep
+        graph whose demand generator sends ahead, ``lead``): the graph then waits for the
+        demand, and every run applies each demand at the same sample.
     """
 
     config: ControllerConfig = field(default_factory=ControllerConfig)
     sample_period: float = 0.01
     stale_samples: int = 3
     default_force_demand: float = 200.0
+    demand_coverage: bool = False
 
     def __post_init__(self):
         if not (np.isfinite(self.sample_period) and self.sample_period > 0):
@@ -170,6 +179,7 @@ def settings_from_parameters(values: Mapping[str, object]) -> SupervisorSettings
         float(values['sample_period']),
         int(values['stale_samples']),
         float(values['default_force_demand']),
+        bool(values.get('demand_coverage', False)),
     )
 
 
@@ -215,6 +225,10 @@ class Supervisor:
         self.feedback_age = FeedbackAge()
         self.hold_reason = 'no demand yet'
         self.steps = 0
+        self.scheduled: list[tuple[int, int, tuple[np.ndarray, np.ndarray]]] = []
+        self._scheduled_count = 0  # insertion order: equal stamps keep their order
+        self.demand_reach = -1  # the newest demand stamp received [ns]
+        self.deferred: tuple[SensorSample, ForceSample] | None = None  # awaits its demand
         self.status.set('control', WARN, 'holding: no demand yet')
 
     @property
@@ -250,8 +264,14 @@ class Supervisor:
             )
         return ''
 
-    def on_demand(self, position: ArrayLike, force: ArrayLike) -> str:
+    def on_demand(self, position: ArrayLike, force: ArrayLike, stamp: int = 0) -> str:
         """Take a demand (position [m], force [N]; no force entries = the default).
+
+        A demand stamped ahead of the newest sample (``stamp`` [ns], at most
+        ``DEMAND_LEAD_MAX`` ahead) is scheduled: it applies from the first sample stamped at
+        or after it, so that a waveform sent ahead (``demand_generator``'s ``lead``) changes
+        at the same sample in every run. An unstamped (0) demand, one stamped at or before
+        the newest sample, or one too far ahead (clocks apart) applies at the next sample.
 
         Returns '' when accepted, else the reason; a rejected demand keeps the last
         valid one.
@@ -267,9 +287,32 @@ class Supervisor:
         force = np.asarray(force, dtype=float)
         if force.size == 0:
             force = np.full(self.config.transforms.num_forces, self.settings.default_force_demand)
-        self.demand = (np.asarray(position, dtype=float), force)
+        demand = (np.asarray(position, dtype=float), force)
+        self.demand_reach = max(self.demand_reach, stamp)
+        newest = self.last_sensor_stamp if self.last_sensor_stamp is not None else 0
+        if stamp > newest and (newest == 0 or stamp - newest <= DEMAND_LEAD_MAX):
+            bisect.insort(self.scheduled, (stamp, self._scheduled_count, demand))
+            self._scheduled_count += 1
+        else:
+            self.demand = demand
         self.status.set('demand', OK, 'ok')
         return ''
+
+    def resume(self, now: int) -> Command | None:
+        """The step of a sample that waited for its demand (``demand_coverage``), once a
+        demand covering it has arrived; else None.
+        """
+        if self.deferred is None or self.demand_reach < self.deferred[0].stamp:
+            return None
+        pair, self.deferred = self.deferred, None
+        return self._step(*pair, now)
+
+    def _apply_scheduled(self, stamp: int) -> None:
+        """Make the newest scheduled demand due at sample ``stamp`` the demand."""
+        due = bisect.bisect_right(self.scheduled, (stamp, float('inf')))
+        if due:
+            self.demand = self.scheduled[due - 1][2]
+            del self.scheduled[:due]
 
     # --- feedback and time ------------------------------------------------------------------
     def on_sensors(self, sample: SensorSample, now: int) -> Command | None:
@@ -305,6 +348,8 @@ class Supervisor:
         self.last_answered = None
         self.last_feedback_time = now
         self.last_sensor_stamp = sample.stamp
+        self.scheduled.clear()  # they were for the old stream's times
+        self.demand_reach, self.deferred = -1, None
         self.status.count('control', 'stamp_restarts')
         return self._hold(sample.stamp, 'sample stamps jumped backwards: restarting')
 
@@ -326,6 +371,15 @@ class Supervisor:
             self.last_sensor_stamp,
             f'{STALE_REASON} {self.settings.stale_samples} samples ({age * 1e-6:.0f} ms)',
         )
+
+    def current_hold(self) -> Command | None:
+        """The hold in force (all valves closed, its reason), or None while controlling.
+
+        Not a step: for reporting why the controller holds when no sample arrives.
+        """
+        if not self.hold_reason:
+            return None
+        return Command(self.last_sensor_stamp, self._zeros(), None, self.hold_reason)
 
     def shutdown(self) -> Command:
         """The final all-hold command, answering the last sample seen."""
@@ -365,7 +419,11 @@ class Supervisor:
         if self.last_answered is not None and sensors.stamp <= self.last_answered:
             self.status.count('control', 'unanswered_old_samples')
             return None
+        if self.settings.demand_coverage and self.demand_reach < sensors.stamp:
+            self.deferred = (sensors, forces)  # answered once its demand is here
+            return None
         self.last_answered = sensors.stamp
+        self._apply_scheduled(sensors.stamp)
         old = self.feedback_problem(sensors.stamp, now)
         if old:
             self.status.count('control', 'old_feedback')

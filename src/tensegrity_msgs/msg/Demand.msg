@@ -1,6 +1,8 @@
 # Demands for the multi-axis dead-band controller (thesis section 4.5).
 
-# stamp: when the demand was issued (may be zero: the controller does not use it).
+# stamp: the sample time from which the demand applies. Zero, or a time at or before the
+# controller's newest sample: at the next sample. Ahead of it (by at most 1 s): from the
+# first sample stamped at or after it (demand_generator's lead; deterministic runs).
 std_msgs/Header header
 
 # Workspace position demands delta_r [m], d entries. On the rig (d = 3): bend, shear,

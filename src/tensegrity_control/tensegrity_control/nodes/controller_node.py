@@ -13,9 +13,12 @@ Supervisor`, the control law :func:`tensegrity_control.multi_axis.control_step`.
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
@@ -40,6 +43,8 @@ from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 from tensegrity_tools.status import ERROR, WARN
 
+#: While holding with no sample to answer, controller/state repeats the hold this often [s].
+HOLD_STATE_PERIOD = 0.5
 FINAL_HOLD_ACK_TIMEOUT = 0.5  # [s] bounded wait for the final all-hold to be acknowledged
 
 _RIG = rig_transforms()
@@ -91,6 +96,12 @@ PARAMETERS = {
         'N',
         (FORCE_DEMAND_MIN, FORCE_LIMIT_MAX),
     ),
+    'demand_coverage': ParameterSpec(
+        False,
+        'answer a sample only once a demand stamped at or after it has arrived (lockstep, '
+        'with a demand_generator lead: deterministic runs)',
+        read_only=True,
+    ),
     'sample_period': ParameterSpec(0.01, 'sensor sample period', 's', (1e-4, 1.0)),
     'stale_samples': ParameterSpec(
         3, 'hold when feedback is older than this many sample periods', '', (1, 1000)
@@ -121,6 +132,12 @@ class ControllerNode(Node):
         loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, 100)
         loop_subscription(self, MuscleForces, 'muscle/forces', self.forces_callback, 100)
         self.watchdog = self.create_timer(settings.sample_period, self.watchdog_callback)
+        self.last_state_time = -float('inf')
+        self.create_timer(
+            HOLD_STATE_PERIOD,
+            self.hold_state_callback,
+            clock=RosClock(clock_type=ClockType.STEADY_TIME),
+        )
         cfg = settings.config
         self.get_logger().info(
             f'a={cfg.transforms.num_actuators}, d={cfg.transforms.num_dofs}, '
@@ -160,7 +177,8 @@ class ControllerNode(Node):
 
     # --- callbacks ----------------------------------------------------------------------
     def demand_callback(self, msg: Demand) -> None:
-        self.supervisor.on_demand(msg.position, msg.force)
+        self.supervisor.on_demand(msg.position, msg.force, _stamp_ns(msg))
+        self.publish(self.supervisor.resume(self.get_clock().now().nanoseconds))
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
         sample = SensorSample(_stamp_ns(msg), msg.displacement, msg.pressure, msg.channel_status)
@@ -191,6 +209,17 @@ class ControllerNode(Node):
             return
         cmd = self._command(command)
         self.command_pub.publish(cmd)
+        self._publish_state(command, cmd)
+
+    def hold_state_callback(self) -> None:
+        """While holding with nothing to answer, the state again, so that it shows why."""
+        hold = self.supervisor.current_hold()
+        if hold is not None and time.monotonic() - self.last_state_time >= HOLD_STATE_PERIOD:
+            self._publish_state(hold)
+
+    def _publish_state(self, command: Command, cmd: ValveCommand | None = None) -> None:
+        cmd = cmd or self._command(command)
+        self.last_state_time = time.monotonic()
         state = ControllerState()
         state.header = cmd.header
         state.u = cmd.command

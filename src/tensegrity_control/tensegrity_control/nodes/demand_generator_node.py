@@ -2,13 +2,23 @@
 
 Parameters (SI; one entry per DOF in the array ones): ``kinds`` (constant | step | square |
 sine | ramp), ``amplitudes`` [m], ``periods`` [s], ``offsets`` [m], ``delays`` [s],
-``force`` [N] (virtual force demands), ``rate`` [Hz] (50). Time starts when the node does
-(or, with use_sim_time, at the first /clock).
+``force`` [N] (virtual force demands), ``rate`` [Hz] (50), ``lead`` [s] (0).
+
+Time is the simulated time itself with ``use_sim_time`` (a lockstep run starts at 0), else
+the time since the node started. The waveform is sampled on a grid of ``1 / rate``: each
+message holds the value at its grid time ``g`` and is stamped ``g``, sent ``lead`` ahead
+(every grid point up to now + lead is sent, in order, none skipped; with ``use_sim_time``
+at every ``/clock`` tick, else on a timer at ``rate``). The controller applies
+a demand stamped ahead of its newest sample from the first sample at or after the stamp,
+so with a lead of a few samples (0.1 s in lockstep) a square wave changes at the same
+sample in every run, whatever the message timing.
 """
 
 from __future__ import annotations
 
 from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
 
 from tensegrity_control.demand_signal import DemandSignal, DofWave
 from tensegrity_msgs.msg import Demand
@@ -27,7 +37,17 @@ PARAMETERS = {
     'delays': ParameterSpec([3.0, 3.0, 3.0], "start of each DOF's wave", 's', read_only=True),
     'force': ParameterSpec([200.0], 'virtual force demands', 'N', read_only=True),
     'rate': ParameterSpec(50.0, 'publishing rate', 'Hz', (0.1, 10000.0), read_only=True),
+    'lead': ParameterSpec(
+        0.0,
+        'send each value this far ahead of its time (stamped with it)',
+        's',
+        (0.0, 0.5),
+        read_only=True,
+    ),
 }
+
+#: The most grid points sent at once after a stall (older ones are skipped).
+MAX_CATCH_UP = 100
 
 
 class DemandGeneratorNode(Node):
@@ -60,17 +80,40 @@ class DemandGeneratorNode(Node):
             tuple(force),
         )
         self.publisher = self.create_publisher(Demand, 'demand', 10)
-        self.start = None
-        self.create_timer(1.0 / rate, self.timer_callback)
+        self.period_ns = int(round(1e9 / rate))
+        self.lead_ns = int(round(v['lead'] * 1e9))
+        self.sim_time = self.get_parameter('use_sim_time').value
+        self.origin: int | None = None
+        self.next_grid: int | None = None  # the next grid time to send [ns from origin]
+        if self.sim_time:  # every /clock tick, at once: the lead is kept to the sample
+            self.create_subscription(Clock, '/clock', self.clock_callback, 100)
+        else:
+            self.create_timer(1.0 / rate, self.timer_callback)
+
+    def clock_callback(self, msg: Clock) -> None:
+        self.send_up_to(msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
 
     def timer_callback(self) -> None:
-        now = self.get_clock().now()
-        if self.start is None:
-            self.start = now
-        t = (now - self.start).nanoseconds * 1e-9
-        position, force = self.signal.at(t)
+        self.send_up_to(self.get_clock().now().nanoseconds)
+
+    def send_up_to(self, now: int) -> None:
+        """Send every grid point not sent yet up to ``now`` + lead [ns]."""
+        if self.origin is None:
+            self.origin = 0 if self.sim_time else now
+        ahead = now - self.origin + self.lead_ns
+        last = ahead // self.period_ns * self.period_ns
+        if self.next_grid is None or last < self.next_grid - 2 * self.period_ns:
+            self.next_grid = last  # the first call, or the clock jumped back (a restart)
+        first = max(self.next_grid, last - (MAX_CATCH_UP - 1) * self.period_ns)
+        for grid in range(first, last + 1, self.period_ns):
+            self._publish(grid)
+        self.next_grid = max(self.next_grid, last + self.period_ns)
+
+    def _publish(self, grid: int) -> None:
+        """The demand at grid time ``grid`` [ns from the origin], stamped with that time."""
+        position, force = self.signal.at(grid * 1e-9)
         msg = Demand(position=position, force=force)
-        msg.header.stamp = now.to_msg()
+        msg.header.stamp = Time(nanoseconds=self.origin + grid).to_msg()
         self.publisher.publish(msg)
 
 

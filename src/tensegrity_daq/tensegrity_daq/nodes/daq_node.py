@@ -38,6 +38,7 @@ from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_msgs.srv import SetValves
 from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
 from tensegrity_tools.node_main import request_exit, run_node
+from tensegrity_tools.ros_commanders import CommanderWatch
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
@@ -45,8 +46,6 @@ from tensegrity_tools.ros_rig_messages import sensors_message, valve_state_messa
 from tensegrity_tools.sensor_calibration import Calibration
 from tensegrity_tools.valve_command import parse_valve_command, valve_command_problem
 
-#: How often the executor checks for a second publisher on valve/command [s].
-PUBLISHER_CHECK_PERIOD = 0.1
 #: The muscle's rated pressure, gauge [Pa] (DMSP-20, thesis Table 5.1): no limit above it.
 MUSCLE_RATED_PRESSURE = 6.0e5
 #: Exit code of a node whose acquisition failed (0 signal, 1 callback, 2 configuration).
@@ -157,7 +156,6 @@ class DaqNode(Node):
         self.command_stamp = Time().to_msg()
         self.manual_command = np.zeros(self.a, dtype=int)
         self.manual_until = 0.0
-        self.conflict = ''
         self.stopping = threading.Event()
         self.state = ValveState.closed(self.a, 'start')
         self.dwell = ValveDwell(self.a, v['min_valve_dwell'])
@@ -167,7 +165,7 @@ class DaqNode(Node):
         self.state_pub = loop_publisher(self, ValveStateMsg, 'valve/state', 100)
         loop_subscription(self, ValveCommand, 'valve/command', self.command_callback, 10)
         self.create_service(SetValves, 'set_valves', self.set_valves_callback)
-        self.create_timer(PUBLISHER_CHECK_PERIOD, self.publishers_callback)
+        self.commanders = CommanderWatch(self, self.diagnostics)
         try:
             self.backend.start(self.rate)
         except BackendError as exc:
@@ -205,23 +203,6 @@ class DaqNode(Node):
                 f'last samples: dropped [{dropped}]',
                 throttle_duration_sec=1.0,
             )
-
-    def publishers_callback(self) -> None:
-        """Two publishers on valve/command (two controllers): all closed, name both."""
-        infos = self.get_publishers_info_by_topic(self.resolve_topic_name('valve/command'))
-        names = sorted({f'{i.node_namespace.rstrip("/")}/{i.node_name}' for i in infos})
-        conflict = ', '.join(names) if len(infos) > 1 else ''
-        if conflict != self.conflict:
-            if conflict:
-                self.get_logger().error(
-                    f'{len(infos)} publishers on valve/command ({conflict}): '
-                    'all valves closed until one is gone'
-                )
-                self.diagnostics.set('valves', ERROR, f'two commanders: {conflict}')
-            else:
-                self.get_logger().info('one publisher on valve/command again')
-        with self.lock:
-            self.conflict = conflict
 
     def set_valves_callback(self, request: SetValves.Request, response: SetValves.Response):
         problem = valve_command_problem(request.command, self.a)
@@ -314,7 +295,8 @@ class DaqNode(Node):
                 age = 0.0
             else:
                 command, age = self.command, now - self.command_time
-            hold = 'shutdown' if self.stopping.is_set() else ('conflict' if self.conflict else '')
+            conflict = self.commanders.conflict
+            hold = 'shutdown' if self.stopping.is_set() else ('conflict' if conflict else '')
             command_stamp, dropped = self.command_stamp, self.window.dropped
         state = valve_outputs(
             command, age, self.watchdog, pressure, self.pressure_limit, channel_ok, hold

@@ -14,7 +14,15 @@ Modes (parameter ``mode``):
   answers it (same stamp), then advances one sample: deterministic and as fast as the
   graph allows. Run the other nodes with ``use_sim_time:=true``. The first sample waits
   until ``muscle/sensors`` has ``start_subscribers`` subscribers (e.g. the force lookup,
-  the controller and a recorder), so that none of them misses the start.
+  the controller and a recorder), so that none of them misses the start. With ``stop_at``
+  the run ends after the sample at that simulated time (3 s + two 3 s periods: 9.0 s, 901
+  samples): the run's length no longer depends on what else the graph does.
+
+As on the rig: a command is applied only if it answers one of the last ``command_window``
+samples; two publishers on ``valve/command`` hold every valve and name both
+(:mod:`tensegrity_tools.ros_commanders`, the DAQ's rule); a watchdog trip is logged and
+counted on ``/diagnostics``. Diagnostics are stamped with the plant's own time (simulated
+in lockstep), so a lockstep graph has one clock.
 """
 
 from __future__ import annotations
@@ -39,6 +47,7 @@ from tensegrity_pneumatics.plant import Plant, PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
 from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_commanders import CommanderWatch
 from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
@@ -47,6 +56,8 @@ from tensegrity_tools.valve_command import parse_valve_command
 
 #: Wall time after which lockstep republishes the pending sample (a late subscriber) [s].
 LOCKSTEP_REPUBLISH_S = 1.0
+#: Wall time after which lockstep republishes /clock while a sample is unanswered [s].
+LOCKSTEP_CLOCK_REPUBLISH_S = 0.1
 #: Lockstep timer: the start, and re-sending an unanswered sample (an answer advances at once) [s].
 LOCKSTEP_TICK_S = 0.01
 MARKER_PERIOD_S = 0.1
@@ -80,6 +91,13 @@ PARAMETERS = {
     'start_subscribers': ParameterSpec(
         0, 'lockstep: first sample once muscle/sensors has this many subscribers', read_only=True
     ),
+    'stop_at': ParameterSpec(
+        0.0,
+        'lockstep: the last sample is the one at this simulated time (0: run on)',
+        's',
+        (0.0, 1.0e6),
+        read_only=True,
+    ),
 }
 
 
@@ -103,6 +121,11 @@ class PlantNode(Node):
             raise ValueError('need sample_rate > 0, watchdog_timeout > 0, 0 < dt < sample period')
         if self.start_subscribers < 0:
             raise ValueError(f'start_subscribers must be >= 0, got {self.start_subscribers}')
+        self.stop_ns = int(round(v['stop_at'] * 1e9))
+        if self.stop_ns and self.mode != 'lockstep':
+            raise ValueError('stop_at needs mode lockstep (a real-time run ends when stopped)')
+        self.stopped = False
+        self.tripped = False
         self.started = self.mode != 'lockstep' or self.start_subscribers == 0
         cfg = PlantConfig(
             dt=dt,
@@ -124,8 +147,10 @@ class PlantNode(Node):
         self.last_stamp = Time().to_msg()
         self.pending: MuscleSensors | None = None
         self.sim_ns = 0
+        self.pending_wall, self.clock_repeats = 0.0, 0
 
-        self.diagnostics = DiagnosticsReporter(self)
+        self.diagnostics = DiagnosticsReporter(self, now=self._now)
+        self.commanders = CommanderWatch(self, self.diagnostics)
         self.sensor_pub = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
         self.state_pub = loop_publisher(self, ValveStateMsg, 'valve/state', 100)
         self.marker_pub = self.create_publisher(MarkerArray, 'plant/markers', 1)
@@ -176,13 +201,37 @@ class PlantNode(Node):
         )
         return sensors_message(stamp, pressure, displacement, volts, status)
 
+    def _now(self):
+        """The plant's time: simulated in lockstep, the node's clock otherwise."""
+        if self.mode == 'lockstep':
+            return Time(nanoseconds=self.sim_ns).to_msg()
+        return self.get_clock().now().to_msg()
+
+    def _applied(self, requested: np.ndarray, fresh: bool) -> tuple[np.ndarray, list[str]]:
+        """What the valves do with ``requested``: the DAQ's watchdog and commanders rules."""
+        if self.commanders.conflict:
+            return np.zeros_like(requested), (['conflict'] if requested.any() else [])
+        if not fresh and requested.any():
+            if not self.tripped:
+                n = self.diagnostics.count('plant', 'watchdog_trips')
+                self.diagnostics.set('plant', WARN, 'watchdog: no fresh command, valves held')
+                self.get_logger().warn(
+                    f'no command for {self.watchdog:g} s: all valves held [{n}]',
+                    throttle_duration_sec=1.0,
+                )
+            self.tripped = True
+            return np.zeros_like(requested), ['watchdog']
+        if self.tripped and fresh:
+            self.tripped = False
+            self.diagnostics.set('plant', OK, f'{self.mode}: commands again')
+        return requested, []
+
     def realtime_callback(self) -> None:
         with self.lock:
             fresh = time.monotonic() - self.command_time <= self.watchdog
-            u = self.command.copy() if fresh else np.zeros_like(self.command)
             requested, command_stamp = self.command.copy(), self.command_stamp
+        u, overrides = self._applied(requested, fresh)
         self.plant.advance(u, self.period)
-        overrides = [] if fresh or not requested.any() else ['watchdog']
         self._publish_state(u, requested, command_stamp, overrides)
         self._publish_sample(self.get_clock().now().to_msg())
 
@@ -203,15 +252,17 @@ class PlantNode(Node):
         )
 
     def lockstep_callback(self) -> None:
+        if self.stopped:
+            return
         if not self.started:
             if self.sensor_pub.get_subscription_count() < self.start_subscribers:
                 return
             self.started = True
             self.get_logger().info(f'{self.start_subscribers} subscriber(s): starting')
         if self.pending is None:
-            self._publish_clock()
+            self._publish_clock()  # first: a demand generator sends ahead of the clock
             self.pending_stamp = self.sim_ns
-            self.pending_wall = time.monotonic()
+            self.pending_wall, self.clock_repeats = time.monotonic(), 0
             self.pending = self._publish_sample(Time(nanoseconds=self.sim_ns).to_msg())
             return
         with self.lock:
@@ -219,15 +270,31 @@ class PlantNode(Node):
             u = self.command.copy()
             command_stamp = self.command_stamp
         if not answered:
-            if time.monotonic() - self.pending_wall > LOCKSTEP_REPUBLISH_S:
+            waited = time.monotonic() - self.pending_wall
+            if waited > LOCKSTEP_CLOCK_REPUBLISH_S * (self.clock_repeats + 1):
+                self.clock_repeats += 1
+                self._publish_clock()  # a demand generator that joined late missed it
+            if waited > LOCKSTEP_REPUBLISH_S:
                 self.sensor_pub.publish(self.pending)  # someone joined late
-                self.pending_wall = time.monotonic()
+                self.pending_wall, self.clock_repeats = time.monotonic(), 0
             return
-        self.plant.advance(u, self.period)
-        self._publish_state(u, u, command_stamp, [])
+        applied, overrides = self._applied(u, True)
+        self.plant.advance(applied, self.period)
+        self._publish_state(applied, u, command_stamp, overrides)
+        if self.stop_ns and self.pending_stamp >= self.stop_ns:
+            self._stop()
+            return
         self.sim_ns += int(round(self.period * 1e9))
         self.pending = None
         self.lockstep_callback()
+
+    def _stop(self) -> None:
+        """The run's end (``stop_at``): no more samples; the node stays up, valves held."""
+        self.stopped = True
+        n = self.pending_stamp // int(round(self.period * 1e9)) + 1
+        text = f'stopped at {self.pending_stamp * 1e-9:.3f} s (stop_at) after {n} samples'
+        self.get_logger().info(text)
+        self.diagnostics.set('plant', OK, text)
 
     def _publish_clock(self) -> None:
         self.clock_pub.publish(Clock(clock=Time(nanoseconds=self.sim_ns).to_msg()))

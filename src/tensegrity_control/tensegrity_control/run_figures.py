@@ -1,0 +1,111 @@
+"""The two figures of a closed-loop run, as the thesis draws them (Figs. 6.27-6.35, 7.x).
+
+One place for the offline scenarios (``tensegrity-scenario --plots``) and for recorded
+bags (``tensegrity-plot``), on one time base (the sample stamps):
+
+- :func:`response_figure`: demand and response per workspace DOF [mm], and the mean
+  muscle force against its demand [N];
+- :func:`muscles_figure`: per muscle (a legend entry each) its force [N], gauge pressure
+  [bar] and displacement [mm] measured, as the thesis does, as the contraction from the
+  290 mm nominal length (mid-stroke is 36.25 mm).
+
+Both take SI arrays and show mm and bar (the axis labels say so); the title carries the
+run's name and its tolerances (B, Bf) and force demand.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from tensegrity_control.response_metrics import DOF_NAMES
+from tensegrity_pneumatics.muscle import MUSCLE_NOMINAL_LENGTH, RIG_MID_STROKE_LENGTH
+
+__all__ = ['run_title', 'response_figure', 'muscles_figure', 'CONTRACTION_AT_MID_STROKE']
+
+#: The contraction from the nominal 290 mm at mid-stroke (displacement 0) [m].
+CONTRACTION_AT_MID_STROKE = MUSCLE_NOMINAL_LENGTH - RIG_MID_STROKE_LENGTH
+
+
+def run_title(
+    name: str,
+    position_tolerance: float | None = None,
+    force_tolerance: float | None = None,
+    force_demand: float | None = None,
+) -> str:
+    """``name: B = 0.4 mm, Bf = 3 N, f_d = 200 N`` (the parts that are known)."""
+    parts = []
+    if position_tolerance is not None:
+        parts.append(f'B = {position_tolerance * 1e3:g} mm')
+    if force_tolerance is not None:
+        parts.append(f'Bf = {force_tolerance:g} N')
+    if force_demand is not None:
+        parts.append(f'f_d = {force_demand:g} N')
+    return f'{name}: {", ".join(parts)}' if parts else name
+
+
+def response_figure(
+    t: np.ndarray,
+    demand: np.ndarray,
+    feedback: np.ndarray,
+    force: np.ndarray,
+    force_demand: np.ndarray | float,
+    title: str,
+):
+    """Demand and response per DOF, mean force and its demand, against time [s]."""
+    import matplotlib.pyplot as plt
+
+    d = min(3, demand.shape[1])
+    fig, ax = plt.subplots(d + 1, 1, figsize=(8, 2.5 * (d + 1)), sharex=True)
+    for k in range(d):
+        ax[k].plot(t, demand[:, k] * 1e3, 'k--', label='demand')
+        ax[k].plot(t, feedback[:, k] * 1e3, label='response')
+        ax[k].set_ylabel(f'{DOF_NAMES[k]} [mm]')
+        ax[k].grid(alpha=0.3)
+    ax[0].legend(loc='upper right')
+    ax[d].plot(t, force, label='mean force')
+    ax[d].plot(t, np.broadcast_to(force_demand, t.shape), 'k--', label='demand')
+    ax[d].set(ylabel='mean force [N]', xlabel='time [s]')
+    ax[d].grid(alpha=0.3)
+    ax[d].legend(loc='upper right')
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def muscles_figure(
+    t: np.ndarray,
+    muscle_force: np.ndarray,
+    pressure: np.ndarray,
+    displacement: np.ndarray,
+    title: str,
+    t_force: np.ndarray | None = None,
+    labels: Sequence[str] | None = None,
+):
+    """Per muscle: force [N], gauge pressure [bar], contraction from 290 mm [mm].
+
+    ``displacement`` is the toolkit's (from mid-stroke, + = contraction) [m];
+    ``t_force`` the force samples' times if they differ from ``t``.
+    """
+    import matplotlib.pyplot as plt
+
+    a = pressure.shape[1]
+    labels = list(labels or (f'muscle {i}' for i in range(a)))
+    styles = ['-', '--', '-.', ':']
+    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    series = (
+        (t if t_force is None else t_force, muscle_force, 'muscle force [N]'),
+        (t, pressure / 1e5, 'pressure [bar gauge]'),
+        (t, (displacement + CONTRACTION_AT_MID_STROKE) * 1e3, 'contraction from 290 mm [mm]'),
+    )
+    for axis, (tt, y, label) in zip(ax, series):
+        for i in range(a):
+            axis.plot(tt, y[:, i], ls=styles[i % len(styles)], label=labels[i])
+        axis.set_ylabel(label)
+        axis.grid(alpha=0.3)
+    ax[0].legend(loc='upper right', ncol=min(a, 4))
+    ax[2].set_xlabel('time [s]')
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
