@@ -208,6 +208,12 @@ def test_stale_feedback_holds_within_three_samples(rig):
         1.0,
         'the stale-feedback reason in controller/state',
     )
+    # and it keeps saying so while nothing arrives (about every 0.5 s), for topic echo
+    m = len(rig.states)
+    rig.ros.spin_for(1.6)
+    repeated = rig.states[m:]
+    assert 2 <= len(repeated) <= 4
+    assert all(s.holding and 'older than 3 samples' in s.hold_reason for s in repeated)
 
 
 def test_stale_feedback_reported_when_no_force_ever_came(ros, graph):

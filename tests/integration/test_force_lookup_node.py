@@ -60,7 +60,7 @@ def _sample(i, pressure=(3e5,) * 4, displacement=(0.0,) * 4):
 
 @pytest.mark.parametrize('rate', [100.0, 1000.0])
 def test_one_output_per_input_with_stamps(ros, lookup, rate):
-    pub, got, _ = lookup
+    pub, got, diags = lookup
     n = 300 if rate == 100.0 else 1000
     start = time.monotonic()
     for i in range(n):
@@ -76,6 +76,17 @@ def test_one_output_per_input_with_stamps(ros, lookup, rate):
     expected = table.lookup(3e5 + n - 1, 0.125).force
     assert got[-1].force[0] == pytest.approx(float(expected))
     assert list(got[-1].flag) == [0, 0, 0, 0]
+    # and /diagnostics counts them (the probes of the fixture too)
+    ros.spin_for(1.2)
+    counts = [
+        int(kv.value)
+        for d in diags
+        for st in d.status
+        if st.name.endswith(f'{NS}/force_lookup: lookup')
+        for kv in st.values
+        if kv.key == 'samples'
+    ]
+    assert counts and counts[-1] >= n
 
 
 def test_invalid_input_flagged_never_a_force(ros, lookup):

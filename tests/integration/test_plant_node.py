@@ -285,3 +285,75 @@ def test_a_lockstep_plant_restarted_from_zero_and_control_resumes(ros, graph, re
     finally:
         ros.node.destroy_subscription(sub)
         ros.node.destroy_publisher(demand)
+
+
+def test_two_commanders_on_the_simulated_rig_hold_every_valve_and_are_named(ros, graph):
+    """The DAQ's rule in simulation: a second controller means all valves held."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from ros_harness import diagnostics_error
+
+    from tensegrity_msgs.msg import ValveCommand, ValveState
+
+    ns = f'{NS}_two'
+    graph.launch(['plant', '--ros-args', '-r', f'__ns:={ns}'], name='plant')
+    states, diags, sensors = [], [], []
+    subs = [
+        ros.node.create_subscription(ValveState, f'{ns}/valve/state', states.append, 100),
+        ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100),
+        ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', sensors.append, 10),
+    ]
+    pub = ros.node.create_publisher(ValveCommand, f'{ns}/valve/command', 10)
+
+    def command(u, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if sensors:
+                msg = ValveCommand(command=u)
+                msg.header.stamp = sensors[-1].header.stamp
+                pub.publish(msg)
+            ros.spin_for(0.01)
+
+    try:
+        ros.wait(lambda: len(sensors) > 5, 30, 'plant samples')
+        command([1, 0, 0, 0], 0.5)
+        assert list(states[-1].applied) == [1, 0, 0, 0]
+        other = graph.launch(
+            ['tensegrity-topic', 'pub', f'{ns}/valve/command', 'tensegrity_msgs/msg/ValveCommand']
+            + ['{command: [1, 1, 1, 1]}', '--rate', '100', '--times', '100000'],
+            name='second_controller',
+        )
+        ros.wait(
+            lambda: (
+                diagnostics_error(diags, 'tensegrity_topic_cli')
+                and diagnostics_error(diags, 'pytest_probe')
+            ),
+            20,
+            'the conflict error naming both publishers',
+        )
+        n = len(states)
+        command([1, 0, 0, 0], 0.3)
+        held = states[n:]
+        assert held and all(list(s.applied) == [0, 0, 0, 0] for s in held)
+        assert any('conflict' in s.overrides for s in held)
+        other.stop()
+        ros.spin_for(0.5)
+        command([1, 0, 0, 0], 0.3)
+        assert list(states[-1].applied) == [1, 0, 0, 0]
+        # and the watchdog: no command -> held, logged, counted
+        ros.spin_for(0.3)
+        assert list(states[-1].applied) == [0, 0, 0, 0] and 'watchdog' in states[-1].overrides
+        ros.wait(
+            lambda: any(
+                kv.key == 'watchdog_trips' and int(kv.value) >= 1
+                for d in diags
+                for st in d.status
+                if st.name.endswith(f'{ns}/plant: plant')
+                for kv in st.values
+            ),
+            5,
+            'the watchdog trip counted on /diagnostics',
+        )
+    finally:
+        for s in subs:
+            ros.node.destroy_subscription(s)
+        ros.node.destroy_publisher(pub)

@@ -279,3 +279,46 @@ def test_feedback_age_tracks_a_slow_clock_drift_and_still_flags_a_stall():
         assert age.observe(stamp, int(stamp * (1 + drift)) + MS, stale) <= stale
     stamp = 360_000 * PERIOD  # then a 0.5 s stall: still old
     assert age.observe(stamp, int(stamp * (1 + drift)) + MS + 500 * MS, stale) > 400 * MS
+
+
+def test_a_demand_stamped_ahead_applies_from_its_sample():
+    s = Supervisor(SupervisorSettings())
+    step(s, 0)
+    # sent at sample 0, for sample 3: samples 1 and 2 still have no demand
+    assert s.on_demand([0.01, 0.0, 0.0], [200.0], stamp=3 * PERIOD) == ''
+    assert step(s, 1).hold_reason == 'no demand yet'
+    assert step(s, 2).hold_reason == 'no demand yet'
+    assert s.on_demand([-0.01, 0.0, 0.0], [200.0], stamp=5 * PERIOD) == ''
+    assert not step(s, 3).holding and s.demand[0][0] == 0.01
+    assert not step(s, 4).holding and s.demand[0][0] == 0.01
+    step(s, 5)
+    assert s.demand[0][0] == -0.01  # the second one from its own sample
+    # unstamped, or stamped at or before the newest sample: at the next sample
+    s.on_demand([0.002, 0.0, 0.0], [200.0])
+    assert s.demand[0][0] == 0.002
+    s.on_demand([0.003, 0.0, 0.0], [200.0], stamp=2 * PERIOD)
+    assert s.demand[0][0] == 0.003
+
+
+def test_a_demand_stamped_too_far_ahead_applies_at_once():
+    """Clocks apart (two hosts): a stamp more than DEMAND_LEAD_MAX ahead is not waited for."""
+    from tensegrity_control.supervisor import DEMAND_LEAD_MAX
+
+    s = Supervisor(SupervisorSettings())
+    step(s, 1)
+    s.on_demand([0.01, 0.0, 0.0], [200.0], stamp=PERIOD + DEMAND_LEAD_MAX + 1)
+    assert s.demand is not None and not step(s, 2).holding
+
+
+def test_with_demand_coverage_a_sample_waits_for_its_demand():
+    s = Supervisor(SupervisorSettings(demand_coverage=True))
+    assert s.on_demand([0.0, 0.0, 0.0], [200.0], stamp=2 * PERIOD) == ''
+    assert step(s, 0).hold_reason == 'no demand yet'  # covered (2 >= 0), not yet due
+    assert step(s, 1).hold_reason == 'no demand yet'
+    assert not step(s, 2).holding
+    assert step(s, 3) is None  # no demand reaches sample 3 yet: no answer
+    assert s.resume(now=3 * PERIOD) is None
+    s.on_demand([0.01, 0.0, 0.0], [200.0], stamp=3 * PERIOD)
+    cmd = s.resume(now=3 * PERIOD)
+    assert cmd.stamp == 3 * PERIOD and not cmd.holding and s.demand[0][0] == 0.01
+    assert s.resume(now=3 * PERIOD) is None  # answered once

@@ -3,7 +3,7 @@
     tensegrity-demand constant --bend 10 --force 200 --once      # one message
     tensegrity-demand square --dof bend --amplitude 10 --period 3 --delay 3 --force 200
     tensegrity-demand sine --dof shear --amplitude 10 --period 3
-    tensegrity-demand mixed --kind square --amplitude 14 12 10 --period 3 --force 150
+    tensegrity-demand mixed --wave square --amplitude 14 12 10 --period 10 --force 150
 
 Without ``--once`` it publishes at ``--rate`` Hz until Ctrl-C (or ``--duration`` s).
 """
@@ -22,6 +22,13 @@ MM = 1e-3
 
 
 def build_signal(args) -> DemandSignal:
+    """The demand the arguments describe (ValueError for a contradictory set)."""
+    constant = {k: getattr(args, k) for k in DOFS if getattr(args, k)}
+    if constant and args.kind != 'constant':
+        raise ValueError(
+            f'--{"/--".join(constant)} set a constant demand; a {args.kind} takes '
+            f'--dof and --amplitude (e.g. {args.kind} --dof bend --amplitude 2)'
+        )
     if args.kind == 'constant':
         waves = [DofWave('constant', offset=v * MM) for v in (args.bend, args.shear, args.twist)]
     elif args.kind == 'mixed':
@@ -52,7 +59,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument('--period', type=float, default=3.0, help='[s]')
     p.add_argument('--offset', type=float, default=0.0, help='[mm]')
     p.add_argument('--delay', type=float, default=0.0, help='[s]')
-    p.add_argument('--wave', default='square', help='waveform of mixed demands')
+    p.add_argument(
+        '--wave',
+        default='square',
+        choices=['step', 'square', 'sine', 'ramp'],
+        help='waveform of mixed demands',
+    )
     p.add_argument('--force', type=float, nargs='+', default=[200.0], help='[N]')
     p.add_argument('--topic', default='/tensegrity/demand')
     p.add_argument('--rate', type=float, default=50.0)

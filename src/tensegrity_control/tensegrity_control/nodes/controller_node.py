@@ -126,7 +126,8 @@ class ControllerNode(Node):
         self.add_post_set_parameters_callback(self.apply_parameters)
 
         self.command_pub = loop_publisher(self, ValveCommand, 'valve/command', 100)
-        self.state_pub = loop_publisher(self, ControllerState, 'controller/state', 10)
+        # depth 100 (1 s): a subscriber that falls behind briefly loses nothing
+        self.state_pub = loop_publisher(self, ControllerState, 'controller/state', 100)
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
         # Deep queues: no sample may be dropped at 1 kHz while a callback runs.
         loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, 100)
@@ -134,7 +135,7 @@ class ControllerNode(Node):
         self.watchdog = self.create_timer(settings.sample_period, self.watchdog_callback)
         self.last_state_time = -float('inf')
         self.create_timer(
-            HOLD_STATE_PERIOD,
+            HOLD_STATE_PERIOD / 5,
             self.hold_state_callback,
             clock=RosClock(clock_type=ClockType.STEADY_TIME),
         )

@@ -78,6 +78,7 @@ class ForceLookupNode(Node):
         self.get_logger().info(f'{num} muscles, table {table_file or DEFAULT_TABLE_FILE}')
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
+        self.diagnostics.count('lookup', 'samples')
         out = MuscleForces()
         out.header = msg.header
         a = self.estimator.num_muscles
