@@ -4,6 +4,7 @@ started in their own sessions and stopped with SIGINT (then SIGKILL)."""
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 from pathlib import Path
@@ -18,12 +19,18 @@ def host_only_domain(domain: int) -> None:
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 
-def launch(commands: Sequence[Sequence[str]]) -> list[subprocess.Popen]:
-    """Start each command (from the repository root, output discarded)."""
+def launch(
+    commands: Sequence[Sequence[str]],
+    prefix: Sequence[str] = (),
+    env: dict[str, str] | None = None,
+) -> list[subprocess.Popen]:
+    """Start each command (from the repository root, output discarded); ``prefix`` and
+    ``env`` put it on another "host" (tests/two_hosts.py)."""
     return [
         subprocess.Popen(
-            list(c),
+            [*prefix, *(shutil.which(c[0]) or c[0], *c[1:])],
             cwd=REPO,
+            env={**os.environ, **(env or {})},
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
             start_new_session=True,

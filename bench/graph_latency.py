@@ -9,6 +9,11 @@ takes is rclpy, its executor and Fast DDS on this machine at this moment.
 
     python bench/graph_latency.py --rate 100 --seconds 30
     python bench/graph_latency.py --rate 1000 --seconds 30 --no-baseline
+    sudo python bench/graph_latency.py --two-hosts --no-baseline   # also across a veth link
+
+With ``--two-hosts`` (root) the same graph is measured a second time in the same run with
+this process (the DAQ's stand-in) in one network namespace and the nodes in another,
+joined by a veth pair, over UDP (tests/two_hosts.py), and the ratio to one host printed.
 """
 
 from __future__ import annotations
@@ -50,7 +55,9 @@ def baseline_commands(args, ns: str) -> list[list[str]]:
     return [[sys.executable, str(REPO / 'bench' / 'relay_node.py'), role, ns] for role in roles]
 
 
-def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
+def measure(
+    args, ns: str, argvs: list[list[str]], wants_demand: bool, prefix=(), env=None
+) -> dict:
     """Start the processes, stream samples at the rate, time each answer by its stamp."""
     import threading
 
@@ -63,7 +70,7 @@ def measure(args, ns: str, argvs: list[list[str]], wants_demand: bool) -> dict:
     # This node stands in for the DAQ node, so its loop topics are made the same way.
     from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 
-    procs = launch(argvs)
+    procs = launch(argvs, prefix, env)
     node = rclpy.create_node('latency_bench_' + ns.strip('/'))
     qos = QoSProfile(depth=100)
     sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
@@ -189,7 +196,15 @@ def main() -> int:
     ap.add_argument(
         '--no-baseline', action='store_true', help='skip the baseline of bare rclpy relays'
     )
+    ap.add_argument(
+        '--two-hosts',
+        action='store_true',
+        help='then measure the graph across a veth link between two network namespaces',
+    )
+    ap.add_argument('--inside-host', help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.inside_host:
+        return inside_host(args)
     host_only_domain(args.domain)
     import rclpy
 
@@ -207,7 +222,65 @@ def main() -> int:
             f'p99 {np.percentile(g, 99) / np.percentile(b, 99):.2f}x'
         )
     rclpy.shutdown()
+    if args.two_hosts:
+        split = two_hosts(args)
+        report('graph across two hosts (veth, UDP)', split, args)
+        g, t = graph['latency_ms'], split['latency_ms']
+        print(
+            f'two hosts / one host: p50 {np.median(t) / np.median(g):.2f}x, '
+            f'p99 {np.percentile(t, 99) / np.percentile(g, 99):.2f}x'
+        )
     return 0 if not graph['unanswered'] else 1
+
+
+def two_hosts(args) -> dict:
+    """The graph's nodes on one "host", a copy of this bench (the DAQ's stand-in) on the
+    other: run there with --inside-host, it reports its measurement as JSON."""
+    import json
+    import subprocess
+
+    sys.path.insert(0, str(REPO / 'tests'))
+    from two_hosts import TwoHosts
+
+    with TwoHosts('bench') as h:
+        argv = [sys.executable, *sys.argv, '--inside-host', ' '.join(h.control.prefix())]
+        out = subprocess.run(
+            [*h.daq.prefix(), *argv],
+            env={
+                **os.environ,
+                **h.daq.env(h.control),
+                'TENSEGRITY_PEER_ENV': json.dumps(h.control.env(h.daq)),
+            },
+            capture_output=True,
+            text=True,
+            timeout=args.seconds * 3 + 120,
+        )
+    if out.returncode not in (0, 1):
+        raise RuntimeError(out.stderr[-2000:])
+    r = json.loads(out.stdout.splitlines()[-1])
+    r['latency_ms'] = np.array(r['latency_ms'])
+    return r
+
+
+def inside_host(args) -> int:
+    """--inside-host: measure with the nodes started under the given prefix, print JSON."""
+    import json
+
+    import rclpy
+
+    rclpy.init(args=[sys.argv[0]])
+    r = measure(
+        args,
+        '/bench2',
+        graph_commands(args, '/bench2'),
+        wants_demand=not args.lookup_only,
+        prefix=args.inside_host.split(),
+        env=json.loads(os.environ['TENSEGRITY_PEER_ENV']),
+    )
+    rclpy.shutdown()
+    r['latency_ms'] = r['latency_ms'].tolist()
+    print(json.dumps(r))
+    return 0
 
 
 if __name__ == '__main__':

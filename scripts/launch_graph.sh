@@ -4,7 +4,9 @@
 # Used by launch_sim.sh and launch_rig.sh; a graph file lists "executable params-file" lines.
 #
 #   scripts/launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID] [--stop-on-exit]
+#                           [--list]
 #
+# --list prints the command line of every node and starts nothing.
 # A node that exits on its own is reported with its exit code (2: refused its
 # configuration, 3: the DAQ's acquisition failed, 137: SIGKILL); with --stop-on-exit (the
 # rig's graph) the whole graph is then stopped, since a graph without its DAQ or controller
@@ -13,17 +15,28 @@ set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 GRAPH="${1:?usage: launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID]}"
 shift
-RUN_DIR="" NS="/tensegrity" STOP_ON_EXIT=0
+RUN_DIR="" NS="/tensegrity" STOP_ON_EXIT=0 LIST=0
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --run-dir) RUN_DIR="$2"; shift 2 ;;
         --namespace) NS="$2"; shift 2 ;;
         --domain) export ROS_DOMAIN_ID="$2"; shift 2 ;;
         --stop-on-exit) STOP_ON_EXIT=1; shift ;;
+        --list) LIST=1; shift ;;
         *) echo "unknown option $1" >&2; exit 2 ;;
     esac
 done
 [[ -f "$GRAPH" ]] || { echo "no graph file $GRAPH" >&2; exit 2; }
+if [[ $LIST == 1 ]]; then
+    while read -r exe params rest; do
+        [[ -z "$exe" || "$exe" == \#* ]] && continue
+        line="$exe --ros-args -r __ns:=$NS"
+        [[ -n "${params:-}" && "$params" != "-" ]] && line+=" --params-file $ROOT/$params"
+        echo "$line${rest:+ $rest}"
+    done < "$GRAPH"
+    echo "# discovery: ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST} ROS_STATIC_PEERS=${ROS_STATIC_PEERS:-}"
+    exit 0
+fi
 # shellcheck disable=SC1091
 source "$ROOT/scripts/env.sh" || exit 1
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"

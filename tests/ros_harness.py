@@ -59,6 +59,7 @@ class NodeProcess:
     log_path: Path
     env: dict[str, str]
     cwd: str | None = None
+    prefix: list[str] = field(default_factory=list)  # e.g. ip netns exec NAME
     popen: subprocess.Popen | None = field(default=None, repr=False)
 
     def start(self) -> 'NodeProcess':
@@ -70,7 +71,7 @@ class NodeProcess:
             )
         self._log = open(self.log_path, 'w')
         self.popen = subprocess.Popen(
-            [exe, *self.argv[1:]],
+            [*self.prefix, exe, *self.argv[1:]],
             env=self.env,
             cwd=self.cwd,
             stdout=self._log,
@@ -131,7 +132,10 @@ class Graph:
         name: str | None = None,
         env: dict[str, str] | None = None,
         cwd: str | None = None,
+        prefix: Sequence[str] = (),
     ) -> NodeProcess:
+        """Start ``argv`` (``prefix`` first: ``ip netns exec NAME`` runs it on another
+        "host", tests/two_hosts.py)."""
         name = name or Path(argv[0]).name
         proc = NodeProcess(
             name,
@@ -139,6 +143,7 @@ class Graph:
             self.log_dir / f'{name}-{len(self.processes)}.log',
             {**self.env, **(env or {})},
             cwd,
+            list(prefix),
         )
         self.processes.append(proc.start())
         return proc

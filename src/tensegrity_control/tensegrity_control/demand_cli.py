@@ -93,8 +93,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         while True:
             t = time.monotonic() - start
             position, force = signal_.at(t)
-            msg = Demand(position=position, force=force)
-            msg.header.stamp = node.get_clock().now().to_msg()
+            msg = Demand(position=position, force=force)  # unstamped: at the next sample
             pub.publish(msg)
             if args.once or (args.duration and t >= args.duration):
                 break

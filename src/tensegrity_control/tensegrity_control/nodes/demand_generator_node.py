@@ -6,12 +6,15 @@ sine | ramp), ``amplitudes`` [m], ``periods`` [s], ``offsets`` [m], ``delays`` [
 
 Time is the simulated time itself with ``use_sim_time`` (a lockstep run starts at 0), else
 the time since the node started. The waveform is sampled on a grid of ``1 / rate``: each
-message holds the value at its grid time ``g`` and is stamped ``g``, sent ``lead`` ahead
+message holds the value at its grid time ``g`` and, with a lead, is stamped ``g``, sent
+``lead`` ahead
 (every grid point up to now + lead is sent, in order, none skipped; with ``use_sim_time``
 at every ``/clock`` tick, else on a timer at ``rate``). The controller applies
 a demand stamped ahead of its newest sample from the first sample at or after the stamp,
 so with a lead of a few samples (0.1 s in lockstep) a square wave changes at the same
-sample in every run, whatever the message timing.
+sample in every run, whatever the message timing. Without a lead (the default) messages
+are unstamped and apply at the next sample: on two hosts whose clocks differ, a stamp
+from this host's clock would mean nothing to the sampling host's.
 """
 
 from __future__ import annotations
@@ -113,7 +116,9 @@ class DemandGeneratorNode(Node):
         """The demand at grid time ``grid`` [ns from the origin], stamped with that time."""
         position, force = self.signal.at(grid * 1e-9)
         msg = Demand(position=position, force=force)
-        msg.header.stamp = Time(nanoseconds=self.origin + grid).to_msg()
+        if self.lead_ns:  # sent ahead: applies from its own time
+            msg.header.stamp = Time(nanoseconds=self.origin + grid).to_msg()
+        # (no lead: unstamped, applied at the next sample whatever the hosts' clocks say)
         self.publisher.publish(msg)
 
 

@@ -91,6 +91,14 @@ PARAMETERS = {
     'start_subscribers': ParameterSpec(
         0, 'lockstep: first sample once muscle/sensors has this many subscribers', read_only=True
     ),
+    'clock_offset': ParameterSpec(
+        0.0,
+        'realtime: stamp the samples this far from the node clock, as a rig PC whose clock '
+        'is off would (tests of the rules that must not need one clock)',
+        's',
+        (-10.0, 10.0),
+        read_only=True,
+    ),
     'stop_at': ParameterSpec(
         0.0,
         'lockstep: the last sample is the one at this simulated time (0: run on)',
@@ -126,6 +134,9 @@ class PlantNode(Node):
             raise ValueError('stop_at needs mode lockstep (a real-time run ends when stopped)')
         self.stopped = False
         self.tripped = False
+        self.clock_offset_ns = int(round(v['clock_offset'] * 1e9))
+        if self.clock_offset_ns and self.mode != 'realtime':
+            raise ValueError('clock_offset needs mode realtime (lockstep has its own clock)')
         self.started = self.mode != 'lockstep' or self.start_subscribers == 0
         cfg = PlantConfig(
             dt=dt,
@@ -202,10 +213,10 @@ class PlantNode(Node):
         return sensors_message(stamp, pressure, displacement, volts, status)
 
     def _now(self):
-        """The plant's time: simulated in lockstep, the node's clock otherwise."""
+        """The plant's time: simulated in lockstep, else the node's clock (+ clock_offset)."""
         if self.mode == 'lockstep':
             return Time(nanoseconds=self.sim_ns).to_msg()
-        return self.get_clock().now().to_msg()
+        return Time(nanoseconds=self.get_clock().now().nanoseconds + self.clock_offset_ns).to_msg()
 
     def _applied(self, requested: np.ndarray, fresh: bool) -> tuple[np.ndarray, list[str]]:
         """What the valves do with ``requested``: the DAQ's watchdog and commanders rules."""
@@ -233,7 +244,8 @@ class PlantNode(Node):
         u, overrides = self._applied(requested, fresh)
         self.plant.advance(u, self.period)
         self._publish_state(u, requested, command_stamp, overrides)
-        self._publish_sample(self.get_clock().now().to_msg())
+        now = self.get_clock().now().nanoseconds + self.clock_offset_ns
+        self._publish_sample(Time(nanoseconds=now).to_msg())
 
     def _publish_sample(self, stamp) -> MuscleSensors:
         msg = self._sample(stamp)

@@ -1,0 +1,47 @@
+"""The launch scripts' graphs, as --list prints them (nothing is started)."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _list(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        ['bash', str(REPO / 'scripts' / 'launch_rig.sh'), *args, '--list'],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+
+
+def _nodes(out: str) -> list[str]:
+    return [line.split()[0] for line in out.splitlines() if not line.startswith('#')]
+
+
+def test_the_rig_graph_on_one_pc_stays_on_this_host():
+    out = _list()
+    assert out.returncode == 0, out.stderr
+    assert _nodes(out.stdout) == ['daq', 'force_lookup', 'controller', 'formfind_service']
+    assert 'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in out.stdout
+
+
+@pytest.mark.parametrize(
+    'host, nodes',
+    [('daq', ['daq']), ('control', ['force_lookup', 'controller', 'formfind_service'])],
+)
+def test_the_rig_graph_split_across_two_pcs(host, nodes):
+    out = _list('--host', host, '--peer', '192.168.1.20')
+    assert out.returncode == 0, out.stderr
+    assert _nodes(out.stdout) == nodes
+    assert 'ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET ROS_STATIC_PEERS=192.168.1.20' in out.stdout
+    assert all('--params-file' in line for line in out.stdout.splitlines()[:-1])
+
+
+def test_an_unknown_host_role_is_refused():
+    out = _list('--host', 'laptop')
+    assert out.returncode == 2 and 'daq or control' in out.stderr
