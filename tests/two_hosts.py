@@ -63,6 +63,7 @@ class TwoHosts:
 
     def __enter__(self) -> 'TwoHosts':
         for host in (self.daq, self.control):
+            subprocess.run(['ip', 'netns', 'del', host.netns], capture_output=True)  # stale
             _ip('netns', 'add', host.netns)
             self._made.append(host.netns)
         _ip('link', 'add', self.daq.device, 'type', 'veth', 'peer', 'name', self.control.device)

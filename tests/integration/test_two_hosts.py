@@ -6,6 +6,7 @@ is read back from the bag it recorded (log times: receipt on that host)."""
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import time
@@ -27,7 +28,7 @@ _TAGS = count()
 
 @pytest.fixture
 def hosts():
-    with TwoHosts(str(next(_TAGS))) as h:
+    with TwoHosts(f'{os.getpid() % 100000}n{next(_TAGS)}') as h:
         yield h
 
 
