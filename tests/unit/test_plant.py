@@ -85,6 +85,25 @@ def test_variants_track_the_square_wave(repo, name, nodes):
     assert r.feedback[int(5.9 / 0.01), 0] == pytest.approx(-0.010, abs=0.5e-3)
 
 
+def test_mixed_demands_at_the_thesis_period_reproduce_it_within_the_dead_band(rig):
+    """6.6.6 at a 10 s period: every DOF within B = 0.4 mm (thesis 0.01 / 0.11 / 0.21 mm),
+    sine ratios 0.95-1.05 (thesis 0.96-1.00); README "Results" 0.10 / 0.07 / 0.09 mm."""
+    m = run_scenario(SCENARIOS['mixed-square']).metrics
+    assert not m['limit_cycle']
+    errors = m['steady_state_error_mm']
+    assert errors == pytest.approx({'bend': 0.10, 'shear': 0.07, 'twist': 0.09}, abs=0.03)
+    sine = run_scenario(SCENARIOS['mixed-sine']).metrics['sine']
+    ratios = {k: v['amplitude_ratio'] for k, v in sine.items()}
+    assert ratios == pytest.approx({'bend': 0.985, 'shear': 1.006, 'twist': 0.997}, abs=0.01)
+    assert all(0.95 < r < 1.05 for r in ratios.values())
+
+
+def test_mixed_demands_at_3_s_are_beyond_the_valves(rig):
+    """The 3 s reading: a muscle must move about 1 g of air per half period; it cannot."""
+    m = run_scenario(SCENARIOS['mixed-square-3s']).metrics
+    assert min(m['steady_state_error_mm'].values()) > 2.0
+
+
 def test_sine_tracking(rig):
     r = run_scenario(SCENARIOS['sine10'], duration=9.0)
     s = r.metrics['sine']['bend']

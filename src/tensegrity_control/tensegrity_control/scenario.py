@@ -80,14 +80,33 @@ SCENARIOS = {
         'square40', _per_dof('square', 0.040, 10.0, 0), 100.0, 0.4e-3, duration=23.0
     ),
     'sine40': Scenario('sine40', _per_dof('sine', 0.040, 10.0, 0), 100.0, 0.4e-3, duration=23.0),
+    # Mixed demands (6.6.6): the thesis restates a period whenever it changes one, and
+    # 6.6.6 carries over only the tolerances, so 10 s (as 6.6.4-6.6.5) is the reading the
+    # text supports; 3 s cannot be met with Table 6.2's valves (README "Results").
     'mixed-square': Scenario(
         'mixed-square',
+        (('square', 0.014, 10.0), ('square', 0.012, 10.0), ('square', 0.010, 10.0)),
+        150.0,
+        0.4e-3,
+        duration=23.0,
+    ),
+    'mixed-sine': Scenario(
+        'mixed-sine',
+        (('sine', 0.014, 10.0), ('sine', 0.012, 10.0), ('sine', 0.010, 10.0)),
+        150.0,
+        0.4e-3,
+        duration=23.0,
+    ),
+    # The same at a 3 s period: beyond the valves' capacity (about 1 g of air to move in
+    # 1.5 s through a choked supply valve of at most ~5e-4 kg/s), kept to show it.
+    'mixed-square-3s': Scenario(
+        'mixed-square-3s',
         (('square', 0.014, 3.0), ('square', 0.012, 3.0), ('square', 0.010, 3.0)),
         150.0,
         0.4e-3,
     ),
-    'mixed-sine': Scenario(
-        'mixed-sine',
+    'mixed-sine-3s': Scenario(
+        'mixed-sine-3s',
         (('sine', 0.014, 3.0), ('sine', 0.012, 3.0), ('sine', 0.010, 3.0)),
         150.0,
         0.4e-3,
