@@ -104,6 +104,31 @@ def test_mixed_demands_at_3_s_are_beyond_the_valves(rig):
     assert min(m['steady_state_error_mm'].values()) > 2.0
 
 
+def _settling_time(r) -> float:
+    """From the first step (3 s) until the bend is within 0.5 mm of its demand [s]."""
+    err = np.abs(r.feedback[:, 0] - r.demand[:, 0])
+    return float(r.t[np.flatnonzero((r.t > 3.0) & (err < 0.5e-3))[0]] - 3.0)
+
+
+def test_joint_friction_is_off_by_default_and_slows_the_square_wave(square10):
+    """Zero friction is the model without it; 20 N of Coulomb friction along each muscle
+    (the thesis's explanation of the slower rig, 7.2.2) settles the 10 mm step later."""
+    off = run_scenario(
+        SCENARIOS['square10-b04'],
+        duration=9.0,
+        plant_config=PlantConfig(friction_coulomb=0.0, friction_viscous=0.0),
+    )
+    np.testing.assert_array_equal(off.feedback, square10.feedback)
+    rubbing = run_scenario(
+        SCENARIOS['square10-b04'], duration=9.0, plant_config=PlantConfig(friction_coulomb=20.0)
+    )
+    assert _settling_time(square10) == pytest.approx(0.33, abs=0.02)
+    assert _settling_time(rubbing) == pytest.approx(0.45, abs=0.03)
+    assert not rubbing.metrics['limit_cycle']
+    with pytest.raises(ValueError, match='friction'):
+        Plant(Structure.load(STRUCTURES_DIR / 'rig.yaml'), PlantConfig(friction_coulomb=-1.0))
+
+
 def test_sine_tracking(rig):
     r = run_scenario(SCENARIOS['sine10'], duration=9.0)
     s = r.metrics['sine']['bend']

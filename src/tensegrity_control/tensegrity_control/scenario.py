@@ -302,12 +302,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         help='sensor noise, standard deviation [V] (1 mV = 25 um of displacement, 100 Pa)',
     )
     p.add_argument('--seed', type=int, default=0)
+    p.add_argument(
+        '--friction',
+        type=float,
+        default=0.0,
+        metavar='N',
+        help="joint friction along each muscle's travel, Coulomb [N] (plant.py; 0: off)",
+    )
     args = p.parse_args(argv)
     if args.noise < 0:
         p.error('--noise must be >= 0')
+    if args.friction < 0:
+        p.error('--friction must be >= 0')
     try:
         r = run_scenario(
-            SCENARIOS[args.name], args.duration, noise_voltage=args.noise, seed=args.seed
+            SCENARIOS[args.name],
+            args.duration,
+            plant_config=PlantConfig(friction_coulomb=args.friction) if args.friction else None,
+            noise_voltage=args.noise,
+            seed=args.seed,
         )
     except ScenarioError as exc:
         print(f'tensegrity-scenario: {exc}', file=sys.stderr)

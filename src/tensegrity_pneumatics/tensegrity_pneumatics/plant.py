@@ -6,7 +6,11 @@ members; every member is a uniform bar with a *consistent* mass matrix
 inertia is right); the muscles carry the mass of their cylinders (Table 6.3). Struts and
 cables are elastic (their form-finding axial stiffness) with a small viscous damping
 ratio; the muscles pull with the force table at their own pressure and contraction plus
-150 N s/m along their length (Table 6.3). Supports: the structure file's (the rig's base
+150 N s/m along their length (Table 6.3), and optionally friction (off by default): the
+node joints' friction lumped along each muscle's travel, Coulomb ``F_c tanh(L'/v_s)``
+(regularised over ``v_s``, 2 mm/s, so that the explicit integrator stays stable) plus
+viscous ``c_f L'`` -- the thesis's own explanation of the rig being slower than its
+simulation (7.2.2, 7.7). Supports: the structure file's (the rig's base
 layer is fixed); gravity along ``gravity`` (default -y: the rig stands on its base, its
 long axis upwards).
 
@@ -50,6 +54,9 @@ class PlantConfig:
     gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
     member_damping_ratio: float = 0.02  # of each strut/cable's axial mode
     muscle_damping: float = 150.0  # [N s/m] along each muscle (Table 6.3)
+    friction_coulomb: float = 0.0  # [N] joint friction along each muscle's travel (off)
+    friction_viscous: float = 0.0  # [N s/m] its viscous part (off)
+    friction_velocity: float = 0.002  # [m/s] Coulomb regularisation v_s
     strut_density: float = 2025.0  # [kg/m^3] solid 12.8 mm rods (Table 6.3)
     strut_diameter: float = 0.0128
     cable_density: float = 1000.0  # [kg/m^3] 3 mm square section (Table 6.3)
@@ -178,12 +185,13 @@ def _advance(
     out_length,
 ):
     # prm: [patm, ps, T, Rs, k, cd, cm, ck, pcr, a_sup, a_dis, tau, b1, b0, Lnom,
-    #       line_on, line_area, line_len, line_res, muscle_damping]
+    #       line_on, line_area, line_len, line_res, muscle_damping, F_c, c_f, v_s]
     patm, ps, T, Rs, kk = prm[0], prm[1], prm[2], prm[3], prm[4]
     cd, cm, ck, pcr = prm[5], prm[6], prm[7], prm[8]
     a_sup, a_dis, tau = prm[9], prm[10], prm[11]
     b1, b0, Lnom = prm[12], prm[13], prm[14]
     line_on, line_area, line_len, line_res, cmus = prm[15], prm[16], prm[17], prm[18], prm[19]
+    f_c, c_f, v_s = prm[20], prm[21], prm[22]
     n = X.shape[0]
     nm = conn.shape[0]
     F = np.zeros((n, 3))
@@ -212,6 +220,8 @@ def _advance(
                     Lm = L - fitting[j]  # the muscle itself, without its fittings
                     contraction = 1.0 - Lm / Lnom
                     f = bilinear_force(TP, TC, TF, P_abs[j] - patm, contraction)[0] + cmus * Ldot
+                    if f_c > 0.0 or c_f > 0.0:  # joint friction resists the travel
+                        f += f_c * np.tanh(Ldot / v_s) + c_f * Ldot
                     if f < 0.0:
                         f = 0.0
                     # Pneumatics of this muscle (6.1), (6.10), (6.14)-(6.15), cm units.
@@ -298,6 +308,10 @@ class Plant:
         self.num_muscles = self.muscle_members.size
         if self.num_muscles == 0:
             raise ValueError('the structure has no actuated members (muscles)')
+        if not (cfg.friction_coulomb >= 0 and cfg.friction_viscous >= 0):
+            raise ValueError('friction_coulomb and friction_viscous must be >= 0')
+        if not cfg.friction_velocity > 0:
+            raise ValueError('friction_velocity must be > 0 [m/s]')
         # Neutral equilibrium of the structure (pin-jointed node-centre model, thesis 6.5).
         eq = form_find(s, finite=False)
         if not eq.converged:
@@ -347,6 +361,9 @@ class Plant:
                 line.length,
                 line.loss_scale * 4 * line.friction_factor * line.length / line.diameter,
                 cfg.muscle_damping,
+                cfg.friction_coulomb,
+                cfg.friction_viscous,
+                cfg.friction_velocity,
             ]
         )
         self.table = cfg.table

@@ -81,6 +81,16 @@ PARAMETERS = {
     'noise_voltage': ParameterSpec(0.0, 'sensor noise, standard deviation', 'V', read_only=True),
     'seed': ParameterSpec(0, 'noise seed', read_only=True),
     'dt': ParameterSpec(1e-4, 'integration step', 's', read_only=True),
+    'friction_coulomb': ParameterSpec(
+        0.0,
+        "joint friction along each muscle's travel, Coulomb (0: off; plant.py)",
+        'N',
+        (0.0, 200.0),
+        read_only=True,
+    ),
+    'friction_viscous': ParameterSpec(
+        0.0, 'its viscous part (0: off)', 'N s/m', (0.0, 1.0e4), read_only=True
+    ),
     'command_window': ParameterSpec(
         DEFAULT_WINDOW,
         'a command is applied only if it answers one of this many newest samples',
@@ -140,6 +150,8 @@ class PlantNode(Node):
         self.started = self.mode != 'lockstep' or self.start_subscribers == 0
         cfg = PlantConfig(
             dt=dt,
+            friction_coulomb=v['friction_coulomb'],
+            friction_viscous=v['friction_viscous'],
             pneumatics=load_parameters(pneumatics_file or None),
             table=ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE),
         )
