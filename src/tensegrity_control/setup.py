@@ -31,6 +31,7 @@ setup(
             'demand_generator = tensegrity_control.nodes.demand_generator_node:main',
             'tensegrity-stability-plots = tensegrity_control.stability_plots:main',
             'tensegrity-plot = tensegrity_control.plot_cli:main',
+            'tensegrity-twin = tensegrity_control.twin_cli:main',
             'tensegrity-scenario = tensegrity_control.scenario:main',
         ],
     },

@@ -287,3 +287,65 @@ def test_replayed_bag_reproduces_the_valve_commands(ros, graph, repo, tmp_path):
     assert len(compared) > 200
     same = sum(recorded[k] == replayed[k] for k in compared)
     assert same == len(compared), f'{len(compared) - same} of {len(compared)} commands differ'
+
+
+def test_a_twin_fitted_to_a_recorded_run_finds_the_perturbed_plant(ros, graph, repo, tmp_path):
+    """A lockstep run of a plant with supply area x 0.8, damping x 1.5 and muscle 0 2 mm long,
+    recorded; tensegrity-twin --fit on the bag recovers each parameter."""
+    import yaml
+
+    plant_file = tmp_path / 'perturbed.yaml'
+    plant_file.write_text(
+        yaml.safe_dump(
+            {
+                'pneumatics': {'valve': {'supply_area': 0.8 * 0.37e-6}},
+                'plant': {'muscle_damping': 225.0, 'muscle_length_offsets': [0.002, 0, 0, 0]},
+            }
+        )
+    )
+    common = ['--ros-args', '-r', f'__ns:={NS}']
+    bag = tmp_path / 'run'
+    rec = graph.launch(['tensegrity-bag', 'record', '--use-sim-time', '-o', str(bag)])
+    graph.launch(
+        ['plant', *common, '--params-file', f'{repo}/config/plant.yaml']
+        + ['-p', 'mode:=lockstep', '-p', 'start_subscribers:=3', '-p', 'stop_at:=6.0']
+        + ['-p', f'plant_file:={plant_file}'],
+        name='plant',
+    )
+    graph.launch(['force_lookup', *common, '-p', 'use_sim_time:=true'], name='force_lookup')
+    graph.launch(
+        ['controller', *common, '--params-file', f'{repo}/config/controller.yaml']
+        + ['-p', 'use_sim_time:=true', '-p', 'demand_coverage:=true'],
+        name='controller',
+    )
+    graph.launch(
+        ['demand_generator', *common, '-p', 'use_sim_time:=true', '-p', 'lead:=0.1'],
+        name='demand',
+    )
+    clock = []
+    sub = ros.node.create_subscription(Clock, '/clock', clock.append, 10)
+    try:
+        ros.wait(lambda: clock and clock[-1].clock.sec >= 6, 300, '6 s of simulated time')
+    finally:
+        ros.node.destroy_subscription(sub)
+    ros.spin_for(1.0)
+    rec.send_signal(signal.SIGINT)
+    assert rec.popen.wait(timeout=20) == 0
+    out = subprocess.run(
+        ['tensegrity-twin', str(bag), '--out', str(tmp_path / 'twin')]
+        + ['--fit', 'supply_area', 'muscle_damping', 'zero_offsets'],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    values = report['fit']['values']
+    assert values['supply_area'] == pytest.approx(0.8 * 0.37e-6, rel=0.05)
+    assert values['muscle_damping'] == pytest.approx(225.0, rel=0.05)
+    assert values['zero_offsets'][0] == pytest.approx(0.002, abs=0.2e-3)
+    assert all(abs(v) < 0.2e-3 for v in values['zero_offsets'][1:])
+    fit = report['fit']
+    assert fit['rms_after']['displacement_mm'] < fit['rms_before']['displacement_mm'] / 5
+    assert (tmp_path / 'twin' / 'twin.png').stat().st_size > 10000
+    assert (tmp_path / 'twin' / 'fitted.yaml').is_file()

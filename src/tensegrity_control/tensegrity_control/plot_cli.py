@@ -25,31 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_control.response_metrics import response_metrics
-from tensegrity_tools.bag import BagError, BagInfo, read_bag
-
-
-def _decode(bag: Path, topics: list[str]):
-    import struct
-
-    from mcap.exceptions import McapError
-    from mcap.reader import make_reader
-    from mcap_ros2.decoder import DecoderFactory
-
-    out = {t: [] for t in topics}
-    files = sorted(bag.glob('*.mcap')) if bag.is_dir() else [bag]
-    with open(files[0], 'rb') as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        try:
-            for _, channel, message, msg in reader.iter_decoded_messages(topics=topics):
-                out[channel.topic].append((message.log_time, msg))
-        except (
-            McapError,
-            EOFError,
-            ValueError,
-            struct.error,
-        ) as exc:  # truncated: keep what was read
-            print(f'tensegrity-plot: stopped reading: {exc}', file=sys.stderr)
-    return out
+from tensegrity_tools.bag import BagError, BagInfo, decode_messages, read_bag
 
 
 def _stamp(m) -> float:
@@ -93,7 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (BagError, OSError, ValueError, AttributeError) as exc:
         print(f'tensegrity-plot: {exc}', file=sys.stderr)
         return 2
-    data = _decode(args.bag, topics)
+    data = decode_messages(args.bag, topics)
     states = [m for _, m in data[topics[0]] if not m.holding and len(m.position_demand)]
     if len(states) < 10:
         print('tensegrity-plot: fewer than 10 control steps in the bag', file=sys.stderr)

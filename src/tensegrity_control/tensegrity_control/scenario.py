@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
 
@@ -32,7 +32,7 @@ from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table
-from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.plant import Plant, PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.sensor_model import SensorModel
 
 __all__ = ['Scenario', 'SCENARIOS', 'run_scenario', 'ScenarioResult', 'ScenarioError']
@@ -309,16 +309,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar='N',
         help="joint friction along each muscle's travel, Coulomb [N] (plant.py; 0: off)",
     )
+    p.add_argument(
+        '--params',
+        type=Path,
+        metavar='FILE',
+        help='plant parameter file (tensegrity-twin --fit writes one)',
+    )
     args = p.parse_args(argv)
     if args.noise < 0:
         p.error('--noise must be >= 0')
     if args.friction < 0:
         p.error('--friction must be >= 0')
     try:
+        config = plant_config_from_file(args.params) if args.params else PlantConfig()
+    except ValueError as exc:
+        p.error(str(exc))
+    if args.friction:
+        config = replace(config, friction_coulomb=args.friction)
+    try:
         r = run_scenario(
             SCENARIOS[args.name],
             args.duration,
-            plant_config=PlantConfig(friction_coulomb=args.friction) if args.friction else None,
+            plant_config=config,
             noise_voltage=args.noise,
             seed=args.seed,
         )

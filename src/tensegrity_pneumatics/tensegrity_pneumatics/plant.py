@@ -39,7 +39,7 @@ from tensegrity_pneumatics.force_table import ForceTable, bilinear_force, defaul
 from tensegrity_pneumatics.muscle import RIG_MID_STROKE_LENGTH
 from tensegrity_pneumatics.parameters import PneumaticParameters, load_parameters
 
-__all__ = ['PlantConfig', 'Plant', 'MUSCLE_MASS']
+__all__ = ['PlantConfig', 'Plant', 'MUSCLE_MASS', 'plant_config_from_file', 'PLANT_FILE_KEYS']
 
 #: Muscle moving mass from Table 6.3 [kg]: cylinders of 40 mm x 200 mm and 40 mm x 245 mm
 #: at 400 kg/m^3 plus the short grey cylinder 14 mm x 100 mm at 2000 kg/m^3.
@@ -64,10 +64,63 @@ class PlantConfig:
     muscle_mass: float = MUSCLE_MASS
     initial_pressure: float = 3.0e5  # [Pa abs] all muscles at 3 bar abs (6.6.1)
     muscle_zero_length: float = RIG_MID_STROKE_LENGTH  # mid-stroke [m]
+    # Per muscle: how much longer than muscle_zero_length it really is at the neutral shape
+    # [m] (the sensors still read from muscle_zero_length); () = none. A twin fits these.
+    muscle_length_offsets: tuple[float, ...] = ()
     ideal_muscles: bool = False  # muscles as linear springs (energy checks)
     ideal_muscle_stiffness: float = 1e4  # [N/m]
     pneumatics: PneumaticParameters = field(default_factory=load_parameters)
     table: ForceTable = field(default_factory=default_table)
+
+
+#: The PlantConfig fields a plant parameter file may set (besides ``pneumatics``).
+PLANT_FILE_KEYS = (
+    'muscle_damping',
+    'friction_coulomb',
+    'friction_viscous',
+    'muscle_length_offsets',
+    'member_damping_ratio',
+    'initial_pressure',
+)
+
+
+def plant_config_from_file(path, **base) -> PlantConfig:
+    """A PlantConfig from a plant parameter file (``tensegrity-twin --fit`` writes them).
+
+    For example::
+
+        pneumatics: {valve: {supply_area: 3.1e-7}, supply_line: {loss_scale: 1.1}}
+        plant: {muscle_damping: 180.0, muscle_length_offsets: [0.002, 0, 0, 0]}
+
+    ``pneumatics`` is merged over Table 6.2 (:func:`load_parameters`); ``plant`` sets the
+    fields in :data:`PLANT_FILE_KEYS`; ``base`` other PlantConfig fields (``dt``...).
+
+    Raises
+    ------
+    ValueError
+        An unreadable file, an unknown key or a bad value (naming it).
+    """
+    import yaml
+
+    try:
+        data = yaml.safe_load(open(path).read()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f'cannot read plant parameters {path}: {exc}') from exc
+    if not isinstance(data, dict) or set(data) - {'pneumatics', 'plant'}:
+        raise ValueError(f'{path}: expected the keys pneumatics and plant')
+    plant = data.get('plant') or {}
+    unknown = sorted(set(plant) - set(PLANT_FILE_KEYS))
+    if unknown:
+        raise ValueError(f'{path}: unknown plant key(s) {unknown}: known are {PLANT_FILE_KEYS}')
+    values = {}
+    for key, value in plant.items():
+        if key == 'muscle_length_offsets':
+            values[key] = tuple(float(v) for v in value)
+        else:
+            values[key] = float(value)
+    return PlantConfig(
+        pneumatics=load_parameters(overrides=data.get('pneumatics') or {}), **values, **base
+    )
 
 
 def _mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
@@ -377,7 +430,10 @@ class Plant:
             # muscle's mid-stroke length (Table 5.4: 524.8 mm assembly, 253.75 mm muscle).
             c = self.conn[self.muscle_members]
             neutral = np.linalg.norm(positions[c[:, 1]] - positions[c[:, 0]], axis=1)
-            self.fitting = neutral - self.cfg.muscle_zero_length
+            offsets = np.zeros(self.num_muscles)
+            if self.cfg.muscle_length_offsets:
+                offsets[:] = self.cfg.muscle_length_offsets  # (a, ) or a ValueError
+            self.fitting = neutral - self.cfg.muscle_zero_length - offsets
         self.X = self._neutral.copy()
         self.V = np.zeros_like(self.X)
         a = self.num_muscles

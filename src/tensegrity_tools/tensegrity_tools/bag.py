@@ -44,6 +44,7 @@ __all__ = [
     'BagInfo',
     'bag_info',
     'recover_bag',
+    'decode_messages',
     'leads_with_stamp',
     'leading_stamp',
     'BagError',
@@ -507,3 +508,25 @@ def recover_bag(path: str | Path, output: str | Path | None = None) -> RecoverRe
     (target / 'metadata.yaml').replace(src_folder / 'metadata.yaml')
     target.rmdir()
     return RecoverReport(src_folder, written, damage, kept)
+
+
+def decode_messages(path: str | Path, topics: list[str]) -> dict[str, list[tuple[int, object]]]:
+    """``topic -> [(log time [ns], decoded message), ...]`` for ``topics`` (mcap_ros2's
+    decoder, from the schemas in the file: no ROS install needed). A truncated file gives
+    what was read before the damage (reported on stderr).
+    """
+    import sys
+
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    out: dict[str, list[tuple[int, object]]] = {t: [] for t in topics}
+    with open(_mcap_file(Path(path)), 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        try:
+            for _, channel, message, msg in reader.iter_decoded_messages(topics=topics):
+                out[channel.topic].append((message.log_time, msg))
+        except (McapError, EOFError, ValueError, struct.error) as exc:
+            print(f'{path}: stopped reading: {exc}', file=sys.stderr)
+    return out

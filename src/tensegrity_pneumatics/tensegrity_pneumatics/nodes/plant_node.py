@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import threading
 import time
+from dataclasses import replace
 
 import numpy as np
 from geometry_msgs.msg import Point
@@ -43,7 +44,7 @@ from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.parameters import load_parameters
-from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.plant import Plant, PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.sensor_model import SensorModel
 from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
 from tensegrity_tools.node_main import run_node
@@ -58,6 +59,8 @@ from tensegrity_tools.valve_command import parse_valve_command
 LOCKSTEP_REPUBLISH_S = 1.0
 #: Wall time after which lockstep republishes /clock while a sample is unanswered [s].
 LOCKSTEP_CLOCK_REPUBLISH_S = 0.1
+#: Wall time lockstep waits once start_subscribers are seen, before the first sample [s].
+LOCKSTEP_START_SETTLE_S = 0.5
 #: Lockstep timer: the start, and re-sending an unanswered sample (an answer advances at once) [s].
 LOCKSTEP_TICK_S = 0.01
 MARKER_PERIOD_S = 0.1
@@ -71,6 +74,11 @@ PARAMETERS = {
     ),
     'pneumatics_file': ParameterSpec(
         '', "pneumatic parameters YAML ('' = Table 6.2)", read_only=True
+    ),
+    'plant_file': ParameterSpec(
+        '',
+        "plant parameter file, e.g. fitted by tensegrity-twin --fit ('' = Table 6.2, 6.3)",
+        read_only=True,
     ),
     'table_file': ParameterSpec('', "force table CSV ('' = the packaged one)", read_only=True),
     'sample_rate': ParameterSpec(100.0, 'sample rate', 'Hz', read_only=True),
@@ -148,13 +156,21 @@ class PlantNode(Node):
         if self.clock_offset_ns and self.mode != 'realtime':
             raise ValueError('clock_offset needs mode realtime (lockstep has its own clock)')
         self.started = self.mode != 'lockstep' or self.start_subscribers == 0
-        cfg = PlantConfig(
-            dt=dt,
-            friction_coulomb=v['friction_coulomb'],
-            friction_viscous=v['friction_viscous'],
-            pneumatics=load_parameters(pneumatics_file or None),
-            table=ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE),
-        )
+        table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
+        if v['plant_file']:  # a fitted model (tensegrity-twin --fit)
+            if pneumatics_file:
+                raise ValueError('give plant_file or pneumatics_file, not both')
+            cfg = plant_config_from_file(v['plant_file'], dt=dt, table=table)
+        else:
+            cfg = PlantConfig(
+                dt=dt, pneumatics=load_parameters(pneumatics_file or None), table=table
+            )
+        if v['friction_coulomb'] or v['friction_viscous']:
+            cfg = replace(
+                cfg,
+                friction_coulomb=v['friction_coulomb'],
+                friction_viscous=v['friction_viscous'],
+            )
         self.plant = Plant(Structure.load(resolve_structure(structure_file)), cfg)
         # Load (or compile) the integrator now, not in the first sample period.
         self.plant.advance(np.zeros(self.plant.num_muscles, dtype=int), 0.0)
@@ -171,6 +187,7 @@ class PlantNode(Node):
         self.pending: MuscleSensors | None = None
         self.sim_ns = 0
         self.pending_wall, self.clock_repeats = 0.0, 0
+        self.subscribed_at: float | None = None
 
         self.diagnostics = DiagnosticsReporter(self, now=self._now)
         self.commanders = CommanderWatch(self, self.diagnostics)
@@ -280,6 +297,13 @@ class PlantNode(Node):
             return
         if not self.started:
             if self.sensor_pub.get_subscription_count() < self.start_subscribers:
+                self.subscribed_at = None
+                return
+            # Seen from here is not yet matched over there (DDS matches each end on its
+            # own): a little longer, so that the first sample reaches every subscriber.
+            if self.subscribed_at is None:
+                self.subscribed_at = time.monotonic()
+            if time.monotonic() - self.subscribed_at < LOCKSTEP_START_SETTLE_S:
                 return
             self.started = True
             self.get_logger().info(f'{self.start_subscribers} subscriber(s): starting')

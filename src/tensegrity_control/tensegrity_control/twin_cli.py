@@ -1,0 +1,127 @@
+"""``tensegrity-twin BAG``: replay a recorded run through the plant model, score it, fit it.
+
+    tensegrity-twin runs/my_bag --out runs/my_bag_twin
+    tensegrity-twin runs/my_bag --fit supply_area muscle_damping zero_offsets --out DIR
+    tensegrity-scenario square10-b04 --params DIR/fitted.yaml     # the fitted model
+
+Reads ``muscle/sensors`` and ``valve/state`` (what the DAQ or the plant applied each
+sample) and ``muscle/forces`` from the bag, replays the applied commands through the plant
+from the state the first sample implies (:mod:`tensegrity_control.twin`), prints per
+channel RMS and max errors (pressure in bar, displacement in mm, force in N, the DOFs in
+mm) as JSON and draws ``twin.png`` (recorded against predicted). ``--fit`` identifies the
+named parameters by bounded least squares, prints each with its standard error and the
+RMS before and after, and writes ``fitted.yaml`` (a plant parameter file).
+Exit codes: 0 done, 2 a bag or argument that cannot be used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from tensegrity_control.twin import FIT_PARAMETERS, Recording, fit, prediction_errors, replay
+from tensegrity_tools.bag import BagError, decode_messages
+
+
+def _stamp(m) -> int:
+    return m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+
+
+def recording_from_bag(bag: Path, ns: str = '/tensegrity') -> Recording:
+    """The samples that have both their sensors and their applied valve state."""
+    topics = [f'{ns}/muscle/sensors', f'{ns}/valve/state', f'{ns}/muscle/forces']
+    data = decode_messages(bag, topics)
+    sensors = {_stamp(m): m for _, m in data[topics[0]]}
+    states = {_stamp(m): m for _, m in data[topics[1]]}
+    forces = {_stamp(m): m for _, m in data[topics[2]]}
+    stamps = sorted(set(sensors) & set(states))
+    if len(stamps) < 2:
+        raise BagError(f'{bag}: fewer than 2 samples with both {topics[0]} and {topics[1]}')
+    with_force = all(s in forces for s in stamps)
+    return Recording(
+        t=(np.array(stamps) - stamps[0]) * 1e-9,
+        pressure=np.array([sensors[s].pressure for s in stamps], dtype=float),
+        displacement=np.array([sensors[s].displacement for s in stamps], dtype=float),
+        applied=np.array([states[s].applied for s in stamps], dtype=int),
+        force=np.array([forces[s].force for s in stamps], dtype=float) if with_force else None,
+    )
+
+
+def _figure(rec: Recording, pred, path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for i in range(rec.pressure.shape[1]):
+        (line,) = ax[0].plot(rec.t, rec.displacement[:, i] * 1e3, label=f'muscle {i}')
+        ax[0].plot(rec.t, pred.displacement[:, i] * 1e3, '--', color=line.get_color())
+        ax[1].plot(rec.t, rec.pressure[:, i] / 1e5, color=line.get_color())
+        ax[1].plot(rec.t, pred.pressure[:, i] / 1e5, '--', color=line.get_color())
+    ax[0].set_ylabel('displacement [mm]')
+    ax[1].set(ylabel='pressure [bar gauge]', xlabel='time [s]')
+    ax[0].legend(title='recorded (solid), twin (dashed)', fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog='tensegrity-twin',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument('bag', type=Path)
+    p.add_argument('--out', type=Path, help='folder for twin.png and fitted.yaml')
+    p.add_argument('--structure', default='rig.yaml', help='the rig (a path or packaged)')
+    p.add_argument('--params', type=Path, help='plant parameter file to start from')
+    p.add_argument('--fit', nargs='+', choices=sorted(FIT_PARAMETERS), metavar='PARAM')
+    p.add_argument('--namespace', default='/tensegrity')
+    args = p.parse_args(argv)
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+    from tensegrity_pneumatics.plant import PlantConfig, plant_config_from_file
+
+    try:
+        rec = recording_from_bag(args.bag, args.namespace.rstrip('/'))
+        structure = Structure.load(resolve_structure(args.structure))
+        base = plant_config_from_file(args.params) if args.params else PlantConfig()
+    except (BagError, OSError, ValueError) as exc:
+        print(f'tensegrity-twin: {exc}', file=sys.stderr)
+        return 2
+    out = args.out or args.bag.parent / f'{args.bag.name}_twin'
+    out.mkdir(parents=True, exist_ok=True)
+    report: dict = {
+        'samples': len(rec.t),
+        'errors': prediction_errors(rec, replay(rec, structure, base)),
+    }
+    config = base
+    if args.fit:
+        from tensegrity_control.twin import write_parameters
+
+        result = fit(rec, structure, args.fit, base)
+        write_parameters(result, out / 'fitted.yaml')
+        config = result.config
+        report['fit'] = {
+            'values': result.values,
+            'std': result.std,
+            'rms_before': result.rms_before,
+            'rms_after': result.rms_after,
+            'parameters_file': str(out / 'fitted.yaml'),
+        }
+        report['errors_fitted'] = prediction_errors(rec, replay(rec, structure, config))
+    _figure(rec, replay(rec, structure, config), out / 'twin.png', f'twin of {args.bag.name}')
+    print(json.dumps(report, indent=2, default=float))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,69 @@
+"""The digital twin: a nominal run reproduced to the ADC step, perturbed parameters found."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from tensegrity_control.scenario import SCENARIOS, run_scenario
+from tensegrity_control.twin import Recording, fit, prediction_errors, replay, write_parameters
+from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import resolve_structure
+from tensegrity_pneumatics.parameters import load_parameters
+from tensegrity_pneumatics.plant import PlantConfig, plant_config_from_file
+
+RIG = Structure.load(resolve_structure('rig.yaml'))
+
+
+def _recording(r) -> Recording:
+    return Recording(r.t, r.pressure, r.displacement, r.u, r.muscle_force)
+
+
+def perturbed() -> PlantConfig:
+    """Supply area x 0.8, damping x 1.5, muscle 0 two millimetres long."""
+    prm = load_parameters()
+    valve = replace(prm.valve, supply_area=0.8 * prm.valve.supply_area)
+    return PlantConfig(
+        pneumatics=replace(prm, valve=valve),
+        muscle_damping=1.5 * 150.0,
+        muscle_length_offsets=(0.002, 0.0, 0.0, 0.0),
+    )
+
+
+def test_a_twin_of_a_nominal_run_reproduces_its_sensors():
+    rec = _recording(run_scenario(SCENARIOS['square10-b04'], duration=6.0))
+    errors = prediction_errors(rec, replay(rec, RIG))
+    assert errors['displacement_mm']['max'] == [0.0] * 4  # (noise off: to the ADC step)
+    assert errors['pressure_bar']['max'] == [0.0] * 4
+
+
+def test_the_fit_recovers_perturbed_parameters(tmp_path):
+    rec = _recording(
+        run_scenario(SCENARIOS['square10-b04'], duration=9.0, plant_config=perturbed())
+    )
+    result = fit(rec, RIG, ['supply_area', 'muscle_damping', 'zero_offsets'])
+    nominal_area = load_parameters().valve.supply_area
+    assert result.values['supply_area'] == pytest.approx(0.8 * nominal_area, rel=0.05)
+    assert result.values['muscle_damping'] == pytest.approx(225.0, rel=0.05)
+    np.testing.assert_allclose(result.values['zero_offsets'], [0.002, 0, 0, 0], atol=0.2e-3)
+    assert result.rms_after['displacement_mm'] < result.rms_before['displacement_mm'] / 5
+    assert all(s >= 0 for s in result.std['zero_offsets'])
+    # The fitted model, written and read back, is the one found.
+    write_parameters(result, tmp_path / 'fitted.yaml')
+    again = plant_config_from_file(tmp_path / 'fitted.yaml')
+    assert again.pneumatics.valve.supply_area == pytest.approx(result.values['supply_area'])
+    assert again.muscle_length_offsets == pytest.approx(result.values['zero_offsets'])
+
+
+def test_unknown_fit_parameters_short_recordings_and_bad_files_are_refused(tmp_path):
+    rec = _recording(run_scenario(SCENARIOS['square10-b04'], duration=0.5))
+    with pytest.raises(ValueError, match='cannot fit'):
+        fit(rec, RIG, ['valve_colour'])
+    with pytest.raises(ValueError, match='>= 2 samples'):
+        Recording(rec.t[:1], rec.pressure[:1], rec.displacement[:1], rec.applied[:1])
+    bad = tmp_path / 'plant.yaml'
+    bad.write_text('plant: {mass: 1.0}')
+    with pytest.raises(ValueError, match='unknown plant key'):
+        plant_config_from_file(bad)
