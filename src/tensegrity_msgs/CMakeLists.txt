@@ -14,6 +14,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ValveCommand.msg"
   "msg/ControllerState.msg"
   "msg/ValveState.msg"
+  "msg/PredictionError.msg"
   "srv/FormFind.srv"
   "srv/SetValves.srv"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs

@@ -27,6 +27,7 @@ setup(
         'console_scripts': [
             'force_lookup = tensegrity_pneumatics.nodes.force_lookup_node:main',
             'plant = tensegrity_pneumatics.nodes.plant_node:main',
+            'twin = tensegrity_pneumatics.nodes.twin_node:main',
         ],
     },
 )

@@ -357,3 +357,73 @@ def test_two_commanders_on_the_simulated_rig_hold_every_valve_and_are_named(ros,
         for s in subs:
             ros.node.destroy_subscription(s)
         ros.node.destroy_publisher(pub)
+
+
+def _leak_opened(diags):
+    """The stamp of the plant's first report of the injected leak [s], or None."""
+    for d in diags:
+        if any('leak opened' in st.message for st in d.status):
+            return d.header.stamp.sec + 1e-9 * d.header.stamp.nanosec
+    return None
+
+
+@pytest.mark.parametrize('leak', [0.0, 1e-8])
+def test_the_live_twin_flags_a_leaking_muscle_and_stays_quiet_on_a_healthy_rig(
+    ros, graph, repo, tmp_path, leak
+):
+    """The twin node beside a real-time plant holding 200 N, whose muscle 1 starts leaking
+    4 s in, through a 1e-8 m^2 orifice (about 45 Pa per sample at 3.4 bar gauge): flagged
+    within 2 s of the onset; without the leak: silence."""
+    import yaml
+    from diagnostic_msgs.msg import DiagnosticArray
+    from ros_harness import diagnostics_error
+
+    from tensegrity_msgs.msg import PredictionError
+
+    ns = f'{NS}_twin{int(leak > 0)}'
+    common = ['--ros-args', '-r', f'__ns:={ns}']
+    plant_file = tmp_path / 'plant.yaml'
+    plant_file.write_text(yaml.safe_dump({'plant': {'leak_areas': [0.0, leak, 0.0, 0.0]}}))
+    errors, diags = [], []
+    subs = [
+        ros.node.create_subscription(PredictionError, f'{ns}/twin/error', errors.append, 1000),
+        ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100),
+    ]
+    try:
+        graph.launch(['twin', *common], name='twin')
+        ros.wait(lambda: ros.node.count_publishers(f'{ns}/twin/error') > 0, 30, 'the twin')
+        ros.spin_for(1.0)
+        graph.launch(
+            ['plant', *common, '-p', f'plant_file:={plant_file}', '-p', 'leak_after:=4.0'],
+            name='plant',
+        )
+        graph.launch(['force_lookup', *common], name='force_lookup')
+        graph.launch(
+            ['controller', *common, '--params-file', f'{repo}/config/controller.yaml'],
+            name='controller',
+        )
+        demand = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
+        ros.wait(lambda: demand.get_subscription_count() > 0, 30, 'the controller')
+        demand.publish(Demand(position=[0.0, 0.0, 0.0], force=[200.0]))
+        ros.wait(lambda: len(errors) > 10, 30, 'predictions')
+        first = errors[0].header.stamp.sec + 1e-9 * errors[0].header.stamp.nanosec
+        ros.wait(lambda: len(errors) > 700, 60, '7 s of predictions')
+        flagged = [
+            e.header.stamp.sec + 1e-9 * e.header.stamp.nanosec - first
+            for e in errors
+            if e.flagged[1]
+        ]
+        if leak:
+            # the plant says when the fault went in (its diagnostics carry its clock)
+            ros.wait(lambda: _leak_opened(diags) is not None, 5, 'the injected leak')
+            onset = _leak_opened(diags) - first
+            assert flagged and 0.0 < flagged[0] - onset < 2.0, (onset, flagged[:3])
+            assert not any(e.flagged[0] or e.flagged[2] or e.flagged[3] for e in errors)
+            ros.wait(lambda: diagnostics_error(diags, 'leak suspected on muscle(s) [1]'), 5)
+        else:
+            assert not any(any(e.flagged) for e in errors)
+            residuals = [x for e in errors for x in e.pressure_error if x == x]  # not NaN
+            assert residuals and max(abs(x) for x in residuals) < 200.0
+    finally:
+        for s in subs:
+            ros.node.destroy_subscription(s)

@@ -67,6 +67,9 @@ class PlantConfig:
     # Per muscle: how much longer than muscle_zero_length it really is at the neutral shape
     # [m] (the sensors still read from muscle_zero_length); () = none. A twin fits these.
     muscle_length_offsets: tuple[float, ...] = ()
+    # Per muscle: an orifice to atmosphere [m^2] (a leaking fitting; tests of the live
+    # twin's fault detector); () = none.
+    leak_areas: tuple[float, ...] = ()
     ideal_muscles: bool = False  # muscles as linear springs (energy checks)
     ideal_muscle_stiffness: float = 1e4  # [N/m]
     pneumatics: PneumaticParameters = field(default_factory=load_parameters)
@@ -75,6 +78,7 @@ class PlantConfig:
 
 #: The PlantConfig fields a plant parameter file may set (besides ``pneumatics``).
 PLANT_FILE_KEYS = (
+    'leak_areas',
     'muscle_damping',
     'friction_coulomb',
     'friction_viscous',
@@ -114,7 +118,7 @@ def plant_config_from_file(path, **base) -> PlantConfig:
         raise ValueError(f'{path}: unknown plant key(s) {unknown}: known are {PLANT_FILE_KEYS}')
     values = {}
     for key, value in plant.items():
-        if key == 'muscle_length_offsets':
+        if key in ('muscle_length_offsets', 'leak_areas'):
             values[key] = tuple(float(v) for v in value)
         else:
             values[key] = float(value)
@@ -226,6 +230,7 @@ def _advance(
     s_dis,
     pu,
     cmd,
+    leak,
     steps,
     dt,
     prm,
@@ -290,6 +295,8 @@ def _advance(
                         m_out = s_dis[j] * _valve_flow(
                             P_abs[j], patm, a_dis, cd, cm, ck, pcr, kk, T
                         )
+                    if leak[j] > 0.0:
+                        m_out += _valve_flow(P_abs[j], patm, leak[j], cd, cm, ck, pcr, kk, T)
                     total_in += m_in
                     mdot = m_in - m_out
                     pdot = -kk * P_abs[j] * vdot / vol + kk * rst * mdot / vol
@@ -365,6 +372,11 @@ class Plant:
             raise ValueError('friction_coulomb and friction_viscous must be >= 0')
         if not cfg.friction_velocity > 0:
             raise ValueError('friction_velocity must be > 0 [m/s]')
+        self.leak = np.zeros(self.num_muscles)
+        if cfg.leak_areas:
+            self.leak[:] = cfg.leak_areas  # (a, ) or a ValueError
+            if np.any(self.leak < 0):
+                raise ValueError('leak_areas must be >= 0 [m^2]')
         # Neutral equilibrium of the structure (pin-jointed node-centre model, thesis 6.5).
         eq = form_find(s, finite=False)
         if not eq.converged:
@@ -492,6 +504,7 @@ class Plant:
             self.s_dis,
             self.pu,
             cmd,
+            self.leak,
             steps,
             self.cfg.dt,
             self.prm,

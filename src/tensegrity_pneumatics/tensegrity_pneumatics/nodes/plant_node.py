@@ -117,6 +117,14 @@ PARAMETERS = {
         (-10.0, 10.0),
         read_only=True,
     ),
+    'leak_after': ParameterSpec(
+        0.0,
+        "the plant file's leak_areas open this long after the first sample (a fault that "
+        'starts mid-run, for the twin node)',
+        's',
+        (0.0, 1.0e6),
+        read_only=True,
+    ),
     'stop_at': ParameterSpec(
         0.0,
         'lockstep: the last sample is the one at this simulated time (0: run on)',
@@ -172,6 +180,10 @@ class PlantNode(Node):
                 friction_viscous=v['friction_viscous'],
             )
         self.plant = Plant(Structure.load(resolve_structure(structure_file)), cfg)
+        self.leak = self.plant.leak.copy()  # the fault, opened at leak_after
+        self.leak_after = v['leak_after']
+        if self.leak_after > 0:
+            self.plant.leak[:] = 0.0
         # Load (or compile) the integrator now, not in the first sample period.
         self.plant.advance(np.zeros(self.plant.num_muscles, dtype=int), 0.0)
         self.plant.reset()
@@ -266,7 +278,16 @@ class PlantNode(Node):
             self.diagnostics.set('plant', OK, f'{self.mode}: commands again')
         return requested, []
 
+    def _open_leak(self) -> None:
+        if self.leak_after > 0 and self.plant.time >= self.leak_after and self.leak.any():
+            self.plant.leak[:] = self.leak
+            self.leak_after = 0.0
+            text = f'fault injected: leak opened at {self.plant.time:.2f} s: {self.leak.tolist()}'
+            self.get_logger().warn(text)
+            self.diagnostics.set('plant', WARN, text)
+
     def realtime_callback(self) -> None:
+        self._open_leak()
         with self.lock:
             fresh = time.monotonic() - self.command_time <= self.watchdog
             requested, command_stamp = self.command.copy(), self.command_stamp
@@ -327,6 +348,7 @@ class PlantNode(Node):
                 self.pending_wall, self.clock_repeats = time.monotonic(), 0
             return
         applied, overrides = self._applied(u, True)
+        self._open_leak()
         self.plant.advance(applied, self.period)
         self._publish_state(applied, u, command_stamp, overrides)
         if self.stop_ns and self.pending_stamp >= self.stop_ns:
