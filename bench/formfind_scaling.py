@@ -1,6 +1,7 @@
 """Form-finding time and iterations against structure size (stacked-cell towers).
 
-Towers of 1 to 333 cells (6 to 1002 finite nodes, 6 DOF each) of the thesis example's
+Towers of 1 to 3333 cells (6 to 10,002 finite nodes, 6 DOF each: up to 60,000 DOF) of the
+thesis example's
 cell, base layer fixed, cables 0.1 % short (pre-stress), solved from the lattice
 geometry to a relative residual of 1e-9 with the sparse solver; at the largest size the
 dense eigendecomposition method of the thesis (3.14) is timed in the same run.
@@ -52,7 +53,7 @@ def main() -> None:
         f'{"cells":>6} {"nodes":>6} {"DOF":>6} {"iter":>5} {"time [s]":>9} {"rel. residual":>14}'
     )
     results = {}
-    for cells in (1, 3, 10, 30, 100, 200, 300, 333):
+    for cells in (1, 3, 10, 30, 100, 200, 300, 333, 1000, 3333):
         s = tower(cells)
         t, r = timed(s)
         rel = r.residual_force / np.sqrt(np.mean(r.forces**2))
@@ -60,7 +61,8 @@ def main() -> None:
         print(
             f'{cells:6d} {s.num_nodes:6d} {int(r.free.sum()):6d} {r.iterations:5d} '
             f'{t:9.3f} {rel:14.2e}'
-            f'  {"" if r.converged else r.message}'
+            f'  {"(round-off floor)" if "round-off" in r.message else ""}'
+            f'{"" if r.converged else r.message}'
         )
     if not args.no_dense:
         cells = args.dense_at

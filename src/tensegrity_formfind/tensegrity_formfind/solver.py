@@ -200,6 +200,22 @@ def _apply(
     return X2, R2
 
 
+#: A residual below this many float64 ulps of the member forces is zero to the machine.
+ROUND_OFF_ULPS = 10.0
+
+
+def round_off_floor(s: Structure, positions: np.ndarray) -> float:
+    """The smallest RMS residual force [N] float64 can resolve for this structure.
+
+    That is a length error of one ulp of the largest coordinate, times the stiffest member
+    (EA / L), times ``ROUND_OFF_ULPS``. A 1,000-cell tower (100 m tall, struts of
+    2.3e7 N/m) cannot get below about 1e-7 N, whatever the relative tolerance asks.
+    """
+    extent = float(np.max(np.abs(positions))) if positions.size else 0.0
+    stiff = float(np.max(np.abs(s.stiffness))) if s.num_members else 0.0
+    return ROUND_OFF_ULPS * np.finfo(float).eps * extent * stiff
+
+
 def form_find(
     structure: Structure,
     finite: bool = True,
@@ -280,7 +296,9 @@ def form_find(
 
     phi, rf, rm = merit(res)
     history = [rf]
-    converged = rf <= tolerance and rm <= tolerance
+    floor = round_off_floor(s, X)
+    reach = max(tolerance, floor)  # a residual below the floor cannot be told from zero
+    converged = rf <= reach and rm <= reach
     iteration = 0
     message = 'converged' if converged else ''
     while not converged and iteration < max_iterations:
@@ -318,8 +336,15 @@ def form_find(
         if not np.isfinite(phi):
             message = 'diverged'
             break
-        converged = rf <= tolerance and rm <= tolerance
-    if converged:
+        converged = rf <= reach and rm <= reach
+    if converged and reach > tolerance and rf > tolerance:
+        message = (
+            f'converged to round-off in {iteration} iterations: RMS residual {rf:.3g} N, '
+            f'below the round-off floor {floor:.3g} N of this structure (the tolerance '
+            f'{tolerance:.3g} N asks for less than float64 can resolve at its size and '
+            'stiffness)'
+        )
+    elif converged:
         message = f'converged in {iteration} iterations'
     elif not message:
         message = f'not converged after {iteration} iterations (RMS residual {rf:.3g} N)'
