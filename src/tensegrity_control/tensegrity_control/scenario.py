@@ -315,7 +315,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar='FILE',
         help='plant parameter file (tensegrity-twin --fit writes one)',
     )
+    p.add_argument(
+        '--sweep',
+        nargs='+',
+        metavar='NAME=START:STOP:STEP',
+        help='run the grid of these parameters on every core (tensegrity_control.sweep: '
+        'B_mm, Bf_N, force_N, friction_N, damping_Nsm, noise_mV); writes sweep.csv/json/png',
+    )
+    p.add_argument('--workers', type=int, help='sweep processes (default: every core)')
+    p.add_argument('--out', type=Path, default=Path('sweep'), help='sweep output folder')
     args = p.parse_args(argv)
+    if args.sweep:
+        return _sweep(p, args)
     if args.noise < 0:
         p.error('--noise must be >= 0')
     if args.friction < 0:
@@ -345,6 +356,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         else '\n'.join(f'{k}: {v}' for k, v in r.metrics.items())
     )
     return 0
+
+
+def _sweep(p: argparse.ArgumentParser, args) -> int:
+    from tensegrity_control.sweep import parse_sweep, run_sweep, write_sweep
+
+    try:
+        grid = parse_sweep(args.sweep)
+    except ValueError as exc:
+        p.error(str(exc))
+    rows = run_sweep(args.name, grid, args.duration, args.workers)
+    paths = write_sweep(rows, args.out, grid)
+    failed = [r for r in rows if 'error' in r]
+    print(f'{len(rows)} cases, {len(failed)} failed; ' + ', '.join(map(str, paths)))
+    return 1 if failed else 0
 
 
 if __name__ == '__main__':

@@ -1,0 +1,163 @@
+"""Parameter sweeps of a scenario on every core: a table and a figure.
+
+``tensegrity-scenario NAME --sweep B_mm=0.1:0.6:0.1 force_N=100:200:50`` runs the grid
+(every combination) in a process pool with a progress bar (tqdm). It writes
+``sweep.csv`` and ``sweep.json`` (one row per case: the parameters and the metrics) and
+``sweep.png`` (the steady-state bend error against the first parameter, one line per value
+of the second, limit cycles marked).
+
+Sweepable (names carry their units, as on the command line):
+- ``B_mm``: the position dead band;
+- ``Bf_N``: the force dead band;
+- ``force_N``: the force demand;
+- ``friction_N``: Coulomb joint friction;
+- ``damping_Nsm``: muscle damping;
+- ``noise_mV``: sensor noise.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ['SWEEPABLE', 'parse_sweep', 'run_sweep', 'write_sweep']
+
+#: Sweepable name -> what it sets (documented in the module).
+SWEEPABLE = ('B_mm', 'Bf_N', 'force_N', 'friction_N', 'damping_Nsm', 'noise_mV')
+
+
+def parse_sweep(specs: Sequence[str]) -> dict[str, list[float]]:
+    """``['B_mm=0.1:0.6:0.1', 'force_N=100,200']`` -> the values of each parameter.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, a malformed range, or a range of no value.
+    """
+    grid = {}
+    for spec in specs:
+        name, _, text = spec.partition('=')
+        if name not in SWEEPABLE:
+            raise ValueError(f'cannot sweep {name!r}: choose from {SWEEPABLE}')
+        try:
+            if ':' in text:
+                start, stop, step = (float(x) for x in text.split(':'))
+                if step <= 0:
+                    raise ValueError('the step must be > 0')
+                values = np.arange(start, stop + step / 2, step).round(12).tolist()
+            else:
+                values = [float(x) for x in text.split(',')]
+        except ValueError as exc:
+            raise ValueError(
+                f'{spec}: expected NAME=START:STOP:STEP or NAME=A,B,C ({exc})'
+            ) from exc
+        if not values:
+            raise ValueError(f'{spec}: no values')
+        grid[name] = values
+    return grid
+
+
+def _case(args) -> dict:
+    """One case (in a worker process): the scenario with these values, its metrics."""
+    from tensegrity_control.scenario import SCENARIOS, ScenarioError, run_scenario
+    from tensegrity_pneumatics.plant import PlantConfig
+
+    name, values, duration = args
+    sc = SCENARIOS[name]
+    plant = PlantConfig()
+    noise = 0.0
+    for key, v in values.items():
+        if key == 'B_mm':
+            sc = replace(sc, tolerance=v * 1e-3)
+        elif key == 'Bf_N':
+            sc = replace(sc, force_tolerance=v)
+        elif key == 'force_N':
+            sc = replace(sc, force=v)
+        elif key == 'friction_N':
+            plant = replace(plant, friction_coulomb=v)
+        elif key == 'damping_Nsm':
+            plant = replace(plant, muscle_damping=v)
+        else:
+            noise = v * 1e-3
+    try:
+        m = run_scenario(sc, duration, plant_config=plant, noise_voltage=noise).metrics
+    except ScenarioError as exc:
+        return {**values, 'error': str(exc)}
+    row = dict(values)
+    for dof, e in m.get('steady_state_error_mm', {}).items():
+        row[f'{dof}_error_mm'] = e
+    for dof, s in (m.get('sine') or {}).items():
+        row[f'{dof}_ratio'] = s['amplitude_ratio']
+        row[f'{dof}_lag_s'] = s['phase_lag_s']
+    row['force_error_N'] = m['force_error_N']
+    row['limit_cycle'] = m['limit_cycle']
+    return row
+
+
+def run_sweep(
+    name: str,
+    grid: dict[str, list[float]],
+    duration: float | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+) -> list[dict]:
+    """Every combination of ``grid`` for scenario ``name``, on ``workers`` processes."""
+    keys = list(grid)
+    cases = [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
+    jobs = [(name, c, duration) for c in cases]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        results = pool.map(_case, jobs, chunksize=1)
+        if progress:
+            from tqdm import tqdm
+
+            results = tqdm(results, total=len(jobs), desc=f'{name} sweep', unit='case')
+        return list(results)
+
+
+def write_sweep(rows: list[dict], out: Path, grid: dict[str, list[float]]) -> list[Path]:
+    """``sweep.csv``, ``sweep.json`` and ``sweep.png`` in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    with open(out / 'sweep.csv', 'w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=columns)
+        w.writeheader()
+        w.writerows(rows)
+    (out / 'sweep.json').write_text(json.dumps(rows, indent=1))
+    _figure(rows, grid, out / 'sweep.png')
+    return [out / 'sweep.csv', out / 'sweep.json', out / 'sweep.png']
+
+
+def _figure(rows: list[dict], grid: dict[str, list[float]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    keys = list(grid)
+    x_key, series_key = keys[0], (keys[1] if len(keys) > 1 else None)
+    metric = next((k for k in rows[0] if k.endswith('_error_mm')), None) if rows else None
+    metric = metric or next((k for k in rows[0] if k.endswith('_ratio')), 'force_error_N')
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for value in grid[series_key] if series_key else [None]:
+        sel = [r for r in rows if series_key is None or r[series_key] == value]
+        sel = [r for r in sel if metric in r]
+        xs, ys = [r[x_key] for r in sel], [r[metric] for r in sel]
+        label = f'{series_key} = {value:g}' if series_key else None
+        (line,) = ax.plot(xs, ys, 'o-', label=label)
+        cyc = [(r[x_key], r[metric]) for r in sel if r.get('limit_cycle')]
+        if cyc:
+            ax.plot(*zip(*cyc), 'x', color=line.get_color(), ms=10)
+    ax.set(xlabel=x_key, ylabel=metric, title=f'{metric} (x: limit cycle)')
+    if series_key:
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,45 @@
+"""Scenario sweeps: the grid, the pool, the table and the figure."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from tensegrity_control.scenario import main as scenario_main
+from tensegrity_control.sweep import parse_sweep, run_sweep, write_sweep
+
+
+def test_ranges_and_lists_parse_and_bad_ones_are_refused():
+    grid = parse_sweep(['B_mm=0.2:0.6:0.2', 'force_N=100,200'])
+    assert grid == {'B_mm': [0.2, 0.4, 0.6], 'force_N': [100.0, 200.0]}
+    for bad, match in (
+        (['mass_kg=1:2:1'], 'cannot sweep'),
+        (['B_mm=0.1:0.5'], 'START:STOP:STEP'),
+        (['B_mm=0.5:0.1:-0.1'], 'START:STOP:STEP'),
+    ):
+        with pytest.raises(ValueError, match=match):
+            parse_sweep(bad)
+
+
+def test_a_small_sweep_runs_in_a_pool_and_is_written(tmp_path):
+    grid = parse_sweep(['B_mm=0.2,0.4', 'friction_N=0,20'])
+    rows = run_sweep('square10-b04', grid, duration=4.5, workers=2, progress=False)
+    assert [(r['B_mm'], r['friction_N']) for r in rows] == [
+        (0.2, 0.0),
+        (0.2, 20.0),
+        (0.4, 0.0),
+        (0.4, 20.0),
+    ]
+    assert all('bend_error_mm' in r and 'limit_cycle' in r for r in rows)
+    paths = write_sweep(rows, tmp_path, grid)
+    assert all(p.stat().st_size > 0 for p in paths)
+    table = list(csv.DictReader(open(tmp_path / 'sweep.csv')))
+    assert len(table) == 4 and json.loads((tmp_path / 'sweep.json').read_text()) == rows
+
+
+def test_the_cli_refuses_a_bad_sweep_with_the_reason(capsys):
+    with pytest.raises(SystemExit):
+        scenario_main(['square10-b04', '--sweep', 'colour=1:2:1'])
+    assert 'cannot sweep' in capsys.readouterr().err
