@@ -201,11 +201,18 @@ def main() -> int:
         action='store_true',
         help='then measure the graph across a veth link between two network namespaces',
     )
+    ap.add_argument(
+        '--executor',
+        choices=['single', 'events'],
+        help="the nodes' executor (TENSEGRITY_EXECUTOR); then also the other one, same run",
+    )
     ap.add_argument('--inside-host', help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.inside_host:
         return inside_host(args)
     host_only_domain(args.domain)
+    if args.executor:
+        os.environ['TENSEGRITY_EXECUTOR'] = args.executor
     import rclpy
 
     rclpy.init(args=[sys.argv[0]])
@@ -220,6 +227,18 @@ def main() -> int:
         print(
             f'graph / baseline: p50 {np.median(g) / np.median(b):.2f}x, '
             f'p99 {np.percentile(g, 99) / np.percentile(b, 99):.2f}x'
+        )
+    if args.executor:
+        other = 'single' if args.executor == 'events' else 'events'
+        os.environ['TENSEGRITY_EXECUTOR'] = other
+        alt = measure(
+            args, '/bench3', graph_commands(args, '/bench3'), wants_demand=not args.lookup_only
+        )
+        report(f'graph, {other} executor', alt, args)
+        g, a = graph['latency_ms'], alt['latency_ms']
+        print(
+            f'{args.executor} / {other}: p50 {np.median(g) / np.median(a):.2f}x, '
+            f'p99 {np.percentile(g, 99) / np.percentile(a, 99):.2f}x'
         )
     rclpy.shutdown()
     if args.two_hosts:

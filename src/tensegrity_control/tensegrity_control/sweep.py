@@ -20,6 +20,7 @@ from __future__ import annotations
 import csv
 import itertools
 import json
+import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
@@ -112,7 +113,9 @@ def run_sweep(
     keys = list(grid)
     cases = [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
     jobs = [(name, c, duration) for c in cases]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    # spawn, not fork: the caller may have threads (rclpy, numba), which fork can deadlock
+    context = multiprocessing.get_context('spawn')
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
         results = pool.map(_case, jobs, chunksize=1)
         if progress:
             from tqdm import tqdm

@@ -9,14 +9,21 @@ with ``destroy_node()`` always called *while the context is still up*, so that n
 own valves can publish or write their final all-closed state there. rclpy's own signal
 handlers would shut the context down first, so SIGINT and SIGTERM are handled here: they
 raise KeyboardInterrupt in the main thread, which the executor sees within one wake-up
-(a 50 ms timer bounds it). (rclpy's experimental EventsExecutor would dispatch faster,
-but in the Jazzy wheels here it neither fires timers nor returns on a signal.)
+(a 50 ms timer bounds it).
+
+The executor is rclpy's experimental ``EventsExecutor``, driven by a loop of
+``spin_once(timeout_sec=0.05)``: its ``spin()`` ignores signals in the Jazzy wheels, and
+the loop answers them between calls. ``TENSEGRITY_EXECUTOR=single`` selects rclpy's
+``SingleThreadedExecutor`` instead. ``bench/graph_latency.py --executor events`` measures
+the two in the same run. At 1 kHz the EventsExecutor has p50 1.5 ms against 5.2 ms and
+leaves 25 samples of 10,000 unanswered against 1,461; at 100 Hz 0.84x.
 """
 
 from __future__ import annotations
 
 import _thread
 import gc
+import os
 import signal
 import traceback
 from typing import Callable, Sequence
@@ -101,16 +108,28 @@ def _spin(node: Node) -> int:
     gc.freeze()
     # On the steady clock: a node with use_sim_time and no /clock must still wake.
     node.create_timer(_WAKE_PERIOD_S, _no_op, clock=Clock(clock_type=ClockType.STEADY_TIME))
-    executor = SingleThreadedExecutor()
+    events = os.environ.get('TENSEGRITY_EXECUTOR', 'events') != 'single'
+    executor = _events_executor() if events else SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        executor.spin()
+        if events:
+            while rclpy.ok():
+                executor.spin_once(timeout_sec=_WAKE_PERIOD_S)
+        else:
+            executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     except Exception:  # noqa: BLE001 (any fault in a callback ends the node, reported)
         node.get_logger().fatal('a callback raised; stopping:\n' + traceback.format_exc())
         return 1
     return 0
+
+
+def _events_executor():
+    """The experimental EventsExecutor of rclpy (Jazzy)."""
+    from rclpy.experimental import EventsExecutor
+
+    return EventsExecutor()
 
 
 def _no_op() -> None:

@@ -55,8 +55,10 @@ from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 from tensegrity_tools.ros_rig_messages import sensors_message, valve_state_message
 from tensegrity_tools.valve_command import parse_valve_command
 
-#: Wall time after which lockstep republishes the pending sample (a late subscriber) [s].
+#: Wall time after which lockstep republishes the pending sample if a subscriber joined [s].
 LOCKSTEP_REPUBLISH_S = 1.0
+#: ... and after which it republishes it anyway (a subscriber replaced by a restart) [s].
+LOCKSTEP_RESEND_S = 5.0
 #: Wall time after which lockstep republishes /clock while a sample is unanswered [s].
 LOCKSTEP_CLOCK_REPUBLISH_S = 0.1
 #: Wall time lockstep waits once start_subscribers are seen, before the first sample [s].
@@ -199,6 +201,7 @@ class PlantNode(Node):
         self.pending: MuscleSensors | None = None
         self.sim_ns = 0
         self.pending_wall, self.clock_repeats = 0.0, 0
+        self.pending_subscribers = 0
         self.subscribed_at: float | None = None
 
         self.diagnostics = DiagnosticsReporter(self, now=self._now)
@@ -332,6 +335,7 @@ class PlantNode(Node):
             self._publish_clock()  # first: a demand generator sends ahead of the clock
             self.pending_stamp = self.sim_ns
             self.pending_wall, self.clock_repeats = time.monotonic(), 0
+            self.pending_subscribers = self.sensor_pub.get_subscription_count()
             self.pending = self._publish_sample(Time(nanoseconds=self.sim_ns).to_msg())
             return
         with self.lock:
@@ -343,9 +347,12 @@ class PlantNode(Node):
             if waited > LOCKSTEP_CLOCK_REPUBLISH_S * (self.clock_repeats + 1):
                 self.clock_repeats += 1
                 self._publish_clock()  # a demand generator that joined late missed it
-            if waited > LOCKSTEP_REPUBLISH_S:
-                self.sensor_pub.publish(self.pending)  # someone joined late
+            joined = self.sensor_pub.get_subscription_count() != self.pending_subscribers
+            if (joined and waited > LOCKSTEP_REPUBLISH_S) or waited > LOCKSTEP_RESEND_S:
+                # someone joined late (or a subscriber restarted): a sample again, the same
+                self.sensor_pub.publish(self.pending)
                 self.pending_wall, self.clock_repeats = time.monotonic(), 0
+                self.pending_subscribers = self.sensor_pub.get_subscription_count()
             return
         applied, overrides = self._applied(u, True)
         self._open_leak()
