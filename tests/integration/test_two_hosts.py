@@ -8,14 +8,15 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
 import time
 from itertools import count
 
+import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message
 from two_hosts import TwoHosts, two_hosts_unavailable
 
+from tensegrity_control.response_metrics import response_metrics
 from tensegrity_msgs.msg import ControllerState, MuscleSensors, ValveCommand
 from tensegrity_tools.bag import read_bag
 
@@ -112,15 +113,20 @@ def test_a_square_wave_across_the_link_with_the_hosts_clocks_apart(
     assert any(t >= hold - 0.002 and not any(c.command) for t, c in commands)  # all held
     # Control resumed after the stall, and the square wave was tracked before it.
     assert any(not s.holding for t, s in states if t > sensors[stall + 1][0] + 0.2)
-    out = subprocess.run(
-        ['tensegrity-plot', str(bag), '--out', str(tmp_path / 'plots')],
-        capture_output=True,
-        text=True,
-        timeout=120,
+    # The square wave, tracked across the link before the stall (the bag's controller
+    # states, the metrics tensegrity-plot computes).
+    before = [m for t, m in states if t < last and not m.holding and len(m.position_demand)]
+    stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in before])
+    metrics = response_metrics(
+        stamps - stamps[0],
+        np.array([m.position_demand for m in before]),
+        np.array([m.position_feedback for m in before]),
+        np.array([m.force_feedback[0] for m in before]),
+        np.array([m.force_demand[0] for m in before]),
+        np.array([m.u for m in before]),
     )
-    assert out.returncode == 0, out.stderr
-    metrics = json.loads((tmp_path / 'plots' / 'metrics.json').read_text())
     assert metrics['steady_state_error_mm']['bend'] < 0.4, metrics
+    assert np.ptp(np.array([m.position_demand[0] for m in before])) > 0.015  # it moved
 
 
 def test_a_pulled_link_holds_every_valve_and_control_resumes_when_it_is_back(
