@@ -117,7 +117,8 @@ def test_the_demo_twice_holds_exactly_the_run_with_identical_metrics(ros, repo, 
     finally:
         for sub in subs:
             ros.node.destroy_subscription(sub)
-    assert got[-1] - got[0] == pytest.approx(9.0 / 3, abs=0.3)
+    # paced by the run's 9 s of simulated time at 3x: never faster, a little slower if loaded
+    assert 2.9 < got[-1] - got[0] < 3.6
     seconds = [c.clock.sec + 1e-9 * c.clock.nanosec for c in clock]
     assert seconds[0] == pytest.approx(0.0, abs=0.011) and seconds[-1] == pytest.approx(9.0)
     assert all(b >= a for a, b in zip(seconds, seconds[1:]))
