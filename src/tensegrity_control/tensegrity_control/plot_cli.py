@@ -26,10 +26,11 @@ import numpy as np
 
 from tensegrity_control.response_metrics import response_metrics
 from tensegrity_tools.bag import BagError, BagInfo, decode_messages, read_bag
+from tensegrity_tools.fields import time_ns
 
 
 def _stamp(m) -> float:
-    return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+    return time_ns(m.header.stamp) * 1e-9
 
 
 def _tolerances(path: Path | None) -> tuple[float | None, float | None]:

@@ -66,6 +66,12 @@ def _per_dof(kind, amp, period, dof):
     return tuple(w)
 
 
+def _mixed(name, kind, period, duration=15.0):
+    """6.6.6: 14 / 12 / 10 mm in bend / shear / twist at once, 150 N, B = 0.4 mm."""
+    waves = tuple((kind, amp, period) for amp in (0.014, 0.012, 0.010))
+    return Scenario(name, waves, 150.0, 0.4e-3, duration=duration)
+
+
 SCENARIOS = {
     'square10-b02': Scenario('square10-b02', _per_dof('square', 0.010, 3.0, 0), 200.0, 0.2e-3),
     'square10-b04': Scenario('square10-b04', _per_dof('square', 0.010, 3.0, 0), 200.0, 0.4e-3),
@@ -83,34 +89,12 @@ SCENARIOS = {
     # Mixed demands (6.6.6): the thesis restates a period whenever it changes one, and
     # 6.6.6 carries over only the tolerances, so 10 s (as 6.6.4-6.6.5) is the reading the
     # text supports; 3 s cannot be met with Table 6.2's valves (README "Results").
-    'mixed-square': Scenario(
-        'mixed-square',
-        (('square', 0.014, 10.0), ('square', 0.012, 10.0), ('square', 0.010, 10.0)),
-        150.0,
-        0.4e-3,
-        duration=23.0,
-    ),
-    'mixed-sine': Scenario(
-        'mixed-sine',
-        (('sine', 0.014, 10.0), ('sine', 0.012, 10.0), ('sine', 0.010, 10.0)),
-        150.0,
-        0.4e-3,
-        duration=23.0,
-    ),
+    'mixed-square': _mixed('mixed-square', 'square', 10.0, duration=23.0),
+    'mixed-sine': _mixed('mixed-sine', 'sine', 10.0, duration=23.0),
     # The same at a 3 s period: beyond the valves' capacity (about 1 g of air to move in
     # 1.5 s through a choked supply valve of at most ~5e-4 kg/s), kept to show it.
-    'mixed-square-3s': Scenario(
-        'mixed-square-3s',
-        (('square', 0.014, 3.0), ('square', 0.012, 3.0), ('square', 0.010, 3.0)),
-        150.0,
-        0.4e-3,
-    ),
-    'mixed-sine-3s': Scenario(
-        'mixed-sine-3s',
-        (('sine', 0.014, 3.0), ('sine', 0.012, 3.0), ('sine', 0.010, 3.0)),
-        150.0,
-        0.4e-3,
-    ),
+    'mixed-square-3s': _mixed('mixed-square-3s', 'square', 3.0),
+    'mixed-sine-3s': _mixed('mixed-sine-3s', 'sine', 3.0),
     'onecell-square10-b02': Scenario(
         'onecell-square10-b02',
         _per_dof('square', 0.010, 3.0, 0),

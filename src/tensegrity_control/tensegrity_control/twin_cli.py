@@ -26,19 +26,16 @@ import numpy as np
 
 from tensegrity_control.twin import FIT_PARAMETERS, Recording, fit, prediction_errors, replay
 from tensegrity_tools.bag import BagError, decode_messages
-
-
-def _stamp(m) -> int:
-    return m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+from tensegrity_tools.fields import time_ns
 
 
 def recording_from_bag(bag: Path, ns: str = '/tensegrity') -> Recording:
     """The samples that have both their sensors and their applied valve state."""
     topics = [f'{ns}/muscle/sensors', f'{ns}/valve/state', f'{ns}/muscle/forces']
     data = decode_messages(bag, topics)
-    sensors = {_stamp(m): m for _, m in data[topics[0]]}
-    states = {_stamp(m): m for _, m in data[topics[1]]}
-    forces = {_stamp(m): m for _, m in data[topics[2]]}
+    sensors = {time_ns(m.header.stamp): m for _, m in data[topics[0]]}
+    states = {time_ns(m.header.stamp): m for _, m in data[topics[1]]}
+    forces = {time_ns(m.header.stamp): m for _, m in data[topics[2]]}
     stamps = sorted(set(sensors) & set(states))
     if len(stamps) < 2:
         raise BagError(f'{bag}: fewer than 2 samples with both {topics[0]} and {topics[1]}')
@@ -99,17 +96,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     out = args.out or args.bag.parent / f'{args.bag.name}_twin'
     out.mkdir(parents=True, exist_ok=True)
+    prediction = replay(rec, structure, base)
     report: dict = {
         'samples': len(rec.t),
-        'errors': prediction_errors(rec, replay(rec, structure, base)),
+        'started_from': 'rest'
+        if prediction.from_rest
+        else "the first sample's pressures (not at rest: the shape is not in the bag)",
+        'errors': prediction_errors(rec, prediction),
     }
-    config = base
     if args.fit:
         from tensegrity_control.twin import write_parameters
 
         result = fit(rec, structure, args.fit, base)
         write_parameters(result, out / 'fitted.yaml')
-        config = result.config
         report['fit'] = {
             'values': result.values,
             'std': result.std,
@@ -117,8 +116,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             'rms_after': result.rms_after,
             'parameters_file': str(out / 'fitted.yaml'),
         }
-        report['errors_fitted'] = prediction_errors(rec, replay(rec, structure, config))
-    _figure(rec, replay(rec, structure, config), out / 'twin.png', f'twin of {args.bag.name}')
+        prediction = replay(rec, structure, result.config)
+        report['errors_fitted'] = prediction_errors(rec, prediction)
+    _figure(rec, prediction, out / 'twin.png', f'twin of {args.bag.name}')
     print(json.dumps(report, indent=2, default=float))
     return 0
 

@@ -54,7 +54,6 @@ class FakeBackend(DaqBackend):
         self._next = None
         self.outputs = (np.zeros(num_muscles, bool), np.zeros(num_muscles, bool))
         self.writes = 0
-        self.restarts = 0
 
     def start(self, sample_rate: float) -> None:
         """Start the sample clock at ``sample_rate`` [Hz], outputs off."""
@@ -65,7 +64,6 @@ class FakeBackend(DaqBackend):
 
     def restart(self) -> None:
         """Restart the sample clock (index from 0 again), as a real task restart does."""
-        self.restarts += 1
         self.index = -1
         self._next = time.monotonic() + self.period
 

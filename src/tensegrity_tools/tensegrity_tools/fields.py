@@ -12,7 +12,12 @@ import array
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['float64_field', 'int8_field', 'uint8_field']
+__all__ = ['float64_field', 'int8_field', 'uint8_field', 'time_ns']
+
+
+def time_ns(stamp) -> int:
+    """A ``builtin_interfaces/Time`` (a header's stamp, a Clock's time) in nanoseconds."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 def _field(values: ArrayLike, dtype: str, code: str) -> array.array:

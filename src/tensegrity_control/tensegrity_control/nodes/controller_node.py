@@ -35,7 +35,7 @@ from tensegrity_control.supervisor import (
 from tensegrity_control.transforms import rig_transforms
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
-from tensegrity_tools.fields import float64_field, int8_field
+from tensegrity_tools.fields import float64_field, int8_field, time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.ros_delivery import wait_acknowledged
 from tensegrity_tools.ros_diagnostics import DiagnosticsReporter
@@ -109,10 +109,6 @@ PARAMETERS = {
 }
 
 
-def _stamp_ns(msg: Any) -> int:
-    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-
-
 class ControllerNode(Node):
     """Multi-axis dead-band controller."""
 
@@ -178,15 +174,17 @@ class ControllerNode(Node):
 
     # --- callbacks ----------------------------------------------------------------------
     def demand_callback(self, msg: Demand) -> None:
-        self.supervisor.on_demand(msg.position, msg.force, _stamp_ns(msg))
+        self.supervisor.on_demand(msg.position, msg.force, time_ns(msg.header.stamp))
         self.publish(self.supervisor.resume(self.get_clock().now().nanoseconds))
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
-        sample = SensorSample(_stamp_ns(msg), msg.displacement, msg.pressure, msg.channel_status)
+        sample = SensorSample(
+            time_ns(msg.header.stamp), msg.displacement, msg.pressure, msg.channel_status
+        )
         self.publish(self.supervisor.on_sensors(sample, self.get_clock().now().nanoseconds))
 
     def forces_callback(self, msg: MuscleForces) -> None:
-        forces = ForceSample(_stamp_ns(msg), msg.force, msg.flag)
+        forces = ForceSample(time_ns(msg.header.stamp), msg.force, msg.flag)
         self.publish(self.supervisor.on_forces(forces, self.get_clock().now().nanoseconds))
 
     def watchdog_callback(self) -> None:

@@ -25,6 +25,7 @@ from rosgraph_msgs.msg import Clock
 
 from tensegrity_control.demand_signal import DemandSignal, DofWave
 from tensegrity_msgs.msg import Demand
+from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 
@@ -94,7 +95,7 @@ class DemandGeneratorNode(Node):
             self.create_timer(1.0 / rate, self.timer_callback)
 
     def clock_callback(self, msg: Clock) -> None:
-        self.send_up_to(msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+        self.send_up_to(time_ns(msg.clock))
 
     def timer_callback(self) -> None:
         self.send_up_to(self.get_clock().now().nanoseconds)

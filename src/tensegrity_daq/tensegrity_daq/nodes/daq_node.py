@@ -37,6 +37,7 @@ from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_msgs.srv import SetValves
 from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
+from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import request_exit, run_node
 from tensegrity_tools.ros_commanders import CommanderWatch
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
@@ -116,10 +117,6 @@ PARAMETERS = {
 }
 
 
-def _stamp_ns(stamp) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
 class DaqNode(Node):
     """Owns the board: samples in, valves out."""
 
@@ -189,7 +186,7 @@ class DaqNode(Node):
             )
             u = None
         with self.lock:
-            if u is not None and not self.window.accepts(_stamp_ns(msg.header.stamp), u):
+            if u is not None and not self.window.accepts(time_ns(msg.header.stamp), u):
                 dropped = self.window.dropped
             else:
                 dropped = 0
@@ -199,7 +196,7 @@ class DaqNode(Node):
         if dropped:
             self.diagnostics.count('valves', 'dropped_commands')
             self.get_logger().warn(
-                f'command stamped {_stamp_ns(msg.header.stamp) * 1e-9:.3f} s answers none of the '
+                f'command stamped {time_ns(msg.header.stamp) * 1e-9:.3f} s answers none of the '
                 f'last samples: dropped [{dropped}]',
                 throttle_duration_sec=1.0,
             )

@@ -47,6 +47,7 @@ from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.plant import Plant, PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.sensor_model import SensorModel
 from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
+from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.ros_commanders import CommanderWatch
 from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
@@ -232,7 +233,7 @@ class PlantNode(Node):
                 f'invalid valve command {list(msg.command)}: rejected', throttle_duration_sec=1.0
             )
             return
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = time_ns(msg.header.stamp)
         with self.lock:
             if not self.window.accepts(stamp, u):  # answers none of the last samples
                 self.diagnostics.count('plant', 'dropped_commands')
@@ -303,7 +304,7 @@ class PlantNode(Node):
     def _publish_sample(self, stamp) -> MuscleSensors:
         msg = self._sample(stamp)
         with self.lock:
-            self.window.sampled(stamp.sec * 1_000_000_000 + stamp.nanosec)
+            self.window.sampled(time_ns(stamp))
         self.sensor_pub.publish(msg)
         self.last_stamp = stamp
         return msg

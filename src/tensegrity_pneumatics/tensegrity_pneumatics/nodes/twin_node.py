@@ -19,7 +19,7 @@ from rclpy.node import Node
 from tensegrity_msgs.msg import MuscleSensors, PredictionError, ValveState
 from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.prediction import CLOSED_SAMPLES, ClosedValvePredictor, LeakDetector
-from tensegrity_tools.fields import float64_field
+from tensegrity_tools.fields import float64_field, time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.ros_diagnostics import ERROR, OK, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
@@ -39,10 +39,6 @@ PARAMETERS = {
 
 #: Applied valve states kept for pairing with the next sample.
 STATES_KEPT = 20
-
-
-def _stamp(msg) -> int:
-    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
 class TwinNode(Node):
@@ -66,7 +62,7 @@ class TwinNode(Node):
         loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, 100)
 
     def state_callback(self, msg: ValveState) -> None:
-        self.states[_stamp(msg)] = np.asarray(msg.applied, dtype=int)
+        self.states[time_ns(msg.header.stamp)] = np.asarray(msg.applied, dtype=int)
         while len(self.states) > STATES_KEPT:
             self.states.popitem(last=False)
 
@@ -74,11 +70,10 @@ class TwinNode(Node):
         last, self.last = self.last, msg
         if last is None or any(last.channel_status) or any(msg.channel_status):
             return
-        applied = self.states.get(_stamp(last))
-        if (
-            applied is None
-            or abs(_stamp(msg) - _stamp(last) - self.period_ns) > self.period_ns // 2
-        ):
+        previous = time_ns(last.header.stamp)
+        applied = self.states.get(previous)
+        gap = time_ns(msg.header.stamp) - previous
+        if applied is None or abs(gap - self.period_ns) > self.period_ns // 2:
             self.closed_for[:] = 0  # not the next sample, or its valve state unknown
             return
         self.closed_for = np.where(applied == 0, self.closed_for + 1, 0)
