@@ -313,6 +313,21 @@ def test_a_board_read_error_closes_the_valves_and_sampling_restarts(ros, rig):
     assert rig.valves()[0] == [False, True, False, False]
 
 
+def test_a_hung_board_read_closes_the_valves_within_the_read_timeout(ros, rig):
+    """The board stops delivering samples (a hung driver): the read times out after
+    max(10 samples, 0.1 s), the valves close, the node keeps trying."""
+    rig.command([0, 0, 1, 0])
+    assert rig.valves()[0] == [False, False, True, False]
+    hung = time.monotonic()
+    rig.set_voltages(REST, stall=True)
+    ros.wait(lambda: rig.error_seen('no sample within'), 5, 'the stalled board reported')
+    closed = _closed_at(rig.outputs(), hung)
+    assert closed is not None and closed - hung < 0.100 + 0.010 + 0.015  # timeout + sample
+    rig.set_voltages(REST)
+    n = len(rig.samples)
+    ros.wait(lambda: len(rig.samples) > n + 5, 5, 'samples again')
+
+
 def test_commands_that_answer_no_recent_sample_move_nothing(ros, rig):
     """A replayed (or backlogged) command: its stamp is not one of the last samples."""
     states = []

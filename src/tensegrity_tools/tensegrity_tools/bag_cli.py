@@ -98,12 +98,13 @@ def cmd_record(args) -> int:
 
     def log_time(data: bytes, stamped: bool) -> int:
         """Wall time at receipt; with --use-sim-time the message's own stamp (a header or a
-        Clock), else /clock's time at receipt: on the run's one clock, whatever the lag.
+        Clock; 0 is a time like any other there: the run's first sample), else /clock's
+        time at receipt: on the run's one clock, whatever the lag.
         """
         if not args.use_sim_time:
             return time.time_ns()
         stamp = leading_stamp(data) if stamped else None
-        if stamp:
+        if stamp is not None:
             return stamp
         last_log[0] = max(last_log[0], clock.now().nanoseconds)
         return last_log[0]
