@@ -230,7 +230,7 @@ def test_plant_applies_only_commands_that_answer_its_recent_samples(ros, graph):
 
 def test_a_lockstep_plant_restarted_from_zero_and_control_resumes(ros, graph, repo):
     """The plant crashes and is started again: its clock and stamps jump back to 0; the
-    controller restarts its pairing (one held sample) and controls the new run at once."""
+    controller restarts its pairing (one held sample) and controls from the next sample."""
     ns = f'{NS}_restart'
     common = ['--ros-args', '-r', f'__ns:={ns}']
     plant = [
@@ -279,7 +279,12 @@ def test_a_lockstep_plant_restarted_from_zero_and_control_resumes(ros, graph, re
         ros.wait(lambda: len(states) > k + 150, 60, '1.5 s of the restarted run')
         active = [i for i in range(k, len(states)) if not states[i].holding]
         assert active, [s.hold_reason for s in states[k : k + 5]]
-        assert arrivals[active[0]] - arrivals[k] < 1.0  # control resumed within a second
+        # One held sample, then control: the first state of the new run past t = 0 controls.
+        assert all(stamp(states[i]) == 0.0 for i in range(k, active[0]))
+        assert 'restarting' in states[k].hold_reason
+        # In wall time, as soon as DDS delivers again: Fast DDS re-matching a process
+        # restarted after kill -9 took up to 2.0 s here on a loaded 2-core machine.
+        assert arrivals[active[0]] - arrivals[k] < 3.0
         assert all(not states[i].holding for i in range(active[0], len(states)))
         assert any(any(states[i].uc) for i in active)  # and it acts on the new run
     finally:

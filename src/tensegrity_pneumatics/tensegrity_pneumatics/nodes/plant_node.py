@@ -14,9 +14,10 @@ Modes (parameter ``mode``):
   answers it (same stamp), then advances one sample: deterministic and as fast as the
   graph allows. Run the other nodes with ``use_sim_time:=true``. The first sample waits
   until ``muscle/sensors`` has ``start_subscribers`` subscribers (e.g. the force lookup,
-  the controller and a recorder), so that none of them misses the start. With ``stop_at``
-  the run ends after the sample at that simulated time (3 s + two 3 s periods: 9.0 s, 901
-  samples): the run's length no longer depends on what else the graph does.
+  the controller and a recorder) and ``valve/command`` a publisher, so that none of them
+  misses the start. With ``stop_at`` the run ends after the sample at that simulated time
+  (3 s + two 3 s periods: 9.0 s, 901 samples): the run's length no longer depends on what
+  else the graph does.
 
 As on the rig: a command is applied only if it answers one of the last ``command_window``
 samples; two publishers on ``valve/command`` hold every valve and name both
@@ -210,7 +211,9 @@ class PlantNode(Node):
         self.sensor_pub = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
         self.state_pub = loop_publisher(self, ValveStateMsg, 'valve/state', 100)
         self.marker_pub = self.create_publisher(MarkerArray, 'plant/markers', 1)
-        loop_subscription(self, ValveCommand, 'valve/command', self.command_callback, 100)
+        self.command_sub = loop_subscription(
+            self, ValveCommand, 'valve/command', self.command_callback, 100
+        )
         if self.mode == 'lockstep':
             self.clock_pub = loop_publisher(self, Clock, '/clock', 10)
             self.create_timer(LOCKSTEP_TICK_S, self.lockstep_callback)
@@ -321,7 +324,7 @@ class PlantNode(Node):
         if self.stopped:
             return
         if not self.started:
-            if self.sensor_pub.get_subscription_count() < self.start_subscribers:
+            if not self._start_matched():
                 self.subscribed_at = None
                 return
             # Seen from here is not yet matched over there (DDS matches each end on its
@@ -331,7 +334,9 @@ class PlantNode(Node):
             if time.monotonic() - self.subscribed_at < LOCKSTEP_START_SETTLE_S:
                 return
             self.started = True
-            self.get_logger().info(f'{self.start_subscribers} subscriber(s): starting')
+            self.get_logger().info(
+                f'{self.start_subscribers} subscriber(s) and a commander: starting'
+            )
         if self.pending is None:
             self._publish_clock()  # first: a demand generator sends ahead of the clock
             self.pending_stamp = self.sim_ns
@@ -365,6 +370,11 @@ class PlantNode(Node):
         self.sim_ns += int(round(self.period * 1e9))
         self.pending = None
         self.lockstep_callback()
+
+    def _start_matched(self) -> bool:
+        """Lockstep may start: ``start_subscribers`` on the samples, a commander to answer."""
+        subscribers = self.sensor_pub.get_subscription_count()
+        return subscribers >= self.start_subscribers and self.command_sub.get_publisher_count() > 0
 
     def _stop(self) -> None:
         """The run's end (``stop_at``): no more samples; the node stays up, valves held."""
