@@ -27,6 +27,7 @@ import numpy as np
 from tensegrity_control.multi_axis import ControllerConfig
 from tensegrity_control.response_metrics import response_metrics
 from tensegrity_control.supervisor import ForceSample, SensorSample, Supervisor, SupervisorSettings
+from tensegrity_control.transforms import Transforms, rig_transforms
 from tensegrity_control.waveforms import waveform
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
@@ -135,6 +136,7 @@ class ScenarioResult:
     u: np.ndarray  # (n, a) valve commands applied
     hold_reason: list[str] = field(default_factory=list)  # per sample: '' = controlling
     metrics: dict = field(default_factory=dict)
+    final_positions: np.ndarray | None = None  # (n_nodes, 3) the plant's nodes at the end [m]
 
     def plot(self, out: Path) -> list[Path]:
         """Write ``<name>_response.png`` and ``<name>_muscles.png`` into ``out``."""
@@ -177,6 +179,7 @@ def run_scenario(
     noise_voltage: float = 0.0,
     seed: int = 0,
     sensor_dropout: tuple[float, float] | None = None,
+    transforms: Transforms | None = None,
 ) -> ScenarioResult:
     """Run one scenario offline and compute its metrics.
 
@@ -184,7 +187,8 @@ def run_scenario(
     ``noise_voltage`` adds Gaussian noise [V] to every sensor voltage (seeded), for studies
     of the model's sensitivity; ``sensor_dropout = (start, end)`` [s] delivers no sensor
     sample to the controller in that window (a stalled DAQ or link), whose holds the
-    result's ``hold_reason`` records.
+    result's ``hold_reason`` records; ``transforms`` replaces the thesis's P, C, Q, D (e.g.
+    :func:`tensegrity_control.kinematic_transforms.kinematic_transforms`).
     """
     T = duration or sc.duration
     n = int(round(T / SAMPLE))
@@ -196,7 +200,11 @@ def run_scenario(
     a = plant.num_muscles
     sensors = SensorModel(a, noise_voltage, seed)
     estimator = ForceEstimator(default_table(), np.full(a, plant.cfg.muscle_zero_length))
-    cfg = ControllerConfig(position_tolerance=sc.tolerance, force_tolerance=sc.force_tolerance)
+    cfg = ControllerConfig(
+        position_tolerance=sc.tolerance,
+        force_tolerance=sc.force_tolerance,
+        transforms=transforms or rig_transforms(),
+    )
     supervisor = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE))
     transforms = cfg.transforms
     fb = np.zeros((n, 3))
@@ -239,6 +247,7 @@ def run_scenario(
         )
         plant.advance(applied, SAMPLE)
     r = ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
+    r.final_positions = plant.X.copy()
     r.metrics = metrics(r)
     return r
 

@@ -1,0 +1,558 @@
+"""Kinematics of the actuated structure: forward, Jacobian, inverse (thesis 4.5 and 8.2).
+
+The thesis asks for it ("calculating the forward kinematics would be a vital first step
+... for actual control, inverse kinematics would be usually required", 8.2); its
+controller works in pair-mean differences of muscle displacements (P of eq. 4.16). This
+module gives the structure's geometry instead, with the simulated rig's own model
+(:mod:`tensegrity_pneumatics.plant`, built from a :class:`~tensegrity_pneumatics.plant.Plant`
+so that the two cannot differ): pin-jointed node centres; struts and cables elastic
+(cables go slack); every muscle pulls with the force table at its gauge pressure and
+contraction (thesis 6.3, the plant's law); gravity on the node masses; the supports fixed.
+
+- **Forward kinematics** (:meth:`ActuatedStatics.forward`): the static equilibrium at
+  given muscle pressures, by Newton's method on the tangent stiffness (material plus
+  geometric, the stiffness matrix of thesis 3.3 for a pin-jointed assembly), warm-started
+  from a previous solution; every node's position, the member forces, each muscle's length
+  and displacement, the top plate's pose, and stability (the smallest eigenvalue of the
+  tangent stiffness on the free degrees of freedom). A plant whose valves are held comes
+  to rest exactly here.
+- **Jacobian** (:meth:`ActuatedStatics.jacobian`): of the top plate's pose with respect
+  to the pressures, by implicit differentiation of the equilibrium ``R(x, p) = 0``:
+  ``dx/dp = K^-1 dR/dp``; and with respect to the muscle lengths along the equilibria,
+  ``dpose/dL = dpose/dp (dL/dp)^-1``.
+- **Inverse kinematics** (:meth:`ActuatedStatics.inverse`): pressures for a requested
+  pose, or some of its coordinates, by bounded least squares
+  (:func:`scipy.optimize.least_squares` with that Jacobian), within the muscles' stroke
+  and force limit; it says whether the pose is reachable and, if not, gives the nearest
+  reachable one.
+
+The pose of the top plate is six numbers (SI): the displacement of the top nodes'
+centroid from the neutral shape [m] and the rotation that best maps the neutral top
+nodes onto the present ones (Kabsch, :meth:`scipy.spatial.transform.Rotation.align_vectors`)
+as a rotation vector [rad] -- for small rotations the angles about x, y, z.
+
+Units: SI throughout (Pa gauge, m, N, rad); the CLI shows mm and degrees and says so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
+
+from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
+from tensegrity_pneumatics.plant import Plant
+
+__all__ = [
+    'POSE_NAMES',
+    'ActuatedStatics',
+    'StaticEquilibrium',
+    'InverseResult',
+    'top_plate_pose',
+]
+
+#: The pose's coordinates: centroid displacement [m], rotation vector [rad].
+POSE_NAMES = ('x', 'y', 'z', 'rx', 'ry', 'rz')
+#: Largest muscle force [N]: the controller's ``force_limit`` default (the rig's node
+#: failed at 780 N).
+RIG_FORCE_LIMIT = 700.0
+#: Gauge pressures the inverse kinematics searches: below 0.2 bar a muscle hardly pulls
+#: (the structure would lose its prestress) [Pa]; and where it starts (about 250 N).
+MIN_PRESSURE = 2e4
+#: The least muscle force the inverse kinematics allows [N]: a slacker muscle leaves the
+#: structure without its prestress (and its stiffness).
+MIN_MUSCLE_FORCE = 20.0
+OPERATING_PRESSURE = 4e5
+#: Least-squares weights of a stroke [1/m] or force limit [1/N] passed: steep, so that
+#: the nearest pose stays within the limits; of the mean force's error [m/N] (1 N weighs
+#: like 0.01 mm).
+STROKE_WEIGHT = 1e3
+FORCE_LIMIT_WEIGHT = 1.0
+FORCE_ERROR_WEIGHT = 1e-5
+#: The mean force counts as met within this [N].
+FORCE_TOLERANCE_N = 0.01
+#: Newton's stopping test: the out-of-balance force, relative to the largest member force.
+FORCE_TOLERANCE = 1e-10
+MAX_ITERATIONS = 60
+#: Finite-difference step of the pose's derivative with respect to node positions [m]
+#: (the pose map is smooth and cheap: central differences, error ~1e-10 relative).
+POSE_STEP = 1e-6
+
+
+def top_plate_pose(positions: ArrayLike, neutral: ArrayLike, top: ArrayLike) -> np.ndarray:
+    """Pose of the plate of nodes ``top``: centroid displacement [m], rotation vector [rad].
+
+    Parameters
+    ----------
+    positions, neutral : array_like, shape (n, 3)
+        Node positions now and in the neutral shape [m].
+    top : array_like of int
+        Indices of the plate's nodes (at least 3, not in a line).
+
+    Returns
+    -------
+    numpy.ndarray, shape (6,)
+        ``[dx, dy, dz, rx, ry, rz]``.
+    """
+    x = np.asarray(positions, dtype=float)[top]
+    x0 = np.asarray(neutral, dtype=float)[top]
+    c, c0 = x.mean(axis=0), x0.mean(axis=0)
+    rotation, _ = Rotation.align_vectors(x - c, x0 - c0)
+    return np.concatenate([c - c0, rotation.as_rotvec()])
+
+
+@dataclass
+class StaticEquilibrium:
+    """The structure at rest at given muscle pressures (SI)."""
+
+    pressures: np.ndarray  # gauge [Pa], per muscle
+    positions: np.ndarray  # (n, 3) node centres [m]
+    member_forces: np.ndarray  # tension positive [N], per member
+    muscle_forces: np.ndarray  # [N]
+    muscle_lengths: np.ndarray  # the muscles themselves (without fittings) [m]
+    displacement: np.ndarray  # from mid-stroke, contraction positive [m] (the sensors')
+    pose: np.ndarray  # top plate [m, rad] (POSE_NAMES)
+    stiffness: np.ndarray  # tangent stiffness on the free DOFs [N/m]
+    min_eigenvalue: float  # of ``stiffness`` [N/m]
+    iterations: int
+    residual: float  # largest out-of-balance force [N]
+
+    @property
+    def stable(self) -> bool:
+        """Positive definite tangent stiffness: a stable equilibrium (thesis 3.3)."""
+        return self.min_eigenvalue > 0.0
+
+
+@dataclass
+class InverseResult:
+    """Pressures for a requested pose (or the nearest reachable), and whether it is reached."""
+
+    pressures: np.ndarray  # gauge [Pa]
+    equilibrium: StaticEquilibrium  # at those pressures
+    requested: np.ndarray  # the requested coordinates (NaN: free)
+    error: np.ndarray  # achieved - requested on the requested coordinates (0 elsewhere)
+    reachable: bool
+    message: str
+
+
+class ActuatedStatics:
+    """Statics of the simulated rig's structure (the plant's model, at rest).
+
+    Parameters
+    ----------
+    plant : Plant
+        Its structure, members, fittings, force table and gravity are used.
+    top : sequence of str or int, optional
+        The top plate's nodes (labels or indices); default: the free nodes farthest
+        against gravity (the rig's A2, B2, C2).
+    stroke : float
+        Largest muscle displacement either way from mid-stroke [m] (Table 5.4: 36.25 mm).
+    force_limit : float
+        Largest muscle force [N] (the controller's ``force_limit``, 700 N).
+    pressure_limit : float
+        Largest gauge pressure [Pa] (the controller's ``pressure_limit``, 6 bar).
+
+    Examples
+    --------
+    >>> from tensegrity_formfind.structure import Structure
+    >>> from tensegrity_formfind.structure_library import resolve_structure
+    >>> statics = ActuatedStatics(Plant(Structure.load(resolve_structure('rig.yaml'))))
+    >>> eq = statics.forward([2e5, 2e5, 2e5, 2e5])
+    >>> bool(eq.stable), eq.pose.shape
+    (True, (6,))
+    """
+
+    def __init__(
+        self,
+        plant: Plant,
+        top=None,
+        stroke: float = RIG_MAX_DISPLACEMENT,
+        force_limit: float = RIG_FORCE_LIMIT,
+        pressure_limit: float = RIG_PRESSURE_LIMIT,
+    ):
+        self.plant = plant
+        s = plant.structure
+        self.conn = plant.conn
+        self.kind = plant.kind
+        self.muscle_members = plant.muscle_members
+        self.free = plant.free
+        self.neutral = plant._neutral.copy()
+        self.stroke, self.force_limit, self.pressure_limit = stroke, force_limit, pressure_limit
+        self.top = self._top_nodes(top)
+        self.labels = [s.node_labels[i] for i in self.top] if s.node_labels else []
+        table = plant.table
+        self._P, self._C, self._F = table.pressures, table.contractions, table.forces
+        self._Lnom = plant.cfg.pneumatics.muscle.nominal_length
+        n = s.num_nodes
+        self._dofs = (3 * self.free[:, None] + np.arange(3)).ravel()
+        self._ndof = 3 * n
+
+    # --- set-up ---------------------------------------------------------------------------
+    def _top_nodes(self, top) -> np.ndarray:
+        s = self.plant.structure
+        if top is not None:
+            idx = np.array([s.node_index(t) if isinstance(t, str) else int(t) for t in top])
+        else:
+            up = -np.asarray(self.plant.cfg.gravity, dtype=float)
+            up /= np.linalg.norm(up)
+            height = self.neutral @ up
+            span = height.max() - height.min()
+            free_height = height[self.free]
+            idx = self.free[free_height > free_height.max() - 0.01 * span]  # the top layer
+        if idx.size < 3:
+            raise ValueError(f'the top plate needs at least 3 nodes, got {idx.size}')
+        return idx
+
+    # --- the model ------------------------------------------------------------------------
+    def _muscle_law(self, pressures: np.ndarray, lengths: np.ndarray):
+        """Muscle tension [N] and its slopes d/dp [N/Pa], d/dL [N/m]: the force table's
+        bilinear law (:func:`~tensegrity_pneumatics.force_table.bilinear_force`), at the
+        muscle's own length (member length less its fittings).
+        """
+        P, C, F = self._P, self._C, self._F
+        c = 1.0 - (lengths - self.plant.fitting) / self._Lnom
+        pc = np.clip(pressures, P[0], P[-1])
+        cc = np.clip(c, C[0], C[-1])
+        i = np.clip(np.searchsorted(P, pc, side='right') - 1, 0, P.size - 2)
+        j = np.clip(np.searchsorted(C, cc, side='right') - 1, 0, C.size - 2)
+        dp, dc = P[i + 1] - P[i], C[j + 1] - C[j]
+        u, v = (pc - P[i]) / dp, (cc - C[j]) / dc
+        f00, f01, f10, f11 = F[i, j], F[i, j + 1], F[i + 1, j], F[i + 1, j + 1]
+        f = (1 - u) * (1 - v) * f00 + (1 - u) * v * f01 + u * (1 - v) * f10 + u * v * f11
+        df_du = (1 - v) * (f10 - f00) + v * (f11 - f01)
+        df_dv = (1 - u) * (f01 - f00) + u * (f11 - f10)
+        df_dp = np.where(pc == pressures, df_du / dp, 0.0)
+        df_dL = np.where(cc == c, -df_dv / dc / self._Lnom, 0.0)
+        slack = f <= 0.0
+        return (
+            np.where(slack, 0.0, f),
+            np.where(slack, 0.0, df_dp),
+            np.where(slack, 0.0, df_dL),
+        )
+
+    def _members(self, X: np.ndarray, pressures: np.ndarray):
+        """Each member's unit vector, length, tension and axial stiffness dT/dL."""
+        a, b = self.conn.T
+        d = X[b] - X[a]
+        L = np.linalg.norm(d, axis=1)
+        e = d / L[:, None]
+        p = self.plant
+        stretch = L - p.rest
+        tension = p.stiff * stretch
+        axial = p.stiff.copy()
+        slack = (self.kind == 1) & (stretch < 0.0)
+        tension[slack], axial[slack] = 0.0, 0.0
+        m = self.muscle_members
+        f, df_dp, df_dL = self._muscle_law(pressures, L[m])
+        tension[m], axial[m] = f, df_dL
+        return e, L, tension, axial, df_dp
+
+    def _balance(self, e, tension) -> np.ndarray:
+        """Out-of-balance force on every node [N]: gravity plus the members' pulls."""
+        a, b = self.conn.T
+        R = self.plant.g_force.copy()
+        pull = tension[:, None] * e
+        np.add.at(R, a, pull)
+        np.add.at(R, b, -pull)
+        return R
+
+    def _stiffness(self, e, L, tension, axial) -> np.ndarray:
+        """Tangent stiffness (material + geometric) on every DOF, dense (3n x 3n)."""
+        n3 = self._ndof
+        K = np.zeros((n3, n3))
+        eye = np.eye(3)
+        for i, (a, b) in enumerate(self.conn):
+            k = axial[i] * np.outer(e[i], e[i]) + tension[i] / L[i] * (eye - np.outer(e[i], e[i]))
+            ia, ib = slice(3 * a, 3 * a + 3), slice(3 * b, 3 * b + 3)
+            K[ia, ia] += k
+            K[ib, ib] += k
+            K[ia, ib] -= k
+            K[ib, ia] -= k
+        return K
+
+    # --- forward --------------------------------------------------------------------------
+    def forward(
+        self, pressures: ArrayLike, start: StaticEquilibrium | np.ndarray | None = None
+    ) -> StaticEquilibrium:
+        """The equilibrium at muscle gauge ``pressures`` [Pa] (Newton, from ``start``).
+
+        Raises
+        ------
+        ValueError
+            Pressures of the wrong size, non-finite or negative; no convergence (a
+            structure that collapses: a muscle slack or beyond the table).
+        """
+        p = self._check_pressures(pressures)
+        X = self._start(start)
+        dofs = self._dofs
+        for iteration in range(1, MAX_ITERATIONS + 1):
+            e, L, tension, axial, _ = self._members(X, p)
+            R = self._balance(e, tension).ravel()[dofs]
+            scale = max(np.abs(tension).max(), 1.0)
+            if np.abs(R).max() <= FORCE_TOLERANCE * scale and iteration > 1:
+                break
+            K = self._stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
+            step = np.linalg.solve(K, R)
+            X.reshape(-1)[dofs] += self._damped(step)
+        else:
+            raise ValueError(
+                f'no equilibrium at pressures {p.tolist()} Pa after {MAX_ITERATIONS} '
+                f'iterations (out of balance {np.abs(R).max():.3g} N)'
+            )
+        return self._equilibrium(X, p, iteration)
+
+    @staticmethod
+    def _damped(step: np.ndarray, largest: float = 0.01) -> np.ndarray:
+        """A Newton step of at most ``largest`` [m] at any node (far from the solution)."""
+        big = np.abs(step).max()
+        return step if big <= largest else step * (largest / big)
+
+    def _check_pressures(self, pressures: ArrayLike) -> np.ndarray:
+        p = np.asarray(pressures, dtype=float)
+        a = self.muscle_members.size
+        if p.shape != (a,):
+            raise ValueError(f'expected {a} pressures, got shape {p.shape}')
+        if not np.all(np.isfinite(p)) or np.any(p < 0):
+            raise ValueError(f'pressures must be finite and >= 0 Pa (gauge), got {p.tolist()}')
+        return p
+
+    def _start(self, start) -> np.ndarray:
+        if start is None:
+            return self.neutral.copy()
+        X = start.positions if isinstance(start, StaticEquilibrium) else start
+        return np.array(X, dtype=float)
+
+    def _equilibrium(self, X, p, iteration) -> StaticEquilibrium:
+        e, L, tension, axial, _ = self._members(X, p)
+        dofs = self._dofs
+        R = self._balance(e, tension).ravel()[dofs]
+        K = self._stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
+        m = self.muscle_members
+        lengths = L[m] - self.plant.fitting
+        return StaticEquilibrium(
+            pressures=p.copy(),
+            positions=X.copy(),
+            member_forces=tension,
+            muscle_forces=tension[m].copy(),
+            muscle_lengths=lengths,
+            displacement=self.plant.cfg.muscle_zero_length - lengths,
+            pose=self.pose(X),
+            stiffness=K,
+            min_eigenvalue=float(np.linalg.eigvalsh(K)[0]),
+            iterations=iteration,
+            residual=float(np.abs(R).max()),
+        )
+
+    def plate_radius(self) -> float:
+        """Mean distance of the top nodes from their centroid, neutral shape [m]."""
+        x0 = self.neutral[self.top]
+        return float(np.linalg.norm(x0 - x0.mean(axis=0), axis=1).mean())
+
+    def pose(self, positions: ArrayLike) -> np.ndarray:
+        """The top plate's pose at node ``positions`` (see :func:`top_plate_pose`)."""
+        return top_plate_pose(positions, self.neutral, self.top)
+
+    # --- Jacobian -------------------------------------------------------------------------
+    def pose_derivative(self, positions: np.ndarray) -> np.ndarray:
+        """D pose / d x on the free DOFs (6 x f), by central differences of the pose."""
+        X = np.array(positions, dtype=float)
+        dofs = self._dofs
+        J = np.zeros((6, dofs.size))
+        flat = X.reshape(-1)
+        for col, dof in enumerate(dofs):
+            if dof // 3 not in self.top:
+                continue  # the pose depends on the top nodes only
+            keep = flat[dof]
+            flat[dof] = keep + POSE_STEP
+            plus = self.pose(X)
+            flat[dof] = keep - POSE_STEP
+            minus = self.pose(X)
+            flat[dof] = keep
+            J[:, col] = (plus - minus) / (2 * POSE_STEP)
+        return J
+
+    def jacobian(self, eq: StaticEquilibrium) -> tuple[np.ndarray, np.ndarray]:
+        """D pose / d pressures (6 x a) [m/Pa, rad/Pa] and d pose / d muscle lengths (6 x a)
+        [m/m, rad/m] at ``eq``, by implicit differentiation of the equilibrium.
+
+        ``R(x, p) = 0`` gives ``K dx = (dR/dp) dp`` with ``dR/dp`` the unit pulls of each
+        muscle scaled by its force's pressure slope; the lengths follow as ``dL = E dx``
+        (E: the muscles' rows of the compatibility matrix), so ``dpose/dL = dpose/dp
+        (dL/dp)^-1`` along the equilibria.
+        """
+        dx_dp, dL_dp = self._sensitivities(eq)
+        J_p = self.pose_derivative(eq.positions) @ dx_dp
+        return J_p, J_p @ np.linalg.inv(dL_dp)
+
+    def _sensitivities(self, eq: StaticEquilibrium) -> tuple[np.ndarray, np.ndarray]:
+        """dx/dp on the free DOFs (f x a) and the muscle lengths' dL/dp (a x a)."""
+        e, _, _, _, df_dp = self._members(eq.positions, eq.pressures)
+        m = self.muscle_members
+        dR_dp = np.zeros((self._ndof, m.size))
+        E = np.zeros((m.size, self._ndof))
+        for j, member in enumerate(m):
+            a, b = self.conn[member]
+            dR_dp[3 * a : 3 * a + 3, j] = df_dp[j] * e[member]
+            dR_dp[3 * b : 3 * b + 3, j] = -df_dp[j] * e[member]
+            E[j, 3 * a : 3 * a + 3] = -e[member]
+            E[j, 3 * b : 3 * b + 3] = e[member]
+        dx_dp = np.linalg.solve(eq.stiffness, dR_dp[self._dofs])
+        return dx_dp, E[:, self._dofs] @ dx_dp
+
+    # --- inverse --------------------------------------------------------------------------
+    def inverse(
+        self,
+        requested: ArrayLike,
+        mean_force: float | None = None,
+        start: StaticEquilibrium | None = None,
+        weights: ArrayLike = (1.0, 1.0, 1.0, 0.1, 0.1, 0.1),
+        position_tolerance: float = 1e-5,
+        angle_tolerance: float = 1e-4,
+    ) -> InverseResult:
+        """Pressures that give the top plate the ``requested`` pose (NaN: a free coordinate).
+
+        Parameters
+        ----------
+        requested : array_like, shape (6,)
+            ``[x, y, z, rx, ry, rz]`` [m, rad] (see :data:`POSE_NAMES`); NaN leaves a
+            coordinate free.
+        mean_force : float, optional
+            The muscles' mean force [N] as well (the controller's force demand, ``Q f`` of
+            thesis eq. 4.17): with 4 muscles, three coordinates and the mean force make a
+            square problem.
+        start : StaticEquilibrium, optional
+            Where to start (e.g. the previous solution of a path); default: every muscle
+            at :data:`OPERATING_PRESSURE`.
+        weights : array_like, shape (6,)
+            Of each coordinate's error in the least squares, per metre and per radian (the
+            defaults weigh 1 mm like 0.01 rad = 0.57 degrees).
+        position_tolerance, angle_tolerance : float
+            Reached: every requested coordinate within these [m], [rad].
+
+        Returns
+        -------
+        InverseResult
+            Reachable: the request met within the tolerances, every muscle within its
+            stroke and force limit. Otherwise the nearest pose within the limits (in the
+            weighted norm) and ``reachable`` False.
+
+        Notes
+        -----
+        Bounded least squares (:func:`scipy.optimize.least_squares`, 'trf') on the gauge
+        pressures in [:data:`MIN_PRESSURE`, ``pressure_limit``] with the implicit
+        Jacobian; the stroke and force limits enter as steep penalties that vanish inside
+        them.
+        """
+        want = np.asarray(requested, dtype=float)
+        if want.shape != (6,):
+            raise ValueError(f'a pose has 6 coordinates {POSE_NAMES}, got shape {want.shape}')
+        mask = ~np.isnan(want)
+        if not mask.any() and mean_force is None:
+            raise ValueError('request at least one pose coordinate (or a mean force)')
+        if not np.all(np.isfinite(want[mask])):
+            raise ValueError(f'requested pose coordinates must be finite, got {want.tolist()}')
+        if mean_force is not None and not 0 < mean_force <= self.force_limit:
+            raise ValueError(f'mean_force must be in (0, {self.force_limit:g}] N')
+        a = self.muscle_members.size
+        w = np.asarray(weights, dtype=float)[mask]
+        state = {'eq': start or self.forward(np.full(a, OPERATING_PRESSURE))}
+
+        def solve(p):
+            if not np.array_equal(p, state['eq'].pressures):
+                state['eq'] = self.forward(p, start=state['eq'])
+            return state['eq']
+
+        def residual(p):
+            try:
+                eq = solve(p)
+            except ValueError:  # no equilibrium there (a muscle slack): a step too far
+                return np.full(mask.sum() + (mean_force is not None) + 3 * a, 1e3)
+            parts = [w * (eq.pose[mask] - want[mask])]
+            if mean_force is not None:
+                parts.append([FORCE_ERROR_WEIGHT * (eq.muscle_forces.mean() - mean_force)])
+            parts.append(self._violations(eq))
+            return np.concatenate(parts)
+
+        def jac(p):
+            eq = solve(p)
+            J_p, _ = self.jacobian(eq)
+            df_dp = self.force_slopes(eq)
+            rows = [w[:, None] * J_p[mask]]
+            if mean_force is not None:
+                rows.append(FORCE_ERROR_WEIGHT * df_dp.mean(axis=0)[None, :])
+            rows.append(self._violation_slopes(eq, df_dp))
+            return np.vstack(rows)
+
+        lower, upper = np.full(a, MIN_PRESSURE), np.full(a, self.pressure_limit)
+        p0 = np.clip(state['eq'].pressures, lower + 1.0, upper - 1.0)
+        fit = least_squares(
+            residual,
+            p0,
+            jac=jac,
+            bounds=(lower, upper),
+            x_scale=np.full(a, 1e5),
+            xtol=1e-12,
+            ftol=1e-12,
+            gtol=1e-12,
+        )
+        eq = solve(fit.x)
+        return self._verdict(eq, want, mask, mean_force, position_tolerance, angle_tolerance)
+
+    def _verdict(self, eq, want, mask, mean_force, position_tolerance, angle_tolerance):
+        error = np.where(mask, eq.pose - np.where(mask, want, 0.0), 0.0)
+        tol = np.array([position_tolerance] * 3 + [angle_tolerance] * 3)
+        within = bool(np.all(np.abs(error) <= tol))
+        if mean_force is not None:
+            within = within and abs(eq.muscle_forces.mean() - mean_force) <= FORCE_TOLERANCE_N
+        inside = self.within_limits(eq)
+        if within and inside:
+            message = 'reachable'
+        else:
+            message = 'unreachable: the nearest pose within the limits is returned' + (
+                '' if inside else ' (a muscle still past its stroke or force limit)'
+            )
+        return InverseResult(eq.pressures.copy(), eq, want, error, within and inside, message)
+
+    def within_limits(self, eq: StaticEquilibrium, margin: float = 1e-6) -> bool:
+        """Every muscle within its stroke (+ ``margin`` [m]) and pulling between
+        :data:`MIN_MUSCLE_FORCE` and the force limit (to 1e-3 N)."""
+        f = eq.muscle_forces
+        return bool(
+            np.all(np.abs(eq.displacement) <= self.stroke + margin)
+            and np.all(f <= self.force_limit + 1e-3)
+            and np.all(f >= MIN_MUSCLE_FORCE - 1e-3)
+        )
+
+    def force_slopes(self, eq: StaticEquilibrium) -> np.ndarray:
+        """d(muscle forces)/d(pressures) along the equilibria (a x a) [N/Pa]."""
+        _, _, _, axial, df_dp = self._members(eq.positions, eq.pressures)
+        _, dL_dp = self._sensitivities(eq)
+        # The force law at the member's length: dF = dF/dp dp + dF/dL dL.
+        return np.diag(df_dp) + axial[self.muscle_members][:, None] * dL_dp
+
+    def _violations(self, eq: StaticEquilibrium) -> np.ndarray:
+        over = np.maximum(np.abs(eq.displacement) - self.stroke, 0.0)
+        too_much = np.maximum(eq.muscle_forces - self.force_limit, 0.0)
+        too_little = np.maximum(MIN_MUSCLE_FORCE - eq.muscle_forces, 0.0)
+        return np.concatenate(
+            [STROKE_WEIGHT * over, FORCE_LIMIT_WEIGHT * too_much, FORCE_LIMIT_WEIGHT * too_little]
+        )
+
+    def _violation_slopes(self, eq: StaticEquilibrium, df_dp: np.ndarray) -> np.ndarray:
+        """d(violations)/dp where a limit is passed (zero inside)."""
+        _, dL_dp = self._sensitivities(eq)
+        over = (np.abs(eq.displacement) > self.stroke)[:, None]
+        # displacement = zero length - L, so d|displacement| = -sign dL
+        stroke = np.where(over, -np.sign(eq.displacement)[:, None] * dL_dp, 0.0)
+        too_much = (eq.muscle_forces > self.force_limit)[:, None]
+        too_little = (eq.muscle_forces < MIN_MUSCLE_FORCE)[:, None]
+        return np.vstack(
+            [
+                STROKE_WEIGHT * stroke,
+                FORCE_LIMIT_WEIGHT * np.where(too_much, df_dp, 0.0),
+                FORCE_LIMIT_WEIGHT * np.where(too_little, -df_dp, 0.0),
+            ]
+        )
