@@ -32,6 +32,7 @@ class PoseDemand:
 
     @property
     def reachable(self) -> bool:
+        """Whether the inverse kinematics reached the requested pose."""
         return self.inverse.reachable
 
 

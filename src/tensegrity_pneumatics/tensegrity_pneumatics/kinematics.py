@@ -518,7 +518,8 @@ class ActuatedStatics:
 
     def within_limits(self, eq: StaticEquilibrium, margin: float = 1e-6) -> bool:
         """Every muscle within its stroke (+ ``margin`` [m]) and pulling between
-        :data:`MIN_MUSCLE_FORCE` and the force limit (to 1e-3 N)."""
+        :data:`MIN_MUSCLE_FORCE` and the force limit (to 1e-3 N).
+        """
         f = eq.muscle_forces
         return bool(
             np.all(np.abs(eq.displacement) <= self.stroke + margin)
