@@ -1,0 +1,75 @@
+"""The workspace map and its CLI."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import resolve_structure
+from tensegrity_pneumatics.kinematics import MIN_MUSCLE_FORCE, ActuatedStatics
+from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.workspace import map_workspace
+from tensegrity_pneumatics.workspace_cli import main
+
+
+@pytest.fixture(scope='module')
+def statics() -> ActuatedStatics:
+    return ActuatedStatics(Plant(Structure.load(resolve_structure('rig.yaml'))))
+
+
+@pytest.fixture(scope='module')
+def workspace(statics):
+    return map_workspace(statics, levels=4)
+
+
+def test_every_mapped_pose_is_within_the_limits_and_is_its_forward_kinematics(statics, workspace):
+    w = workspace
+    assert 0 < len(w.poses) <= w.tried == 4**4
+    assert np.abs(w.displacements).max() <= statics.stroke + 1e-6
+    assert w.forces.min() >= MIN_MUSCLE_FORCE - 1e-3 and w.forces.max() <= statics.force_limit
+    for i in range(0, len(w.poses), 17):
+        eq = statics.forward(w.pressures[i])
+        np.testing.assert_allclose(eq.pose, w.poses[i], atol=1e-12)
+
+
+def test_the_plate_stiffness_is_bounded_below_by_the_least_eigenvalue(statics, workspace):
+    """A load spread over the plate's n nodes moves it at most as the softest mode allows:
+    k >= lambda_min of the tangent stiffness (Rayleigh)."""
+    for i in range(0, len(workspace.poses), 23):
+        eq = statics.forward(workspace.pressures[i])
+        assert np.all(workspace.stiffness[i] >= eq.min_eigenvalue * (1 - 1e-9))
+
+
+def test_the_workspace_is_symmetric_like_the_rig(workspace):
+    """The rig's muscles sit symmetrically about the x-y plane: z reaches as far either way."""
+    lo, hi = workspace.extents['z']
+    assert lo == pytest.approx(-hi, rel=1e-6)
+
+
+def test_the_cli_writes_the_map_in_user_units_and_a_figure(tmp_path, capsys, workspace):
+    out, fig = tmp_path / 'ws.csv', tmp_path / 'ws.png'
+    assert (
+        main(['rig.yaml', '--levels', '4', '--out', str(out), '--plot', str(fig), '--json']) == 0
+    )
+    summary = json.loads(capsys.readouterr().out)
+    assert summary['reachable'] == len(workspace.poses)
+    rows = list(csv.DictReader(open(out)))
+    assert len(rows) == len(workspace.poses)
+    np.testing.assert_allclose(float(rows[0]['x_mm']), workspace.poses[0, 0] * 1e3, rtol=1e-5)
+    np.testing.assert_allclose(
+        float(rows[0]['p0_bar']), workspace.pressures[0, 0] * 1e-5, rtol=1e-5
+    )
+    assert summary['extents']['x_mm'][1] == pytest.approx(
+        workspace.poses[:, 0].max() * 1e3, abs=1e-3
+    )
+    assert fig.stat().st_size > 10_000
+
+
+def test_the_cli_refuses_bad_arguments(tmp_path, capsys):
+    assert main(['rig.yaml', '--levels', '1', '--out', str(tmp_path / 'w.csv')]) == 1
+    assert 'levels must be >= 2' in capsys.readouterr().err
+    assert main(['no_such_structure.yaml', '--out', str(tmp_path / 'w.csv')]) == 1
