@@ -432,3 +432,48 @@ def test_the_live_twin_flags_a_leaking_muscle_and_stays_quiet_on_a_healthy_rig(
     finally:
         for s in subs:
             ros.node.destroy_subscription(s)
+
+
+def test_the_top_pose_of_each_sample_is_the_forward_kinematics_at_rest(ros, graph):
+    """Valves held (no commander): the plant comes to rest; the pose it publishes with a
+    sample equals the FK equilibrium at that sample's measured pressures (to the 16-bit
+    pressure reading: ~3e-6 m here)."""
+    from geometry_msgs.msg import PoseStamped
+    from scipy.spatial.transform import Rotation
+
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+    from tensegrity_pneumatics.kinematics import ActuatedStatics
+    from tensegrity_pneumatics.plant import Plant
+
+    ns = f'{NS}_pose'
+    graph.launch(['plant', '--ros-args', '-r', f'__ns:={ns}', '-p', 'structure_file:=rig.yaml'])
+    sensors, poses = {}, {}
+
+    def key(m):
+        return (m.header.stamp.sec, m.header.stamp.nanosec)
+
+    subs = [
+        ros.node.create_subscription(
+            MuscleSensors, f'{ns}/muscle/sensors', lambda m: sensors.update({key(m): m}), 1000
+        ),
+        ros.node.create_subscription(
+            PoseStamped, f'{ns}/plant/top_pose', lambda m: poses.update({key(m): m}), 1000
+        ),
+    ]
+    try:
+        ros.wait(lambda: len(poses) > 300, 60, '3 s of poses')  # settled (damped in ~2 s)
+        stamp = max(set(poses) & set(sensors))
+        pose, sample = poses[stamp], sensors[stamp]
+        assert pose.header.frame_id == 'world'
+        statics = ActuatedStatics(Plant(Structure.load(resolve_structure('rig.yaml'))))
+        eq = statics.forward(np.asarray(sample.pressure))
+        centroid = statics.neutral[statics.top].mean(axis=0) + eq.pose[:3]
+        p = pose.pose.position
+        np.testing.assert_allclose([p.x, p.y, p.z], centroid, atol=2e-5)
+        o = pose.pose.orientation
+        rotvec = Rotation.from_quat([o.x, o.y, o.z, o.w]).as_rotvec()
+        np.testing.assert_allclose(rotvec, eq.pose[3:], atol=1e-4)
+    finally:
+        for s in subs:
+            ros.node.destroy_subscription(s)

@@ -33,10 +33,11 @@ import time
 from dataclasses import replace
 
 import numpy as np
-from geometry_msgs.msg import Point
+from geometry_msgs.msg import Point, PoseStamped
 from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
+from scipy.spatial.transform import Rotation
 from visualization_msgs.msg import Marker, MarkerArray
 
 from tensegrity_formfind.structure import Structure
@@ -44,6 +45,7 @@ from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
+from tensegrity_pneumatics.kinematics import ActuatedStatics
 from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.plant import Plant, PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.sensor_model import SensorModel
@@ -211,6 +213,8 @@ class PlantNode(Node):
         self.sensor_pub = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
         self.state_pub = loop_publisher(self, ValveStateMsg, 'valve/state', 100)
         self.marker_pub = self.create_publisher(MarkerArray, 'plant/markers', 1)
+        self.statics = ActuatedStatics(self.plant)  # the top plate (kinematics' definition)
+        self.pose_pub = loop_publisher(self, PoseStamped, 'plant/top_pose', 10)
         self.command_sub = loop_subscription(
             self, ValveCommand, 'valve/command', self.command_callback, 100
         )
@@ -309,7 +313,24 @@ class PlantNode(Node):
         with self.lock:
             self.window.sampled(time_ns(stamp))
         self.sensor_pub.publish(msg)
+        self.pose_pub.publish(self._top_pose(stamp))
         self.last_stamp = stamp
+        return msg
+
+    def _top_pose(self, stamp) -> PoseStamped:
+        """The top plate at this sample: its nodes' centroid and its rotation from the
+        neutral shape (:func:`tensegrity_pneumatics.kinematics.top_plate_pose`), frame
+        ``world``.
+        """
+        st = self.statics
+        pose = st.pose(self.plant.X)
+        centroid = st.neutral[st.top].mean(axis=0) + pose[:3]
+        msg = PoseStamped()
+        msg.header.stamp, msg.header.frame_id = stamp, 'world'
+        msg.pose.position = Point(x=float(centroid[0]), y=float(centroid[1]), z=float(centroid[2]))
+        q = Rotation.from_rotvec(pose[3:]).as_quat()  # x, y, z, w
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = (float(v) for v in q)
         return msg
 
     def _publish_state(self, u, requested, command_stamp, overrides) -> None:
