@@ -194,3 +194,28 @@ def test_kinematic_transforms_map_muscle_motion_to_plate_motion(statics):
     # (C = P^+ here: one run in ten still corrects now and then after 7 s; not asserted.)
     err = _closed_loop_errors(statics, kt, 10, seed=6, at_rest=False)
     assert err[:, 0].max() < 1e-3 and np.degrees(err[:, 1].max()) < 0.5, err
+
+
+def test_tensegrity_demand_pose_sends_what_inverse_kinematics_gives(statics, capsys):
+    from tensegrity_control.demand_cli import main
+    from tensegrity_control.transforms import rig_transforms
+
+    assert main(['constant', '--pose', '20', 'nan', '0', 'nan', '1', 'nan', '--dry-run']) == 0
+    out = capsys.readouterr().out
+    assert out.startswith('reachable: pose x y z 20.00') and 'mean force 200.0 N' in out
+    r = statics.inverse(pose_from_user_units([20, NAN, 0, NAN, 1, NAN]), mean_force=200.0)
+    position = rig_transforms().P @ r.equilibrium.displacement
+    line = next(x for x in out.splitlines() if x.startswith('demand: position'))
+    sent = [float(v) for v in line.split('[')[1].split(']')[0].split(',')]
+    np.testing.assert_allclose(sent, position * 1e3, atol=1e-4)  # mm, 4 decimals printed
+    # Unreachable: refused (exit 2) with the nearest pose named, unless --nearest.
+    assert main(['constant', '--pose', '300', 'nan', '0', 'nan', '0', 'nan', '--dry-run']) == 2
+    err = capsys.readouterr().err
+    assert 'unreachable' in err and 'not sent' in err
+    assert (
+        main(
+            ['constant', '--pose', '300', 'nan', '0', 'nan', '0', 'nan', '--dry-run', '--nearest']
+        )
+        == 0
+    )
+    assert main(['square', '--pose', '1', 'nan', '0', 'nan', '0', 'nan', '--dry-run']) == 2

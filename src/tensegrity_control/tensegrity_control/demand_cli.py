@@ -4,6 +4,8 @@
     tensegrity-demand square --dof bend --amplitude 10 --period 3 --delay 3 --force 200
     tensegrity-demand sine --dof shear --amplitude 10 --period 3
     tensegrity-demand mixed --wave square --amplitude 14 12 10 --period 10 --force 150
+    tensegrity-demand constant --pose 20 nan 0 nan 2 nan --force 200   # top plate: x 20 mm,
+                                     # z 0, 2 degrees of twist about y (inverse kinematics)
 
 Without ``--once`` it publishes at ``--rate`` Hz until Ctrl-C (or ``--duration`` s).
 """
@@ -19,6 +21,39 @@ from tensegrity_control.demand_signal import DemandSignal, DofWave
 
 DOFS = ('bend', 'shear', 'twist')
 MM = 1e-3
+
+
+def pose_signal(args) -> tuple[DemandSignal, str]:
+    """The demand for ``--pose`` (inverse kinematics on ``--structure``) and a report;
+    ValueError for an unreachable pose unless ``--nearest``.
+    """
+    import numpy as np
+
+    from tensegrity_control.pose_demand import pose_demand, pose_from_user_units
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+    from tensegrity_pneumatics.kinematics import ActuatedStatics
+    from tensegrity_pneumatics.plant import Plant
+
+    if args.kind != 'constant' or any(getattr(args, k) for k in DOFS) or len(args.force) != 1:
+        raise ValueError(
+            '--pose takes the constant kind, one --force and no --bend/--shear/--twist'
+        )
+    statics = ActuatedStatics(Plant(Structure.load(resolve_structure(args.structure))))
+    demand = pose_demand(statics, pose_from_user_units(args.pose), args.force[0])
+    eq = demand.inverse.equilibrium
+    got = np.concatenate([eq.pose[:3] / MM, np.degrees(eq.pose[3:])])
+    report = (
+        f'{demand.inverse.message}: pose x y z {got[0]:.2f} {got[1]:.2f} {got[2]:.2f} mm, '
+        f'rx ry rz {got[3]:.3f} {got[4]:.3f} {got[5]:.3f} deg; muscles '
+        f'{" ".join(f"{v / MM:.2f}" for v in eq.displacement)} mm, '
+        f'{" ".join(f"{v * 1e-5:.2f}" for v in eq.pressures)} bar, '
+        f'mean force {eq.muscle_forces.mean():.1f} N'
+    )
+    if not demand.reachable and not args.nearest:
+        raise ValueError(report + ' (not sent: --nearest sends the nearest pose)')
+    waves = tuple(DofWave('constant', offset=float(v)) for v in demand.position)
+    return DemandSignal(waves, tuple(float(f) for f in demand.force)), report
 
 
 def build_signal(args) -> DemandSignal:
@@ -66,16 +101,35 @@ def main(argv: Sequence[str] | None = None) -> int:
         help='waveform of mixed demands',
     )
     p.add_argument('--force', type=float, nargs='+', default=[200.0], help='[N]')
+    p.add_argument(
+        '--pose',
+        type=float,
+        nargs=6,
+        metavar=('X', 'Y', 'Z', 'ROLL', 'PITCH', 'YAW'),
+        help='top-plate pose from neutral [mm, deg] (nan: free), by inverse kinematics; '
+        'with 4 muscles up to 3 coordinates and --force (the mean muscle force)',
+    )
+    p.add_argument('--structure', default='rig.yaml', help='for --pose (default rig.yaml)')
+    p.add_argument('--nearest', action='store_true', help='--pose: send the nearest reachable')
+    p.add_argument('--dry-run', action='store_true', help='print the demand, send nothing')
     p.add_argument('--topic', default='/tensegrity/demand')
     p.add_argument('--rate', type=float, default=50.0)
     p.add_argument('--duration', type=float, default=0.0)
     p.add_argument('--once', action='store_true')
     args = p.parse_args(argv)
     try:
-        signal_ = build_signal(args)
-    except ValueError as exc:
+        if args.pose is not None:
+            signal_, report = pose_signal(args)
+            print(report)
+        else:
+            signal_ = build_signal(args)
+    except (OSError, ValueError) as exc:
         print(f'tensegrity-demand: {exc}', file=sys.stderr)
         return 2
+    if args.dry_run:
+        position, force = signal_.at(0.0)
+        print(f'demand: position {[round(v / MM, 4) for v in position]} mm, force {list(force)} N')
+        return 0
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
