@@ -17,6 +17,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PredictionError.msg"
   "srv/FormFind.srv"
   "srv/SetValves.srv"
+  "srv/Kinematics.srv"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

@@ -28,6 +28,7 @@ setup(
             'force_lookup = tensegrity_pneumatics.nodes.force_lookup_node:main',
             'plant = tensegrity_pneumatics.nodes.plant_node:main',
             'twin = tensegrity_pneumatics.nodes.twin_node:main',
+            'kinematics = tensegrity_pneumatics.nodes.kinematics_node:main',
             'tensegrity-workspace = tensegrity_pneumatics.workspace_cli:main',
         ],
     },

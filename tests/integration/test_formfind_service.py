@@ -71,3 +71,36 @@ def test_actuation_and_bad_requests(ros, service, repo):
     assert not few.success and 'not converged' in few.message and np.isfinite(few.residual)
     again = call(ros, service, structure_path=path)
     assert again.success
+
+
+def test_the_kinematics_service_forward_and_inverse(ros, graph):
+    """The kinematics node as a real process: FK at pressures, then IK back to them; a bad
+    request is answered, and the node keeps serving."""
+    from tensegrity_msgs.srv import Kinematics
+
+    graph.launch(['kinematics', '--ros-args', '-r', f'__ns:={NS}'])
+    client = ros.node.create_client(Kinematics, f'{NS}/kinematics')
+    ros.wait_for_service(client, 20, 'kinematics')
+
+    def ask(**fields):
+        future = client.call_async(Kinematics.Request(**fields))
+        ros.wait(future.done, 60, 'the kinematics response')
+        return future.result()
+
+    try:
+        fwd = ask(structure_path='rig.yaml', pressures=[3.2e5, 3.55e5, 4.1e5, 4.7e5])
+        assert fwd.success and fwd.stable and fwd.reachable, fwd.message
+        assert list(fwd.node_labels[6:]) == ['A2', 'B2', 'C2'] and len(fwd.node_positions) == 9
+        top = np.mean([[p.x, p.y, p.z] for p in fwd.node_positions[6:]], axis=0)
+        p = fwd.top_pose.position
+        np.testing.assert_allclose([p.x, p.y, p.z], top, atol=1e-12)
+        nan = float('nan')
+        want = [fwd.pose[0], nan, fwd.pose[2], nan, fwd.pose[4], nan]
+        inv = ask(inverse=True, pose=want, mean_force=float(np.mean(fwd.muscle_forces)))
+        assert inv.success and inv.reachable, inv.message
+        np.testing.assert_allclose(inv.pressures, fwd.pressures, rtol=1e-4)
+        bad = ask(pressures=[1e5, 1e5])
+        assert not bad.success and 'expected 4 pressures' in bad.message
+        assert ask(pressures=[4e5] * 4).success
+    finally:
+        ros.node.destroy_client(client)

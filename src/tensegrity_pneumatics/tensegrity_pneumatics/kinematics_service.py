@@ -1,0 +1,93 @@
+"""The ``kinematics`` service's request handling, without ROS (testable on its own).
+
+:func:`solve_kinematics` validates a request, loads the structure (kept between requests:
+a path of poses reuses the model and warm-starts from the previous answer), runs the
+forward or the inverse kinematics (:mod:`tensegrity_pneumatics.kinematics`) and answers;
+it never raises: a bad request gets ``success=False`` and the reason.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import resolve_structure
+from tensegrity_pneumatics.kinematics import ActuatedStatics, StaticEquilibrium
+from tensegrity_pneumatics.plant import Plant
+
+__all__ = ['KinematicsRequest', 'KinematicsReply', 'KinematicsSolver']
+
+DEFAULT_STRUCTURE = 'rig.yaml'
+
+
+@dataclass
+class KinematicsRequest:
+    """The fields of tensegrity_msgs/srv/Kinematics's request, as plain Python."""
+
+    structure_path: str = ''
+    inverse: bool = False
+    pressures: list[float] = field(default_factory=list)
+    pose: list[float] = field(default_factory=lambda: [math.nan] * 6)
+    mean_force: float = 0.0
+
+
+@dataclass
+class KinematicsReply:
+    """What the service answers (SI)."""
+
+    success: bool
+    message: str
+    reachable: bool = False
+    equilibrium: StaticEquilibrium | None = None
+    pose_error: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    top_centroid: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    node_labels: list[str] = field(default_factory=list)
+
+
+class KinematicsSolver:
+    """Answers requests; keeps the model of the last structure and its last equilibrium."""
+
+    def __init__(self):
+        self._path: str | None = None
+        self._statics: ActuatedStatics | None = None
+        self._last: StaticEquilibrium | None = None
+
+    def solve(self, req: KinematicsRequest) -> KinematicsReply:
+        """The answer to ``req``: never raises."""
+        try:
+            statics = self._model(req.structure_path or DEFAULT_STRUCTURE)
+            if req.inverse:
+                return self._inverse(statics, req)
+            eq = statics.forward(req.pressures, start=self._last)
+        except (OSError, ValueError, np.linalg.LinAlgError) as exc:
+            return KinematicsReply(False, str(exc))
+        self._last = eq
+        text = f'equilibrium in {eq.iterations} iterations' + ('' if eq.stable else ', UNSTABLE')
+        return self._reply(statics, eq, text, reachable=statics.within_limits(eq))
+
+    def _model(self, path: str) -> ActuatedStatics:
+        if path != self._path:
+            structure = Structure.load(resolve_structure(path))
+            self._statics, self._path, self._last = ActuatedStatics(Plant(structure)), path, None
+        return self._statics
+
+    def _inverse(self, statics: ActuatedStatics, req: KinematicsRequest) -> KinematicsReply:
+        if len(req.pose) != 6:
+            raise ValueError(f'pose must have 6 entries (x y z rx ry rz), got {len(req.pose)}')
+        if not (math.isfinite(req.mean_force) and req.mean_force >= 0):
+            raise ValueError(f'mean_force must be >= 0 N (0 = free), got {req.mean_force}')
+        force = req.mean_force or None
+        r = statics.inverse(np.asarray(req.pose, dtype=float), mean_force=force, start=self._last)
+        self._last = r.equilibrium
+        reply = self._reply(statics, r.equilibrium, r.message, r.reachable)
+        reply.pose_error = r.error
+        return reply
+
+    @staticmethod
+    def _reply(statics, eq, message, reachable) -> KinematicsReply:
+        centroid = statics.neutral[statics.top].mean(axis=0) + eq.pose[:3]
+        labels = list(statics.plant.structure.node_labels)
+        return KinematicsReply(True, message, reachable, eq, np.zeros(6), centroid, labels)
