@@ -33,6 +33,7 @@ setup(
             'tensegrity-plot = tensegrity_control.plot_cli:main',
             'tensegrity-twin = tensegrity_control.twin_cli:main',
             'tensegrity-scenario = tensegrity_control.scenario:main',
+            'tensegrity-kinematics = tensegrity_control.kinematics_cli:main',
         ],
     },
 )
