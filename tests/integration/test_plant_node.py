@@ -477,3 +477,63 @@ def test_the_top_pose_of_each_sample_is_the_forward_kinematics_at_rest(ros, grap
     finally:
         for s in subs:
             ros.node.destroy_subscription(s)
+
+
+def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, graph, repo):
+    """Inverse kinematics -> a Demand in kinematic coordinates -> the real controller
+    (config/controller_kinematic.yaml over config/controller.yaml) on the lockstep plant:
+    its published top pose ends within 1 mm and 0.5 degrees of the request."""
+    from geometry_msgs.msg import PoseStamped
+    from scipy.spatial.transform import Rotation
+
+    from tensegrity_control.kinematic_transforms import kinematic_transforms
+    from tensegrity_control.pose_demand import pose_demand
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+    from tensegrity_pneumatics.kinematics import ActuatedStatics
+    from tensegrity_pneumatics.plant import Plant
+
+    statics = ActuatedStatics(Plant(Structure.load(resolve_structure('rig.yaml'))))
+    transforms, _ = kinematic_transforms(statics)
+    nan = float('nan')
+    requested = np.array([0.015, nan, -0.010, nan, np.radians(0.5), nan])
+    demand = pose_demand(statics, requested, 200.0, transforms)
+    assert demand.reachable, demand.inverse.message
+
+    ns = f'{NS}_pose_demand'
+    common = ['--ros-args', '-r', f'__ns:={ns}']
+    graph.launch(['force_lookup', *common, '-p', 'use_sim_time:=true'], name='force_lookup')
+    graph.launch(
+        ['controller', *common, '--params-file', f'{repo}/config/controller.yaml']
+        + [
+            '--params-file',
+            f'{repo}/config/controller_kinematic.yaml',
+            '-p',
+            'use_sim_time:=true',
+        ],
+        name='controller',
+    )
+    poses: list[PoseStamped] = []
+    sub = ros.node.create_subscription(PoseStamped, f'{ns}/plant/top_pose', poses.append, 1000)
+    pub = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
+    try:
+        ros.wait(lambda: pub.get_subscription_count() > 0, 30, 'the controller')
+        pub.publish(Demand(position=demand.position.tolist(), force=demand.force.tolist()))
+        ros.spin_for(1.0)
+        graph.launch(
+            ['plant', *common, '-p', 'mode:=lockstep', '-p', 'start_subscribers:=2']
+            + ['-p', 'structure_file:=rig.yaml', '-p', 'stop_at:=8.0'],
+            name='plant',
+        )
+        ros.wait(lambda: len(poses) > 800, 120, '8 s of simulated poses')
+        last = poses[-1]
+        start = statics.neutral[statics.top].mean(axis=0)
+        p = last.pose.position
+        moved = np.array([p.x, p.y, p.z]) - start
+        o = last.pose.orientation
+        twist = Rotation.from_quat([o.x, o.y, o.z, o.w]).as_rotvec()[1]
+        assert abs(moved[0] - requested[0]) < 1e-3 and abs(moved[2] - requested[2]) < 1e-3, moved
+        assert abs(np.degrees(twist - requested[4])) < 0.5, np.degrees(twist)
+    finally:
+        ros.node.destroy_subscription(sub)
+        ros.node.destroy_publisher(pub)
