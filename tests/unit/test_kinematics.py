@@ -177,9 +177,10 @@ def _closed_loop_errors(statics, transforms, n, seed, at_rest=True):
 
 def test_the_controller_brings_the_plant_to_20_poses_from_inverse_kinematics(statics):
     """IK -> demands (P d, Q f) -> the dead-band controller (B = 0.3 mm) on the plant: the
-    top plate within 1 mm and 0.5 degrees (measured: 0.72 mm, 0.03 degrees)."""
+    top plate within 1 mm and 0.5 degrees, the issue's bound (measured, bench/kinematics.py:
+    worst 0.56 mm, 0.028 degrees; asserted 0.75 mm, 0.1 degrees)."""
     err = _closed_loop_errors(statics, None, 20, seed=5)
-    assert err[:, 0].max() < 1e-3 and np.degrees(err[:, 1].max()) < 0.5, err
+    assert err[:, 0].max() < 0.75e-3 and np.degrees(err[:, 1].max()) < 0.1, err
 
 
 def test_kinematic_transforms_map_muscle_motion_to_plate_motion(statics):
