@@ -50,7 +50,8 @@ class KinematicsReply:
 class KinematicsSolver:
     """Answers requests; keeps the model of the last structure and its last equilibrium."""
 
-    def __init__(self):
+    def __init__(self, default_structure: str = DEFAULT_STRUCTURE):
+        self.default_structure = default_structure
         self._path: str | None = None
         self._statics: ActuatedStatics | None = None
         self._last: StaticEquilibrium | None = None
@@ -58,7 +59,7 @@ class KinematicsSolver:
     def solve(self, req: KinematicsRequest) -> KinematicsReply:
         """The answer to ``req``: never raises."""
         try:
-            statics = self._model(req.structure_path or DEFAULT_STRUCTURE)
+            statics = self._model(req.structure_path or self.default_structure)
             if req.inverse:
                 return self._inverse(statics, req)
             eq = statics.forward(req.pressures, start=self._last)

@@ -17,6 +17,13 @@ from scipy.spatial.transform import Rotation
 from tensegrity_msgs.srv import Kinematics
 from tensegrity_pneumatics.kinematics_service import KinematicsRequest, KinematicsSolver
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+
+PARAMETERS = {
+    'structure_file': ParameterSpec(
+        'rig.yaml', 'the structure of a request whose structure_path is empty', read_only=True
+    ),
+}
 
 
 class KinematicsNode(Node):
@@ -24,7 +31,8 @@ class KinematicsNode(Node):
 
     def __init__(self):
         super().__init__('kinematics')
-        self.solver = KinematicsSolver()
+        values = declare_parameters(self, PARAMETERS)
+        self.solver = KinematicsSolver(default_structure=values['structure_file'])
         self.service = self.create_service(Kinematics, 'kinematics', self.callback)
         self.get_logger().info(f'serving {self.service.srv_name}')
 
