@@ -50,6 +50,25 @@ def test_the_top_plate_is_the_top_layer_and_the_pose_of_a_rigid_motion_is_exact(
     np.testing.assert_allclose(pose, [0.01, -0.002, 0.003, 0.0, 0.1, 0.0], atol=1e-12)
 
 
+def test_the_plate_rotation_equals_scipys_align_vectors(statics):
+    """A second method: scipy's Kabsch, for random rotations up to 1.5 rad and noise."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(2)
+    X0 = statics.neutral
+    top = X0[statics.top] - X0[statics.top].mean(axis=0)
+    for _ in range(50):
+        rv = rng.normal(size=3)
+        rv *= rng.uniform(0, 1.5) / np.linalg.norm(rv)
+        moved = X0.copy()
+        moved[statics.top] = top @ Rotation.from_rotvec(rv).as_matrix().T
+        moved[statics.top] += rng.normal(scale=1e-3, size=top.shape)  # not quite rigid
+        x = moved[statics.top] - moved[statics.top].mean(axis=0)
+        ref, _ = Rotation.align_vectors(x, top)
+        got = top_plate_pose(moved, X0, statics.top)[3:]
+        np.testing.assert_allclose(got, ref.as_rotvec(), atol=1e-12)
+
+
 def test_the_force_law_is_the_plants_and_its_slopes_are_its_derivatives(statics, plant):
     t = plant.table
     lengths = plant.fitting + plant.cfg.pneumatics.muscle.nominal_length * (
