@@ -38,10 +38,37 @@ def test_every_mapped_pose_is_within_the_limits_and_is_its_forward_kinematics(st
 
 def test_the_plate_stiffness_is_bounded_below_by_the_least_eigenvalue(statics, workspace):
     """A load spread over the plate's n nodes moves it at most as the softest mode allows:
-    k >= lambda_min of the tangent stiffness (Rayleigh)."""
+    k >= n lambda_min of the tangent stiffness (Rayleigh: g^T K^-1 g <= |g|^2 / lambda_min,
+    |g|^2 = 1/n)."""
+    n = statics.top.size
     for i in range(0, len(workspace.poses), 23):
         eq = statics.forward(workspace.pressures[i])
-        assert np.all(workspace.stiffness[i] >= eq.min_eigenvalue * (1 - 1e-9))
+        assert np.all(workspace.stiffness[i] >= n * eq.min_eigenvalue * (1 - 1e-9))
+
+
+def test_a_small_load_on_the_plate_moves_it_by_load_over_stiffness(statics):
+    """Forward kinematics with a load against the plate stiffness (a second method): 1 N
+    spread over the three top nodes along x, z and y moves the centroid F / k."""
+    from tensegrity_pneumatics.workspace import plate_stiffness
+
+    p = np.array([3.2e5, 3.55e5, 4.1e5, 4.7e5])
+    eq = statics.forward(p)
+    k = plate_stiffness(statics, eq)
+    plant = statics.plant
+    for axis in range(3):
+        force = np.zeros(3)
+        force[axis] = 1e-2
+        loads = {statics.plant.structure.node_labels[i]: force / 3 for i in statics.top}
+        loaded = ActuatedStatics(plant, loads=loads).forward(p, start=eq)
+        moved = loaded.pose[axis] - eq.pose[axis]
+        assert moved == pytest.approx(force[axis] / k[axis], rel=1e-3), axis
+
+
+def test_a_bad_load_is_refused(statics):
+    with pytest.raises(ValueError, match='3 finite numbers'):
+        ActuatedStatics(statics.plant, loads={'A2': [1.0, 2.0]})
+    with pytest.raises(ValueError):
+        ActuatedStatics(statics.plant, loads={'nowhere': [1.0, 0.0, 0.0]})
 
 
 def test_the_workspace_is_symmetric_like_the_rig(workspace):

@@ -168,6 +168,9 @@ class ActuatedStatics:
         Largest muscle force [N] (the controller's ``force_limit``, 700 N).
     pressure_limit : float
         Largest gauge pressure [Pa] (the controller's ``pressure_limit``, 6 bar).
+    loads : mapping of str to (3,) array_like, optional
+        External forces [N] on nodes (by label), besides gravity: a payload on the plate,
+        a wind load. Every solution (forward, inverse, workspace) carries them.
 
     Examples
     --------
@@ -186,9 +189,16 @@ class ActuatedStatics:
         stroke: float = RIG_MAX_DISPLACEMENT,
         force_limit: float = RIG_FORCE_LIMIT,
         pressure_limit: float = RIG_PRESSURE_LIMIT,
+        loads=None,
     ):
         self.plant = plant
         s = plant.structure
+        self.external = plant.g_force.copy()  # gravity on the node masses, plus the loads
+        for label, force in (loads or {}).items():
+            f = np.asarray(force, dtype=float)
+            if f.shape != (3,) or not np.all(np.isfinite(f)):
+                raise ValueError(f'load on {label}: expected 3 finite numbers [N], got {force}')
+            self.external[s.node_index(label)] += f
         self.conn = plant.conn
         self.kind = plant.kind
         self.muscle_members = plant.muscle_members
@@ -265,9 +275,9 @@ class ActuatedStatics:
         return e, L, tension, axial, df_dp
 
     def _balance(self, e, tension) -> np.ndarray:
-        """Out-of-balance force on every node [N]: gravity plus the members' pulls."""
+        """Out-of-balance force on every node [N]: gravity, the loads, the members' pulls."""
         a, b = self.conn.T
-        R = self.plant.g_force.copy()
+        R = self.external.copy()
         pull = tension[:, None] * e
         np.add.at(R, a, pull)
         np.add.at(R, b, -pull)

@@ -53,7 +53,7 @@ def plate_stiffness(statics: ActuatedStatics, eq: StaticEquilibrium) -> np.ndarr
     for node in statics.top:
         for c in range(3):
             G[np.flatnonzero(dofs == 3 * node + c), c] = 1.0 / statics.top.size
-    compliance = G.T @ np.linalg.solve(eq.stiffness, G) * statics.top.size
+    compliance = G.T @ np.linalg.solve(eq.stiffness, G)  # centroid motion per unit force
     return 1.0 / np.diag(compliance)
 
 
