@@ -211,9 +211,10 @@ def test_kinematic_transforms_map_muscle_motion_to_plate_motion(statics):
     moved = small.pose - eq.pose
     actual = np.array([moved[0], moved[2], radius * moved[4]])
     np.testing.assert_allclose(predicted, actual, atol=2e-3 * np.abs(actual).max())
-    # (C = P^+ here: one run in ten still corrects now and then after 7 s; not asserted.)
-    err = _closed_loop_errors(statics, kt, 10, seed=6, at_rest=False)
-    assert err[:, 0].max() < 1e-3 and np.degrees(err[:, 1].max()) < 0.5, err
+    # (C = P^+ here: a run may still correct now and then after 7 s; not asserted. The
+    # error: worst 0.57 mm / 0.032 deg, bench/kinematics.py.)
+    err = _closed_loop_errors(statics, kt, 20, seed=5, at_rest=False)
+    assert err[:, 0].max() < 0.75e-3 and np.degrees(err[:, 1].max()) < 0.1, err
 
 
 def test_tensegrity_demand_pose_sends_what_inverse_kinematics_gives(statics, capsys):

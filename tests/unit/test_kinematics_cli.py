@@ -46,6 +46,17 @@ def test_forward_then_inverse_in_user_units(capsys):
     assert 'expected 4 pressures' in capsys.readouterr().err
 
 
+def test_a_load_on_the_plate_lowers_it(capsys):
+    assert main(['forward', 'rig.yaml', '4', '4', '4', '4']) == 0
+    free = json.loads(capsys.readouterr().out)['pose_mm_deg'][1]
+    loads = [f'--load={n}=0,-5,0' for n in ('A2', 'B2', 'C2')]
+    assert main(['forward', 'rig.yaml', '4', '4', '4', '4', *loads]) == 0
+    loaded = json.loads(capsys.readouterr().out)['pose_mm_deg'][1]
+    assert loaded < free - 0.01  # 15 N down: the plate sinks
+    assert main(['forward', 'rig.yaml', '4', '4', '4', '4', '--load', 'A2=1,2']) == 2
+    assert 'NODE=FX,FY,FZ' in capsys.readouterr().err
+
+
 def test_the_shipped_kinematic_controller_file_is_current_and_valid(repo):
     shipped = (repo / 'config' / 'controller_kinematic.yaml').read_text()
     assert shipped == transforms_yaml('rig.yaml')  # regenerate: tensegrity-kinematics transforms

@@ -2,6 +2,7 @@
 
     tensegrity-kinematics forward rig.yaml 3.2 3.55 4.1 4.7         # gauge pressures [bar]
     tensegrity-kinematics inverse rig.yaml --pose 20 nan 0 nan 1 nan --force 200
+    tensegrity-kinematics forward rig.yaml 4 4 4 4 --load A2=0,-5,0 --load B2=0,-5,0
     tensegrity-kinematics transforms rig.yaml --out controller_kinematic.yaml
 
 ``forward`` prints the top plate's pose (mm, degrees), the muscles' displacements, forces
@@ -35,8 +36,18 @@ __all__ = ['main', 'transforms_yaml']
 MM, BAR = 1e-3, 1e5
 
 
-def _statics(name: str) -> ActuatedStatics:
-    return ActuatedStatics(Plant(Structure.load(resolve_structure(name))))
+def _statics(name: str, loads: Sequence[str] = ()) -> ActuatedStatics:
+    """The model of ``name``, with ``NODE=FX,FY,FZ`` loads [N]."""
+    forces = {}
+    for item in loads:
+        node, sep, vector = item.partition('=')
+        try:
+            forces[node] = [float(v) for v in vector.split(',')]
+        except ValueError:
+            sep = ''
+        if not sep or len(forces[node]) != 3:
+            raise ValueError(f'--load {item!r}: expected NODE=FX,FY,FZ [N]')
+    return ActuatedStatics(Plant(Structure.load(resolve_structure(name))), loads=forces)
 
 
 def _summary(eq: StaticEquilibrium) -> dict:
@@ -78,6 +89,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     fwd = sub.add_parser('forward', help='the pose at given pressures')
     fwd.add_argument('structure')
     fwd.add_argument('pressures', type=float, nargs='+', help='gauge pressure per muscle [bar]')
+    fwd.add_argument(
+        '--load',
+        action='append',
+        default=[],
+        metavar='NODE=FX,FY,FZ',
+        help='an external force [N] on a node (repeatable)',
+    )
     inv = sub.add_parser('inverse', help='the pressures for a pose')
     inv.add_argument('structure')
     inv.add_argument(
@@ -89,6 +107,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         help='x y z [mm] roll pitch yaw [deg] from neutral, nan = free',
     )
     inv.add_argument('--force', type=float, default=200.0, help='mean muscle force [N]')
+    inv.add_argument(
+        '--load',
+        action='append',
+        default=[],
+        metavar='NODE=FX,FY,FZ',
+        help='an external force [N] on a node (repeatable)',
+    )
     tr = sub.add_parser('transforms', help='write a controller file with kinematic P, C')
     tr.add_argument('structure')
     tr.add_argument('--out', type=Path, help='the file (default: print it)')
@@ -102,7 +127,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             else:
                 print(text, end='')
             return 0
-        statics = _statics(args.structure)
+        statics = _statics(args.structure, args.load)
         if args.command == 'forward':
             eq = statics.forward(np.asarray(args.pressures) * BAR)
             print(
