@@ -9,6 +9,7 @@ takes is rclpy, its executor and Fast DDS on this machine at this moment.
 
     python bench/graph_latency.py --rate 100 --seconds 30
     python bench/graph_latency.py --rate 1000 --seconds 30 --no-baseline
+    python bench/graph_latency.py --rate 1000 --seconds 60 --fused --state-every 10
     sudo python bench/graph_latency.py --two-hosts --no-baseline   # also across a veth link
 
 With ``--two-hosts`` (root) the same graph is measured a second time in the same run with
@@ -31,10 +32,14 @@ from bench_graph import REPO, host_only_domain, launch, stop
 def graph_commands(args, ns: str) -> list[list[str]]:
     """The real nodes' command lines (optionally under cProfile)."""
     argvs = []
-    for exe in ('force_lookup',) if args.lookup_only else ('force_lookup', 'controller'):
+    exes = ('force_lookup',) if args.lookup_only else ('force_lookup', 'controller')
+    for exe in ('controller',) if args.fused else exes:
         argv = [exe, '--ros-args', '-r', f'__ns:={ns}']
         if exe == 'controller':
             argv += ['-p', f'sample_period:={1.0 / args.rate}']
+            argv += ['-p', f'state_every:={args.state_every}']
+            if args.fused:
+                argv += ['-p', 'force_lookup:=true']
         if args.profile:
             os.makedirs(args.profile, exist_ok=True)
             argv = [
@@ -52,6 +57,8 @@ def graph_commands(args, ns: str) -> list[list[str]]:
 
 def baseline_commands(args, ns: str) -> list[list[str]]:
     roles = ('lookup',) if args.lookup_only else ('lookup', 'controller')
+    if args.fused:
+        roles = ('echo',)  # one hop: sensors -> command
     return [[sys.executable, str(REPO / 'bench' / 'relay_node.py'), role, ns] for role in roles]
 
 
@@ -96,7 +103,7 @@ def measure(
         )
     deadline = time.monotonic() + 30
     out_topic = f'{ns}/muscle/forces' if args.lookup_only else f'{ns}/valve/command'
-    readers = 1 if args.lookup_only else 2
+    readers = 1 if args.lookup_only or args.fused else 2
     while time.monotonic() < deadline and (
         sensors.get_subscription_count() < readers
         or (wants_demand and demand.get_subscription_count() < 1)
@@ -195,6 +202,15 @@ def main() -> int:
     )
     ap.add_argument(
         '--no-baseline', action='store_true', help='skip the baseline of bare rclpy relays'
+    )
+    ap.add_argument(
+        '--fused',
+        action='store_true',
+        help='the controller with its own force lookup (force_lookup:=true): one hop, the '
+        '1 kHz mode; baseline one bare relay',
+    )
+    ap.add_argument(
+        '--state-every', type=int, default=1, help="the controller's state_every (1: every step)"
     )
     ap.add_argument(
         '--two-hosts',

@@ -2,6 +2,7 @@
 
     python bench/relay_node.py lookup NS       # MuscleSensors -> MuscleForces, same stamp
     python bench/relay_node.py controller NS   # (sensors, forces) of one stamp -> ValveCommand
+    python bench/relay_node.py echo NS         # MuscleSensors -> ValveCommand, same stamp
 
 No computation and no checks: what is left of a hop is rclpy, the executor and Fast DDS.
 Entities are made as the real nodes make theirs (``tensegrity_tools.ros_loop_entities``).
@@ -52,9 +53,19 @@ class ControllerRelay(Node):
         self.pub.publish(ValveCommand(header=msg.header, command=[0] * 4))
 
 
+class EchoRelay(Node):
+    def __init__(self):
+        super().__init__('relay_echo')
+        self.pub = loop_publisher(self, ValveCommand, 'valve/command', 100)
+        loop_subscription(self, MuscleSensors, 'muscle/sensors', self.relay, 100)
+
+    def relay(self, msg: MuscleSensors) -> None:
+        self.pub.publish(ValveCommand(header=msg.header, command=[0] * 4))
+
+
 def main() -> int:
     role, ns = sys.argv[1], sys.argv[2]
-    cls = {'lookup': LookupRelay, 'controller': ControllerRelay}[role]
+    cls = {'lookup': LookupRelay, 'controller': ControllerRelay, 'echo': EchoRelay}[role]
     return run_node(cls, [sys.argv[0], '--ros-args', '-r', f'__ns:={ns}'])
 
 

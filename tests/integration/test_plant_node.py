@@ -537,3 +537,43 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
     finally:
         ros.node.destroy_subscription(sub)
         ros.node.destroy_publisher(pub)
+
+
+def test_the_controller_with_its_own_force_lookup_closes_the_loop_alone(ros, graph, repo):
+    """force_lookup:=true: no force_lookup node, no muscle/forces; the loop runs (a bend
+    demand tracked within the dead band) and controller/state comes every 5th step."""
+    from tensegrity_msgs.msg import ValveCommand
+
+    ns = f'{NS}_fused'
+    common = ['--ros-args', '-r', f'__ns:={ns}']
+    graph.launch(['plant', *common, '-p', 'structure_file:=rig.yaml'], name='plant')
+    graph.launch(
+        ['controller', *common, '--params-file', f'{repo}/config/controller.yaml']
+        + ['-p', 'force_lookup:=true', '-p', 'state_every:=5'],
+        name='controller',
+    )
+    states, commands = [], []
+    subs = [
+        ros.node.create_subscription(
+            ControllerState, f'{ns}/controller/state', states.append, 1000
+        ),
+        ros.node.create_subscription(ValveCommand, f'{ns}/valve/command', commands.append, 1000),
+    ]
+    pub = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
+    try:
+        ros.wait(lambda: pub.get_subscription_count() > 0, 30, 'the controller')
+        assert ros.node.count_publishers(f'{ns}/muscle/forces') == 0
+        pub.publish(Demand(position=[0.005, 0.0, 0.0], force=[200.0]))
+        ros.spin_for(6.0)
+        active = [s for s in states if not s.holding]
+        assert len(active) > 50, [s.hold_reason for s in states[-3:]]
+        n_cmd = sum(1 for c in commands if c.header.stamp.sec >= active[0].header.stamp.sec)
+        n_state = sum(1 for s in active)
+        assert 4 < n_cmd / n_state < 6  # one state for every 5 steps while controlling
+        last = active[-1]
+        assert abs(last.position_feedback[0] - 0.005) < 0.0006, last.position_feedback
+        assert abs(last.force_feedback[0] - 200.0) < 5.0
+    finally:
+        for s in subs:
+            ros.node.destroy_subscription(s)
+        ros.node.destroy_publisher(pub)

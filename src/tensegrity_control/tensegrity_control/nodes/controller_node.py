@@ -4,7 +4,9 @@ Subscribes ``demand`` (Demand), ``muscle/sensors`` (MuscleSensors) and ``muscle/
 (MuscleForces); publishes ``valve/command`` (ValveCommand) and ``controller/state``
 (ControllerState), both stamped with the sensor sample they answer, and faults on
 ``/diagnostics``. One control step per sensor sample, as soon as the force for that sample
-arrives.
+arrives. With ``force_lookup`` the node computes the forces itself (the force lookup
+node's core, :class:`tensegrity_pneumatics.force_estimation.ForceEstimator`, its packaged
+table) and does not subscribe ``muscle/forces``: one DDS hop less, the 1 kHz mode.
 
 This node is message conversion, timing and publishing only: the supervision (pairing,
 demand checks, every hold and its reason) is :class:`tensegrity_control.supervisor.
@@ -34,7 +36,14 @@ from tensegrity_control.supervisor import (
 )
 from tensegrity_control.transforms import rig_transforms
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
-from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
+from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT, ForceEstimator
+from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
+from tensegrity_pneumatics.muscle import (
+    MUSCLE_NOMINAL_LENGTH,
+    RIG_MAX_DISPLACEMENT,
+    RIG_MID_STROKE_LENGTH,
+    RIG_PRESSURE_LIMIT,
+)
 from tensegrity_tools.fields import float64_field, int8_field, time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.ros_delivery import wait_acknowledged
@@ -102,6 +111,23 @@ PARAMETERS = {
         'with a demand_generator lead: deterministic runs)',
         read_only=True,
     ),
+    'force_lookup': ParameterSpec(
+        False,
+        'compute the muscle forces here (packaged table, mid-stroke zero lengths) instead of '
+        'subscribing muscle/forces: one hop less (the 1 kHz mode)',
+        read_only=True,
+    ),
+    'table_file': ParameterSpec(
+        '', 'force_lookup: force table CSV (empty: the packaged one)', read_only=True
+    ),
+    'state_every': ParameterSpec(
+        1,
+        'publish controller/state for every n-th control step (holds always): less work a '
+        'sample at high rates',
+        '',
+        (1, 1000),
+        read_only=True,
+    ),
     'sample_period': ParameterSpec(0.01, 'sensor sample period', 's', (1e-4, 1.0)),
     'stale_samples': ParameterSpec(
         3, 'hold when feedback is older than this many sample periods', '', (1, 1000)
@@ -127,7 +153,10 @@ class ControllerNode(Node):
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
         # Deep queues: no sample may be dropped at 1 kHz while a callback runs.
         loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, 100)
-        loop_subscription(self, MuscleForces, 'muscle/forces', self.forces_callback, 100)
+        self.estimator = self._estimator() if self.values['force_lookup'] else None
+        if self.estimator is None:
+            loop_subscription(self, MuscleForces, 'muscle/forces', self.forces_callback, 100)
+        self.state_every, self.steps = self.values['state_every'], 0
         self.watchdog = self.create_timer(settings.sample_period, self.watchdog_callback)
         self.last_state_time = -float('inf')
         self.create_timer(
@@ -181,7 +210,27 @@ class ControllerNode(Node):
         sample = SensorSample(
             time_ns(msg.header.stamp), msg.displacement, msg.pressure, msg.channel_status
         )
-        self.publish(self.supervisor.on_sensors(sample, self.get_clock().now().nanoseconds))
+        now = self.get_clock().now().nanoseconds
+        self.publish(self.supervisor.on_sensors(sample, now))
+        if self.estimator is not None:
+            self.publish(self.supervisor.on_forces(self._forces(sample), now))
+
+    def _estimator(self) -> ForceEstimator:
+        """The force lookup's core, as the force_lookup node builds it by default."""
+        a = self.values['num_actuators']
+        table = ForceTable.from_csv(self.values['table_file'] or DEFAULT_TABLE_FILE)
+        estimator = ForceEstimator(table, [RIG_MID_STROKE_LENGTH] * a, MUSCLE_NOMINAL_LENGTH)
+        estimator.estimate([0.0] * a, [0.0] * a)  # load the compiled kernel now
+        return estimator
+
+    def _forces(self, sample: SensorSample) -> ForceSample:
+        """The sample's forces (invalid, so held, if the sample has the wrong size)."""
+        try:
+            force, flags, _ = self.estimator.estimate(sample.pressure, sample.displacement)
+        except ValueError:
+            a = self.estimator.num_muscles
+            force, flags = [float('nan')] * a, [FLAG_INVALID_INPUT] * a
+        return ForceSample(sample.stamp, force, flags)
 
     def forces_callback(self, msg: MuscleForces) -> None:
         forces = ForceSample(time_ns(msg.header.stamp), msg.force, msg.flag)
@@ -208,7 +257,10 @@ class ControllerNode(Node):
             return
         cmd = self._command(command)
         self.command_pub.publish(cmd)
-        self._publish_state(command, cmd)
+        self.steps += 1
+        if command.holding or self.steps >= self.state_every:
+            self.steps = 0
+            self._publish_state(command, cmd)
 
     def hold_state_callback(self) -> None:
         """While holding with nothing to answer, the state again, so that it shows why."""
