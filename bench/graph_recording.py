@@ -2,6 +2,10 @@
 100 Hz (real time), replay timing error, and the lockstep real-time factor of the graph.
 
     python bench/graph_recording.py [--seconds S]
+    python bench/graph_recording.py --lockstep-only [--fused]   # the lockstep RTF alone
+
+``--fused``: the controller with its own force lookup (``force_lookup:=true``), no
+force_lookup node: one hop less per sample.
 """
 
 from __future__ import annotations
@@ -23,22 +27,17 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-def _graph(mode: str) -> list[subprocess.Popen]:
+def _graph(mode: str, fused: bool = False) -> list[subprocess.Popen]:
     ns = ['--ros-args', '-r', '__ns:=/tensegrity']
     sim = 'true' if mode == 'lockstep' else 'false'
-    cmds = [
-        ['plant', *ns, '--params-file', 'config/plant.yaml', '-p', f'mode:={mode}'],
-        ['force_lookup', *ns, '-p', f'use_sim_time:={sim}'],
-        [
-            'controller',
-            *ns,
-            '--params-file',
-            'config/controller.yaml',
-            '-p',
-            f'use_sim_time:={sim}',
-        ],
-        ['demand_generator', *ns, '-p', f'use_sim_time:={sim}'],
-    ]
+    controller = ['controller', *ns, '--params-file', 'config/controller.yaml']
+    controller += ['-p', f'use_sim_time:={sim}']
+    cmds = [['plant', *ns, '--params-file', 'config/plant.yaml', '-p', f'mode:={mode}']]
+    if fused:
+        cmds.append(controller + ['-p', 'force_lookup:=true'])
+    else:
+        cmds += [['force_lookup', *ns, '-p', f'use_sim_time:={sim}'], controller]
+    cmds.append(['demand_generator', *ns, '-p', f'use_sim_time:={sim}'])
     return launch(cmds)
 
 
@@ -114,11 +113,11 @@ def replay_error(bag: Path) -> None:
     )
 
 
-def lockstep_rtf(seconds: float) -> None:
+def lockstep_rtf(seconds: float, fused: bool = False) -> None:
     import rclpy
     from rosgraph_msgs.msg import Clock
 
-    procs = _graph('lockstep')
+    procs = _graph('lockstep', fused)
     rclpy.init()
     node = rclpy.create_node('rtf_bench')
     clock = []
@@ -138,16 +137,21 @@ def lockstep_rtf(seconds: float) -> None:
     rclpy.shutdown()
     stop(procs)
     print(
-        f'lockstep graph: {s1 - s0:.1f} s simulated in {w1 - w0:.1f} s: '
-        f'real-time factor {(s1 - s0) / (w1 - w0):.2f}'
+        f'lockstep graph{" (fused)" if fused else ""}: {s1 - s0:.1f} s simulated in '
+        f'{w1 - w0:.1f} s: real-time factor {(s1 - s0) / (w1 - w0):.2f}'
     )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument('--seconds', type=float, default=30.0)
+    ap.add_argument('--lockstep-only', action='store_true')
+    ap.add_argument('--fused', action='store_true', help='the controller does the force lookup')
     args = ap.parse_args()
     host_only_domain(int(os.environ.get('ROS_DOMAIN_ID', 92)))
+    if args.lockstep_only:
+        lockstep_rtf(min(args.seconds, 20.0), args.fused)
+        return
     tmp = Path(tempfile.mkdtemp())
     bag = record(args.seconds, tmp)
     replay_error(bag)

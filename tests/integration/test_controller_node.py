@@ -390,12 +390,13 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
         name='controller_stall',
     )
     rig = Rig(ros, ns)
-    arrivals = []  # (receive time, command)
+    # Each command with how many samples this test had sent by the time it arrived: its
+    # sample's lag in samples of this stream. (Not receipt time minus stamp: under load
+    # this process takes in the commands late and in bursts, which ages fresh ones.)
+    sent: list[int] = []
+    arrivals = []  # (samples sent so far, command)
     sub = ros.node.create_subscription(
-        ValveCommand,
-        f'{ns}/valve/command',
-        lambda m: arrivals.append((ros.node.get_clock().now().nanoseconds, m)),
-        1000,
+        ValveCommand, f'{ns}/valve/command', lambda m: arrivals.append((len(sent), m)), 1000
     )
     clock = ros.node.get_clock()
 
@@ -407,6 +408,7 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
             channel_status=[0] * 8,
         )
         s.header.stamp = clock.now().to_msg()
+        sent.append(s.header.stamp.sec * 10**9 + s.header.stamp.nanosec)
         rig.sensors.publish(s)
         rig.forces.publish(MuscleForces(header=s.header, force=[200.0] * 4, flag=[0] * 4))
 
@@ -432,16 +434,90 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
                 proc.send_signal(signal.SIGCONT)
                 resume = None
         ros.spin_for(0.5)
-        limit = 0.030e9
-        ages = [
-            (t - (m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), m) for t, m in arrivals
-        ]
-        moving = [age for age, m in ages if any(m.command)]
-        # A command is computed within the limit of its sample; 20 ms for its transport.
-        assert moving and max(moving) < limit + 0.020e9, max(moving) * 1e-6
-        old_holds = [age for age, m in ages if not any(m.command) and age > limit + 0.020e9]
+        index = {stamp: i for i, stamp in enumerate(sent)}
+
+        def lag(count, m):
+            """Samples sent after this command's sample, before the command arrived."""
+            return count - 1 - index[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec]
+
+        lags = [(lag(count, m), m) for count, m in arrivals if m.header.stamp.sec]
+        moving = [n for n, m in lags if any(m.command)]
+        # A command is computed within the stale limit (3 samples) of its sample, plus 3
+        # samples for its transport under load; the 0.5 s stall's backlog (50 samples) is
+        # answered with holds.
+        assert moving and max(moving) <= 3 + 3, max(moving)
+        old_holds = [n for n, m in lags if not any(m.command) and n > 3 + 3]
         assert old_holds, 'the backlog after the stall was answered with holds'
     finally:
         proc.send_signal(signal.SIGCONT)
         ros.node.destroy_subscription(sub)
         rig.close()
+
+
+def test_with_its_own_force_lookup_bad_samples_hold_every_valve(ros, graph):
+    """force_lookup:=true: the controller makes the forces itself; a sample of the wrong
+    size, a NaN reading or a faulty channel gets an all-hold answer with the reason; a good
+    one is controlled again."""
+    ns = f'{NS}_fused'
+    graph.launch(['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'force_lookup:=true'])
+    node = ros.node
+    sensors = node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', 10)
+    demand = node.create_publisher(Demand, f'{ns}/demand', 10)
+    commands: dict[int, ValveCommand] = {}
+    states: dict[int, ControllerState] = {}
+    subs = [
+        node.create_subscription(
+            ValveCommand,
+            f'{ns}/valve/command',
+            lambda m: commands.update({_ns(m.header.stamp): m}),
+            100,
+        ),
+        node.create_subscription(
+            ControllerState,
+            f'{ns}/controller/state',
+            lambda m: states.update({_ns(m.header.stamp): m}),
+            100,
+        ),
+    ]
+
+    def sample(pressure=(2e5,) * 4, displacement=(0.0,) * 4, status=(0,) * 8) -> int:
+        s = MuscleSensors(
+            pressure=list(pressure),
+            displacement=list(displacement),
+            voltage=[2.0] * (2 * len(pressure)),
+            channel_status=list(status),
+        )
+        s.header.stamp = node.get_clock().now().to_msg()
+        sensors.publish(s)
+        return _ns(s.header.stamp)
+
+    def answered(stamp):
+        ros.wait(lambda: stamp in commands and stamp in states, 5, f'the answer to {stamp}')
+        return list(commands[stamp].command), states[stamp]
+
+    try:
+        ros.wait(lambda: sensors.get_subscription_count() > 0, 20, 'the controller')
+        assert node.count_subscribers(f'{ns}/muscle/forces') == 0
+        ros.send_until(sample, lambda: commands, 20, 'a first answer')
+        ros.wait(lambda: demand.get_subscription_count() > 0, 20, 'the demand subscription')
+        demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
+        ros.spin_for(0.3)
+        u, state = answered(sample())
+        assert not state.holding and any(u), state.hold_reason
+        for bad, words in [
+            (dict(pressure=(2e5,) * 3, displacement=(0.0,) * 3, status=(0,) * 6), 'muscles'),
+            (dict(pressure=(2e5, float('nan'), 2e5, 2e5)), 'invalid'),
+            (dict(status=(0, 0, 1, 0, 0, 0, 0, 0)), 'channel'),
+        ]:
+            u, state = answered(sample(**bad))
+            assert u == [0, 0, 0, 0] and state.holding and words in state.hold_reason, (
+                bad,
+                state.hold_reason,
+            )
+        u, state = answered(sample())
+        assert not state.holding and any(u)
+    finally:
+        for s in subs:
+            node.destroy_subscription(s)
+        node.destroy_publisher(sensors)
+        node.destroy_publisher(demand)
