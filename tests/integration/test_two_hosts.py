@@ -116,6 +116,11 @@ def test_a_square_wave_across_the_link_with_the_hosts_clocks_apart(
     # The square wave, tracked across the link before the stall (the bag's controller
     # states, the metrics tensegrity-plot computes).
     before = [m for t, m in states if t < last and not m.holding and len(m.position_demand)]
+    # From the square wave's first edge: the 3 s at zero before it include the start-up's
+    # pressurisation (16 N at 3 bar abs to the 200 N demand), whose length depends on how
+    # the processes came up under load, not on the link.
+    first = next(i for i, m in enumerate(before) if m.position_demand[0] != 0.0)
+    before = before[first:]
     stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in before])
     metrics = response_metrics(
         stamps - stamps[0],

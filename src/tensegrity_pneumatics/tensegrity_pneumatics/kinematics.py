@@ -40,7 +40,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import least_squares
 
 from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
 from tensegrity_pneumatics.plant import Plant
@@ -470,6 +469,8 @@ class ActuatedStatics:
         Jacobian; the stroke and force limits enter as steep penalties that vanish inside
         them.
         """
+        from scipy.optimize import least_squares  # here: 0.35 s of import the plant node skips
+
         want = np.asarray(requested, dtype=float)
         if want.shape != (6,):
             raise ValueError(f'a pose has 6 coordinates {POSE_NAMES}, got shape {want.shape}')
