@@ -525,7 +525,13 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
             + ['-p', 'structure_file:=rig.yaml', '-p', 'stop_at:=8.0'],
             name='plant',
         )
-        ros.wait(lambda: len(poses) > 800, 120, '8 s of simulated poses')
+
+        # The lockstep run is fast (about 800 samples a second): a reader can miss poses
+        # in the burst (depth 10), never the last one (reliable). Wait for the run's end.
+        def at_end():
+            return poses and poses[-1].header.stamp.sec >= 8
+
+        ros.wait(at_end, 120, 'the pose at the end of the 8 s run')
         last = poses[-1]
         start = statics.neutral[statics.top].mean(axis=0)
         p = last.pose.position
