@@ -17,24 +17,11 @@ from tensegrity_msgs.msg import ControllerState, MuscleSensors, ValveCommand
 NS = '/tensegrity'
 
 
-def _launch_lockstep(graph, repo, demand_args):
+def _launch_lockstep(graph, repo, demand_args, recorder=None):
+    """The lockstep graph; with ``recorder``, the plant last, once the recorder takes the
+    loop's other topics (the run takes under a second: a topic it subscribes to later is
+    missing from the bag; the plant itself waits for its sensors' subscribers)."""
     common = ['--ros-args', '-r', f'__ns:={NS}']
-    # The first sample once the force lookup, the controller and the recorder subscribe.
-    graph.launch(
-        [
-            'plant',
-            *common,
-            '--params-file',
-            f'{repo}/config/plant.yaml',
-            '-p',
-            'mode:=lockstep',
-            '-p',
-            'start_subscribers:=3',
-            '-p',
-            'structure_file:=rig.yaml',
-        ],
-        name='plant',
-    )
     graph.launch(['force_lookup', *common, '-p', 'use_sim_time:=true'], name='force_lookup')
     graph.launch(
         [
@@ -50,6 +37,28 @@ def _launch_lockstep(graph, repo, demand_args):
     graph.launch(
         ['demand_generator', *common, '-p', 'use_sim_time:=true', *demand_args],
         name='demand_generator',
+    )
+    if recorder is not None:
+        deadline = time.monotonic() + 60
+        for topic in ('muscle/forces', 'valve/command', 'demand'):
+            while f'recording {NS}/{topic} ' not in recorder.log():
+                assert time.monotonic() < deadline, f'the recorder never took {topic}'
+                time.sleep(0.1)
+    # The first sample once the force lookup, the controller and the recorder subscribe.
+    graph.launch(
+        [
+            'plant',
+            *common,
+            '--params-file',
+            f'{repo}/config/plant.yaml',
+            '-p',
+            'mode:=lockstep',
+            '-p',
+            'start_subscribers:=3',
+            '-p',
+            'structure_file:=rig.yaml',
+        ],
+        name='plant',
     )
 
 
@@ -206,6 +215,7 @@ def test_replayed_bag_reproduces_the_valve_commands(ros, graph, repo, tmp_path):
             '-p',
             'delays:=[0.0, 0.0, 0.0]',
         ],
+        recorder=rec,
     )
     clock = []
     sub = ros.node.create_subscription(Clock, '/clock', clock.append, 10)
