@@ -79,6 +79,16 @@ def transforms_yaml(structure: str) -> str:
     )
 
 
+def _add_load(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        '--load',
+        action='append',
+        default=[],
+        metavar='NODE=FX,FY,FZ',
+        help='an external force [N] on a node (repeatable)',
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog='tensegrity-kinematics',
@@ -89,13 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     fwd = sub.add_parser('forward', help='the pose at given pressures')
     fwd.add_argument('structure')
     fwd.add_argument('pressures', type=float, nargs='+', help='gauge pressure per muscle [bar]')
-    fwd.add_argument(
-        '--load',
-        action='append',
-        default=[],
-        metavar='NODE=FX,FY,FZ',
-        help='an external force [N] on a node (repeatable)',
-    )
+    _add_load(fwd)
     inv = sub.add_parser('inverse', help='the pressures for a pose')
     inv.add_argument('structure')
     inv.add_argument(
@@ -107,13 +111,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         help='x y z [mm] roll pitch yaw [deg] from neutral, nan = free',
     )
     inv.add_argument('--force', type=float, default=200.0, help='mean muscle force [N]')
-    inv.add_argument(
-        '--load',
-        action='append',
-        default=[],
-        metavar='NODE=FX,FY,FZ',
-        help='an external force [N] on a node (repeatable)',
-    )
+    _add_load(inv)
     tr = sub.add_parser('transforms', help='write a controller file with kinematic P, C')
     tr.add_argument('structure')
     tr.add_argument('--out', type=Path, help='the file (default: print it)')

@@ -325,7 +325,7 @@ class ActuatedStatics:
                 f'no equilibrium at pressures {p.tolist()} Pa after {MAX_ITERATIONS} '
                 f'iterations (out of balance {np.abs(R).max():.3g} N)'
             )
-        return self._equilibrium(X, p, iteration)
+        return self._equilibrium(X, p, iteration, (e, L, tension, axial), R)
 
     @staticmethod
     def _damped(step: np.ndarray, largest: float = 0.01) -> np.ndarray:
@@ -348,10 +348,12 @@ class ActuatedStatics:
         X = start.positions if isinstance(start, StaticEquilibrium) else start
         return np.array(X, dtype=float)
 
-    def _equilibrium(self, X, p, iteration) -> StaticEquilibrium:
-        e, L, tension, axial, _ = self._members(X, p)
+    def _equilibrium(self, X, p, iteration, members, R) -> StaticEquilibrium:
+        """The result at Newton's last state (``members``: unit vectors, lengths,
+        tensions, axial stiffnesses at X; ``R`` its out-of-balance forces).
+        """
+        e, L, tension, axial = members
         dofs = self._dofs
-        R = self._balance(e, tension).ravel()[dofs]
         K = self._stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
         m = self.muscle_members
         lengths = L[m] - self.plant.fitting
@@ -503,12 +505,13 @@ class ActuatedStatics:
 
         def jac(p):
             eq = solve(p)
-            J_p, _ = self.jacobian(eq)
-            df_dp = self.force_slopes(eq)
+            dx_dp, dL_dp = self._sensitivities(eq)  # one solve with K for all the rows
+            J_p = self.pose_derivative(eq.positions) @ dx_dp
+            df_dp = self._force_slopes(eq, dL_dp)
             rows = [w[:, None] * J_p[mask]]
             if mean_force is not None:
                 rows.append(FORCE_ERROR_WEIGHT * df_dp.mean(axis=0)[None, :])
-            rows.append(self._violation_slopes(eq, df_dp))
+            rows.append(self._violation_slopes(eq, df_dp, dL_dp))
             return np.vstack(rows)
 
         lower, upper = np.full(a, MIN_PRESSURE), np.full(a, self.pressure_limit)
@@ -554,8 +557,10 @@ class ActuatedStatics:
 
     def force_slopes(self, eq: StaticEquilibrium) -> np.ndarray:
         """d(muscle forces)/d(pressures) along the equilibria (a x a) [N/Pa]."""
+        return self._force_slopes(eq, self._sensitivities(eq)[1])
+
+    def _force_slopes(self, eq: StaticEquilibrium, dL_dp: np.ndarray) -> np.ndarray:
         _, _, _, axial, df_dp = self._members(eq.positions, eq.pressures)
-        _, dL_dp = self._sensitivities(eq)
         # The force law at the member's length: dF = dF/dp dp + dF/dL dL.
         return np.diag(df_dp) + axial[self.muscle_members][:, None] * dL_dp
 
@@ -567,9 +572,8 @@ class ActuatedStatics:
             [STROKE_WEIGHT * over, FORCE_LIMIT_WEIGHT * too_much, FORCE_LIMIT_WEIGHT * too_little]
         )
 
-    def _violation_slopes(self, eq: StaticEquilibrium, df_dp: np.ndarray) -> np.ndarray:
+    def _violation_slopes(self, eq, df_dp: np.ndarray, dL_dp: np.ndarray) -> np.ndarray:
         """d(violations)/dp where a limit is passed (zero inside)."""
-        _, dL_dp = self._sensitivities(eq)
         over = (np.abs(eq.displacement) > self.stroke)[:, None]
         # displacement = zero length - L, so d|displacement| = -sign dL
         stroke = np.where(over, -np.sign(eq.displacement)[:, None] * dL_dp, 0.0)

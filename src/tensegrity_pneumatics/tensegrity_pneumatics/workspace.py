@@ -18,6 +18,7 @@ import numpy as np
 
 from tensegrity_pneumatics.kinematics import (
     MIN_MUSCLE_FORCE,
+    POSE_NAMES,
     ActuatedStatics,
     StaticEquilibrium,
 )
@@ -40,8 +41,6 @@ class WorkspaceMap:
     @property
     def extents(self) -> dict[str, tuple[float, float]]:
         """Smallest and largest value of each pose coordinate reached."""
-        from tensegrity_pneumatics.kinematics import POSE_NAMES
-
         lo, hi = self.poses.min(axis=0), self.poses.max(axis=0)
         return {n: (float(a), float(b)) for n, a, b in zip(POSE_NAMES, lo, hi)}
 
