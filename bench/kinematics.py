@@ -17,8 +17,7 @@ import time
 import numpy as np
 
 from tensegrity_control.kinematic_transforms import kinematic_transforms
-from tensegrity_control.pose_demand import pose_demand
-from tensegrity_control.scenario import Scenario, run_scenario
+from tensegrity_control.pose_demand import pose_demand, run_pose_demand
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import ActuatedStatics
@@ -68,10 +67,8 @@ def closed_loop(statics: ActuatedStatics, poses: int) -> None:
             eq = statics.forward(rng.uniform(3e5, 5e5, 4))
             want = np.array([eq.pose[0], NAN, eq.pose[2], NAN, eq.pose[4], NAN])
             d = pose_demand(statics, want, eq.muscle_forces.mean(), transforms)
-            waves = tuple(('step', float(v), 1.0) for v in d.position)
-            sc = Scenario('pose', waves, float(d.force[0]), 0.3e-3, delay=0.5, duration=8.0)
-            run = run_scenario(sc, transforms=transforms)
-            e = statics.pose(run.final_positions) - want
+            _, pose = run_pose_demand(statics, d, transforms)
+            e = pose - want
             err.append([np.abs(e[[0, 2]]).max() * 1e3, np.degrees(abs(e[4]))])
         worst, mean = np.max(err, axis=0), np.mean(err, axis=0)
         print(

@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from tensegrity_control.kinematic_transforms import kinematic_transforms
-from tensegrity_control.pose_demand import pose_demand, pose_from_user_units
-from tensegrity_control.scenario import Scenario, run_scenario
+from tensegrity_control.pose_demand import pose_demand, pose_from_user_units, run_pose_demand
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.force_table import bilinear_force
@@ -184,12 +183,10 @@ def _closed_loop_errors(statics, transforms, n, seed, at_rest=True):
     for requested, eq in reachable_poses(statics, n, seed):
         demand = pose_demand(statics, requested, eq.muscle_forces.mean(), transforms)
         assert demand.reachable
-        waves = tuple(('step', float(v), 1.0) for v in demand.position)
-        sc = Scenario('pose', waves, float(demand.force[0]), 0.3e-3, delay=0.5, duration=8.0)
-        run = run_scenario(sc, transforms=transforms)
+        run, pose = run_pose_demand(statics, demand, transforms)
         if at_rest:  # the valves held for the last second
             assert not np.abs(run.u[-100:]).any()
-        err = statics.pose(run.final_positions) - requested
+        err = pose - requested
         errors.append([np.abs(err[[0, 2]]).max(), abs(err[4])])
     return np.array(errors)
 

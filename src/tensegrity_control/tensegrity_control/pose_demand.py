@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 from tensegrity_control.transforms import Transforms, rig_transforms
 from tensegrity_pneumatics.kinematics import ActuatedStatics, InverseResult
 
-__all__ = ['PoseDemand', 'pose_demand', 'pose_from_user_units']
+__all__ = ['PoseDemand', 'pose_demand', 'pose_from_user_units', 'run_pose_demand']
 
 
 @dataclass
@@ -50,6 +50,25 @@ def pose_demand(
     r = statics.inverse(requested, mean_force=mean_force)
     eq = r.equilibrium
     return PoseDemand(t.P @ eq.displacement, t.Q @ eq.muscle_forces, r)
+
+
+def run_pose_demand(
+    statics: ActuatedStatics,
+    demand: PoseDemand,
+    transforms: Transforms | None = None,
+    tolerance: float = 0.3e-3,
+    duration: float = 8.0,
+):
+    """The demand held by the dead-band controller on the simulated rig, offline
+    (:func:`tensegrity_control.scenario.run_scenario`: steps at 0.5 s, dead band
+    ``tolerance`` [m]); returns the run and the top plate's pose at its end [m, rad].
+    """
+    from tensegrity_control.scenario import Scenario, run_scenario
+
+    waves = tuple(('step', float(v), 1.0) for v in demand.position)
+    sc = Scenario('pose', waves, float(demand.force[0]), tolerance, delay=0.5, duration=duration)
+    run = run_scenario(sc, transforms=transforms)
+    return run, statics.pose(run.final_positions)
 
 
 def pose_from_user_units(values: ArrayLike) -> np.ndarray:
