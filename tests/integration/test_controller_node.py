@@ -390,14 +390,11 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
         name='controller_stall',
     )
     rig = Rig(ros, ns)
-    # Each command with how many samples this test had sent by the time it arrived: its
-    # sample's lag in samples of this stream. (Not receipt time minus stamp: under load
-    # this process takes in the commands late and in bursts, which ages fresh ones.)
+    # Judged by which sample each command answers (not by when it arrives here: under load
+    # this process takes in commands late and in bursts, which would age fresh ones).
     sent: list[int] = []
-    arrivals = []  # (samples sent so far, command)
-    sub = ros.node.create_subscription(
-        ValveCommand, f'{ns}/valve/command', lambda m: arrivals.append((len(sent), m)), 1000
-    )
+    commands: list[ValveCommand] = []
+    sub = ros.node.create_subscription(ValveCommand, f'{ns}/valve/command', commands.append, 1000)
     clock = ros.node.get_clock()
 
     def live_sample():
@@ -417,7 +414,7 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
         rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
         ros.send_until(
             live_sample,
-            lambda: any(any(m.command) for _, m in arrivals),
+            lambda: any(any(m.command) for m in commands),
             20,
             'commands for live samples',
             interval=0.01,
@@ -429,24 +426,25 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
             ros.spin_for(0.01)
             if not stopped and time.monotonic() > end - 1.5:
                 proc.send_signal(signal.SIGSTOP)
-                stopped, resume = True, time.monotonic() + 0.5
+                stopped, resume, stop_index = True, time.monotonic() + 0.5, len(sent)
             if stopped and resume and time.monotonic() > resume:
                 proc.send_signal(signal.SIGCONT)
-                resume = None
+                resume, cont_index = None, len(sent)
         ros.spin_for(0.5)
         index = {stamp: i for i, stamp in enumerate(sent)}
-
-        def lag(count, m):
-            """Samples sent after this command's sample, before the command arrived."""
-            return count - 1 - index[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec]
-
-        lags = [(lag(count, m), m) for count, m in arrivals if m.header.stamp.sec]
-        moving = [n for n, m in lags if any(m.command)]
-        # A command is computed within the stale limit (3 samples) of its sample, plus 3
-        # samples for its transport under load; the 0.5 s stall's backlog (50 samples) is
-        # answered with holds.
-        assert moving and max(moving) <= 3 + 3, max(moving)
-        old_holds = [n for n, m in lags if not any(m.command) and n > 3 + 3]
+        answers = [
+            (index[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec], any(m.command))
+            for m in commands
+            if m.header.stamp.sec
+        ]
+        # The stall's backlog: samples sent while the controller was stopped, at least 4
+        # samples (> the 3-sample stale limit, 10 ms or more apart) before the last one sent
+        # before SIGCONT; the controller sees each of them only after SIGCONT, too old.
+        backlog = range(stop_index, cont_index - 4)
+        moving = [i for i, moves in answers if moves]
+        assert moving and max(moving) > cont_index  # control resumed after the stall
+        assert not [i for i in moving if i in backlog], 'a command from old feedback'
+        old_holds = [i for i, moves in answers if not moves and i in backlog]
         assert old_holds, 'the backlog after the stall was answered with holds'
     finally:
         proc.send_signal(signal.SIGCONT)
