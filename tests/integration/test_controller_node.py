@@ -29,8 +29,10 @@ class Rig:
         self.ros = ros
         self.ns = ns
         node = ros.node
-        self.sensors = node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', 10)
-        self.forces = node.create_publisher(MuscleForces, f'{ns}/muscle/forces', 10)
+        # depth 100, as the DAQ, plant and force lookup publish: a stalled reader is resent
+        # up to 1 s of samples
+        self.sensors = node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', 100)
+        self.forces = node.create_publisher(MuscleForces, f'{ns}/muscle/forces', 100)
         self.demand = node.create_publisher(Demand, f'{ns}/demand', 10)
         self.commands: list[ValveCommand] = []
         self.states: list[ControllerState] = []
@@ -393,6 +395,7 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
     # Judged by which sample each command answers (not by when it arrives here: under load
     # this process takes in commands late and in bursts, which would age fresh ones).
     sent: list[int] = []
+    sent_at: list[float] = []
     commands: list[ValveCommand] = []
     sub = ros.node.create_subscription(ValveCommand, f'{ns}/valve/command', commands.append, 1000)
     clock = ros.node.get_clock()
@@ -406,6 +409,7 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
         )
         s.header.stamp = clock.now().to_msg()
         sent.append(s.header.stamp.sec * 10**9 + s.header.stamp.nanosec)
+        sent_at.append(time.monotonic())
         rig.sensors.publish(s)
         rig.forces.publish(MuscleForces(header=s.header, force=[200.0] * 4, flag=[0] * 4))
 
@@ -419,17 +423,21 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
             'commands for live samples',
             interval=0.01,
         )
-        end = time.monotonic() + 2.0
-        stopped = False
-        while time.monotonic() < end:
-            live_sample()
-            ros.spin_for(0.01)
-            if not stopped and time.monotonic() > end - 1.5:
-                proc.send_signal(signal.SIGSTOP)
-                stopped, resume, stop_index = True, time.monotonic() + 0.5, len(sent)
-            if stopped and resume and time.monotonic() > resume:
-                proc.send_signal(signal.SIGCONT)
-                resume, cont_index = None, len(sent)
+
+        def stream_for(seconds: float, at_least: int = 0) -> None:
+            """Live samples every 10 ms for ``seconds``, and until ``at_least`` were sent."""
+            start, first = time.monotonic(), len(sent)
+            while time.monotonic() < start + seconds or len(sent) - first < at_least:
+                live_sample()
+                ros.spin_for(0.01)
+
+        stream_for(0.5)
+        proc.send_signal(signal.SIGSTOP)
+        stop_index, stopped_at = len(sent), time.monotonic()
+        stream_for(0.5, at_least=20)  # however slowly this process runs, a backlog forms
+        proc.send_signal(signal.SIGCONT)
+        cont_index, resumed_at = len(sent), time.monotonic()
+        stream_for(1.0)
         ros.spin_for(0.5)
         index = {stamp: i for i, stamp in enumerate(sent)}
         answers = [
@@ -437,15 +445,22 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, g
             for m in commands
             if m.header.stamp.sec
         ]
-        # The stall's backlog: samples sent while the controller was stopped, at least 4
-        # samples (> the 3-sample stale limit, 10 ms or more apart) before the last one sent
-        # before SIGCONT; the controller sees each of them only after SIGCONT, too old.
-        backlog = range(stop_index, cont_index - 4)
+        # The stall's backlog: samples sent while the controller was stopped, 0.1 s or more
+        # before SIGCONT (the stale limit is 3 samples, 30 ms): the controller sees each of
+        # them only after SIGCONT, too old to act on.
+        backlog = [
+            i for i in range(stop_index, cont_index) if stopped_at <= sent_at[i] < resumed_at - 0.1
+        ]
+        assert len(backlog) >= 10
         moving = [i for i, moves in answers if moves]
         assert moving and max(moving) > cont_index  # control resumed after the stall
         assert not [i for i in moving if i in backlog], 'a command from old feedback'
         old_holds = [i for i, moves in answers if not moves and i in backlog]
-        assert old_holds, 'the backlog after the stall was answered with holds'
+        near = [(i, moves) for i, moves in answers if stop_index - 2 <= i < cont_index + 2]
+        assert old_holds, (
+            f'the backlog {backlog} after the stall was answered with holds; '
+            f'answers near the stall: {near}'
+        )
     finally:
         proc.send_signal(signal.SIGCONT)
         ros.node.destroy_subscription(sub)
@@ -459,7 +474,7 @@ def test_with_its_own_force_lookup_bad_samples_hold_every_valve(ros, graph):
     ns = f'{NS}_fused'
     graph.launch(['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'force_lookup:=true'])
     node = ros.node
-    sensors = node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', 10)
+    sensors = node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', 100)
     demand = node.create_publisher(Demand, f'{ns}/demand', 10)
     commands: dict[int, ValveCommand] = {}
     states: dict[int, ControllerState] = {}
