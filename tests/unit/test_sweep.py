@@ -33,6 +33,13 @@ def test_a_small_sweep_runs_in_a_pool_and_is_written(tmp_path):
         (0.4, 20.0),
     ]
     assert all('bend_error_mm' in r and 'limit_cycle' in r for r in rows)
+    assert [r['df_error'] for r in rows if r['friction_N']] == [
+        'Coulomb friction: the axis of 4.4.1 is linear'
+    ] * 2
+    for r in (r for r in rows if not r['friction_N']):  # the describing function: B_min / B
+        assert r['df_criterion'] == pytest.approx(r['df_min_B_mm'] / r['B_mm'])
+        assert r['df_criterion_delayed'] == pytest.approx(r['df_min_B_delayed_mm'] / r['B_mm'])
+        assert r['df_min_B_delayed_mm'] > 2 * r['df_min_B_mm'] > 0
     paths = write_sweep(rows, tmp_path, grid)
     assert all(p.stat().st_size > 0 for p in paths)
     table = list(csv.DictReader(open(tmp_path / 'sweep.csv')))

@@ -6,6 +6,15 @@
 ``sweep.png`` (the steady-state bend error against the first parameter, one line per value
 of the second, limit cycles marked).
 
+Beside each case's simulation, the describing function's prediction for it: the moving DOF
+is identified on the case's plant as the simplified system of 4.4.1
+(:mod:`tensegrity_control.axis_identification`) and the criterion (4.13) evaluated at the
+case's B, in the thesis's form and with the loop's dead time (half a sample plus the
+valves' lag). The rows carry ``df_criterion``, ``df_min_B_mm`` and their ``_delayed``
+counterparts; the figure rings the cases the delayed criterion (>= 1) says may cycle and,
+against ``B_mm``, draws each series' smallest stable B of both forms. With Coulomb friction
+the coast sticks and there is no linear axis: those rows carry ``df_error`` instead.
+
 Sweepable (names carry their units, as on the command line):
 - ``B_mm``: the position dead band;
 - ``Bf_N``: the force dead band;
@@ -99,7 +108,41 @@ def _case(args) -> dict:
         row[f'{dof}_lag_s'] = s['phase_lag_s']
     row['force_error_N'] = m['force_error_N']
     row['limit_cycle'] = m['limit_cycle']
-    return row
+    return {**row, **_prediction(sc, plant)}
+
+
+#: Identified axes of this worker process, by (structure, DOF, force, plant settings):
+#: the identification does not depend on the dead band, the swept parameter most often.
+_AXES: dict = {}
+
+
+def _prediction(sc, plant_config) -> dict:
+    """The describing function's verdict for scenario ``sc`` on ``plant_config``."""
+    from tensegrity_control.axis_identification import identify_axis, loop_delay
+    from tensegrity_control.scenario import SAMPLE
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+    from tensegrity_pneumatics.plant import Plant
+
+    if plant_config.friction_coulomb > 0:  # the coast sticks: no linear axis to identify
+        return {'df_error': 'Coulomb friction: the axis of 4.4.1 is linear'}
+    dof = next((i for i, (kind, *_) in enumerate(sc.waves) if kind != 'constant'), 0)
+    key = (sc.structure, dof, sc.force, repr(plant_config))
+    try:
+        if key not in _AXES:
+            plant = Plant(Structure.load(resolve_structure(sc.structure)), plant_config)
+            _AXES[key] = identify_axis(plant, dof, sc.force)
+    except ValueError as exc:
+        return {'df_error': str(exc)}
+    axis = _AXES[key]
+    delay = loop_delay(SAMPLE, plant_config.pneumatics.valve.response_time)
+    thesis, delayed = axis.report(sc.tolerance), axis.report(sc.tolerance, delay)
+    return {
+        'df_criterion': thesis.criterion,
+        'df_min_B_mm': thesis.minimum_tolerance * 1e3,
+        'df_criterion_delayed': delayed.criterion,
+        'df_min_B_delayed_mm': delayed.minimum_tolerance * 1e3,
+    }
 
 
 def run_sweep(
@@ -147,20 +190,40 @@ def _figure(rows: list[dict], grid: dict[str, list[float]], path: Path) -> None:
     x_key, series_key = keys[0], (keys[1] if len(keys) > 1 else None)
     metric = next((k for k in rows[0] if k.endswith('_error_mm')), None) if rows else None
     metric = metric or next((k for k in rows[0] if k.endswith('_ratio')), 'force_error_N')
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(8, 4.5))
     for value in grid[series_key] if series_key else [None]:
         sel = [r for r in rows if series_key is None or r[series_key] == value]
         sel = [r for r in sel if metric in r]
         xs, ys = [r[x_key] for r in sel], [r[metric] for r in sel]
         label = f'{series_key} = {value:g}' if series_key else None
         (line,) = ax.plot(xs, ys, 'o-', label=label)
+        colour = line.get_color()
         cyc = [(r[x_key], r[metric]) for r in sel if r.get('limit_cycle')]
         if cyc:
-            ax.plot(*zip(*cyc), 'x', color=line.get_color(), ms=10)
-    ax.set(xlabel=x_key, ylabel=metric, title=f'{metric} (x: limit cycle)')
+            ax.plot(*zip(*cyc), 'x', color=colour, ms=10, mew=2)
+        predicted = [(r[x_key], r[metric]) for r in sel if r.get('df_criterion_delayed', 0) >= 1]
+        if predicted:
+            ax.plot(*zip(*predicted), 'o', mfc='none', color=colour, ms=13, lw=0.8)
+        if x_key == 'B_mm' and sel and 'df_min_B_mm' in sel[0]:
+            ax.axvline(sel[0]['df_min_B_mm'], color=colour, ls=':', lw=1)
+            ax.axvline(sel[0]['df_min_B_delayed_mm'], color=colour, ls='--', lw=1)
+    _prediction_legend(ax, x_key == 'B_mm')
+    ax.set(
+        xlabel=x_key,
+        ylabel=metric,
+        title=f'{metric}: x simulated limit cycle, o describing function (4.13) predicts one',
+    )
     if series_key:
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc='upper left')
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def _prediction_legend(ax, lines: bool) -> None:
+    """A caption for the prediction's marks (the series legend stays the plot's own)."""
+    text = 'o: criterion with the dead time >= 1'
+    if lines:
+        text += '\nsmallest stable B: .... thesis form (4.13), - - with the dead time'
+    ax.text(0.99, 0.02, text, transform=ax.transAxes, ha='right', va='bottom', fontsize=8)
