@@ -6,7 +6,10 @@ cell, base layer fixed, cables 0.1 % short (pre-stress), solved from the lattice
 geometry to a relative residual of 1e-9 with the sparse solver; at the largest size the
 dense eigendecomposition method of the thesis (3.14) is timed in the same run.
 
-    python bench/formfind_scaling.py [--dense-at CELLS] [--no-dense]
+    python bench/formfind_scaling.py [--dense-at CELLS] [--no-dense] [--figure PNG]
+
+``--figure`` also times the dense method on the towers up to 100 cells and draws both
+methods' time against the number of DOF, log-log (the README's docs/formfind_scaling.png).
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument('--dense-at', type=int, default=333)
     ap.add_argument('--no-dense', action='store_true')
+    ap.add_argument('--figure', help='write the log-log figure of time against DOF here')
     args = ap.parse_args()
     from tensegrity_formfind.structure import Structure as S
 
@@ -64,6 +68,12 @@ def main() -> None:
             f'  {"(round-off floor)" if "round-off" in r.message else ""}'
             f'{"" if r.converged else r.message}'
         )
+    dense = {}
+    if args.figure:
+        for cells in (c for c in results if c <= 100):
+            t_sparse, r_sparse = results[cells]
+            dense[cells] = timed(tower(cells), dense=True, max_iterations=r_sparse.iterations)
+            print(f'dense at {cells} cells: {dense[cells][0]:.3f} s ({t_sparse:.3f} s sparse)')
     if not args.no_dense:
         cells = args.dense_at
         t_sparse, r_sparse = results.get(cells) or timed(tower(cells))
@@ -75,6 +85,33 @@ def main() -> None:
             f'{t_dense / t_sparse:.0f}x; '
             f'force difference {diff:.2e} N'
         )
+        dense[cells] = (t_dense, r_dense)
+    if args.figure:
+        _figure(results, dense, args.figure)
+
+
+def _figure(sparse: dict, dense: dict, path: str) -> None:
+    """Time against DOF, log-log, for both methods."""
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for label, runs, style in (
+        ('sparse (scipy.sparse, this toolkit)', sparse, 'o-'),
+        ('dense eigendecomposition (thesis 3.14)', dense, 's--'),
+    ):
+        cells = sorted(runs)
+        dof = [int(runs[c][1].free.sum()) for c in cells]
+        ax.loglog(dof, [runs[c][0] for c in cells], style, label=label)
+    ax.set(xlabel='free DOF (6 per finite node)', ylabel='form-finding time [s]')
+    ax.set_title('Towers of 1 to 3,333 cells (6 to 10,002 nodes)', fontsize=10)
+    ax.grid(alpha=0.3, which='both')
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    print(f'wrote {path}')
 
 
 if __name__ == '__main__':
