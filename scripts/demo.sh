@@ -72,27 +72,20 @@ cleanup() {
     wait $RECORDER 2>/dev/null || true
 }
 trap cleanup EXIT
-# Run RUN_END s of (simulated) time; in lockstep the plant then stops by itself.
-python - "$SIM_TIME" "$RUN_END" <<'PY'
-import sys, time
-import rclpy
-from rosgraph_msgs.msg import Clock
-sim, end = sys.argv[1] == 'true', float(sys.argv[2])
-if not sim:
-    time.sleep(end + 5.0)     # start-up, then the run in wall time
-    sys.exit(0)
-rclpy.init()
-node = rclpy.create_node('demo_clock_watch')
-seen = []
-node.create_subscription(Clock, '/clock', lambda m: seen.append(m.clock.sec + 1e-9 * m.clock.nanosec), 10)
-deadline = time.monotonic() + 600
-while (not seen or seen[-1] < end) and time.monotonic() < deadline:
-    rclpy.spin_once(node, timeout_sec=0.1)
-end_wall = time.monotonic() + 0.5  # the last sample's command and state reach the recorder
-while time.monotonic() < end_wall:
-    rclpy.spin_once(node, timeout_sec=0.1)
-print(f'[demo] simulated {seen[-1] if seen else 0:.2f} s')
-PY
+# Run RUN_END s of (simulated) time. In lockstep the plant stops by itself and says so in
+# its log: wait for that line, not for /clock (a lockstep run takes about 2 s, so a late
+# /clock subscriber could miss the whole of it), then 0.5 s for the last sample's command
+# and state to reach the recorder.
+if [[ $SIM_TIME == true ]]; then
+    for _ in $(seq 6000); do  # 600 s at most
+        grep -q 'stopped at' "$RUN_DIR/logs/plant.log" 2>/dev/null && break
+        sleep 0.1
+    done
+    sleep 0.5
+    sed -n 's/.*\(stopped at .*\)/[demo] plant \1/p' "$RUN_DIR/logs/plant.log"
+else
+    sleep "$(python3 -c "print($RUN_END + 5.0)")"  # start-up, then the run in wall time
+fi
 tensegrity-topic call /tensegrity/form_find tensegrity_msgs/srv/FormFind \
     "{structure_path: rig.yaml}" > "$RUN_DIR/form_find.yaml" || true
 cleanup
