@@ -43,14 +43,15 @@ GRAPH_FILE="config/graphs/$GRAPH.graph"
 RUN_END=9.0
 SIM_TIME=false RECORD_ARGS=() LEAD=0.0
 if [[ $MODE == lockstep ]]; then
-    # The lockstep plant also waits for the recorder (a third subscriber), so that the bag
+    # The lockstep plant also waits for the recorder (a third subscriber) and for plant/start,
+    # called below once the recorder records every topic of the run, so that the bag
     # holds the run from its first sample, and stops after the sample at RUN_END: the bag
     # holds exactly the run (901 samples), whatever else the graph does. The recorder logs
     # on the plant's clock; the demand is sent 0.1 s ahead, stamped with its time, and the
     # controller answers a sample only once its demand is in (demand_coverage), so that
     # the demand changes at the same sample in every run.
     GRAPH_FILE="$RUN_DIR/lockstep.graph"
-    sed -e "s/start_subscribers:=2/start_subscribers:=3 -p stop_at:=$RUN_END/" \
+    sed -e "s/start_subscribers:=2/start_subscribers:=3 -p stop_at:=$RUN_END -p start_on_trigger:=true/" \
         -e "s/^controller \(.*\)/controller \1 -p demand_coverage:=true/" \
         config/graphs/sim_lockstep.graph > "$GRAPH_FILE"
     SIM_TIME=true RECORD_ARGS=(--use-sim-time) LEAD=0.1
@@ -72,6 +73,18 @@ cleanup() {
     wait $RECORDER 2>/dev/null || true
 }
 trap cleanup EXIT
+if [[ $SIM_TIME == true ]]; then
+    # A lockstep run takes about 2 s: the recorder must take every topic before it starts.
+    for topic in /clock /tensegrity/muscle/sensors /tensegrity/muscle/forces \
+        /tensegrity/valve/command /tensegrity/valve/state /tensegrity/controller/state \
+        /tensegrity/demand /tensegrity/plant/top_pose; do
+        for _ in $(seq 1200); do  # 120 s at most
+            grep -q "^recording $topic " "$RUN_DIR/recorder.log" && break
+            sleep 0.1
+        done
+    done
+    tensegrity-topic call /tensegrity/plant/start std_srvs/srv/Trigger > /dev/null
+fi
 # Run RUN_END s of (simulated) time. In lockstep the plant stops by itself and says so in
 # its log: wait for that line, not for /clock (a lockstep run takes about 2 s, so a late
 # /clock subscriber could miss the whole of it), then 0.5 s for the last sample's command

@@ -228,6 +228,32 @@ def test_plant_applies_only_commands_that_answer_its_recent_samples(ros, graph):
     assert any(list(s.applied) == [1, 1, 1, 1] for s in states[n:])
 
 
+def test_a_lockstep_plant_started_on_trigger_sends_nothing_before_plant_start(ros, graph):
+    """start_on_trigger: subscribers and a commander are not enough; plant/start is."""
+    from std_srvs.srv import Trigger
+
+    from tensegrity_msgs.msg import ValveCommand
+
+    ns = '/plant_trigger'
+    graph.launch(
+        ['plant', '--ros-args', '-r', f'__ns:={ns}', '-p', 'mode:=lockstep']
+        + ['-p', 'start_subscribers:=1', '-p', 'start_on_trigger:=true'],
+        name='plant_trigger',
+    )
+    samples: list[MuscleSensors] = []
+    ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', samples.append, 100)
+    pub = ros.node.create_publisher(ValveCommand, f'{ns}/valve/command', 10)
+    client = ros.node.create_client(Trigger, f'{ns}/plant/start')
+    ros.wait(lambda: client.service_is_ready() and pub.get_subscription_count() > 0, 30, 'plant')
+    ros.spin_for(1.0)  # matched, and well past the start's settling time
+    assert samples == []
+    future = client.call_async(Trigger.Request())
+    ros.wait(future.done, 10, 'plant/start')
+    assert future.result().success
+    ros.wait(lambda: samples, 10, 'the first sample')
+    assert (samples[0].header.stamp.sec, samples[0].header.stamp.nanosec) == (0, 0)
+
+
 def test_a_lockstep_plant_restarted_from_zero_and_control_resumes(ros, graph, repo):
     """The plant crashes and is started again: its clock and stamps jump back to 0; the
     controller restarts its pairing (one held sample) and controls from the next sample."""

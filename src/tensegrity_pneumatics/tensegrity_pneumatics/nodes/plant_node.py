@@ -15,7 +15,9 @@ Modes (parameter ``mode``):
   graph allows. Run the other nodes with ``use_sim_time:=true``. The first sample waits
   until ``muscle/sensors`` has ``start_subscribers`` subscribers (e.g. the force lookup,
   the controller and a recorder) and ``valve/command`` a publisher, so that none of them
-  misses the start. With ``stop_at`` the run ends after the sample at that simulated time
+  misses the start; with ``start_on_trigger`` also for a call of the ``plant/start`` service
+  (std_srvs/Trigger: e.g. once a recorder records every topic of the run, as
+  ``scripts/demo.sh`` does). With ``stop_at`` the run ends after the sample at that simulated time
   (3 s + two 3 s periods: 9.0 s, 901 samples): the run's length no longer depends on what
   else the graph does.
 
@@ -38,6 +40,7 @@ from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from scipy.spatial.transform import Rotation
+from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
 from tensegrity_formfind.structure import Structure
@@ -115,6 +118,12 @@ PARAMETERS = {
     'start_subscribers': ParameterSpec(
         0, 'lockstep: first sample once muscle/sensors has this many subscribers', read_only=True
     ),
+    'start_on_trigger': ParameterSpec(
+        False,
+        'lockstep: the first sample also waits for a call of plant/start (std_srvs/Trigger), '
+        'e.g. once a recorder records every topic of the run',
+        read_only=True,
+    ),
     'clock_offset': ParameterSpec(
         0.0,
         'realtime: stamp the samples this far from the node clock, as a rig PC whose clock '
@@ -169,7 +178,13 @@ class PlantNode(Node):
         self.clock_offset_ns = int(round(v['clock_offset'] * 1e9))
         if self.clock_offset_ns and self.mode != 'realtime':
             raise ValueError('clock_offset needs mode realtime (lockstep has its own clock)')
-        self.started = self.mode != 'lockstep' or self.start_subscribers == 0
+        self.start_on_trigger = v['start_on_trigger']
+        if self.start_on_trigger and self.mode != 'lockstep':
+            raise ValueError('start_on_trigger needs mode lockstep (a real-time run runs at once)')
+        self.triggered = False
+        self.started = self.mode != 'lockstep' or (
+            self.start_subscribers == 0 and not self.start_on_trigger
+        )
         table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
         if v['plant_file']:  # a fitted model (tensegrity-twin --fit)
             if pneumatics_file:
@@ -220,6 +235,7 @@ class PlantNode(Node):
         )
         if self.mode == 'lockstep':
             self.clock_pub = loop_publisher(self, Clock, '/clock', 10)
+            self.create_service(Trigger, 'plant/start', self.start_callback)
             self.create_timer(LOCKSTEP_TICK_S, self.lockstep_callback)
         else:
             self.create_timer(self.period, self.realtime_callback)
@@ -256,6 +272,14 @@ class PlantNode(Node):
             self.answered = stamp
         if self.mode == 'lockstep' and self.pending is not None and stamp == self.pending_stamp:
             self.lockstep_callback()  # the answer: advance now, not at the next tick
+
+    def start_callback(self, request: Trigger.Request, response: Trigger.Response):
+        """plant/start: the lockstep run may start (once its subscribers are there too)."""
+        self.triggered = True
+        response.success = True
+        response.message = 'running' if self.started else 'starting once the subscribers match'
+        self.get_logger().info(f'plant/start called: {response.message}')
+        return response
 
     # --- sampling ---------------------------------------------------------------------------
     def _sample(self, stamp) -> MuscleSensors:
@@ -355,8 +379,9 @@ class PlantNode(Node):
             if time.monotonic() - self.subscribed_at < LOCKSTEP_START_SETTLE_S:
                 return
             self.started = True
+            trigger = ', plant/start called' if self.start_on_trigger else ''
             self.get_logger().info(
-                f'{self.start_subscribers} subscriber(s) and a commander: starting'
+                f'{self.start_subscribers} subscriber(s) and a commander{trigger}: starting'
             )
         if self.pending is None:
             self._publish_clock()  # first: a demand generator sends ahead of the clock
@@ -393,7 +418,11 @@ class PlantNode(Node):
         self.lockstep_callback()
 
     def _start_matched(self) -> bool:
-        """Lockstep may start: ``start_subscribers`` on the samples, a commander to answer."""
+        """Lockstep may start: ``start_subscribers`` on the samples, a commander to answer,
+        and plant/start called if ``start_on_trigger``.
+        """
+        if self.start_on_trigger and not self.triggered:
+            return False
         subscribers = self.sensor_pub.get_subscription_count()
         return subscribers >= self.start_subscribers and self.command_sub.get_publisher_count() > 0
 
