@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from tensegrity_control import stability_cli, stability_plots
 
 
@@ -40,3 +42,24 @@ def test_plots_written(tmp_path):
     paths = stability_plots.write_all(tmp_path)
     assert len(paths) == 8
     assert all(p.stat().st_size > 10_000 for p in paths)
+
+
+def test_stability_cli_identifies_the_rigs_bend_axis(capsys):
+    """--structure: the axis identified on the simulated rig, the loop's dead time by default
+    (README: w_n 59 rad/s, zeta 0.41, v 32 mm/s at 200 N; B_min 0.60 mm with 15 ms)."""
+    argv = ['--structure', 'rig.yaml', '--dof', 'bend', '--force', '200', '--tolerance', '4e-4']
+    assert stability_cli.main([*argv, '--json']) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report['axis']['natural_frequency'] == pytest.approx(59.0, rel=0.02)
+    assert report['delay'] == pytest.approx(0.015)
+    assert report['minimum_tolerance'] == pytest.approx(0.60e-3, rel=0.03)
+    assert report['criterion'] == pytest.approx(report['minimum_tolerance'] / 4e-4)
+    assert stability_cli.main([*argv, '--delay', '0']) == 0  # the thesis's form
+    assert 'bend at 200 N' in capsys.readouterr().out
+
+
+def test_stability_cli_wants_one_system_not_both(capsys):
+    assert stability_cli.main(['--structure', 'rig.yaml', '--mass', '12']) == 2
+    assert 'do not give them too' in capsys.readouterr().err
+    assert stability_cli.main(['--mass', '12']) == 2
+    assert 'or --structure' in capsys.readouterr().err

@@ -1,9 +1,13 @@
 """``tensegrity-stability``: the describing-function criterion (4.13) from the command line.
 
-Inputs in SI units (kg, N/m, N s/m, m/s, m, s)::
+Inputs in SI units (kg, N/m, N s/m, m/s, m, s): the simplified system of 4.4.1 given, or
+identified on the simulated rig (``--structure``: one DOF at a mean muscle tension, see
+:mod:`tensegrity_control.axis_identification`; the delay then defaults to the loop's dead
+time, half a sample plus the valves' lag)::
 
     tensegrity-stability --mass 12 --stiffness 1e3 --damping 50 --speed 0.014 --tolerance 1e-3
     tensegrity-stability --mass 12 --stiffness 1e3 --damping 50 --speed 0.014 --json
+    tensegrity-stability --structure rig.yaml --dof bend --force 200 --tolerance 4e-4
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from tensegrity_control.describing_function import (
     DEFAULT_CRITERION_TARGET,
     stability_report,
 )
+from tensegrity_control.response_metrics import DOF_NAMES
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,16 +31,23 @@ def build_parser() -> argparse.ArgumentParser:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument('--mass', type=float, required=True, help='m [kg]')
-    p.add_argument('--stiffness', type=float, required=True, help='k [N/m]')
-    p.add_argument('--damping', type=float, required=True, help='c [N s/m]')
-    p.add_argument('--speed', type=float, required=True, help='actuator speed v [m/s]')
+    p.add_argument('--mass', type=float, help='m [kg]')
+    p.add_argument('--stiffness', type=float, help='k [N/m]')
+    p.add_argument('--damping', type=float, help='c [N s/m]')
+    p.add_argument('--speed', type=float, help='actuator speed v [m/s]')
+    p.add_argument(
+        '--structure', help='identify the system on this structure\'s simulated rig instead'
+    )
+    p.add_argument('--dof', choices=DOF_NAMES, default='bend', help='with --structure')
+    p.add_argument(
+        '--force', type=float, default=200.0, help='mean muscle tension [N], with --structure'
+    )
     p.add_argument('--tolerance', type=float, help='dead band B [m] to check')
     p.add_argument(
         '--delay',
         type=float,
-        default=0.0,
-        help='loop dead time [s] (sample + valve; 0 = thesis form)',
+        help='loop dead time [s] (default 0, the thesis form; with --structure, '
+        'half a sample plus the valves\' lag)',
     )
     p.add_argument(
         '--target',
@@ -67,22 +79,50 @@ def _text(r) -> str:
     return '\n'.join(lines)
 
 
+def _system(args) -> tuple[tuple[float, float, float, float], float, dict | None]:
+    """(m, k, c, v), the delay and the identified axis (None when given)."""
+    manual = (args.mass, args.stiffness, args.damping, args.speed)
+    if args.structure is None:
+        if None in manual:
+            raise ValueError('give --mass, --stiffness, --damping and --speed, or --structure')
+        return manual, args.delay or 0.0, None
+    if any(v is not None for v in manual):
+        raise ValueError('--structure identifies m, k, c and v: do not give them too')
+    from tensegrity_control.axis_identification import identify_axis, loop_delay
+    from tensegrity_control.scenario import SAMPLE
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+    from tensegrity_pneumatics.plant import Plant
+
+    plant = Plant(Structure.load(resolve_structure(args.structure)))
+    axis = identify_axis(plant, DOF_NAMES.index(args.dof), args.force)
+    wn, zeta = axis.natural_frequency, axis.damping_ratio
+    delay = args.delay
+    if delay is None:
+        delay = loop_delay(SAMPLE, plant.cfg.pneumatics.valve.response_time)
+    identified = {'dof': args.dof, 'force': axis.force, 'natural_frequency': wn}
+    identified |= {'damping_ratio': zeta, 'speed': axis.speed}
+    return (1.0, wn**2, 2.0 * zeta * wn, axis.speed), delay, identified
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        report = stability_report(
-            args.mass,
-            args.stiffness,
-            args.damping,
-            args.speed,
-            args.tolerance,
-            args.target,
-            args.delay,
-        )
-    except ValueError as exc:
+        (m, k, c, v), delay, axis = _system(args)
+        report = stability_report(m, k, c, v, args.tolerance, args.target, delay)
+    except (ValueError, OSError) as exc:
         print(f'tensegrity-stability: {exc}', file=sys.stderr)
         return 2
-    print(json.dumps(report.as_dict(), indent=2) if args.json else _text(report))
+    if args.json:
+        print(json.dumps({**report.as_dict(), **({'axis': axis} if axis else {})}, indent=2))
+        return 0
+    if axis:
+        print(
+            f"{axis['dof']} at {axis['force']:g} N, per unit mass: "
+            f"w_n {axis['natural_frequency']:.4g} rad/s, zeta {axis['damping_ratio']:.3g}, "
+            f"v {axis['speed'] * 1e3:.3g} mm/s; delay {delay * 1e3:g} ms"
+        )
+    print(_text(report))
     return 0
 
 
