@@ -123,3 +123,24 @@ def test_estimator_flags():
     with pytest.raises(ValueError, match='expected 4'):
         est.estimate([1e5] * 3, [0.0] * 4)
     assert contraction_from_displacement(0.03625, 0.25375, 0.29) == pytest.approx(0.25)
+
+
+def test_the_compiled_estimate_is_the_table_lookup_at_the_contraction():
+    """The estimator's kernel against the vectorised table and contraction_from_displacement
+    (an independent path), on random samples in and out of the sensors' range."""
+    rng = np.random.default_rng(0)
+    table, zero = default_table(), np.array([0.25375, 0.25, 0.26, 0.255])
+    est = ForceEstimator(table, zero)
+    for _ in range(300):
+        p, d = rng.uniform(-0.3e5, 10.5e5, 4), rng.uniform(-0.07, 0.07, 4)
+        p[rng.random(4) < 0.05] = np.nan
+        ok_channel = rng.random(4) > 0.05
+        force, flags, problems = est.estimate(p, d, channel_ok=ok_channel)
+        ok = ok_channel & (p >= -0.1e5) & (p <= 10.1e5) & (np.abs(d) <= 0.0625)
+        ref = table.lookup(p[ok], contraction_from_displacement(d[ok], zero[ok], 0.290))
+        np.testing.assert_array_equal(force[ok], ref.force)
+        np.testing.assert_array_equal(flags[ok], np.where(ref.clamped, FLAG_CLAMPED, 0))
+        assert np.isnan(force[~ok]).all() and (flags[~ok] == FLAG_INVALID_INPUT).all()
+        assert bool(problems) == (not ok.all())
+    with pytest.raises(ValueError, match='channel_ok'):
+        est.estimate([1e5] * 4, [0.0] * 4, channel_ok=[True] * 3)
