@@ -11,6 +11,7 @@ import time
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
 
 from tensegrity_msgs.msg import ControllerState, MuscleSensors, ValveCommand
 
@@ -39,11 +40,7 @@ def _launch_lockstep(graph, repo, demand_args, recorder=None):
         name='demand_generator',
     )
     if recorder is not None:
-        deadline = time.monotonic() + 60
-        for topic in ('muscle/forces', 'valve/command', 'demand'):
-            while f'recording {NS}/{topic} ' not in recorder.log():
-                assert time.monotonic() < deadline, f'the recorder never took {topic}'
-                time.sleep(0.1)
+        _wait_recording(recorder, ('muscle/forces', 'valve/command', 'demand'))
     # The first sample once the force lookup, the controller and the recorder subscribe.
     graph.launch(
         [
@@ -60,6 +57,15 @@ def _launch_lockstep(graph, repo, demand_args, recorder=None):
         ],
         name='plant',
     )
+
+
+def _wait_recording(recorder, topics) -> None:
+    """Until the recorder records every one of ``topics`` (under the namespace)."""
+    deadline = time.monotonic() + 60
+    for topic in topics:
+        while f'recording {NS}/{topic} ' not in recorder.log():
+            assert time.monotonic() < deadline, f'the recorder never took {topic}'
+            time.sleep(0.1)
 
 
 def _demo(repo, runs):
@@ -317,10 +323,10 @@ def test_a_twin_fitted_to_a_recorded_run_finds_the_perturbed_plant(ros, graph, r
     common = ['--ros-args', '-r', f'__ns:={NS}']
     bag = tmp_path / 'run'
     rec = graph.launch(['tensegrity-bag', 'record', '--use-sim-time', '-o', str(bag)])
-    graph.launch(
+    plant = graph.launch(
         ['plant', *common, '--params-file', f'{repo}/config/plant.yaml']
         + ['-p', 'mode:=lockstep', '-p', 'start_subscribers:=3', '-p', 'stop_at:=6.0']
-        + ['-p', f'plant_file:={plant_file}'],
+        + ['-p', f'plant_file:={plant_file}', '-p', 'start_on_trigger:=true'],
         name='plant',
     )
     graph.launch(['force_lookup', *common, '-p', 'use_sim_time:=true'], name='force_lookup')
@@ -333,12 +339,15 @@ def test_a_twin_fitted_to_a_recorded_run_finds_the_perturbed_plant(ros, graph, r
         ['demand_generator', *common, '-p', 'use_sim_time:=true', '-p', 'lead:=0.1'],
         name='demand',
     )
-    clock = []
-    sub = ros.node.create_subscription(Clock, '/clock', clock.append, 10)
-    try:
-        ros.wait(lambda: clock and clock[-1].clock.sec >= 6, 300, '6 s of simulated time')
-    finally:
-        ros.node.destroy_subscription(sub)
+    # The run takes about a second: it starts once the recorder takes what the twin reads,
+    # and is over when the plant says so (a /clock subscriber could match after its end).
+    _wait_recording(rec, ('muscle/sensors', 'valve/state', 'valve/command', 'muscle/forces'))
+    start = ros.node.create_client(Trigger, f'{NS}/plant/start')
+    ros.wait(start.service_is_ready, 30, 'plant/start')
+    started = start.call_async(Trigger.Request())
+    ros.wait(started.done, 10, 'the answer of plant/start')
+    ros.wait(lambda: 'stopped at 6.000 s' in plant.log(), 300, '6 s of simulated time')
+    ros.node.destroy_client(start)
     ros.spin_for(1.0)
     rec.send_signal(signal.SIGINT)
     assert rec.popen.wait(timeout=20) == 0

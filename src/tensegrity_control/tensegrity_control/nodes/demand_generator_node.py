@@ -14,7 +14,9 @@ a demand stamped ahead of its newest sample from the first sample at or after th
 so with a lead of a few samples (0.1 s in lockstep) a square wave changes at the same
 sample in every run, whatever the message timing. Without a lead (the default) messages
 are unstamped and apply at the next sample: on two hosts whose clocks differ, a stamp
-from this host's clock would mean nothing to the sampling host's.
+from this host's clock would mean nothing to the sampling host's. A ``/clock`` time seen
+again (a lockstep plant waiting for the answer to its sample republishes it) sends the
+demands from that time on again: one sent before the controller had matched is not lost.
 """
 
 from __future__ import annotations
@@ -89,13 +91,21 @@ class DemandGeneratorNode(Node):
         self.sim_time = self.get_parameter('use_sim_time').value
         self.origin: int | None = None
         self.next_grid: int | None = None  # the next grid time to send [ns from origin]
+        self.last_clock: int | None = None  # the last /clock time seen [ns]
         if self.sim_time:  # every /clock tick, at once: the lead is kept to the sample
             self.create_subscription(Clock, '/clock', self.clock_callback, 100)
         else:
             self.create_timer(1.0 / rate, self.timer_callback)
 
     def clock_callback(self, msg: Clock) -> None:
-        self.send_up_to(time_ns(msg.clock))
+        now = time_ns(msg.clock)
+        if now == self.last_clock and self.origin is not None:
+            # The same time again: a lockstep plant waits for the answer to its sample, and
+            # the demand that answer waits for may have gone to a controller not yet
+            # matched (DDS discovery can take seconds under load). Send from now again.
+            self.next_grid = (now - self.origin) // self.period_ns * self.period_ns
+        self.last_clock = now
+        self.send_up_to(now)
 
     def timer_callback(self) -> None:
         self.send_up_to(self.get_clock().now().nanoseconds)

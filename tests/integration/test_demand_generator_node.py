@@ -1,0 +1,46 @@
+"""The demand generator node on the simulated clock."""
+
+from __future__ import annotations
+
+from builtin_interfaces.msg import Time
+from rosgraph_msgs.msg import Clock
+
+from tensegrity_msgs.msg import Demand
+
+
+def _stamp_ns(msg: Demand) -> int:
+    return msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+
+
+def test_a_repeated_clock_sends_that_times_demands_again(ros, graph):
+    """A lockstep plant republishes /clock while it waits for an answer: the demands from
+    that time on go out again, for a controller that matched after they were first sent
+    (the demo once waited forever on "no demand yet")."""
+    ns = '/demand_repeat'
+    graph.launch(
+        ['demand_generator', '--ros-args', '-r', f'__ns:={ns}']
+        + ['-p', 'use_sim_time:=true', '-p', 'lead:=0.1', '-p', 'rate:=50.0'],
+        name='demand_repeat',
+    )
+    clock = ros.node.create_publisher(Clock, '/clock', 10)
+    probe: list[Demand] = []
+    early = ros.node.create_subscription(Demand, f'{ns}/demand', probe.append, 100)
+    ros.wait(lambda: early.get_publisher_count() > 0, 30, 'the demand generator')
+    ros.node.destroy_subscription(early)  # gone: what is sent now is lost to this process
+    ros.wait(lambda: clock.get_subscription_count() > 0, 30, 'its /clock subscription')
+    ros.spin_for(0.5)
+    clock.publish(Clock())  # time 0: the demands for 0 ... 0.1 s go to nobody
+    ros.spin_for(0.5)
+    demands: list[Demand] = []
+    late = ros.node.create_subscription(Demand, f'{ns}/demand', demands.append, 100)
+    ros.wait(lambda: late.get_publisher_count() > 0, 30, 'the late subscriber matched')
+    ros.spin_for(0.5)
+    assert demands == []  # volatile: nothing of what was sent before
+    clock.publish(Clock())  # time 0 again
+    ros.wait(lambda: len(demands) >= 6, 10, "time 0's demands again")
+    assert [_stamp_ns(d) for d in demands[:6]] == [k * 20_000_000 for k in range(6)]
+    n = len(demands)
+    clock.publish(Clock(clock=Time(sec=0, nanosec=20_000_000)))
+    ros.wait(lambda: len(demands) > n, 10, 'the next tick')
+    ros.spin_for(0.3)
+    assert [_stamp_ns(d) for d in demands[n:]] == [120_000_000]  # a new time: only what is new
