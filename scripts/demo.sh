@@ -75,11 +75,15 @@ cleanup() {
 trap cleanup EXIT
 if [[ $SIM_TIME == true ]]; then
     # A lockstep run takes about 2 s: the recorder must take every topic before it starts.
+    deadline=$((SECONDS + 120))
     for topic in /clock /tensegrity/muscle/sensors /tensegrity/muscle/forces \
         /tensegrity/valve/command /tensegrity/valve/state /tensegrity/controller/state \
         /tensegrity/demand /tensegrity/plant/top_pose; do
-        for _ in $(seq 1200); do  # 120 s at most
-            grep -q "^recording $topic " "$RUN_DIR/recorder.log" && break
+        until grep -q "^recording $topic " "$RUN_DIR/recorder.log"; do
+            if ((SECONDS > deadline)); then
+                echo "[demo] the recorder has not taken $topic after 120 s: starting anyway" >&2
+                break
+            fi
             sleep 0.1
         done
     done
