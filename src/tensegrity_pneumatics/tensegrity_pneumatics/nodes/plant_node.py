@@ -273,7 +273,9 @@ class PlantNode(Node):
         if self.mode == 'lockstep' and self.pending is not None and stamp == self.pending_stamp:
             self.lockstep_callback()  # the answer: advance now, not at the next tick
 
-    def start_callback(self, request: Trigger.Request, response: Trigger.Response):
+    def start_callback(
+        self, request: Trigger.Request, response: Trigger.Response
+    ) -> Trigger.Response:
         """plant/start: the lockstep run may start (once its subscribers are there too)."""
         self.triggered = True
         response.success = True
