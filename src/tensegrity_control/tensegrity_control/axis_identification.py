@@ -28,10 +28,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from tensegrity_control.describing_function import StabilityReport, stability_report
+from tensegrity_control.scenario import SAMPLE
 from tensegrity_control.transforms import Transforms, rig_transforms
-from tensegrity_pneumatics.plant import Plant
+from tensegrity_formfind.structure import Structure
+from tensegrity_formfind.structure_library import resolve_structure
+from tensegrity_pneumatics.plant import Plant, PlantConfig
 
-__all__ = ['AxisModel', 'fit_second_order', 'identify_axis', 'loop_delay']
+__all__ = [
+    'AxisModel',
+    'fit_second_order',
+    'identify_axis',
+    'identify_structure_axis',
+    'loop_delay',
+]
 
 #: The relay pulse that measures the speed [s], the coast that measures w_n and zeta [s],
 #: and the interval the coast is sampled at [s] (the rig's bend mode is about 9 Hz).
@@ -49,11 +58,19 @@ class AxisModel:
     natural_frequency: float  # w_n [rad/s]
     damping_ratio: float  # zeta
     speed: float  # v: the DOF's rate with its relay's valves open [m/s]
+    delay: float  # the loop's dead time (:func:`loop_delay`) [s]
+
+    @property
+    def system(self) -> tuple[float, float, float, float]:
+        """``(m, k, c, v)`` of the simplified system, per unit mass."""
+        wn, zeta = self.natural_frequency, self.damping_ratio
+        return 1.0, wn**2, 2.0 * zeta * wn, self.speed
 
     def report(self, tolerance: float | None = None, delay: float = 0.0) -> StabilityReport:
-        """The criterion (4.13) and tolerances of this axis (:func:`stability_report`)."""
-        wn, zeta = self.natural_frequency, self.damping_ratio
-        return stability_report(1.0, wn**2, 2.0 * zeta * wn, self.speed, tolerance, delay=delay)
+        """The criterion (4.13) and tolerances of this axis (:func:`stability_report`);
+        ``delay`` 0 is the thesis's form, ``self.delay`` the loop's dead time.
+        """
+        return stability_report(*self.system, tolerance, delay=delay)
 
 
 def loop_delay(sample_period: float, valve_response_time: float) -> float:
@@ -133,4 +150,14 @@ def identify_axis(
     if not speed > 0:
         raise ValueError(f'DOF {dof} does not move with its relay open (rate {speed} m/s)')
     wn, zeta = fit_second_order(run(hold, coast), step)
-    return AxisModel(dof, float(force), wn, zeta, speed)
+    delay = loop_delay(SAMPLE, plant.cfg.pneumatics.valve.response_time)
+    return AxisModel(dof, float(force), wn, zeta, speed, delay)
+
+
+def identify_structure_axis(
+    structure: str, dof: int, force: float, plant_config: PlantConfig | None = None
+) -> AxisModel:
+    """:func:`identify_axis` on a fresh plant of ``structure`` (a path or a packaged name)."""
+    return identify_axis(
+        Plant(Structure.load(resolve_structure(structure)), plant_config), dof, force
+    )

@@ -88,21 +88,17 @@ def _system(args) -> tuple[tuple[float, float, float, float], float, dict | None
         return manual, args.delay or 0.0, None
     if any(v is not None for v in manual):
         raise ValueError('--structure identifies m, k, c and v: do not give them too')
-    from tensegrity_control.axis_identification import identify_axis, loop_delay
-    from tensegrity_control.scenario import SAMPLE
-    from tensegrity_formfind.structure import Structure
-    from tensegrity_formfind.structure_library import resolve_structure
-    from tensegrity_pneumatics.plant import Plant
+    from tensegrity_control.axis_identification import identify_structure_axis
 
-    plant = Plant(Structure.load(resolve_structure(args.structure)))
-    axis = identify_axis(plant, DOF_NAMES.index(args.dof), args.force)
-    wn, zeta = axis.natural_frequency, axis.damping_ratio
-    delay = args.delay
-    if delay is None:
-        delay = loop_delay(SAMPLE, plant.cfg.pneumatics.valve.response_time)
-    identified = {'dof': args.dof, 'force': axis.force, 'natural_frequency': wn}
-    identified |= {'damping_ratio': zeta, 'speed': axis.speed}
-    return (1.0, wn**2, 2.0 * zeta * wn, axis.speed), delay, identified
+    axis = identify_structure_axis(args.structure, DOF_NAMES.index(args.dof), args.force)
+    delay = axis.delay if args.delay is None else args.delay
+    identified = {
+        'dof': args.dof,
+        'force': axis.force,
+        'natural_frequency': axis.natural_frequency,
+    }
+    identified |= {'damping_ratio': axis.damping_ratio, 'speed': axis.speed}
+    return axis.system, delay, identified
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -118,11 +118,7 @@ _AXES: dict = {}
 
 def _prediction(sc, plant_config) -> dict:
     """The describing function's verdict for scenario ``sc`` on ``plant_config``."""
-    from tensegrity_control.axis_identification import identify_axis, loop_delay
-    from tensegrity_control.scenario import SAMPLE
-    from tensegrity_formfind.structure import Structure
-    from tensegrity_formfind.structure_library import resolve_structure
-    from tensegrity_pneumatics.plant import Plant
+    from tensegrity_control.axis_identification import identify_structure_axis
 
     if plant_config.friction_coulomb > 0:  # the coast sticks: no linear axis to identify
         return {'df_error': 'Coulomb friction: the axis of 4.4.1 is linear'}
@@ -130,13 +126,11 @@ def _prediction(sc, plant_config) -> dict:
     key = (sc.structure, dof, sc.force, repr(plant_config))
     try:
         if key not in _AXES:
-            plant = Plant(Structure.load(resolve_structure(sc.structure)), plant_config)
-            _AXES[key] = identify_axis(plant, dof, sc.force)
+            _AXES[key] = identify_structure_axis(sc.structure, dof, sc.force, plant_config)
     except ValueError as exc:
         return {'df_error': str(exc)}
     axis = _AXES[key]
-    delay = loop_delay(SAMPLE, plant_config.pneumatics.valve.response_time)
-    thesis, delayed = axis.report(sc.tolerance), axis.report(sc.tolerance, delay)
+    thesis, delayed = axis.report(sc.tolerance), axis.report(sc.tolerance, axis.delay)
     return {
         'df_criterion': thesis.criterion,
         'df_min_B_mm': thesis.minimum_tolerance * 1e3,
