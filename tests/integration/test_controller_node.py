@@ -383,13 +383,18 @@ def rig_c():
     return rig_transforms().C.ravel()
 
 
-def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(ros, graph):
+@pytest.mark.parametrize('force_lookup', [False, True])
+def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(
+    ros, graph, force_lookup
+):
     """SIGSTOP the controller while the samples keep coming, then SIGCONT: the backlog
-    is answered with holds; no command is computed from a sample older than the limit."""
-    ns = NS + '_stall'
+    is answered with holds; no command is computed from a sample older than the limit
+    (also with the controller making the forces itself)."""
+    ns = NS + f'_stall{int(force_lookup)}'
     proc = graph.launch(
-        ['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'stale_samples:=3'],
-        name='controller_stall',
+        ['controller', '--ros-args', '-r', f'__ns:={ns}', '-p', 'stale_samples:=3']
+        + ['-p', f'force_lookup:={str(force_lookup).lower()}'],
+        name=f'controller_stall{int(force_lookup)}',
     )
     rig = Rig(ros, ns)
     # Judged by which sample each command answers (not by when it arrives here: under load
@@ -534,3 +539,18 @@ def test_with_its_own_force_lookup_bad_samples_hold_every_valve(ros, graph):
             node.destroy_subscription(s)
         node.destroy_publisher(sensors)
         node.destroy_publisher(demand)
+
+
+def test_with_its_own_force_lookup_a_bad_table_file_refuses_to_start(graph, tmp_path):
+    """force_lookup:=true with a table that cannot be read: no controller (so no command;
+    the DAQ's watchdog holds every valve), the reason in its log."""
+    bad = tmp_path / 'table.csv'
+    bad.write_text('not,a\nforce,table\n')
+    proc = graph.launch(
+        ['controller', '--ros-args', '-r', f'__ns:={NS}_badtable']
+        + ['-p', 'force_lookup:=true', '-p', f'table_file:={bad}'],
+        name='controller_badtable',
+    )
+    assert proc.popen.wait(timeout=30) != 0
+    log = proc.log()
+    assert 'refusing to start' in log and f'{bad}:1: not a number' in log, log[-2000:]
