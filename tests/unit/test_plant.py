@@ -87,14 +87,16 @@ def test_variants_track_the_square_wave(repo, name, nodes):
 
 def test_mixed_demands_at_the_thesis_period_reproduce_it_within_the_dead_band(rig):
     """6.6.6 at a 10 s period: every DOF within B = 0.4 mm (thesis 0.01 / 0.11 / 0.21 mm),
-    sine ratios 0.95-1.05 (thesis 0.96-1.00); README "Results" 0.10 / 0.07 / 0.09 mm."""
+    sine ratios 0.95-1.05 (thesis 0.96-1.00); README "Results" 0.13 / 0.08 / 0.17 mm (where
+    in the band a DOF stops is sensitive to any detail: at dt 0.1 ms 0.22 / 0.15 / 0.05)."""
     m = run_scenario(SCENARIOS['mixed-square']).metrics
     assert not m['limit_cycle']
     errors = m['steady_state_error_mm']
-    assert errors == pytest.approx({'bend': 0.10, 'shear': 0.07, 'twist': 0.09}, abs=0.03)
+    assert all(e < 0.4 for e in errors.values())
+    assert errors == pytest.approx({'bend': 0.13, 'shear': 0.08, 'twist': 0.17}, abs=0.03)
     sine = run_scenario(SCENARIOS['mixed-sine']).metrics['sine']
     ratios = {k: v['amplitude_ratio'] for k, v in sine.items()}
-    assert ratios == pytest.approx({'bend': 0.985, 'shear': 1.006, 'twist': 0.997}, abs=0.01)
+    assert ratios == pytest.approx({'bend': 0.985, 'shear': 1.007, 'twist': 0.995}, abs=0.01)
     assert all(0.95 < r < 1.05 for r in ratios.values())
 
 
@@ -168,10 +170,11 @@ def test_implicit_supply_line_step_matches_brentq(pu, total_in, dt):
 
 
 def test_integration_error_is_below_the_sensor_resolution(rig):
-    # A 1.5 s valve pattern (new commands every 50 ms) at the default step and at a step
-    # eight times smaller: the default's error is under one least-significant bit of the
-    # DAQ (16 bits over +-10 V: 7.6 um of displacement, 30 Pa of pressure), and it halves
-    # when the step halves (the pneumatics are first order in dt).
+    # A 1.5 s valve pattern (new commands every 50 ms) at the default step (0.2 ms) and at a
+    # step eight times smaller: the default's error is under one least-significant bit of
+    # the DAQ (16 bits over +-10 V: 7.6 um of displacement, 30 Pa of pressure). Halving the
+    # step cuts the displacement error by more than 3 (second order: 4) and the pressure
+    # error by more than 2.5 (the muscles second order, the supply line first order).
     from tensegrity_pneumatics.sensor_model import ADC_LSB
 
     rng = np.random.default_rng(1)
@@ -186,15 +189,42 @@ def test_integration_error_is_below_the_sensor_resolution(rig):
             np.testing.assert_allclose(p.muscle_lengths(), p._lengths_from_positions(), atol=1e-15)
         return np.array(out)
 
-    ref = run(PlantConfig().dt / 8)
+    dt = PlantConfig().dt
+    ref = run(dt / 8)
     errors = {}
-    for dt in (PlantConfig().dt, PlantConfig().dt / 2):
-        diff = np.abs(run(dt) - ref)
-        errors[dt] = diff[:, :4].max(), diff[:, 4:].max()
-    disp_err, p_err = errors[PlantConfig().dt]
+    for step in (dt, dt / 2):
+        diff = np.abs(run(step) - ref)
+        errors[step] = diff[:, :4].max(), diff[:, 4:].max()
+    disp_err, p_err = errors[dt]
     assert disp_err < ADC_LSB / 0.04 * 1e-3  # 0.04 V/mm
     assert p_err < ADC_LSB * 1e5  # 1 V/bar
-    assert errors[PlantConfig().dt / 2][1] < 0.7 * p_err
+    assert errors[dt / 2][0] < disp_err / 3 and errors[dt / 2][1] < p_err / 2.5
+
+
+def test_the_plant_refuses_a_step_beyond_the_structures_highest_mode(rig):
+    # The rig's highest mode from the tangent stiffness and the mass matrix (1.14 kHz) bounds
+    # the leapfrog's step at 2 / w_max = 0.279 ms. Just below the margin the integration is
+    # stable; just above the bound (checked here with the check bypassed) it diverges.
+    import tensegrity_pneumatics.plant as plant_module
+
+    p = Plant(rig, PlantConfig())
+    assert p.highest_mode / (2 * np.pi) == pytest.approx(1142, abs=1)
+    with pytest.raises(ValueError, match=r'too long for this structure: its highest mode, 1142 Hz'):
+        Plant(rig, PlantConfig(dt=plant_module.STEP_MARGIN * p.step_limit * 1.01))
+
+    def final_speed(dt: float, margin: float) -> float:
+        old = plant_module.STEP_MARGIN
+        plant_module.STEP_MARGIN = margin
+        try:
+            q = Plant(rig, PlantConfig(dt=dt))
+        finally:
+            plant_module.STEP_MARGIN = old
+        for _ in range(20):
+            q.advance([1, -1, 1, -1], 0.01)
+        return float(np.abs(q.V).max())
+
+    assert final_speed(plant_module.STEP_MARGIN * p.step_limit, 0.9) < 1.0  # [m/s]
+    assert not final_speed(1.03 * p.step_limit, 1.1) < 1.0  # diverged (or NaN)
 
 
 def test_with_sensor_noise_b02_cycles_and_b04_settles():

@@ -174,7 +174,7 @@ def _demand(sc: Scenario, t: np.ndarray) -> np.ndarray:
 def run_scenario(
     sc: Scenario,
     duration: float | None = None,
-    dt: float = 1e-4,
+    dt: float = PlantConfig.dt,
     plant_config: PlantConfig | None = None,
     noise_voltage: float = 0.0,
     seed: int = 0,

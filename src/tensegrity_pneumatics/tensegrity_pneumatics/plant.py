@@ -20,10 +20,20 @@ pressure dynamics (6.10) with the volume of (6.14)-(6.15) at the muscle's length
 shared supply line (6.16)-(6.19) integrated implicitly (its loss law is infinitely stiff
 at zero flow).
 
-Integration: fixed-step leapfrog (symplectic, second order for the conservative part;
-velocities live at half steps) at ``dt`` (default 0.1 ms; the rig's highest mode, 1.14 kHz,
-limits it to 0.28 ms), compiled with numba; valve commands are held
-over each call of :meth:`Plant.advance` (the 10 ms sample).
+Integration at a fixed step ``dt`` (default 0.2 ms), compiled with numba, second order
+throughout but for the supply line:
+
+- the structure by leapfrog (kick-drift; symplectic; velocities live at half steps, the
+  first step is a half kick from rest), the damping forces with the velocity extrapolated
+  to the whole step;
+- each muscle's pressure (6.10) by the two-step Adams-Bashforth rule;
+- each valve's first-order opening exactly (the command is held over the step);
+- the supply line by implicit Euler (first order; its loss law is infinitely stiff at
+  zero flow).
+
+The structure's highest mode (the rig's: 1.14 kHz) bounds the leapfrog's step at
+``2 / w_max`` (0.279 ms); the plant refuses a ``dt`` above :data:`STEP_MARGIN` of it.
+Valve commands are held over each call of :meth:`Plant.advance` (the 10 ms sample).
 """
 
 from __future__ import annotations
@@ -32,6 +42,7 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
+from scipy.linalg import eigh
 
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
@@ -50,7 +61,7 @@ MUSCLE_MASS = 400.0 * np.pi * 0.02**2 * (0.200 + 0.245) + 2000.0 * np.pi * 0.007
 class PlantConfig:
     """Settings of the simulated rig (SI)."""
 
-    dt: float = 1e-4  # integration step [s]
+    dt: float = 2e-4  # integration step [s]
     gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
     member_damping_ratio: float = 0.02  # of each strut/cable's axial mode
     muscle_damping: float = 150.0  # [N s/m] along each muscle (Table 6.3)
@@ -144,6 +155,16 @@ def _mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
     return M
 
 
+def _highest_mode(K: np.ndarray, M: np.ndarray, free: np.ndarray) -> float:
+    """The highest natural frequency [rad/s] of the structure on its free nodes: the largest
+    root of ``det(K - w^2 M) = 0`` (K the pin-jointed tangent stiffness, M per node and axis).
+    """
+    dofs = (3 * free[:, None] + np.arange(3)).ravel()
+    M3 = np.kron(M[np.ix_(free, free)], np.eye(3))
+    w2 = eigh(K[np.ix_(dofs, dofs)], M3, eigvals_only=True)
+    return float(np.sqrt(max(w2.max(), 0.0)))
+
+
 @numba.njit(cache=True)
 def _muscle_volume(length, b1, b0):
     # Eqs. (6.14)-(6.15), compiled (muscle.volume, muscle.volume_derivative): the volume
@@ -177,6 +198,11 @@ def _line_inflow_and_slope(ps, pu, area, rst, resistance_fixed):
     dq = (-2.0 * pu * r + 2.0 * n / pu) / (rst * r * r)
     return area * root, area * 0.5 / root * dq
 
+
+#: The longest step the plant accepts, as a fraction of the leapfrog's limit 2 / w_max
+#: (the member and muscle damping lower the limit a little: the rig's is 0.279 ms
+#: undamped, and 0.286 ms diverges while 0.25 ms does not).
+STEP_MARGIN = 0.9
 
 #: Absolute tolerance of the implicit supply-line step [Pa] (1e-8 of the supply pressure).
 LINE_TOLERANCE = 1e-3
@@ -214,6 +240,7 @@ def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
 def _advance(
     X,
     V,
+    A,
     free,
     Minv_free,
     conn,
@@ -226,6 +253,7 @@ def _advance(
     fitting,
     P_abs,
     m_air,
+    pdot_prev,
     s_sup,
     s_dis,
     pu,
@@ -233,6 +261,7 @@ def _advance(
     leak,
     steps,
     dt,
+    start,
     prm,
     TP,
     TC,
@@ -254,7 +283,12 @@ def _advance(
     nm = conn.shape[0]
     F = np.zeros((n, 3))
     rst = Rs * T
+    alpha = 1.0 - np.exp(-dt / tau) if tau > 0.0 else 1.0
+    W = V.copy()
     for step in range(steps):
+        for q in range(n):
+            for c in range(3):
+                W[q, c] = V[q, c] + 0.5 * dt * A[q, c]
         for q in range(n):
             for c in range(3):
                 F[q, c] = g_force[q, c]
@@ -267,7 +301,7 @@ def _advance(
             d2 = X[b, 2] - X[a, 2]
             L = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
             e0, e1, e2 = d0 / L, d1 / L, d2 / L
-            Ldot = (V[b, 0] - V[a, 0]) * e0 + (V[b, 1] - V[a, 1]) * e1 + (V[b, 2] - V[a, 2]) * e2
+            Ldot = (W[b, 0] - W[a, 0]) * e0 + (W[b, 1] - W[a, 1]) * e1 + (W[b, 2] - W[a, 2]) * e2
             if kind[i] == 2:  # muscle
                 j = muscles[i]
                 if ideal:
@@ -301,7 +335,10 @@ def _advance(
                     mdot = m_in - m_out
                     pdot = -kk * P_abs[j] * vdot / vol + kk * rst * mdot / vol
                     m_air[j] += dt * mdot
-                    P_abs[j] += dt * pdot
+                    if start and step == 0:
+                        pdot_prev[j] = pdot  # (Euler for the first step)
+                    P_abs[j] += dt * (1.5 * pdot - 0.5 * pdot_prev[j])
+                    pdot_prev[j] = pdot
                     if P_abs[j] < 1000.0:
                         P_abs[j] = 1000.0
                     out_force[j] = f
@@ -309,8 +346,8 @@ def _advance(
                     want_sup = 1.0 if cmd[j] > 0 else 0.0
                     want_dis = 1.0 if cmd[j] < 0 else 0.0
                     if tau > 0.0:
-                        s_sup[j] += dt * (want_sup - s_sup[j]) / tau
-                        s_dis[j] += dt * (want_dis - s_dis[j]) / tau
+                        s_sup[j] += alpha * (want_sup - s_sup[j])
+                        s_dis[j] += alpha * (want_dis - s_dis[j])
                     else:
                         s_sup[j] = want_sup
                         s_dis[j] = want_dis
@@ -338,7 +375,8 @@ def _advance(
                 acc = 0.0
                 for ri in range(nf):
                     acc += Minv_free[qi, ri] * F[free[ri], c]
-                V[q, c] += dt * acc
+                V[q, c] += (0.5 * dt if start and step == 0 else dt) * acc
+                A[q, c] = acc
         for qi in range(nf):
             q = free[qi]
             for c in range(3):
@@ -387,6 +425,14 @@ class Plant:
         self.free = np.flatnonzero(free)
         self.Minv_free = np.linalg.inv(M[np.ix_(free, free)])  # M^-1 on the free nodes
         self.mass_matrix = M
+        self.highest_mode = _highest_mode(eq.stiffness_matrix(sparse=False), M, self.free)
+        self.step_limit = 2.0 / self.highest_mode
+        if not cfg.dt <= STEP_MARGIN * self.step_limit:
+            raise ValueError(
+                f'dt = {cfg.dt * 1e3:g} ms is too long for this structure: its highest mode, '
+                f'{self.highest_mode / (2 * np.pi):.0f} Hz, makes the integrator unstable above '
+                f'{self.step_limit * 1e3:.3f} ms (use dt <= {STEP_MARGIN:g} of that)'
+            )
         self.conn = s.connectivity.astype(np.int64)
         self.kind = np.where(s.kinds == 'strut', 0, np.where(s.kinds == 'cable', 1, 2)).astype(
             np.int64
@@ -448,6 +494,7 @@ class Plant:
             self.fitting = neutral - self.cfg.muscle_zero_length - offsets
         self.X = self._neutral.copy()
         self.V = np.zeros_like(self.X)
+        self.A = np.zeros_like(self.X)
         a = self.num_muscles
         self.pressure = np.full(a, self.cfg.initial_pressure)
         L = self._lengths_from_positions()
@@ -457,6 +504,8 @@ class Plant:
             self.pressure, volume(L, self.cfg.pneumatics.muscle), self.cfg.pneumatics
         )
         self.s_sup = np.zeros(a)
+        self.pdot_prev = np.zeros(a)
+        self._started = False
         self.s_dis = np.zeros(a)
         self.pu = self.cfg.pneumatics.supply_pressure
         self.force = np.zeros(a)
@@ -488,6 +537,7 @@ class Plant:
         self.pu = _advance(
             self.X,
             self.V,
+            self.A,
             self.free,
             self.Minv_free,
             self.conn,
@@ -500,6 +550,7 @@ class Plant:
             self.fitting,
             self.pressure,
             self.air,
+            self.pdot_prev,
             self.s_sup,
             self.s_dis,
             self.pu,
@@ -507,6 +558,7 @@ class Plant:
             self.leak,
             steps,
             self.cfg.dt,
+            not self._started,
             self.prm,
             self.table.pressures,
             self.table.contractions,
@@ -517,6 +569,7 @@ class Plant:
             self.length,
         )
         self.time += steps * self.cfg.dt
+        self._started = self._started or steps > 0
 
     def mechanical_energy(self) -> float:
         """Kinetic + elastic + gravitational energy [J] (muscle springs: ideal muscles only)."""

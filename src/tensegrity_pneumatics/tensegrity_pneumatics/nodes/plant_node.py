@@ -97,7 +97,7 @@ PARAMETERS = {
     ),
     'noise_voltage': ParameterSpec(0.0, 'sensor noise, standard deviation', 'V', read_only=True),
     'seed': ParameterSpec(0, 'noise seed', read_only=True),
-    'dt': ParameterSpec(1e-4, 'integration step', 's', read_only=True),
+    'dt': ParameterSpec(PlantConfig.dt, 'integration step', 's', read_only=True),
     'friction_coulomb': ParameterSpec(
         0.0,
         "joint friction along each muscle's travel, Coulomb (0: off; plant.py)",
