@@ -209,7 +209,7 @@ def test_the_plant_refuses_a_step_beyond_the_structures_highest_mode(rig):
 
     p = Plant(rig, PlantConfig())
     assert p.highest_mode / (2 * np.pi) == pytest.approx(1142, abs=1)
-    with pytest.raises(ValueError, match=r'too long for this structure: its highest mode, 1142 Hz'):
+    with pytest.raises(ValueError, match=r'too long for this structure: its highest mode, 1142'):
         Plant(rig, PlantConfig(dt=plant_module.STEP_MARGIN * p.step_limit * 1.01))
 
     def final_speed(dt: float, margin: float) -> float:
