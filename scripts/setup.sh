@@ -132,6 +132,14 @@ echo "$MODE" > "$VENV/.tensegrity-mode"
 
 # --- 3. the compiled kernels -----------------------------------------------------------------
 # numba caches them beside the sources; compiled here, a node's first start only loads them.
+# numba notices a change to a kernel's own file, not to a kernel it calls from another file
+# (the compiled loop calls the plant's): when any kernel source changed, drop the cache.
+KERNEL_HASH="$(cd "$ROOT" && cat $(grep -rl --include='*.py' 'numba.njit' src) | sha256sum | cut -c1-16)"
+KERNEL_STAMP="$ROOT/install/.tensegrity-kernels"
+if [[ "$(cat "$KERNEL_STAMP" 2>/dev/null)" != "$KERNEL_HASH" ]]; then
+    find "$ROOT/src" -path '*/__pycache__/*' \( -name '*.nbi' -o -name '*.nbc' \) -delete
+    echo "$KERNEL_HASH" > "$KERNEL_STAMP"
+fi
 log "numba kernels: $( (source "$ROOT/scripts/env.sh" >/dev/null && \
-    python -m tensegrity_pneumatics.precompile ) 2>&1 | tail -1)"
+    python -m tensegrity_control.precompile ) 2>&1 | tail -1)"
 log "done. In a new shell: source scripts/env.sh"

@@ -16,19 +16,21 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_control.dead_band import relay, sign_detect
 from tensegrity_control.transforms import Transforms, rig_transforms
 from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
 
 __all__ = [
     'ControllerConfig',
     'ControlOutput',
+    'control_law',
     'control_step',
     'feedback_sign_problem',
     'limit_demand',
+    'load_control_law',
     'valve_bits',
 ]
 
@@ -163,6 +165,62 @@ def limit_demand(
     return demand * (max_displacement / needed), True
 
 
+@numba.njit(cache=True)
+def _matvec(A, x, out):
+    for i in range(A.shape[0]):
+        acc = 0.0
+        for j in range(A.shape[1]):
+            acc += A[i, j] * x[j]
+        out[i] = acc
+
+
+@numba.njit(cache=True)
+def _relay(x, tolerance, out):
+    # Eq. (4.2), G(x) with dead band +-tolerance (tensegrity_control.dead_band.relay).
+    for i in range(x.size):
+        out[i] = 1 if x[i] > tolerance else (-1 if x[i] < -tolerance else 0)
+
+
+@numba.njit(cache=True)
+def control_law(
+    P, C, Q, D, dr, fr, da, fa, pa, use_pressure, B, Bf, force_limit, pressure_limit,
+    dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
+):  # fmt: skip
+    """The arithmetic of :func:`control_step` (Fig. 4.18), compiled; outputs in place.
+
+    ``dc = P da``, ``fd = Q fa``, ``e = dr - dc``, ``ef = fr - fd``, ``ea = C e``,
+    ``efa = D ef``, ``uc = G(ea)``, ``ud = Gf(efa)``, ``u = sign(uc + ud)``, then no supply
+    where ``fa > force_limit`` (or, with ``use_pressure``, ``pa > pressure_limit``).
+    No checks: :func:`control_step` validates; the offline compiled loop
+    (:mod:`tensegrity_control.compiled_loop`) shares this one law.
+    """
+    _matvec(P, da, dc)
+    _matvec(Q, fa, fd)
+    for i in range(dc.size):
+        e[i] = dr[i] - dc[i]
+    for i in range(fd.size):
+        ef[i] = fr[i] - fd[i]
+    _matvec(C, e, ea)
+    _matvec(D, ef, efa)
+    _relay(ea, B, uc)
+    _relay(efa, Bf, ud)
+    for i in range(u.size):
+        total = uc[i] + ud[i]
+        u[i] = 1 if total > 0 else (-1 if total < 0 else 0)
+        blocked[i] = fa[i] > force_limit or (use_pressure and pa[i] > pressure_limit)
+        if blocked[i] and u[i] > 0:
+            u[i] = 0
+
+
+def load_control_law(config: ControllerConfig) -> None:
+    """Run :func:`control_law` once, so that numba loads (or compiles) it now: 0.2 s from
+    its cache, seconds to compile, which a node must not spend in its first sample.
+    """
+    t = config.transforms
+    a, d = t.num_actuators, t.num_dofs
+    control_step(config, np.zeros(d), np.full(a - d, 100.0), np.zeros(a), np.full(a, 100.0))
+
+
 def valve_bits(u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Supply and discharge valve states (True = open) for valve commands u in {-1, 0, 1}."""
     u = np.asarray(u)
@@ -228,19 +286,15 @@ def control_step(
     da = _checked('displacement', displacement, a)
     fa = _checked('force', force, a)
 
-    dc = t.P @ da
-    fd = t.Q @ fa
-    e = dr - dc
-    ef = fr - fd
-    ea = t.C @ e
-    efa = t.D @ ef
-    # (The tolerances were checked by ControllerConfig, the errors are finite.)
-    uc = relay(ea, config.position_tolerance)
-    ud = relay(efa, config.force_tolerance)
-    u = sign_detect(uc + ud)  # int8: the sum is in [-2, 2]
-
-    blocked = fa > config.force_limit
-    if pressure is not None:
-        blocked |= _checked('pressure', pressure, a) > config.pressure_limit
-    u[blocked & (u > 0)] = 0
+    pa = _checked('pressure', pressure, a) if pressure is not None else np.zeros(a)
+    dc, fd, e, ef = np.empty(d), np.empty(a - d), np.empty(d), np.empty(a - d)
+    ea, efa = np.empty(a), np.empty(a)
+    uc, ud, u = np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.int8)
+    blocked = np.empty(a, np.bool_)
+    # (The tolerances were checked by ControllerConfig, the inputs are finite.)
+    control_law(
+        t.P, t.C, t.Q, t.D, dr, fr, da, fa, pa, pressure is not None,
+        config.position_tolerance, config.force_tolerance, config.force_limit,
+        config.pressure_limit, dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
+    )  # fmt: skip
     return ControlOutput(dr, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked)

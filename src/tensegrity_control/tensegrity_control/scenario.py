@@ -24,6 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
+from tensegrity_control.compiled_loop import run_compiled
 from tensegrity_control.multi_axis import ControllerConfig
 from tensegrity_control.response_metrics import response_metrics
 from tensegrity_control.supervisor import ForceSample, SensorSample, Supervisor, SupervisorSettings
@@ -180,6 +181,7 @@ def run_scenario(
     seed: int = 0,
     sensor_dropout: tuple[float, float] | None = None,
     transforms: Transforms | None = None,
+    compiled: bool = True,
 ) -> ScenarioResult:
     """Run one scenario offline and compute its metrics.
 
@@ -189,25 +191,82 @@ def run_scenario(
     sample to the controller in that window (a stalled DAQ or link), whose holds the
     result's ``hold_reason`` records; ``transforms`` replaces the thesis's P, C, Q, D (e.g.
     :func:`tensegrity_control.kinematic_transforms.kinematic_transforms`).
+
+    With ``compiled`` (default) a run without a dropout goes through the compiled loop
+    (:mod:`tensegrity_control.compiled_loop`: the same kernels, 10-20 times faster), and
+    falls back to the supervised loop from the start at the first sample the supervisor
+    would hold; ``compiled=False`` always runs the supervised loop.
     """
     T = duration or sc.duration
     n = int(round(T / SAMPLE))
     t = np.arange(n) * SAMPLE
     demand = _demand(sc, t)
+    cfg = ControllerConfig(
+        position_tolerance=sc.tolerance,
+        force_tolerance=sc.force_tolerance,
+        transforms=transforms or rig_transforms(),
+    )
+    r = None
+    if compiled and sensor_dropout is None and not _demand_problem(cfg, demand, sc.force):
+        plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
+        log, stop = run_compiled(
+            plant, sensors, estimator, cfg, demand, np.array([sc.force]), SAMPLE
+        )
+        if stop < 0:
+            r = ScenarioResult(
+                sc, t, demand, log.feedback, log.force, log.pressure, log.muscle_force,
+                log.displacement, log.u, [''] * n,
+            )  # fmt: skip
+    if r is None:
+        plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
+        r = _supervised(sc, t, demand, cfg, plant, sensors, estimator, sensor_dropout)
+    r.final_positions = plant.X.copy()
+    r.metrics = metrics(r)
+    return r
+
+
+def _demand_problem(cfg: ControllerConfig, demand: np.ndarray, force: float) -> str:
+    """The supervisor's objection to any of the run's demands ('' if none)."""
+    check = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE)).demand_problem
+    for row in np.unique(demand, axis=0):
+        problem = check(row, [force])
+        if problem:
+            return problem
+    return ''
+
+
+def _loop_parts(
+    sc: Scenario,
+    dt: float,
+    plant_config: PlantConfig | None,
+    noise_voltage: float,
+    seed: int,
+) -> tuple[Plant, SensorModel, ForceEstimator]:
+    """A fresh plant at rest, its sensors and the force lookup."""
     plant = Plant(
         Structure.load(resolve_structure(sc.structure)), plant_config or PlantConfig(dt=dt)
     )
     a = plant.num_muscles
     sensors = SensorModel(a, noise_voltage, seed)
     estimator = ForceEstimator(default_table(), np.full(a, plant.cfg.muscle_zero_length))
-    cfg = ControllerConfig(
-        position_tolerance=sc.tolerance,
-        force_tolerance=sc.force_tolerance,
-        transforms=transforms or rig_transforms(),
-    )
+    return plant, sensors, estimator
+
+
+def _supervised(
+    sc: Scenario,
+    t: np.ndarray,
+    demand: np.ndarray,
+    cfg: ControllerConfig,
+    plant: Plant,
+    sensors: SensorModel,
+    estimator: ForceEstimator,
+    sensor_dropout: tuple[float, float] | None,
+) -> ScenarioResult:
+    """The loop through the controller node's Supervisor, one sample at a time."""
+    n, a = t.size, plant.num_muscles
     supervisor = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE))
     transforms = cfg.transforms
-    fb = np.zeros((n, 3))
+    fb = np.zeros((n, transforms.num_dofs))
     force = np.zeros(n)
     pressure = np.zeros((n, a))
     mforce = np.zeros((n, a))
@@ -246,10 +305,7 @@ def run_scenario(
             applied,
         )
         plant.advance(applied, SAMPLE)
-    r = ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
-    r.final_positions = plant.X.copy()
-    r.metrics = metrics(r)
-    return r
+    return ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
 
 
 def metrics(r: ScenarioResult) -> dict:

@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
 
-from tensegrity_control.multi_axis import FORCE_LIMIT_MAX, RIG_FORCE_LIMIT
+from tensegrity_control.multi_axis import FORCE_LIMIT_MAX, RIG_FORCE_LIMIT, load_control_law
 from tensegrity_control.supervisor import (
     FORCE_DEMAND_MIN,
     Command,
@@ -144,6 +144,7 @@ class ControllerNode(Node):
         settings = settings_from_parameters(self.values)  # ValueError: refuse to start
         self.diagnostics = DiagnosticsReporter(self)
         self.supervisor = Supervisor(settings, self.diagnostics, self._log)
+        load_control_law(settings.config)  # compiled: load it now, not at the first sample
         self.add_on_set_parameters_callback(self.validate_parameters)
         self.add_post_set_parameters_callback(self.apply_parameters)
 

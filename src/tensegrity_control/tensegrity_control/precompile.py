@@ -1,0 +1,43 @@
+"""Compile every numba kernel of the toolkit into its on-disk cache.
+
+``python -m tensegrity_control.precompile [STRUCTURE]``: the force lookup's and the plant's
+kernels (:mod:`tensegrity_pneumatics.precompile`), the control law
+(:func:`tensegrity_control.multi_axis.control_law`) and the compiled offline loop
+(:mod:`tensegrity_control.compiled_loop`). ``scripts/setup.sh`` runs it, so that a node's
+first start, and a user's first ``tensegrity-scenario``, load them instead of compiling.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from tensegrity_control.multi_axis import ControllerConfig, load_control_law
+from tensegrity_control.scenario import SCENARIOS, run_scenario
+from tensegrity_formfind.structure_library import resolve_structure
+from tensegrity_pneumatics import precompile as pneumatics_precompile
+
+
+def precompile(structure_file=pneumatics_precompile.RIG_FILE) -> float:
+    """Run every compiled kernel once; returns the seconds it took."""
+    start = time.perf_counter()
+    pneumatics_precompile.precompile(structure_file)
+    load_control_law(ControllerConfig())
+    run_scenario(SCENARIOS['square10-b04'], duration=0.05)
+    return time.perf_counter() - start
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: ``python -m tensegrity_control.precompile [STRUCTURE]``."""
+    args = sys.argv[1:] if argv is None else argv
+    try:
+        path = resolve_structure(args[0]) if args else pneumatics_precompile.RIG_FILE
+    except FileNotFoundError as exc:
+        print(f'precompile: {exc}', file=sys.stderr)
+        return 2
+    print(f'numba kernels ready in {precompile(path):.1f} s')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
