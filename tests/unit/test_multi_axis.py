@@ -1,5 +1,7 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tensegrity_control.multi_axis import (
     RIG_MAX_DISPLACEMENT,
@@ -119,3 +121,51 @@ def test_valve_bits_never_both_open():
     np.testing.assert_array_equal(supply, [False, False, True])
     np.testing.assert_array_equal(discharge, [True, False, False])
     assert not np.any(supply & discharge)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    demand=st.lists(st.floats(-0.08, 0.08), min_size=3, max_size=3),
+    force_demand=st.floats(20.0, 440.0),
+    disp=st.lists(st.floats(-0.04, 0.04), min_size=4, max_size=4),
+    force=st.lists(st.floats(0.0, 700.0), min_size=4, max_size=4),
+    pressure=st.lists(st.floats(0.0, 8e5), min_size=4, max_size=4),
+)
+def test_the_compiled_law_equals_fig_4_18_written_in_numpy(
+    demand, force_demand, disp, force, pressure
+):
+    # Fig. 4.18 / eqs. (4.2), (4.14)-(4.17) independently in numpy, demand limit included.
+    t = CFG.transforms
+    dr = np.array(demand)
+    needed = np.abs(np.linalg.pinv(t.P) @ dr).max()
+    if needed > CFG.max_displacement:
+        dr = dr * CFG.max_displacement / needed
+    da, fa, pa = np.array(disp), np.array(force), np.array(pressure)
+    ea = t.C @ (dr - t.P @ da)
+    efa = t.D @ (np.array([force_demand]) - t.Q @ fa)
+    u = np.sign(np.sign(ea) * (np.abs(ea) > CFG.position_tolerance)
+                + np.sign(efa) * (np.abs(efa) > CFG.force_tolerance))  # fmt: skip
+    u[((fa > CFG.force_limit) | (pa > CFG.pressure_limit)) & (u > 0)] = 0
+    out = control_step(CFG, demand, [force_demand], disp, force, pressure)
+    np.testing.assert_array_equal(out.u, u)
+    np.testing.assert_allclose(out.position_demand, dr, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(out.actuator_position_error, ea, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(out.actuator_force_error, efa, rtol=1e-12, atol=1e-12)
+
+
+def test_the_cached_demand_limit_follows_every_change():
+    # limit_demand keeps its last answer: a new demand, other transforms or another stroke
+    # are computed afresh, and a caller that edits the answer does not edit the cache.
+    from tensegrity_control.transforms import Transforms
+
+    t = rig_transforms()
+    first, clamped = limit_demand([0.1, 0.0, 0.0], t, 0.03625)
+    assert clamped and first[0] == pytest.approx(0.0725)
+    first[0] = 99.0
+    again, _ = limit_demand([0.1, 0.0, 0.0], t, 0.03625)
+    assert again[0] == pytest.approx(0.0725)
+    assert limit_demand([0.1, 0.0, 0.0], t, 0.05)[0][0] == pytest.approx(0.1)
+    assert limit_demand([0.01, 0.0, 0.0], t, 0.03625)[0][0] == pytest.approx(0.01)
+    doubled = Transforms(2 * t.P, t.C, t.Q, t.D)
+    # (P doubled: half the stroke per DOF, so 0.1 m is within reach)
+    assert limit_demand([0.1, 0.0, 0.0], doubled, 0.03625) == (pytest.approx([0.1, 0, 0]), False)

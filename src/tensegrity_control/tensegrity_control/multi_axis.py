@@ -158,11 +158,31 @@ def limit_demand(
     >>> round(float(d[0]), 5), clamped
     (0.0725, True)
     """
+    global _last_limit
     demand = np.asarray(position_demand, dtype=float)
+    key = demand.tobytes()
+    hit = _last_limit
+    if hit[0] is transforms and hit[1] == max_displacement and hit[2] == key:
+        return hit[3].copy(), hit[4]  # (a demand lasts many samples: computed once)
     needed = np.abs(transforms.actuator_displacements(demand)).max() if demand.size else 0.0
-    if needed <= max_displacement:
-        return demand, False
-    return demand * (max_displacement / needed), True
+    clamped = not needed <= max_displacement
+    limited = demand * (max_displacement / needed) if clamped else demand
+    _last_limit = (transforms, max_displacement, key, limited.copy(), clamped)
+    return limited, clamped
+
+
+#: The last call of :func:`limit_demand`: (transforms, max_displacement, demand bytes,
+#: result, clamped).
+_last_limit: tuple = (None, None, None, None, False)
+
+
+@numba.njit(cache=True)
+def _all_finite(*vectors):
+    for v in vectors:
+        for x in v:
+            if not np.isfinite(x):
+                return False
+    return True
 
 
 @numba.njit(cache=True)
@@ -227,10 +247,17 @@ def valve_bits(u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     return u > 0, u < 0
 
 
-def _checked(name: str, value: ArrayLike, size: int) -> np.ndarray:
-    arr = np.asarray(value, dtype=float).reshape(-1)
+def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim != 1:
+        arr = arr.reshape(-1)
     if arr.size != size:
         raise ValueError(f'{name} needs {size} entries, got {arr.size}')
+    return arr
+
+
+def _checked(name: str, value: ArrayLike, size: int) -> np.ndarray:
+    arr = _vector(name, value, size)
     if not np.isfinite(arr).all():
         raise ValueError(f'{name} has NaN or infinite entries')
     return arr
@@ -279,14 +306,18 @@ def control_step(
     """
     t = config.transforms
     a, d = t.num_actuators, t.num_dofs
-    dr, clamped = limit_demand(
-        _checked('position_demand', position_demand, d), t, config.max_displacement
-    )
-    fr = _checked('force_demand', force_demand, a - d)
-    da = _checked('displacement', displacement, a)
-    fa = _checked('force', force, a)
-
-    pa = _checked('pressure', pressure, a) if pressure is not None else np.zeros(a)
+    inputs = {
+        'position_demand': _vector('position_demand', position_demand, d),
+        'force_demand': _vector('force_demand', force_demand, a - d),
+        'displacement': _vector('displacement', displacement, a),
+        'force': _vector('force', force, a),
+        'pressure': _vector('pressure', pressure, a) if pressure is not None else np.zeros(a),
+    }
+    if not _all_finite(*inputs.values()):
+        for name, value in inputs.items():
+            _checked(name, value, value.size)  # raises, naming the first
+    dr, clamped = limit_demand(inputs['position_demand'], t, config.max_displacement)
+    fr, da, fa, pa = (inputs[k] for k in ('force_demand', 'displacement', 'force', 'pressure'))
     dc, fd, e, ef = np.empty(d), np.empty(a - d), np.empty(d), np.empty(a - d)
     ea, efa = np.empty(a), np.empty(a)
     uc, ud, u = np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.int8)
