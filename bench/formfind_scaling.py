@@ -1,4 +1,4 @@
-"""Form-finding time and iterations against structure size (stacked-cell towers).
+"""Form-finding time and iterations against structure size: towers and plates of cells.
 
 Towers of 1 to 3333 cells (6 to 10,002 finite nodes, 6 DOF each: up to 60,000 DOF) of the
 thesis example's
@@ -7,6 +7,10 @@ geometry to a relative residual of 1e-9 with the sparse solver; at the largest s
 dense eigendecomposition method of the thesis (3.14) is timed in the same run.
 
     python bench/formfind_scaling.py [--dense-at CELLS] [--no-dense] [--figure PNG]
+
+Then plates of n x n cells (``cell_structure(n, ..., floors=n)``, base edge fixed, the
+same pre-stress) up to 40 x 40 (3,321 nodes, 19,440 DOF), each with its stability verdict
+from the few smallest stiffness eigenvalues (sparse shift-invert) and that verdict's time.
 
 ``--figure`` also times the dense method on the towers up to 100 cells and draws both
 methods' time against the number of DOF, log-log (the README's docs/formfind_scaling.png).
@@ -20,16 +24,19 @@ from dataclasses import replace
 
 import numpy as np
 
+from tensegrity_formfind.analysis import stiffness_eigenvalues
 from tensegrity_formfind.lattice import cell_structure
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
 
 
-def tower(cells: int) -> Structure:
+def tower(cells: int, floors: int = 1) -> Structure:
+    """The thesis example's cell stacked ``cells`` long and ``floors`` across (a plate)."""
     s = cell_structure(
-        cells, 0.1192, 0.005, 0.008 * np.sqrt(3), 2.3262e7, 8.7947e5, fix_layer0=True
-    )
+        cells, 0.1192, 0.005, 0.008 * np.sqrt(3), 2.3262e7, 8.7947e5, fix_layer0=True,
+        floors=floors,
+    )  # fmt: skip
     rest = s.rest_lengths.copy()
     rest[~s.compressive] *= 0.999
     return replace(s, rest_lengths=rest)
@@ -68,6 +75,21 @@ def main() -> None:
             f'  {"(round-off floor)" if "round-off" in r.message else ""}'
             f'{"" if r.converged else r.message}'
         )
+    plates = {}
+    head = f'{"plate":>7} {"nodes":>6} {"DOF":>6} {"iter":>5} {"time [s]":>9} {"slack":>6}'
+    print(f'{head}  verdict')
+    for n in (5, 10, 20, 30, 40):
+        s = tower(n, floors=n)
+        t, r = timed(s)
+        t0 = time.perf_counter()
+        verdict = stiffness_eigenvalues(r, 6).verdict
+        t_eig = time.perf_counter() - t0
+        plates[n] = (t, r)
+        print(
+            f'{n:3d}x{n:<3d} {s.num_nodes:6d} {int(r.free.sum()):6d} {r.iterations:5d} '
+            f'{t:9.2f} {int(r.slack.sum()):6d}  {verdict} ({t_eig:.1f} s)'
+            f'{"" if r.converged else "  " + r.message}'
+        )
     dense = {}
     if args.figure:
         for cells in (c for c in results if c <= 100):
@@ -87,11 +109,11 @@ def main() -> None:
         )
         dense[cells] = (t_dense, r_dense)
     if args.figure:
-        _figure(results, dense, args.figure)
+        _figure(results, dense, plates, args.figure)
 
 
-def _figure(sparse: dict, dense: dict, path: str) -> None:
-    """Time against DOF, log-log, for both methods."""
+def _figure(sparse: dict, dense: dict, plates: dict, path: str) -> None:
+    """Time against DOF, log-log, for both methods (towers) and the plates."""
     import matplotlib
 
     matplotlib.use('Agg')
@@ -101,12 +123,13 @@ def _figure(sparse: dict, dense: dict, path: str) -> None:
     for label, runs, style in (
         ('sparse (scipy.sparse, this toolkit)', sparse, 'o-'),
         ('dense eigendecomposition (thesis 3.14)', dense, 's--'),
+        ('sparse, plates of 5 x 5 to 40 x 40 cells', plates, '^-'),
     ):
         cells = sorted(runs)
         dof = [int(runs[c][1].free.sum()) for c in cells]
         ax.loglog(dof, [runs[c][0] for c in cells], style, label=label)
     ax.set(xlabel='free DOF (6 per finite node)', ylabel='form-finding time [s]')
-    ax.set_title('Towers of 1 to 3,333 cells (6 to 10,002 nodes)', fontsize=10)
+    ax.set_title('Towers of 1 to 3,333 cells (6 to 10,002 nodes) and plates', fontsize=10)
     ax.grid(alpha=0.3, which='both')
     ax.legend(fontsize=8)
     fig.tight_layout()

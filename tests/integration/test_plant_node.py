@@ -609,3 +609,16 @@ def test_the_controller_with_its_own_force_lookup_closes_the_loop_alone(ros, gra
         for s in subs:
             ros.node.destroy_subscription(s)
         ros.node.destroy_publisher(pub)
+
+
+def test_a_plant_with_a_step_beyond_its_structures_stability_refuses_to_start(graph):
+    """dt:=0.0003 (the rig's leapfrog limit is 0.279 ms): the plant refuses to start with
+    the reason and publishes nothing, so no valve command is ever answered."""
+    proc = graph.launch(
+        ['plant', '--ros-args', '-r', '__ns:=/plant_long_step', '-p', 'dt:=0.0003'],
+        name='plant_long_step',
+    )
+    assert proc.popen.wait(timeout=60) != 0
+    log = proc.log()
+    assert 'refusing to start' in log and 'too long for this structure' in log, log[-2000:]
+    assert 'highest mode, 1142 Hz' in log, log[-2000:]

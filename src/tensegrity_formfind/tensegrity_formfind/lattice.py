@@ -29,23 +29,24 @@ _ROT45 = np.array(
 )
 
 
-def _lattice_nodes(cells: int) -> list[tuple[str, np.ndarray]]:
-    nodes = []
-    for k in range(cells + 1):
-        # Layer k: A_k, B_k on the Z strut at lattice (-k, k) (x, y in lattice units) for
-        # even k, shifted for odd k, so that the layers alternate side (the reconstruction).
-        if k % 2 == 0:
-            ab = np.array([-k, k, 0])
-            c = np.array([1 - k, 1 + k, 1])
-        else:
-            ab = np.array([1 - k, 1 + k, 0])
-            c = np.array([-k, k, 1])
-        nodes += [
-            (f'A{k}', ab.astype(float)),
-            (f'B{k}', ab + np.array([0.0, 0.0, 2.0])),
-            (f'C{k}', c.astype(float)),
-        ]
-    return nodes
+def _lattice_sites(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Layer k's (x, y) lattice sites of its Z struts (A_k, B_k) and of its apex C_k.
+
+    A_k, B_k sit at lattice (-k, k) for even k, shifted for odd k, so that the layers
+    alternate side (the reconstruction).
+    """
+    if k % 2 == 0:
+        return np.array([-k, k, 0.0]), np.array([1.0 - k, 1.0 + k, 0.0])
+    return np.array([1.0 - k, 1.0 + k, 0.0]), np.array([-k, k, 0.0])
+
+
+def _labels(floors: int):
+    """Label functions of the strut-end rows and the apexes: the thesis's A_k, B_k, C_k
+    for one floor; ``N{k}_{row}`` and ``C{k}_{floor}`` for several.
+    """
+    if floors == 1:
+        return (lambda k, r: f'{"AB"[r]}{k}'), (lambda k, f: f'C{k}')
+    return (lambda k, r: f'N{k}_{r}'), (lambda k, f: f'C{k}_{f}')
 
 
 def cell_structure(
@@ -63,8 +64,10 @@ def cell_structure(
     node_mass: float = 0.0,
     fix_layer0: bool = False,
     name: str = '',
+    floors: int = 1,
 ) -> Structure:
-    """A structure of ``cells`` unit cells (thesis Fig. 3.5 for 3 cells, Fig. 5.8 for 2).
+    """A structure of ``cells`` unit cells (thesis Fig. 3.5 for 3 cells, Fig. 5.8 for 2),
+    or, with ``floors`` > 1, a plate of ``cells`` x ``floors`` cells.
 
     Parameters
     ----------
@@ -77,16 +80,34 @@ def cell_structure(
         Axial stiffness [N/m].
     actuated_cell : int, optional
         Cell whose four crossing cables (A_kC_k+1, B_kC_k+1, C_kA_k+1, C_kB_k+1) are
-        actuated members (thesis members 15, 18, 21, 24 in the middle cell of three).
+        actuated members (thesis members 15, 18, 21, 24 in the middle cell of three), in
+        every floor.
     strut_rest, cable_rest : float, optional
         Rest lengths [m]; default the joint-to-joint lengths of the lattice.
     fix_layer0 : bool
-        Support layer 0 (A0, B0, C0) fully (the rig's base).
+        Support layer 0 fully (the rig's base; a plate's base edge).
+    floors : int
+        Cells stacked along Z (the lattice's third axis, across the cells' long axis Y):
+        floor f's B nodes are floor f+1's A nodes (rows ``N{k}_{r}`` of Z-strut ends,
+        apexes ``C{k}_{f}``). Each floor is the one-floor structure, and the floors share
+        only those nodes: each floor's self-stress is one of the plate's, so the plate can
+        be prestressed with every cable in tension and every strut in compression (with
+        all cables 0.1 % short it is, and stable: ``tests/unit/test_formfind_scale.py``).
     """
     if cells < 1:
         raise ValueError('cells must be >= 1')
-    nodes = _lattice_nodes(cells)
-    pos = {lab: _ROT45 @ (p * h) for lab, p in nodes}
+    if floors < 1:
+        raise ValueError('floors must be >= 1')
+    row, apex = _labels(floors)
+    pos, order = {}, []
+    for k in range(cells + 1):
+        ab, c = _lattice_sites(k)
+        for r in range(floors + 1):
+            pos[row(k, r)] = _ROT45 @ ((ab + [0.0, 0.0, 2.0 * r]) * h)
+            order.append(row(k, r))
+        for f in range(floors):
+            pos[apex(k, f)] = _ROT45 @ ((c + [0.0, 0.0, 2.0 * f + 1.0]) * h)
+            order.append(apex(k, f))
     members = []
 
     def add(a: str, b: str, kind: str):
@@ -114,22 +135,21 @@ def cell_structure(
         )
 
     for k in range(cells + 1):
-        add(f'A{k}', f'B{k}', 'strut')
-        add(f'A{k}', f'C{k}', 'cable')
-        add(f'B{k}', f'C{k}', 'cable')
+        for f in range(floors):
+            add(row(k, f), row(k, f + 1), 'strut')
+            add(row(k, f), apex(k, f), 'cable')
+            add(row(k, f + 1), apex(k, f), 'cable')
     for k in range(cells):
         n = k + 1
-        add(f'A{k}', f'A{n}', 'strut')
-        add(f'B{k}', f'B{n}', 'strut')
-        add(f'C{k}', f'C{n}', 'strut')
+        for r in range(floors + 1):
+            add(row(k, r), row(n, r), 'strut')
+        for f in range(floors):
+            add(apex(k, f), apex(n, f), 'strut')
         kind = 'actuated' if k == actuated_cell else 'cable'
-        for a, b in (
-            (f'A{k}', f'C{n}'),
-            (f'B{k}', f'C{n}'),
-            (f'C{k}', f'A{n}'),
-            (f'C{k}', f'B{n}'),
-        ):
-            add(a, b, kind)
+        for f in range(floors):
+            a, b, c, c_next = row(k, f), row(k, f + 1), apex(k, f), apex(n, f)
+            for one, other in ((a, c_next), (b, c_next), (c, row(n, f)), (c, row(n, f + 1))):
+                add(one, other, kind)
     data = {
         'name': name,
         'nodes': [
@@ -139,12 +159,13 @@ def cell_structure(
                 **({'size': node_size} if node_size else {}),
                 **({'mass': node_mass} if node_mass else {}),
             }
-            for lab, _ in nodes
+            for lab in order
         ],
         'members': members,
     }
     if fix_layer0:
-        data['supports'] = [{'node': lab, 'dofs': 'all'} for lab in ('A0', 'B0', 'C0')]
+        base = [row(0, r) for r in range(floors + 1)] + [apex(0, f) for f in range(floors)]
+        data['supports'] = [{'node': lab, 'dofs': 'all'} for lab in base]
     return Structure.from_dict(data)
 
 
