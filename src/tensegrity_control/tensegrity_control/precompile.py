@@ -9,12 +9,10 @@ first start, and a user's first ``tensegrity-scenario``, load them instead of co
 
 from __future__ import annotations
 
-import sys
 import time
 
 from tensegrity_control.multi_axis import ControllerConfig, load_control_law
 from tensegrity_control.scenario import SCENARIOS, run_scenario
-from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics import precompile as pneumatics_precompile
 
 
@@ -29,14 +27,7 @@ def precompile(structure_file=pneumatics_precompile.RIG_FILE) -> float:
 
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``python -m tensegrity_control.precompile [STRUCTURE]``."""
-    args = sys.argv[1:] if argv is None else argv
-    try:
-        path = resolve_structure(args[0]) if args else pneumatics_precompile.RIG_FILE
-    except FileNotFoundError as exc:
-        print(f'precompile: {exc}', file=sys.stderr)
-        return 2
-    print(f'numba kernels ready in {precompile(path):.1f} s')
-    return 0
+    return pneumatics_precompile.main(argv, run=precompile)
 
 
 if __name__ == '__main__':

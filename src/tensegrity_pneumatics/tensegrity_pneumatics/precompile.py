@@ -13,6 +13,7 @@ from __future__ import annotations
 import sys
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -38,15 +39,17 @@ def precompile(structure_file: Path = RIG_FILE) -> float:
     return time.perf_counter() - start
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Command line: ``python -m tensegrity_pneumatics.precompile [STRUCTURE]``."""
+def main(argv: list[str] | None = None, run: Callable[[Path], float] = precompile) -> int:
+    """Command line: ``python -m tensegrity_pneumatics.precompile [STRUCTURE]`` (``run``:
+    the kernels to compile; :mod:`tensegrity_control.precompile` passes its own).
+    """
     args = sys.argv[1:] if argv is None else argv
     try:
         path = resolve_structure(args[0]) if args else RIG_FILE
     except FileNotFoundError as exc:
         print(f'precompile: {exc}', file=sys.stderr)
         return 2
-    print(f'numba kernels ready in {precompile(path):.1f} s')
+    print(f'numba kernels ready in {run(path):.1f} s')
     return 0
 
 
