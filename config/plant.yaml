@@ -9,4 +9,4 @@
     watchdog_timeout: 0.05       # [s] no command -> all valves hold
     noise_voltage: 0.0           # sensor noise std [V]
     seed: 0
-    dt: 0.0001                   # integration step [s]
+    dt: 0.0002                   # integration step [s] (at most 0.9 of the structure's leapfrog limit)

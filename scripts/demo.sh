@@ -50,8 +50,11 @@ if [[ $MODE == lockstep ]]; then
     # on the plant's clock; the demand is sent 0.1 s ahead, stamped with its time, and the
     # controller answers a sample only once its demand is in (demand_coverage), so that
     # the demand changes at the same sample in every run.
+    # At most 3 x real time: the recorder (24 % of a core at 1 x) then keeps up; at the
+    # graph's own pace (about 6 x) it loses samples.
+    MAX_SPEED=3.0
     GRAPH_FILE="$RUN_DIR/lockstep.graph"
-    sed -e "s/start_subscribers:=2/start_subscribers:=3 -p stop_at:=$RUN_END -p start_on_trigger:=true/" \
+    sed -e "s/start_subscribers:=2/start_subscribers:=3 -p stop_at:=$RUN_END -p start_on_trigger:=true -p max_speed:=$MAX_SPEED/" \
         -e "s/^controller \(.*\)/controller \1 -p demand_coverage:=true/" \
         config/graphs/sim_lockstep.graph > "$GRAPH_FILE"
     SIM_TIME=true RECORD_ARGS=(--use-sim-time) LEAD=0.1

@@ -99,8 +99,8 @@ def test_the_demo_twice_holds_exactly_the_run_with_identical_metrics(ros, repo, 
     metrics = [json.loads((r / 'plots' / 'metrics.json').read_text()) for r in runs]
     assert metrics[0] == metrics[1]
     # README "Results": the demo's 10 mm bend square wave at 200 N, B = 0.4 mm
-    assert metrics[0]['steady_state_error_mm']['bend'] == pytest.approx(0.14, abs=0.02)
-    assert metrics[0]['force_error_N'] == pytest.approx(1.2, abs=0.2)
+    assert metrics[0]['steady_state_error_mm']['bend'] == pytest.approx(0.20, abs=0.02)
+    assert metrics[0]['force_error_N'] == pytest.approx(1.5, abs=0.2)
     assert metrics[0]['limit_cycle'] is False
     for run in runs:
         info = (run / 'bag_info.txt').read_text()

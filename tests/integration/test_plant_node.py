@@ -622,3 +622,29 @@ def test_a_plant_with_a_step_beyond_its_structures_stability_refuses_to_start(gr
     log = proc.log()
     assert 'refusing to start' in log and 'too long for this structure' in log, log[-2000:]
     assert 'highest mode, 1142 Hz' in log, log[-2000:]
+
+
+def test_a_lockstep_plant_with_max_speed_keeps_to_it(ros, graph):
+    """max_speed:=4: 1.5 s of simulated time, answered at once, takes at least 0.375 s of
+    wall time (and about that: the pacing is against the run's start)."""
+    from tensegrity_msgs.msg import ValveCommand
+
+    ns = '/plant_max_speed'
+    graph.launch(
+        ['plant', '--ros-args', '-r', f'__ns:={ns}', '-p', 'mode:=lockstep']
+        + ['-p', 'start_subscribers:=1', '-p', 'max_speed:=4.0', '-p', 'stop_at:=1.5'],
+        name='plant_max_speed',
+    )
+    arrivals: list[tuple[float, int]] = []
+    pub = ros.node.create_publisher(ValveCommand, f'{ns}/valve/command', 100)
+
+    def answer(msg: MuscleSensors) -> None:
+        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        arrivals.append((time.monotonic(), stamp))
+        pub.publish(ValveCommand(header=msg.header, command=[0, 0, 0, 0]))
+
+    ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', answer, 100)
+    ros.wait(lambda: arrivals and arrivals[-1][1] >= 1_500_000_000, 60, 'the run to 1.5 s')
+    (w0, s0), (w1, s1) = arrivals[0], arrivals[-1]
+    assert (s1 - s0) * 1e-9 == pytest.approx(1.5)
+    assert 0.375 * 0.95 <= w1 - w0 < 0.375 + 0.5, arrivals[:3]

@@ -45,3 +45,20 @@ def test_the_rig_graph_split_across_two_pcs(host, nodes):
 def test_an_unknown_host_role_is_refused():
     out = _list('--host', 'laptop')
     assert out.returncode == 2 and 'daq or control' in out.stderr
+
+
+def test_the_1khz_graph_is_the_one_hop_mode():
+    out = subprocess.run(
+        ['bash', str(REPO / 'scripts' / 'launch_graph.sh'), 'config/graphs/sim_1khz.graph']
+        + ['--list'],
+        capture_output=True,
+        text=True,
+        timeout=30,
+        cwd=REPO,
+    )
+    assert out.returncode == 0, out.stderr
+    assert _nodes(out.stdout) == ['plant', 'controller', 'formfind_service']
+    lines = dict(line.split(' ', 1) for line in out.stdout.splitlines() if line[0] != '#')
+    assert lines['plant'].endswith('-p sample_rate:=1000.0')
+    for arg in ('force_lookup:=true', 'state_every:=10', 'sample_period:=0.001'):
+        assert f'-p {arg}' in lines['controller']

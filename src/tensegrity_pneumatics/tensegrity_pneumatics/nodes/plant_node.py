@@ -147,6 +147,14 @@ PARAMETERS = {
         (0.0, 1.0e6),
         read_only=True,
     ),
+    'max_speed': ParameterSpec(
+        0.0,
+        'lockstep: at most this many times real time (0: as fast as the answers come), so '
+        'that a recorder keeps up',
+        '',
+        (0.0, 1.0e3),
+        read_only=True,
+    ),
 }
 
 
@@ -181,6 +189,10 @@ class PlantNode(Node):
         self.start_on_trigger = v['start_on_trigger']
         if self.start_on_trigger and self.mode != 'lockstep':
             raise ValueError('start_on_trigger needs mode lockstep (a real-time run runs at once)')
+        self.max_speed = v['max_speed']
+        if self.max_speed and self.mode != 'lockstep':
+            raise ValueError('max_speed needs mode lockstep (a real-time run runs at 1)')
+        self.run_wall0 = None  # wall time of the first sample (max_speed paces from it)
         self.triggered = False
         self.started = self.mode != 'lockstep' or (
             self.start_subscribers == 0 and not self.start_on_trigger
@@ -386,6 +398,8 @@ class PlantNode(Node):
                 f'{self.start_subscribers} subscriber(s) and a commander{trigger}: starting'
             )
         if self.pending is None:
+            if self._ahead_of_max_speed():
+                return  # the next tick publishes it
             self._publish_clock()  # first: a demand generator sends ahead of the clock
             self.pending_stamp = self.sim_ns
             self.pending_wall, self.clock_repeats = time.monotonic(), 0
@@ -418,6 +432,16 @@ class PlantNode(Node):
         self.sim_ns += int(round(self.period * 1e9))
         self.pending = None
         self.lockstep_callback()
+
+    def _ahead_of_max_speed(self) -> bool:
+        """Lockstep with ``max_speed``: the next sample is due later in wall time."""
+        now = time.monotonic()
+        if self.run_wall0 is None:
+            self.run_wall0, self.run_sim0 = now, self.sim_ns
+        if not self.max_speed:
+            return False
+        due = self.run_wall0 + (self.sim_ns - self.run_sim0) * 1e-9 / self.max_speed
+        return now < due
 
     def _start_matched(self) -> bool:
         """Lockstep may start: ``start_subscribers`` on the samples, a commander to answer,
