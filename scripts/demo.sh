@@ -52,7 +52,7 @@ if [[ $MODE == lockstep ]]; then
     # the demand changes at the same sample in every run.
     # At most 3 x real time: the recorder (24 % of a core at 1 x) then keeps up; at the
     # graph's own pace (about 6 x) it loses samples.
-    MAX_SPEED=3.0
+    MAX_SPEED=${TENSEGRITY_DEMO_MAX_SPEED:-3.0}
     GRAPH_FILE="$RUN_DIR/lockstep.graph"
     sed -e "s/start_subscribers:=2/start_subscribers:=3 -p stop_at:=$RUN_END -p start_on_trigger:=true -p max_speed:=$MAX_SPEED/" \
         -e "s/^controller \(.*\)/controller \1 -p demand_coverage:=true/" \

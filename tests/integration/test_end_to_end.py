@@ -102,6 +102,9 @@ def test_the_demo_twice_holds_exactly_the_run_with_identical_metrics(ros, repo, 
     assert metrics[0]['steady_state_error_mm']['bend'] == pytest.approx(0.20, abs=0.02)
     assert metrics[0]['force_error_N'] == pytest.approx(1.5, abs=0.2)
     assert metrics[0]['limit_cycle'] is False
+    # every sample 0 ... 9.00 s answered with its demand: none held for 'no demand yet'
+    # (the demand generator's first batch starts at the clock's time, not at its lead)
+    assert metrics[0]['samples'] == 901
     for run in runs:
         info = (run / 'bag_info.txt').read_text()
         counts = {line.split()[0]: int(line.split()[-1]) for line in info.splitlines()[3:]}

@@ -117,7 +117,11 @@ class DemandGeneratorNode(Node):
         ahead = now - self.origin + self.lead_ns
         last = ahead // self.period_ns * self.period_ns
         if self.next_grid is None or last < self.next_grid - 2 * self.period_ns:
-            self.next_grid = last  # the first call, or the clock jumped back (a restart)
+            # The first call, or the clock jumped back (a restart): from now, the lead
+            # included, so that the sample at now has its demand. (From now + lead, the
+            # samples before it were held for 'no demand yet', unless a repeated /clock
+            # sent them: a run's start then depended on the message timing.)
+            self.next_grid = (now - self.origin) // self.period_ns * self.period_ns
         first = max(self.next_grid, last - (MAX_CATCH_UP - 1) * self.period_ns)
         for grid in range(first, last + 1, self.period_ns):
             self._publish(grid)
