@@ -50,8 +50,8 @@ if [[ $MODE == lockstep ]]; then
     # on the plant's clock; the demand is sent 0.1 s ahead, stamped with its time, and the
     # controller answers a sample only once its demand is in (demand_coverage), so that
     # the demand changes at the same sample in every run.
-    # At most 3 x real time: the recorder (24 % of a core at 1 x) then keeps up; at the
-    # graph's own pace (about 6 x) it loses samples.
+    # At most 3 x real time (TENSEGRITY_DEMO_MAX_SPEED overrides; 0 = no limit): the
+    # recorder takes 24 % of a core at 1 x, and must keep up with every topic.
     MAX_SPEED=${TENSEGRITY_DEMO_MAX_SPEED:-3.0}
     GRAPH_FILE="$RUN_DIR/lockstep.graph"
     sed -e "s/start_subscribers:=2/start_subscribers:=3 -p stop_at:=$RUN_END -p start_on_trigger:=true -p max_speed:=$MAX_SPEED/" \
