@@ -83,14 +83,9 @@ def run_compiled(
     c, cal, tab = plant.cfg, sensors.calibration, estimator.table
     steps = int(round(sample / c.dt))
     pu, stop = _closed_loop(
-        # plant
-        plant.X, plant.V, plant.A, plant.free, plant.Minv_free, plant.conn, plant.kind,
-        plant.rest, plant.stiff, plant.damp, plant.g_force, plant.muscle_index,
-        plant.fitting, plant.pressure, plant.air, plant.pdot_prev, plant.s_sup,
-        plant.s_dis, plant.pu, plant.leak, steps, c.dt, not plant._started, plant.prm,
-        plant.table.pressures, plant.table.contractions, plant.table.forces,
-        c.ideal_muscles, c.ideal_muscle_stiffness, plant.force, plant.length,
-        c.pneumatics.atmospheric_pressure, c.muscle_zero_length,
+        # plant: its integrator's state and model, the pressures and lengths the sensors read
+        plant.kernel_state(), plant.pu, steps, not plant.started, plant.pressure,
+        plant.length, c.pneumatics.atmospheric_pressure, c.muscle_zero_length,
         # sensors
         cal.pressure_gain, cal.pressure_offset, cal.displacement_gain,
         cal.displacement_offset, cal.valid_voltage[0], cal.valid_voltage[1],
@@ -104,18 +99,13 @@ def run_compiled(
         # log
         log.feedback, log.force, log.pressure, log.muscle_force, log.displacement, log.u,
     )  # fmt: skip
-    done = n if stop < 0 else stop
-    plant.pu = pu
-    plant.time += done * steps * c.dt
-    plant._started = plant._started or done > 0
+    plant.advanced((n if stop < 0 else stop) * steps, pu)
     return log, stop
 
 
 @numba.njit(cache=True)
 def _closed_loop(
-    X, V, A, free, Minv_free, conn, kind, rest, stiff, damp, g_force, muscles, fitting,
-    P_abs, m_air, pdot_prev, s_sup, s_dis, pu, leak, steps, dt, start, prm, TP, TC, TF,
-    ideal, ideal_k, out_force, out_length, patm, zero_length,
+    plant_state, pu, steps, start, P_abs, length, patm, zero_length,
     pg, po, dg, do, v_lo, v_hi, noise,
     EP, EC, EF, zero, nominal, p_lo, p_hi, d_lo, d_hi,
     P, C, Q, D, dr, fr, B, Bf, force_limit, pressure_limit,
@@ -134,7 +124,7 @@ def _closed_loop(
     for i in range(dr.shape[0]):
         for j in range(a):
             gauge[j] = P_abs[j] - patm
-            disp[j] = zero_length - out_length[j]
+            disp[j] = zero_length - length[j]
         sense(gauge, disp, pg, po, dg, do, v_lo, v_hi, noise[i], v, p, d, status)
         if status.max() > 0:
             return pu, i
@@ -150,9 +140,5 @@ def _closed_loop(
         for j in range(a):
             cmd[j] = u[j]
         first = start and i == 0
-        pu = _advance(
-            X, V, A, free, Minv_free, conn, kind, rest, stiff, damp, g_force, muscles,
-            fitting, P_abs, m_air, pdot_prev, s_sup, s_dis, pu, cmd, leak, steps, dt,
-            first, prm, TP, TC, TF, ideal, ideal_k, out_force, out_length,
-        )  # fmt: skip
+        pu = _advance(cmd, pu, steps, first, *plant_state)
     return pu, -1

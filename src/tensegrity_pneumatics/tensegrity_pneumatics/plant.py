@@ -238,6 +238,10 @@ def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
 
 @numba.njit(cache=True)
 def _advance(
+    cmd,
+    pu,
+    steps,
+    start,
     X,
     V,
     A,
@@ -256,12 +260,8 @@ def _advance(
     pdot_prev,
     s_sup,
     s_dis,
-    pu,
-    cmd,
     leak,
-    steps,
     dt,
-    start,
     prm,
     TP,
     TC,
@@ -284,7 +284,7 @@ def _advance(
     F = np.zeros((n, 3))
     rst = Rs * T
     alpha = 1.0 - np.exp(-dt / tau) if tau > 0.0 else 1.0
-    W = V.copy()
+    W = np.empty_like(V)  # the velocity at the whole step, for the damping
     for step in range(steps):
         for q in range(n):
             for c in range(3):
@@ -345,12 +345,8 @@ def _advance(
                     # Valve opening lags (Table 6.2 response time).
                     want_sup = 1.0 if cmd[j] > 0 else 0.0
                     want_dis = 1.0 if cmd[j] < 0 else 0.0
-                    if tau > 0.0:
-                        s_sup[j] += alpha * (want_sup - s_sup[j])
-                        s_dis[j] += alpha * (want_dis - s_dis[j])
-                    else:
-                        s_sup[j] = want_sup
-                        s_dis[j] = want_dis
+                    s_sup[j] += alpha * (want_sup - s_sup[j])  # (alpha 1: no lag)
+                    s_dis[j] += alpha * (want_dis - s_dis[j])
             else:
                 f = stiff[i] * (L - rest[i]) + damp[i] * Ldot
                 if kind[i] == 1 and stiff[i] * (L - rest[i]) < 0.0:
@@ -534,40 +530,35 @@ class Plant:
         if cmd.shape != (self.num_muscles,) or np.abs(cmd).max() > 1:
             raise ValueError(f'commands must be {self.num_muscles} values in -1, 0, 1')
         steps = int(round(duration / self.cfg.dt))
-        self.pu = _advance(
-            self.X,
-            self.V,
-            self.A,
-            self.free,
-            self.Minv_free,
-            self.conn,
-            self.kind,
-            self.rest,
-            self.stiff,
-            self.damp,
-            self.g_force,
-            self.muscle_index,
-            self.fitting,
-            self.pressure,
-            self.air,
-            self.pdot_prev,
-            self.s_sup,
-            self.s_dis,
-            self.pu,
-            cmd,
-            self.leak,
-            steps,
-            self.cfg.dt,
-            not self._started,
-            self.prm,
-            self.table.pressures,
-            self.table.contractions,
-            self.table.forces,
-            self.cfg.ideal_muscles,
-            self.cfg.ideal_muscle_stiffness,
-            self.force,
-            self.length,
-        )
+        pu = _advance(cmd, self.pu, steps, not self._started, *self.kernel_state())
+        self.advanced(steps, pu)
+
+    def kernel_state(self) -> tuple:
+        """The compiled integrator's arguments after (cmd, pu, steps, start): the state
+        arrays it updates in place and the model, in ``_advance``'s order (built at each
+        call: a caller may have replaced an array, as the twin does the pressures).
+        """
+        c, t = self.cfg, self.table
+        return (
+            self.X, self.V, self.A, self.free, self.Minv_free, self.conn, self.kind,
+            self.rest, self.stiff, self.damp, self.g_force, self.muscle_index, self.fitting,
+            self.pressure, self.air, self.pdot_prev, self.s_sup, self.s_dis, self.leak,
+            c.dt, self.prm, t.pressures, t.contractions, t.forces, c.ideal_muscles,
+            c.ideal_muscle_stiffness, self.force, self.length,
+        )  # fmt: skip
+
+    @property
+    def started(self) -> bool:
+        """True once a step has run since :meth:`reset` (the integrator's first step is a
+        half kick, the pressures' an Euler step).
+        """
+        return self._started
+
+    def advanced(self, steps: int, pu: float) -> None:
+        """Book ``steps`` integrator steps run on :meth:`kernel_state` (the supply line's
+        pressure ``pu`` after them): the time, and that the run has started.
+        """
+        self.pu = pu
         self.time += steps * self.cfg.dt
         self._started = self._started or steps > 0
 

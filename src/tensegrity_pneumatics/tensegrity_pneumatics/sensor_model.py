@@ -62,13 +62,13 @@ class SensorModel:
         self.calibration = Calibration.nominal(num_muscles)
         self.noise = noise_voltage
         self.rng = np.random.default_rng(seed)
-        self._silence = np.zeros(2 * num_muscles)
+        self.channels = 2 * num_muscles  # pressures, then displacements
 
     def draw_noise(self, samples: int | None = None) -> np.ndarray:
         """The next noise voltages [V]: one sample's 2a (pressures, then displacements), or
         ``samples`` rows of them, in the order :meth:`measure` would draw them.
         """
-        shape = self._silence.size if samples is None else (samples, self._silence.size)
+        shape = self.channels if samples is None else (samples, self.channels)
         if not self.noise:
             return np.zeros(shape)
         return self.rng.normal(0.0, self.noise, shape)

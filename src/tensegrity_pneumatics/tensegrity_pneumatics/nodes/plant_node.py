@@ -192,7 +192,8 @@ class PlantNode(Node):
         self.max_speed = v['max_speed']
         if self.max_speed and self.mode != 'lockstep':
             raise ValueError('max_speed needs mode lockstep (a real-time run runs at 1)')
-        self.run_wall0 = None  # wall time of the first sample (max_speed paces from it)
+        # wall time and simulated time of the first sample (max_speed paces from them)
+        self.run_wall0, self.run_sim0 = None, 0
         self.triggered = False
         self.started = self.mode != 'lockstep' or (
             self.start_subscribers == 0 and not self.start_on_trigger
