@@ -11,6 +11,12 @@ Guest's iterative stiffness method updates the node positions by the tangent sti
 - the step is limited (a fraction of the shortest member, a rotation limit) and a
   backtracking line search on the residual norm makes it converge from poor starts where
   the plain update diverges (``step_control=False`` gives the plain update);
+- from a rough start (a hand-entered geometry a few per cent off) Newton's method alone
+  often fails: when it has not converged quickly, the start is relaxed first
+  (:mod:`tensegrity_formfind.relaxation`: the pin-jointed potential energy minimised by
+  a trust-region method, the role dynamic relaxation plays in form-finding tools) and
+  Newton's method runs from there. ``bench/formfind_rough_start.py`` measures the share
+  of rough starts that converge with and without it;
 - the linear solve is sparse (SuperLU) by default; ``dense=True`` gives the thesis's dense
   eigendecomposition pseudo-inverse (the benchmark's baseline).
 
@@ -20,6 +26,7 @@ mean member length <= ``tolerance``, or ``max_iterations``.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -37,7 +44,15 @@ from tensegrity_formfind.assembly import (
 )
 from tensegrity_formfind.structure import Structure
 
-__all__ = ['FormFindResult', 'form_find', 'free_dofs', 'DEFAULT_RELATIVE_TOLERANCE']
+__all__ = [
+    'FormFindResult',
+    'form_find',
+    'free_dofs',
+    'DEFAULT_RELATIVE_TOLERANCE',
+    'QUICK_NEWTON_ITERATIONS',
+    'check_loads',
+    'round_off_floor',
+]
 
 #: Default convergence: RMS residual force relative to the RMS member force.
 DEFAULT_RELATIVE_TOLERANCE = 1e-9
@@ -117,6 +132,31 @@ class FormFindResult:
         return plot_result(self, **kwargs)
 
 
+#: Loads on a structure without supports balance when their resultant force is below
+#: this fraction of the largest load.
+LOAD_BALANCE_TOLERANCE = 1e-9
+
+
+def check_loads(s: Structure) -> None:
+    """Raise ValueError if ``s`` has no supports and its loads have a resultant force.
+
+    Without supports the solver removes the rigid-body modes with a statically determinate
+    3-2-1 support. A resultant force would be carried by that invented support: an
+    "equilibrium" the structure cannot have. (A resultant moment of loads that balance in
+    force is carried by it too, and reported as its ``reactions``: the thesis's end-plate
+    load cases, 3.6.1, are such.)
+    """
+    if s.fixed[:, :3].any():
+        return
+    force = s.forces.sum(axis=0)
+    scale = float(np.max(np.linalg.norm(s.forces, axis=1), initial=0.0))
+    if np.linalg.norm(force) > LOAD_BALANCE_TOLERANCE * max(scale, 1e-300):
+        raise ValueError(
+            f'the loads have a resultant force {np.round(force, 6).tolist()} N and the '
+            'structure has no supports: add supports, or loads that balance'
+        )
+
+
 def free_dofs(s: Structure, finite: bool) -> np.ndarray:
     """Boolean mask of the unconstrained DOFs (supports, or an automatic 3-2-1 support)."""
     nd = dofs_per_node(finite)
@@ -173,7 +213,10 @@ def _solve(K: sp.csr_matrix, rhs: np.ndarray, dense: bool) -> np.ndarray:
         keep = np.abs(w) > 1e-12 * np.max(np.abs(w))
         return V[:, keep] @ ((V[:, keep].T @ rhs) / w[keep])
     try:
-        out = spla.spsolve(K.tocsc(), rhs)
+        with warnings.catch_warnings():
+            # A singular K is reported by the NaNs of the solution (then least squares).
+            warnings.simplefilter('ignore', spla.MatrixRankWarning)
+            out = spla.spsolve(K.tocsc(), rhs)
     except RuntimeError:
         out = np.full(rhs.size, np.nan)
     if not np.all(np.isfinite(out)):
@@ -216,6 +259,12 @@ def round_off_floor(s: Structure, positions: np.ndarray) -> float:
     return ROUND_OFF_ULPS * np.finfo(float).eps * extent * stiff
 
 
+#: With ``relax=None`` (automatic): Newton's iterations from the start before the solver
+#: gives up on them and relaxes the start instead (a good start converges in fewer:
+#: the 10,002-node tower in 9, the rig from its file in 3).
+QUICK_NEWTON_ITERATIONS = 20
+
+
 def form_find(
     structure: Structure,
     finite: bool = True,
@@ -225,8 +274,23 @@ def form_find(
     dense: bool = False,
     progress: Callable[[int, float], None] | None = None,
     start: FormFindResult | None = None,
+    relax: bool | None = None,
 ) -> FormFindResult:
     """Find an equilibrium of ``structure`` from its initial node positions.
+
+    The solver, in the manner of SciPy's:
+
+    1. Newton's method on the residual (the iterative stiffness method, (3.14)), with a
+       step limit and a backtracking line search (``step_control``), from the start;
+    2. if that has not converged in :data:`QUICK_NEWTON_ITERATIONS` iterations, or its
+       line search found no step, or the stiffness was singular (``relax=None``), the
+       start is relaxed instead (:func:`tensegrity_formfind.relaxation.relax`: the
+       pin-jointed potential energy minimised by a trust-region method, which converges
+       from a rough start) and Newton's method runs again from the relaxed positions
+       (node rotations from zero), for the remaining iterations;
+    3. the result says which equilibrium it is only by its properties (stability,
+       slack cables); ``message`` says how it ended, and when it did not converge, the
+       best residual reached and what to change.
 
     Parameters
     ----------
@@ -238,8 +302,10 @@ def form_find(
         RMS residual force [N] (and moment / mean length) to reach; default
         ``1e-9 x`` the RMS member force at the start (relative 1e-9).
     max_iterations : int
+        Newton iterations in all (the relaxation's own are counted apart).
     step_control : bool
-        Step limit and line search (default); False: the plain update (3.14).
+        Step limit and line search (default); False: the plain update (3.14), never
+        relaxed.
     dense : bool
         The thesis's dense eigendecomposition pseudo-inverse instead of a sparse solve.
     progress : callable, optional
@@ -247,6 +313,9 @@ def form_find(
     start : FormFindResult, optional
         Start from this state (positions and node rotations) instead of the structure's
         initial positions: continuation in load or rest length.
+    relax : bool or None
+        None (default): relax only when Newton's method does not converge quickly (step
+        2); True: relax first; False: Newton's method only (the thesis's method).
 
     Returns
     -------
@@ -262,108 +331,197 @@ def form_find(
         raise ValueError('max_iterations must be >= 1')
     if tolerance is not None and not (np.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f'tolerance must be > 0, got {tolerance!r}')
+    if relax not in (None, True, False):
+        raise ValueError(f'relax must be None, True or False, got {relax!r}')
+    check_loads(structure)
     # Pin-jointed: members meet at the node centres (offsets folded into the rest lengths);
     # with offsets but no node rotation the member forces would not balance in moment.
     s = structure if finite else structure.as_pin_jointed()
-    nd = dofs_per_node(finite)
-    free = free_dofs(s, finite)
-    X = s.positions.copy() if start is None else start.positions.copy()
-    R = (
+    X0 = s.positions.copy() if start is None else start.positions.copy()
+    R0 = (
         np.broadcast_to(np.eye(3), (s.num_nodes, 3, 3)).copy()
         if start is None or not finite
         else start.rotations.copy()
     )
-    L = float(np.mean(s.rest_lengths))
-    min_len = float(np.min(s.rest_lengths))
-
-    def evaluate(X, R):
-        ms = member_state(s, X, R)
-        res = residual(s, ms, finite)
-        return ms, res
-
-    ms, res = evaluate(X, R)
+    problem = _Problem(s, finite, free_dofs(s, finite), dense, step_control, progress)
     if tolerance is None:
-        scale = _rms(ms.force) if np.any(ms.force) else _rms(s.stiffness * s.rest_lengths) * 1e-6
-        tolerance = DEFAULT_RELATIVE_TOLERANCE * max(scale, _rms(s.forces.ravel()), 1e-300)
+        tolerance = problem.default_tolerance(X0, R0)
+    relax = relax if step_control else False
+    relaxation = None
+    if relax:
+        relaxation, X0, R0 = _relaxed_start(structure, X0, R0)
+        budget = max_iterations
+    else:
+        budget = max_iterations if relax is False else min(max_iterations, QUICK_NEWTON_ITERATIONS)
+    run = problem.newton(X0, R0, tolerance, budget)
+    if not run.converged and relax is None and run.iterations < max_iterations:
+        relaxation, X1, R1 = _relaxed_start(structure, X0, R0)
+        second = problem.newton(X1, R1, tolerance, max_iterations - run.iterations)
+        second.iterations += run.iterations
+        second.history = run.history + second.history[1:]
+        run = second if second.converged or second.rf <= run.rf else run
+    return problem.result(run, tolerance, relaxation)
 
-    def merit(res):
+
+def _relaxed_start(structure: Structure, X: np.ndarray, R: np.ndarray):
+    """The relaxation of ``X`` (pin-jointed) and the start it gives: its positions and
+    identity rotations, or ``X`` and ``R`` unchanged when it failed.
+    """
+    from tensegrity_formfind.relaxation import relax
+
+    p = structure.as_pin_jointed()
+    r = relax(p, free_dofs(p, False), positions=X)
+    if not r.success and not np.all(np.isfinite(r.positions)):
+        return r, X, R
+    return r, r.positions, np.broadcast_to(np.eye(3), R.shape).copy()
+
+
+@dataclass
+class _Run:
+    """The state of one Newton phase."""
+
+    X: np.ndarray
+    R: np.ndarray
+    ms: MemberState
+    res: np.ndarray
+    rf: float
+    rm: float
+    converged: bool
+    iterations: int
+    history: list[float]
+    message: str
+    floor: float
+    reach: float
+
+
+@dataclass
+class _Problem:
+    """A structure's form-finding problem: its free DOFs and how each step is taken."""
+
+    s: Structure
+    finite: bool
+    free: np.ndarray
+    dense: bool
+    step_control: bool
+    progress: Callable[[int, float], None] | None
+
+    @property
+    def nd(self) -> int:
+        return dofs_per_node(self.finite)
+
+    def default_tolerance(self, X: np.ndarray, R: np.ndarray) -> float:
+        """``DEFAULT_RELATIVE_TOLERANCE`` times the RMS member force at the start."""
+        s = self.s
+        ms = member_state(s, X, R)
+        scale = _rms(ms.force) if np.any(ms.force) else _rms(s.stiffness * s.rest_lengths) * 1e-6
+        return DEFAULT_RELATIVE_TOLERANCE * max(scale, _rms(s.forces.ravel()), 1e-300)
+
+    def evaluate(self, X: np.ndarray, R: np.ndarray):
+        ms = member_state(self.s, X, R)
+        return ms, residual(self.s, ms, self.finite)
+
+    def merit(self, res: np.ndarray) -> tuple[float, float, float]:
+        """Squared residual norm (moments over the mean length), RMS force and moment."""
+        free, nd = self.free, self.nd
+        L = float(np.mean(self.s.rest_lengths))
         f, mo = _split(res[free], free, nd)
         return (
             float(np.sum(f**2) + np.sum((mo / L) ** 2)),
             _rms(f[_mask(free, nd, 0)]),
-            _rms(mo[_mask(free, nd, 1)] / L) if finite else 0.0,
+            _rms(mo[_mask(free, nd, 1)] / L) if self.finite else 0.0,
         )
 
-    phi, rf, rm = merit(res)
-    history = [rf]
-    floor = round_off_floor(s, X)
-    reach = max(tolerance, floor)  # a residual below the floor cannot be told from zero
-    converged = rf <= reach and rm <= reach
-    iteration = 0
-    message = 'converged' if converged else ''
-    while not converged and iteration < max_iterations:
-        iteration += 1
-        K = tangent_stiffness(s, ms, finite)
-        Kff = K[free][:, free]
-        step = _solve(Kff, res[free], dense)
-        if not np.all(np.isfinite(step)):
-            message = 'the tangent stiffness is singular: no step'
-            break
-        alpha = 1.0
-        if step_control:
-            alpha = _step_limit(step, free, nd, finite, min_len)
-            for _ in range(_MAX_HALVINGS):
-                try:
-                    X2, R2 = _apply(X, R, step, free, nd, finite, alpha)
-                    ms2, res2 = evaluate(X2, R2)
-                    phi2, rf2, rm2 = merit(res2)
-                except ValueError:
-                    phi2 = np.inf
-                if phi2 <= (1 - _ARMIJO * alpha) * phi:
-                    break
-                alpha *= 0.5
-            else:
-                message = 'line search failed: no step reduces the residual'
-                break
-        else:
-            X2, R2 = _apply(X, R, step, free, nd, finite, alpha)
-            ms2, res2 = evaluate(X2, R2)
-            phi2, rf2, rm2 = merit(res2)
-        X, R, ms, res, phi, rf, rm = X2, R2, ms2, res2, phi2, rf2, rm2
-        history.append(rf)
-        if progress is not None:
-            progress(iteration, rf)
-        if not np.isfinite(phi):
-            message = 'diverged'
-            break
+    def newton(self, X: np.ndarray, R: np.ndarray, tolerance: float, budget: int) -> _Run:
+        """Newton's method (3.14) with step control from ``(X, R)``, ``budget`` iterations."""
+        s, free, nd, finite = self.s, self.free, self.nd, self.finite
+        min_len = float(np.min(s.rest_lengths))
+        ms, res = self.evaluate(X, R)
+        phi, rf, rm = self.merit(res)
+        floor = round_off_floor(s, X)
+        reach = max(tolerance, floor)  # a residual below the floor cannot be told from zero
         converged = rf <= reach and rm <= reach
-    if converged and reach > tolerance and rf > tolerance:
-        message = (
-            f'converged to round-off in {iteration} iterations: RMS residual {rf:.3g} N, '
-            f'below the round-off floor {floor:.3g} N of this structure (the tolerance '
-            f'{tolerance:.3g} N asks for less than float64 can resolve at its size and '
-            'stiffness)'
+        history, iteration, message = [rf], 0, ''
+        while not converged and iteration < budget:
+            iteration += 1
+            K = tangent_stiffness(s, ms, finite)
+            step = _solve(K[free][:, free], res[free], self.dense)
+            if not np.all(np.isfinite(step)):
+                message = 'the tangent stiffness is singular: no step'
+                break
+            alpha = 1.0
+            if self.step_control:
+                alpha = _step_limit(step, free, nd, finite, min_len)
+                for _ in range(_MAX_HALVINGS):
+                    try:
+                        X2, R2 = _apply(X, R, step, free, nd, finite, alpha)
+                        ms2, res2 = self.evaluate(X2, R2)
+                        phi2, rf2, rm2 = self.merit(res2)
+                    except ValueError:
+                        phi2 = np.inf
+                    if phi2 <= (1 - _ARMIJO * alpha) * phi:
+                        break
+                    alpha *= 0.5
+                else:
+                    message = 'line search failed: no step reduces the residual'
+                    break
+            else:
+                X2, R2 = _apply(X, R, step, free, nd, finite, alpha)
+                ms2, res2 = self.evaluate(X2, R2)
+                phi2, rf2, rm2 = self.merit(res2)
+            X, R, ms, res, phi, rf, rm = X2, R2, ms2, res2, phi2, rf2, rm2
+            history.append(rf)
+            if self.progress is not None:
+                self.progress(iteration, rf)
+            if not np.isfinite(phi):
+                message = 'diverged'
+                break
+            converged = rf <= reach and rm <= reach
+        return _Run(X, R, ms, res, rf, rm, converged, iteration, history, message, floor, reach)
+
+    def result(self, run: _Run, tolerance: float, relaxation) -> FormFindResult:
+        """The result of ``run``, with the message of how it ended."""
+        it, rf = run.iterations, run.rf
+        relaxed = (
+            f' after relaxing the start ({relaxation.iterations} iterations)'
+            if (relaxation is not None and relaxation.success)
+            else ''
         )
-    elif converged:
-        message = f'converged in {iteration} iterations'
-    elif not message:
-        message = f'not converged after {iteration} iterations (RMS residual {rf:.3g} N)'
-    reactions = np.where(free, 0.0, -res)  # what the supports must provide
-    return FormFindResult(
-        s,
-        finite,
-        X,
-        R,
-        ms,
-        bool(converged),
-        iteration,
-        rf,
-        rm,
-        history,
-        reactions.reshape(-1, nd),
-        free,
-        message,
-    )
+        if run.converged and run.reach > tolerance and rf > tolerance:
+            message = (
+                f'converged to round-off in {it} iterations{relaxed}: RMS residual {rf:.3g} N, '
+                f'below the round-off floor {run.floor:.3g} N of this structure (the '
+                f'tolerance {tolerance:.3g} N asks for less than float64 can resolve at its '
+                'size and stiffness)'
+            )
+        elif run.converged:
+            message = f'converged in {it} iterations{relaxed}'
+        else:
+            why = run.message or f'not converged after {it} iterations'
+            if relaxation is not None and not relaxation.success:
+                why += f'; the relaxation of the start failed too ({relaxation.message})'
+            message = (
+                f'{why}: best RMS residual {rf:.3g} N (tolerance {tolerance:.3g} N) after '
+                f'{it} iterations{relaxed}. There may be no equilibrium near this start: '
+                'check that the rest lengths can be prestressed (cables shorter than the '
+                'distances they span), that the supports remove every rigid-body motion '
+                'under the loads, or start from a geometry closer to the equilibrium'
+            )
+        reactions = np.where(self.free, 0.0, -run.res)  # what the supports must provide
+        return FormFindResult(
+            self.s,
+            self.finite,
+            run.X,
+            run.R,
+            run.ms,
+            bool(run.converged),
+            it,
+            rf,
+            run.rm,
+            run.history,
+            reactions.reshape(-1, self.nd),
+            self.free,
+            message,
+        )
 
 
 def _mask(free: np.ndarray, nd: int, part: int) -> np.ndarray:
