@@ -21,6 +21,7 @@ import yaml
 
 from tensegrity_daq.backend import BackendError
 from tensegrity_daq.backends import open_backend
+from tensegrity_tools.parameter_files import load_yaml
 from tensegrity_tools.sensor_calibration import Calibration
 
 
@@ -42,7 +43,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         cal = Calibration.load(args.start) if args.start else Calibration.nominal(args.muscles)
-        board = yaml.safe_load(args.board_file.read_text()) if args.board_file else {}
+        board = load_yaml(args.board_file.read_text()) if args.board_file else {}
         board = dict(board or {}, fake_state_file=args.fake_state_file)
         backend = open_backend(args.backend, cal.num_muscles, board)
         a = cal.num_muscles

@@ -22,10 +22,11 @@ import yaml
 
 from tensegrity_daq.backend import BackendError
 from tensegrity_daq.nidaqmx_backend import NidaqmxBackend, list_devices
+from tensegrity_tools.parameter_files import load_yaml
 
 
 def _backend(board_file: str, muscles: int) -> NidaqmxBackend:
-    board = yaml.safe_load(Path(board_file).read_text()) or {}
+    board = load_yaml(Path(board_file).read_text()) or {}
     if not isinstance(board, dict):
         raise ValueError(f'{board_file}: not a mapping of board settings')
     return NidaqmxBackend(muscles, board)

@@ -38,6 +38,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import yaml
 
+from tensegrity_tools.parameter_files import load_yaml
+
 __all__ = ['Structure', 'MEMBER_KINDS', 'DOF_NAMES']
 
 MEMBER_KINDS = ('strut', 'cable', 'actuated')
@@ -182,7 +184,7 @@ class Structure:
                 raise ValueError(f'cannot read structure file {source}: {exc.strerror}') from exc
         try:
             # (libyaml's loader where PyYAML has it: 10 times faster on a structure file)
-            data = yaml.load(text, Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
+            data = load_yaml(text)
         except yaml.YAMLError as exc:
             raise ValueError(f'structure is not valid YAML: {exc}') from exc
         if not isinstance(data, Mapping):

@@ -14,6 +14,8 @@ from typing import Any, Mapping
 
 import yaml
 
+from tensegrity_tools.parameter_files import load_yaml
+
 __all__ = [
     'ValveParameters',
     'SupplyLineParameters',
@@ -179,7 +181,7 @@ def load_parameters(
     5.666
     """
     params = _build(
-        PneumaticParameters, yaml.safe_load(DEFAULT_FILE.read_text()), '', PneumaticParameters()
+        PneumaticParameters, load_yaml(DEFAULT_FILE.read_text()), '', PneumaticParameters()
     )
     for source in (path, overrides):
         if source is None:
@@ -188,7 +190,7 @@ def load_parameters(
             data = source
         else:
             try:
-                data = yaml.safe_load(Path(source).read_text()) or {}
+                data = load_yaml(Path(source).read_text()) or {}
             except (OSError, yaml.YAMLError) as exc:
                 raise ValueError(f'cannot read pneumatic parameters {source}: {exc}') from exc
         if not isinstance(data, Mapping):

@@ -49,6 +49,7 @@ from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.force_table import ForceTable, bilinear_force, default_table
 from tensegrity_pneumatics.muscle import RIG_MID_STROKE_LENGTH
 from tensegrity_pneumatics.parameters import PneumaticParameters, load_parameters
+from tensegrity_tools.parameter_files import load_yaml
 
 __all__ = ['PlantConfig', 'Plant', 'MUSCLE_MASS', 'plant_config_from_file', 'PLANT_FILE_KEYS']
 
@@ -118,7 +119,8 @@ def plant_config_from_file(path, **base) -> PlantConfig:
     import yaml
 
     try:
-        data = yaml.safe_load(open(path).read()) or {}
+        with open(path) as f:
+            data = load_yaml(f.read()) or {}
     except (OSError, yaml.YAMLError) as exc:
         raise ValueError(f'cannot read plant parameters {path}: {exc}') from exc
     if not isinstance(data, dict) or set(data) - {'pneumatics', 'plant'}:

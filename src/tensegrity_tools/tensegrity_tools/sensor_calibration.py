@@ -30,6 +30,8 @@ from typing import Any, Mapping
 import numpy as np
 import yaml
 
+from tensegrity_tools.parameter_files import load_yaml
+
 __all__ = ['Calibration', 'PRESSURE_GAIN', 'DISPLACEMENT_GAIN']
 
 #: Table 5.5: 1 V/bar -> Pa/V; 0.04 V/mm -> m/V (negative: contraction positive).
@@ -105,7 +107,7 @@ class Calibration:
                 'tensegrity-daq-calibrate'
             )
         try:
-            data = yaml.safe_load(path.read_text())
+            data = load_yaml(path.read_text())
         except yaml.YAMLError as exc:
             raise ValueError(f'calibration file {path}: not valid YAML: {exc}') from exc
         try:

@@ -22,13 +22,14 @@ from typing import Any, Sequence
 import yaml
 
 from tensegrity_tools.messages import data_to_message, import_type, message_to_data
+from tensegrity_tools.parameter_files import load_yaml
 
 DISCOVERY_TIMEOUT_S = 10.0
 
 
 def _parse_data(text: str) -> Any:
     try:
-        return yaml.safe_load(text) if text else {}
+        return load_yaml(text) if text else {}
     except yaml.YAMLError as exc:
         raise ValueError(f'message data is not valid YAML: {exc}') from exc
 

@@ -25,7 +25,6 @@ import traceback
 from pathlib import Path
 
 import numpy as np
-import yaml
 from rclpy.node import Node
 from rclpy.time import Time
 
@@ -39,6 +38,7 @@ from tensegrity_msgs.srv import SetValves
 from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import request_exit, run_node
+from tensegrity_tools.parameter_files import load_yaml
 from tensegrity_tools.ros_commanders import CommanderWatch
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
@@ -137,7 +137,7 @@ class DaqNode(Node):
         self.plausibility = SupplyPlausibility(
             self.a, v['plausibility_samples'], supply_pressure=v['supply_pressure']
         )
-        board = yaml.safe_load(Path(v['board_file']).read_text()) if v['board_file'] else {}
+        board = load_yaml(Path(v['board_file']).read_text()) if v['board_file'] else {}
         board = dict(
             board or {}, fake_state_file=v['fake_state_file'], fake_output_log=v['fake_output_log']
         )
