@@ -18,6 +18,7 @@ import numpy as np
 
 from tensegrity_control.kinematic_transforms import kinematic_transforms
 from tensegrity_control.pose_demand import pose_demand, run_pose_demand
+from tensegrity_control.transforms import rig_transforms
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import ActuatedStatics
@@ -60,7 +61,7 @@ def speed(statics: ActuatedStatics) -> None:
 
 def closed_loop(statics: ActuatedStatics, poses: int) -> None:
     kt, _ = kinematic_transforms(statics)
-    for name, transforms in (('thesis P', None), ('kinematic P', kt)):
+    for name, transforms in (('thesis P', rig_transforms()), ('kinematic P', kt)):
         rng = np.random.default_rng(5)
         err = []
         for _ in range(poses):

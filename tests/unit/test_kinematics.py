@@ -3,17 +3,21 @@ differences, and the closed loop on the plant."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from tensegrity_control.kinematic_transforms import kinematic_transforms
 from tensegrity_control.pose_demand import pose_demand, pose_from_user_units, run_pose_demand
+from tensegrity_control.transforms import rig_transforms
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.force_table import bilinear_force
 from tensegrity_pneumatics.kinematics import ActuatedStatics, top_plate_pose
 from tensegrity_pneumatics.plant import Plant
 
+REPO = Path(__file__).resolve().parents[2]
 NAN = np.nan
 #: Pressures off the force table's grid lines [Pa] (the law is bilinear per cell: a
 #: finite difference across a grid line sees two slopes).
@@ -195,7 +199,7 @@ def test_the_controller_brings_the_plant_to_20_poses_from_inverse_kinematics(sta
     """IK -> demands (P d, Q f) -> the dead-band controller (B = 0.3 mm) on the plant: the
     top plate within 1 mm and 0.5 degrees, the issue's bound (measured, bench/kinematics.py:
     worst 0.56 mm, 0.028 degrees; asserted 0.75 mm, 0.1 degrees)."""
-    err = _closed_loop_errors(statics, None, 20, seed=5)
+    err = _closed_loop_errors(statics, rig_transforms(), 20, seed=5)
     assert err[:, 0].max() < 0.75e-3 and np.degrees(err[:, 1].max()) < 0.1, err
 
 
@@ -216,9 +220,12 @@ def test_kinematic_transforms_map_muscle_motion_to_plate_motion(statics):
 
 def test_tensegrity_demand_pose_sends_what_inverse_kinematics_gives(statics, capsys):
     from tensegrity_control.demand_cli import main
-    from tensegrity_control.transforms import rig_transforms
 
-    assert main(['constant', '--pose', '20', 'nan', '0', 'nan', '1', 'nan', '--dry-run']) == 0
+    thesis = ['--controller-config', str(REPO / 'config' / 'controller.yaml')]
+    assert (
+        main(['constant', '--pose', '20', 'nan', '0', 'nan', '1', 'nan', '--dry-run', *thesis])
+        == 0
+    )
     out = capsys.readouterr().out
     assert out.startswith('reachable: pose x y z 20.00') and 'mean force 200.0 N' in out
     r = statics.inverse(pose_from_user_units([20, NAN, 0, NAN, 1, NAN]), mean_force=200.0)
@@ -227,13 +234,19 @@ def test_tensegrity_demand_pose_sends_what_inverse_kinematics_gives(statics, cap
     sent = [float(v) for v in line.split('[')[1].split(']')[0].split(',')]
     np.testing.assert_allclose(sent, position * 1e3, atol=1e-4)  # mm, 4 decimals printed
     # Unreachable: refused (exit 2) with the nearest pose named, unless --nearest.
-    assert main(['constant', '--pose', '300', 'nan', '0', 'nan', '0', 'nan', '--dry-run']) == 2
+    assert (
+        main(['constant', '--pose', '300', 'nan', '0', 'nan', '0', 'nan', '--dry-run', *thesis])
+        == 2
+    )
     err = capsys.readouterr().err
     assert 'unreachable' in err and 'not sent' in err
     assert (
         main(
             ['constant', '--pose', '300', 'nan', '0', 'nan', '0', 'nan', '--dry-run', '--nearest']
+            + thesis
         )
         == 0
     )
-    assert main(['square', '--pose', '1', 'nan', '0', 'nan', '0', 'nan', '--dry-run']) == 2
+    assert (
+        main(['square', '--pose', '1', 'nan', '0', 'nan', '0', 'nan', '--dry-run', *thesis]) == 2
+    )

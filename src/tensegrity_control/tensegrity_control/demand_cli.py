@@ -5,7 +5,10 @@
     tensegrity-demand sine --dof shear --amplitude 10 --period 3
     tensegrity-demand mixed --wave square --amplitude 14 12 10 --period 10 --force 150
     tensegrity-demand constant --pose 20 nan 0 nan 2 nan --force 200   # top plate: x 20 mm,
-                                     # z 0, 2 degrees of twist about y (inverse kinematics)
+                                     # z 0, 2 degrees of twist about y (inverse kinematics),
+                                     # in the running controller's coordinates (its P, Q)
+    tensegrity-demand constant --pose 20 nan 0 nan 2 nan --dry-run \
+        --controller-config config/controller.yaml config/controller_kinematic.yaml
 
 Without ``--once`` it publishes at ``--rate`` Hz until Ctrl-C (or ``--duration`` s).
 """
@@ -15,16 +18,49 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 from typing import Sequence
 
 from tensegrity_control.demand_signal import DemandSignal, DofWave
+from tensegrity_control.transforms import CONTROLLER_NODE
 
 DOFS = ('bend', 'shear', 'twist')
 MM = 1e-3
 
 
-def pose_signal(args) -> tuple[DemandSignal, str]:
-    """The demand for ``--pose`` (inverse kinematics on ``--structure``) and a report;
+def pose_transforms(args, node=None):
+    """The transforms of the controller that ``--pose`` commands, and where they came from:
+    its parameter files (``--controller-config``) or, without them, the running node
+    ``--controller`` asked over ROS from ``node``.
+    """
+    from tensegrity_control.transforms import (
+        TRANSFORM_PARAMETERS,
+        transforms_from_files,
+        transforms_from_parameters,
+    )
+
+    if args.controller_config:
+        files = ', '.join(str(f) for f in args.controller_config)
+        return transforms_from_files(args.controller_config, args.controller), (
+            f'transforms of {args.controller} started with {files}'
+        )
+    if node is None:
+        raise ValueError('--pose needs the controller\'s transforms: --controller-config FILE')
+    from tensegrity_tools.ros_parameters import fetch_parameters
+
+    try:
+        values = fetch_parameters(node, args.controller, list(TRANSFORM_PARAMETERS))
+    except TimeoutError as exc:
+        raise ValueError(
+            f'{exc}: --pose needs the transforms of the controller it commands; start it, '
+            'or give its parameter files with --controller-config FILE [FILE ...]'
+        ) from None
+    return transforms_from_parameters(values), f'transforms of the running {args.controller}'
+
+
+def pose_signal(args, node=None) -> tuple[DemandSignal, str]:
+    """The demand for ``--pose`` (inverse kinematics on ``--structure``, in the
+    coordinates of the controller it commands: :func:`pose_transforms`) and a report;
     ValueError for an unreachable pose unless ``--nearest``.
     """
     import numpy as np
@@ -39,8 +75,9 @@ def pose_signal(args) -> tuple[DemandSignal, str]:
         raise ValueError(
             '--pose takes the constant kind, one --force and no --bend/--shear/--twist'
         )
+    transforms, source = pose_transforms(args, node)
     statics = ActuatedStatics(Plant(Structure.load(resolve_structure(args.structure))))
-    demand = pose_demand(statics, pose_from_user_units(args.pose), args.force[0])
+    demand = pose_demand(statics, pose_from_user_units(args.pose), args.force[0], transforms)
     eq = demand.inverse.equilibrium
     got = np.concatenate([eq.pose[:3] / MM, np.degrees(eq.pose[3:])])
     report = (
@@ -48,7 +85,7 @@ def pose_signal(args) -> tuple[DemandSignal, str]:
         f'rx ry rz {got[3]:.3f} {got[4]:.3f} {got[5]:.3f} deg; muscles '
         f'{" ".join(f"{v / MM:.2f}" for v in eq.displacement)} mm, '
         f'{" ".join(f"{v * 1e-5:.2f}" for v in eq.pressures)} bar, '
-        f'mean force {eq.muscle_forces.mean():.1f} N'
+        f'mean force {eq.muscle_forces.mean():.1f} N; demand in the {source}'
     )
     if not demand.reachable and not args.nearest:
         raise ValueError(report + ' (not sent: --nearest sends the nearest pose)')
@@ -116,49 +153,88 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument('--rate', type=float, default=50.0)
     p.add_argument('--duration', type=float, default=0.0)
     p.add_argument('--once', action='store_true')
+    p.add_argument(
+        '--controller-config',
+        type=Path,
+        nargs='+',
+        metavar='FILE',
+        help='--pose: the parameter files the controller runs with, in order (its P and Q '
+        'make the demand); default: ask the running controller for them',
+    )
+    p.add_argument(
+        '--controller',
+        default=CONTROLLER_NODE,
+        help=f'--pose: the controller commanded (default {CONTROLLER_NODE})',
+    )
     args = p.parse_args(argv)
+    if args.pose is not None and not args.controller_config or not args.dry_run:
+        return _with_ros(args)
     try:
-        if args.pose is not None:
-            signal_, report = pose_signal(args)
-            print(report)
-        else:
-            signal_ = build_signal(args)
+        return _dry_run(_signal(args, None))
     except (OSError, ValueError) as exc:
         print(f'tensegrity-demand: {exc}', file=sys.stderr)
         return 2
-    if args.dry_run:
-        position, force = signal_.at(0.0)
-        print(f'demand: position {[round(v / MM, 4) for v in position]} mm, force {list(force)} N')
-        return 0
+
+
+def _signal(args, node) -> DemandSignal:
+    """The demand of ``args`` (a pose's report printed)."""
+    if args.pose is None:
+        return build_signal(args)
+    signal_, report = pose_signal(args, node)
+    print(report)
+    return signal_
+
+
+def _dry_run(signal_: DemandSignal) -> int:
+    position, force = signal_.at(0.0)
+    print(f'demand: position {[round(v / MM, 4) for v in position]} mm, force {list(force)} N')
+    return 0
+
+
+def _with_ros(args) -> int:
+    """Build the demand (asking the controller where ``--pose`` needs it) and send it."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
-    from tensegrity_msgs.msg import Demand
-    from tensegrity_tools.ros_delivery import wait_acknowledged
-
     rclpy.init(args=['tensegrity-demand'])  # not sys.argv (rcl parses A:=B there)
     node = rclpy.create_node('tensegrity_demand_cli')
-    pub = node.create_publisher(Demand, args.topic, 10)
     try:
-        deadline = time.monotonic() + 10
-        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-            rclpy.spin_once(node, timeout_sec=0.05)
-        start = time.monotonic()
-        while True:
-            t = time.monotonic() - start
-            position, force = signal_.at(t)
-            msg = Demand(position=position, force=force)  # unstamped: at the next sample
-            pub.publish(msg)
-            if args.once or (args.duration and t >= args.duration):
-                break
-            rclpy.spin_once(node, timeout_sec=1.0 / args.rate)
-        wait_acknowledged([pub], 2.0)  # before the writer goes away
+        try:
+            signal_ = _signal(args, node)
+        except (OSError, ValueError) as exc:
+            print(f'tensegrity-demand: {exc}', file=sys.stderr)
+            return 2
+        if args.dry_run:
+            return _dry_run(signal_)
+        _publish(node, args, signal_)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _publish(node, args, signal_: DemandSignal) -> None:
+    """Publish ``signal_`` once (``--once``) or at ``--rate`` until Ctrl-C / ``--duration``."""
+    import rclpy
+
+    from tensegrity_msgs.msg import Demand
+    from tensegrity_tools.ros_delivery import wait_acknowledged
+
+    pub = node.create_publisher(Demand, args.topic, 10)
+    deadline = time.monotonic() + 10
+    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    start = time.monotonic()
+    while True:
+        t = time.monotonic() - start
+        position, force = signal_.at(t)
+        pub.publish(Demand(position=position, force=force))  # unstamped: the next sample
+        if args.once or (args.duration and t >= args.duration):
+            break
+        rclpy.spin_once(node, timeout_sec=1.0 / args.rate)
+    wait_acknowledged([pub], 2.0)  # before the writer goes away
 
 
 if __name__ == '__main__':

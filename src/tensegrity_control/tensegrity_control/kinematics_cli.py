@@ -1,13 +1,15 @@
 """``tensegrity-kinematics``: forward and inverse kinematics, and kinematic transforms.
 
     tensegrity-kinematics forward rig.yaml 3.2 3.55 4.1 4.7         # gauge pressures [bar]
-    tensegrity-kinematics inverse rig.yaml --pose 20 nan 0 nan 1 nan --force 200
+    tensegrity-kinematics inverse rig.yaml --pose 20 nan 0 nan 1 nan --force 200 \
+        --controller-config config/controller.yaml config/controller_kinematic.yaml
     tensegrity-kinematics forward rig.yaml 4 4 4 4 --load A2=0,-5,0 --load B2=0,-5,0
     tensegrity-kinematics transforms rig.yaml --out controller_kinematic.yaml
 
 ``forward`` prints the top plate's pose (mm, degrees), the muscles' displacements, forces
-and stability at those pressures; ``inverse`` the pressures (and the controller's demands)
-for a pose, or the nearest reachable one; ``transforms`` writes a controller parameter
+and stability at those pressures; ``inverse`` the pressures (and the demands, in the
+coordinates of the controller whose parameter files ``--controller-config`` names) for a
+pose, or the nearest reachable one; ``transforms`` writes a controller parameter
 file whose P and C are kinematic (lateral x, z in metres and the twist about y as the arc
 its nodes travel), to give after ``config/controller.yaml``:
 ``controller --ros-args --params-file config/controller.yaml --params-file FILE``.
@@ -26,6 +28,12 @@ import numpy as np
 
 from tensegrity_control.kinematic_transforms import KINEMATIC_DOFS, kinematic_transforms
 from tensegrity_control.pose_demand import pose_demand, pose_from_user_units
+from tensegrity_control.transforms import (
+    CONTROLLER_NODE,
+    Transforms,
+    rig_transforms,
+    transforms_from_files,
+)
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import ActuatedStatics, StaticEquilibrium
@@ -79,6 +87,17 @@ def transforms_yaml(structure: str) -> str:
     )
 
 
+def _controller_transforms(files: Sequence[Path] | None) -> tuple[Transforms, str]:
+    """The transforms of the controller started with ``files``, and a note of where from."""
+    if not files:
+        return rig_transforms(), (
+            "the controller node's defaults (thesis P, Q: config/controller.yaml); "
+            '--controller-config FILE ... for those of another controller'
+        )
+    names = ', '.join(str(f) for f in files)
+    return transforms_from_files(files), f'{CONTROLLER_NODE} started with {names}'
+
+
 def _add_load(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--load',
@@ -111,6 +130,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         help='x y z [mm] roll pitch yaw [deg] from neutral, nan = free',
     )
     inv.add_argument('--force', type=float, default=200.0, help='mean muscle force [N]')
+    inv.add_argument(
+        '--controller-config',
+        type=Path,
+        nargs='+',
+        metavar='FILE',
+        help="the controller's parameter files, in order: the demands in its coordinates "
+        "(its P and Q; default: the controller node's defaults, the thesis's P and Q)",
+    )
     _add_load(inv)
     tr = sub.add_parser('transforms', help='write a controller file with kinematic P, C')
     tr.add_argument('structure')
@@ -128,11 +155,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         statics = _statics(args.structure, args.load)
         if args.command == 'forward':
             eq = statics.forward(np.asarray(args.pressures) * BAR)
-            print(
-                json.dumps({'within_limits': statics.within_limits(eq), **_summary(eq)}, indent=2)
-            )
+            exceeded = statics.limits_exceeded(eq)
+            out = {'within_limits': not exceeded, 'limits_exceeded': exceeded, **_summary(eq)}
+            print(json.dumps(out, indent=2))
             return 0
-        demand = pose_demand(statics, pose_from_user_units(args.pose), args.force)
+        transforms, source = _controller_transforms(args.controller_config)
+        demand = pose_demand(statics, pose_from_user_units(args.pose), args.force, transforms)
     except (OSError, ValueError) as exc:
         print(f'tensegrity-kinematics: {exc}', file=sys.stderr)
         return 2
@@ -142,6 +170,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         **_summary(demand.inverse.equilibrium),
         'demand_position_mm': [round(v / MM, 4) for v in demand.position],
         'demand_force_N': [round(float(v), 3) for v in demand.force],
+        'demand_transforms': source,
     }
     _print(out)
     return 0 if demand.reachable else 1

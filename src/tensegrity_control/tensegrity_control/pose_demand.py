@@ -1,12 +1,15 @@
 """Demands for a pose of the top plate: inverse kinematics, then the controller's coordinates.
 
-The controller works in the thesis's workspace coordinates (pair-mean differences of
-muscle displacements, ``P`` of eq. 4.16) and a mean force (``Q``, eq. 4.17). A pose of the
-top plate (mm and degrees for a user) becomes those by inverse kinematics
+A controller works in its own workspace coordinates: the thesis's pair-mean differences
+of muscle displacements (``P`` of eq. 4.16) and a mean force (``Q``, eq. 4.17), or the
+kinematic ones of :mod:`tensegrity_control.kinematic_transforms`, or a user's. A pose of
+the top plate (mm and degrees for a user) becomes demands by inverse kinematics
 (:meth:`tensegrity_pneumatics.kinematics.ActuatedStatics.inverse`): the muscle
 displacements ``d`` and forces ``f`` of the equilibrium with that pose give the demands
-``P d`` and ``Q f``; once the controller holds them (within its dead band), the structure
-is at rest in that equilibrium.
+``P d`` and ``Q f`` *in the coordinates of the controller that is to hold them* (its P and
+Q: a demand computed with another controller's transforms sends the plate elsewhere);
+once the controller holds them (within its dead band), the structure is at rest in that
+equilibrium.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_control.transforms import Transforms, rig_transforms
+from tensegrity_control.transforms import Transforms
 from tensegrity_pneumatics.kinematics import ActuatedStatics, InverseResult
 
 __all__ = ['PoseDemand', 'pose_demand', 'pose_from_user_units', 'run_pose_demand']
@@ -40,13 +43,24 @@ def pose_demand(
     statics: ActuatedStatics,
     requested: ArrayLike,
     mean_force: float,
-    transforms: Transforms | None = None,
+    transforms: Transforms,
 ) -> PoseDemand:
     """Demands that bring the top plate to ``requested`` ([m, rad], NaN: free) at
-    ``mean_force`` [N]; for an unreachable pose, those of the nearest reachable one
-    (``reachable`` False, the message says why).
+    ``mean_force`` [N] for a controller running ``transforms``; for an unreachable pose,
+    those of the nearest reachable one (``reachable`` False, the message says why).
+
+    Raises
+    ------
+    ValueError
+        If ``transforms`` are for another number of muscles than the structure has.
     """
-    t = transforms or rig_transforms()
+    t = transforms
+    a = statics.muscle_members.size
+    if t.num_actuators != a:
+        raise ValueError(
+            f'the controller has {t.num_actuators} actuators (its P is {t.num_dofs} x '
+            f'{t.num_actuators}) and the structure {a} muscles'
+        )
     r = statics.inverse(requested, mean_force=mean_force)
     eq = r.equilibrium
     return PoseDemand(t.P @ eq.displacement, t.Q @ eq.muscle_forces, r)
@@ -55,13 +69,14 @@ def pose_demand(
 def run_pose_demand(
     statics: ActuatedStatics,
     demand: PoseDemand,
-    transforms: Transforms | None = None,
+    transforms: Transforms,
     tolerance: float = 0.3e-3,
     duration: float = 8.0,
 ):
     """The demand held by the dead-band controller on the simulated rig, offline
     (:func:`tensegrity_control.scenario.run_scenario`: steps at 0.5 s, dead band
-    ``tolerance`` [m]); returns the run and the top plate's pose at its end [m, rad].
+    ``tolerance`` [m]) with ``transforms`` (those ``demand`` was made for); returns the
+    run and the top plate's pose at its end [m, rad].
     """
     from tensegrity_control.scenario import Scenario, run_scenario
 

@@ -41,7 +41,7 @@ from numpy.typing import ArrayLike
 from tensegrity_control.feedback_age import FeedbackAge
 from tensegrity_control.multi_axis import ControllerConfig, ControlOutput, control_step
 from tensegrity_control.sample_pairing import SamplePairer
-from tensegrity_control.transforms import Transforms
+from tensegrity_control.transforms import transforms_from_parameters
 from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
 from tensegrity_tools.status import ERROR, OK, WARN, StatusBoard
 
@@ -157,17 +157,8 @@ def settings_from_parameters(values: Mapping[str, object]) -> SupervisorSettings
     for name, value in values.items():
         if isinstance(value, float) and not np.isfinite(value):
             raise ValueError(f'{name} must be finite, got {value}')
-    a, d = int(values['num_actuators']), int(values['num_dofs'])
-    spec = {'P': list(values['P']), 'Q': list(values['Q']), 'num_actuators': a, 'num_dofs': d}
-    for key, shape in (('C', (a, d)), ('D', (a, a - d))):
-        flat = np.asarray(values[key], dtype=float)
-        if flat.size == 0:
-            continue  # the default: P^T, a Q^T
-        if flat.size != shape[0] * shape[1]:
-            raise ValueError(f'{key} must have {shape[0]} x {shape[1]} entries, got {flat.size}')
-        spec[key] = flat.reshape(shape)
     config = ControllerConfig(
-        transforms=Transforms.from_config(spec),
+        transforms=transforms_from_parameters(values),
         position_tolerance=float(values['position_tolerance']),
         force_tolerance=float(values['force_tolerance']),
         max_displacement=float(values['max_displacement']),

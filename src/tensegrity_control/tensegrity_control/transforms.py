@@ -12,12 +12,27 @@ position degrees of freedom:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from pathlib import Path
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['Transforms', 'rig_transforms']
+from tensegrity_tools.parameter_files import node_parameters
+
+__all__ = [
+    'Transforms',
+    'rig_transforms',
+    'transforms_from_parameters',
+    'transforms_from_files',
+    'TRANSFORM_PARAMETERS',
+    'CONTROLLER_NODE',
+]
+
+#: The controller node's parameters that make its transforms.
+TRANSFORM_PARAMETERS = ('num_actuators', 'num_dofs', 'P', 'C', 'Q', 'D')
+#: The controller's fully qualified name in the launch scripts' graphs.
+CONTROLLER_NODE = '/tensegrity/controller'
 
 #: Names of the rig's workspace coordinates (thesis eq. 4.15).
 RIG_DOF_NAMES = ('bend', 'shear', 'twist')
@@ -118,6 +133,51 @@ class Transforms:
         C = config.get('C', P2.T)
         D = config.get('D', int(a) * Q2.T)
         return cls(P2, C, Q2, D, num_actuators=a, num_dofs=d)
+
+
+def transforms_from_parameters(values: Mapping[str, Any]) -> Transforms:
+    """The transforms of a controller with these parameters (its node's names).
+
+    ``num_actuators``, ``num_dofs``, ``P`` and ``Q`` (row-major flat lists, or nested)
+    default to the rig's (:func:`rig_transforms`, the controller node's defaults) when
+    absent; ``C`` and ``D`` empty or absent are ``P^T`` and ``a Q^T``.
+
+    Raises
+    ------
+    ValueError
+        A matrix of the wrong size or with a non-finite entry, or d not in [1, a-1].
+    """
+    rig = rig_transforms()
+    a = int(values.get('num_actuators', rig.num_actuators))
+    d = int(values.get('num_dofs', rig.num_dofs))
+    spec: dict[str, Any] = {
+        'P': np.ravel(np.asarray(values.get('P', rig.P), dtype=float)).tolist(),
+        'Q': np.ravel(np.asarray(values.get('Q', rig.Q), dtype=float)).tolist(),
+        'num_actuators': a,
+        'num_dofs': d,
+    }
+    for key, shape in (('C', (a, d)), ('D', (a, a - d))):
+        flat = np.ravel(np.asarray(values.get(key, []), dtype=float))
+        if flat.size == 0:
+            continue  # the default: P^T, a Q^T
+        if flat.size != shape[0] * shape[1]:
+            raise ValueError(f'{key} must have {shape[0]} x {shape[1]} entries, got {flat.size}')
+        spec[key] = flat.reshape(shape)
+    return Transforms.from_config(spec)
+
+
+def transforms_from_files(paths: Sequence[str | Path], node: str = CONTROLLER_NODE) -> Transforms:
+    """The transforms a controller ``node`` runs with when started with the parameter
+    files ``paths`` (``--params-file``, in that order; see
+    :func:`tensegrity_tools.parameter_files.node_parameters`).
+
+    Raises
+    ------
+    ValueError
+        An unreadable file or transforms that are not valid (the message says which).
+    """
+    values = node_parameters(paths, node)
+    return transforms_from_parameters({k: values[k] for k in TRANSFORM_PARAMETERS if k in values})
 
 
 def rig_transforms() -> Transforms:

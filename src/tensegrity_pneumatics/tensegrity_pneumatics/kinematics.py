@@ -545,15 +545,33 @@ class ActuatedStatics:
         return InverseResult(eq.pressures.copy(), eq, want, error, within and inside, message)
 
     def within_limits(self, eq: StaticEquilibrium, margin: float = 1e-6) -> bool:
-        """Every muscle within its stroke (+ ``margin`` [m]) and pulling between
-        :data:`MIN_MUSCLE_FORCE` and the force limit (to 1e-3 N).
+        """Whether no limit is exceeded (:meth:`limits_exceeded` is empty)."""
+        return not self.limits_exceeded(eq, margin)
+
+    def limits_exceeded(self, eq: StaticEquilibrium, margin: float = 1e-6) -> list[str]:
+        """What in ``eq`` passes a limit, one line per muscle and limit (empty: none).
+
+        The limits: each muscle's gauge pressure at most ``pressure_limit`` (to 1 Pa),
+        within its stroke (+ ``margin`` [m]) and pulling between :data:`MIN_MUSCLE_FORCE`
+        and ``force_limit`` (to 1e-3 N). A pressure beyond the force table's last row
+        is said so too: the model's force there is the table's edge, not a measurement.
         """
-        f = eq.muscle_forces
-        return bool(
-            np.all(np.abs(eq.displacement) <= self.stroke + margin)
-            and np.all(f <= self.force_limit + 1e-3)
-            and np.all(f >= MIN_MUSCLE_FORCE - 1e-3)
-        )
+        out = []
+        top = float(self._P[-1])
+        for i, (p, d, f) in enumerate(zip(eq.pressures, eq.displacement, eq.muscle_forces)):
+            if p > self.pressure_limit + 1.0:
+                beyond = f' (beyond the force table, {top:.4g} Pa)' if p > top else ''
+                out.append(
+                    f'muscle {i}: pressure {p:.4g} Pa above the limit '
+                    f'{self.pressure_limit:.4g} Pa{beyond}'
+                )
+            if abs(d) > self.stroke + margin:
+                out.append(f'muscle {i}: displacement {d:.4g} m beyond the stroke {self.stroke} m')
+            if f > self.force_limit + 1e-3:
+                out.append(f'muscle {i}: force {f:.4g} N above the limit {self.force_limit:g} N')
+            if f < MIN_MUSCLE_FORCE - 1e-3:
+                out.append(f'muscle {i}: force {f:.4g} N below {MIN_MUSCLE_FORCE:g} N')
+        return out
 
     def force_slopes(self, eq: StaticEquilibrium) -> np.ndarray:
         """d(muscle forces)/d(pressures) along the equilibria (a x a) [N/Pa]."""

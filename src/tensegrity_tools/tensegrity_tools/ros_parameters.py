@@ -20,7 +20,7 @@ from typing import Any, Mapping
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-__all__ = ['ParameterSpec', 'declare_parameters']
+__all__ = ['ParameterSpec', 'declare_parameters', 'fetch_parameters']
 
 
 @dataclass(frozen=True)
@@ -77,3 +77,38 @@ def declare_parameters(node: Any, specs: Mapping[str, ParameterSpec]) -> dict[st
         name: node.declare_parameter(name, spec.default, spec.descriptor()).value
         for name, spec in specs.items()
     }
+
+
+def fetch_parameters(
+    node: Any, target: str, names: list[str], timeout: float = 5.0
+) -> dict[str, Any]:
+    """The values of parameters ``names`` of the running node ``target`` (its fully
+    qualified name), asked over its ``get_parameters`` service from ``node``.
+
+    Raises
+    ------
+    TimeoutError
+        If no such node answers within ``timeout`` [s].
+    """
+    import time
+
+    import rclpy
+    from rcl_interfaces.srv import GetParameters
+    from rclpy.parameter import parameter_value_to_python
+
+    client = node.create_client(GetParameters, f'{target.rstrip("/")}/get_parameters')
+    try:
+        deadline = time.monotonic() + timeout
+        while not client.service_is_ready():
+            if time.monotonic() > deadline:
+                raise TimeoutError(f'no node {target} answered within {timeout:g} s')
+            rclpy.spin_once(node, timeout_sec=0.05)
+        future = client.call_async(GetParameters.Request(names=names))
+        while not future.done():
+            if time.monotonic() > deadline:
+                raise TimeoutError(f'{target} did not answer get_parameters in {timeout:g} s')
+            rclpy.spin_once(node, timeout_sec=0.05)
+        values = [parameter_value_to_python(v) for v in future.result().values]
+    finally:
+        node.destroy_client(client)
+    return {n: v for n, v in zip(names, values) if v is not None}
