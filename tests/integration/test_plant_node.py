@@ -506,25 +506,22 @@ def test_the_top_pose_of_each_sample_is_the_forward_kinematics_at_rest(ros, grap
 
 
 def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, graph, repo):
-    """Inverse kinematics -> a Demand in kinematic coordinates -> the real controller
-    (config/controller_kinematic.yaml over config/controller.yaml) on the lockstep plant:
-    its published top pose ends within 1 mm and 0.5 degrees of the request."""
+    """``tensegrity-demand --pose`` (inverse kinematics, in the coordinates it asks the
+    running controller for: config/controller_kinematic.yaml over config/controller.yaml)
+    -> the real controller on the lockstep plant: its published top pose ends within 1 mm
+    and 0.5 degrees of the request. (With the thesis's P, which the tool used whatever
+    the controller ran, the plate went 30 mm astray.)"""
     from geometry_msgs.msg import PoseStamped
     from scipy.spatial.transform import Rotation
 
-    from tensegrity_control.kinematic_transforms import kinematic_transforms
-    from tensegrity_control.pose_demand import pose_demand
     from tensegrity_formfind.structure import Structure
     from tensegrity_formfind.structure_library import resolve_structure
     from tensegrity_pneumatics.kinematics import ActuatedStatics
     from tensegrity_pneumatics.plant import Plant
 
     statics = ActuatedStatics(Plant(Structure.load(resolve_structure('rig.yaml'))))
-    transforms, _ = kinematic_transforms(statics)
     nan = float('nan')
     requested = np.array([0.015, nan, -0.010, nan, np.radians(0.5), nan])
-    demand = pose_demand(statics, requested, 200.0, transforms)
-    assert demand.reachable, demand.inverse.message
 
     ns = f'{NS}_pose_demand'
     common = ['--ros-args', '-r', f'__ns:={ns}']
@@ -541,11 +538,16 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
     )
     poses: list[PoseStamped] = []
     sub = ros.node.create_subscription(PoseStamped, f'{ns}/plant/top_pose', poses.append, 1000)
-    pub = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
     try:
-        ros.wait(lambda: pub.get_subscription_count() > 0, 30, 'the controller')
-        pub.publish(Demand(position=demand.position.tolist(), force=demand.force.tolist()))
-        ros.spin_for(1.0)
+        ros.wait_for_subscriber(f'{ns}/demand', 30)  # the controller's (the CLI's only reader)
+        cli = graph.launch(
+            ['tensegrity-demand', 'constant', '--pose', '15', 'nan', '-10', 'nan', '0.5']
+            + ['nan', '--force', '200', '--once', '--controller', f'{ns}/controller']
+            + ['--topic', f'{ns}/demand'],
+            name='demand_cli',
+        )
+        assert cli.popen.wait(timeout=60) == 0, cli.log()
+        assert f'transforms of the running {ns}/controller' in cli.log()
         graph.launch(
             ['plant', *common, '-p', 'mode:=lockstep', '-p', 'start_subscribers:=2']
             + ['-p', 'structure_file:=rig.yaml', '-p', 'stop_at:=8.0'],
@@ -568,7 +570,6 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
         assert abs(np.degrees(twist - requested[4])) < 0.5, np.degrees(twist)
     finally:
         ros.node.destroy_subscription(sub)
-        ros.node.destroy_publisher(pub)
 
 
 def test_the_controller_with_its_own_force_lookup_closes_the_loop_alone(ros, graph, repo):

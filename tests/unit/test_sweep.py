@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import replace
 
 import pytest
 
@@ -50,3 +51,39 @@ def test_the_cli_refuses_a_bad_sweep_with_the_reason(capsys):
     with pytest.raises(SystemExit):
         scenario_main(['square10-b04', '--sweep', 'colour=1:2:1'])
     assert 'cannot sweep' in capsys.readouterr().err
+
+
+def test_every_option_applies_to_every_case_of_a_sweep_or_is_refused(tmp_path, capsys):
+    """--params, --friction, --noise and --seed reach every case (they were dropped: each
+    case ran the nominal plant); an option that cannot apply is refused, exit 2."""
+    from tensegrity_control.scenario import SCENARIOS, run_scenario
+    from tensegrity_pneumatics.plant import plant_config_from_file
+
+    params = tmp_path / 'plant.yaml'
+    params.write_text('plant:\n  muscle_damping: 3.0e2\n')
+    options = ['--params', str(params), '--friction', '5', '--noise', '0.001', '--seed', '3']
+    out = tmp_path / 'sweep'
+    argv = ['square10-b04', '--duration', '4.5', *options, '--workers', '1', '--out', str(out)]
+    assert scenario_main([*argv, '--sweep', 'B_mm=0.4']) == 0
+    row = json.loads((out / 'sweep.json').read_text())[0]
+    config = plant_config_from_file(params)
+    direct = run_scenario(
+        SCENARIOS['square10-b04'],
+        4.5,
+        plant_config=replace(config, friction_coulomb=5.0),
+        noise_voltage=0.001,
+        seed=3,
+    ).metrics
+    assert row['bend_error_mm'] == direct['steady_state_error_mm']['bend']
+    nominal = run_scenario(SCENARIOS['square10-b04'], 4.5).metrics
+    assert row['bend_error_mm'] != nominal['steady_state_error_mm']['bend']
+    for bad, match in (
+        (['--params', str(tmp_path / 'none.yaml'), '--sweep', 'B_mm=0.4'], 'cannot read'),
+        (['--noise', '0.001', '--sweep', 'noise_mV=0,1'], 'contradict'),
+        (['--friction', '5', '--sweep', 'friction_N=0,1'], 'contradict'),
+        (['--plots', str(tmp_path), '--sweep', 'B_mm=0.4'], 'does not apply'),
+        (['--workers', '2'], 'applies to --sweep only'),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            scenario_main(['square10-b04', *bad])
+        assert exc.value.code == 2 and match in capsys.readouterr().err, bad

@@ -372,10 +372,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         'B_mm, Bf_N, force_N, friction_N, damping_Nsm, noise_mV); writes sweep.csv/json/png',
     )
     p.add_argument('--workers', type=int, help='sweep processes (default: every core)')
-    p.add_argument('--out', type=Path, default=Path('sweep'), help='sweep output folder')
+    p.add_argument('--out', type=Path, help='sweep output folder (default: sweep)')
     args = p.parse_args(argv)
-    if args.sweep:
-        return _sweep(p, args)
     if args.noise < 0:
         p.error('--noise must be >= 0')
     if args.friction < 0:
@@ -386,6 +384,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(str(exc))
     if args.friction:
         config = replace(config, friction_coulomb=args.friction)
+    if args.sweep:
+        return _sweep(p, args, config)
+    for option in ('workers', 'out'):
+        if getattr(args, option) is not None:
+            p.error(f'--{option} applies to --sweep only')
     try:
         r = run_scenario(
             SCENARIOS[args.name],
@@ -407,15 +410,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def _sweep(p: argparse.ArgumentParser, args) -> int:
-    from tensegrity_control.sweep import parse_sweep, run_sweep, write_sweep
+def _sweep(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:
+    """``--sweep``: every other option applies to every case, or is refused."""
+    from tensegrity_control.sweep import CaseBase, parse_sweep, run_sweep, write_sweep
 
     try:
         grid = parse_sweep(args.sweep)
     except ValueError as exc:
         p.error(str(exc))
-    rows = run_sweep(args.name, grid, args.duration, args.workers)
-    paths = write_sweep(rows, args.out, grid)
+    for option, swept in (('noise', 'noise_mV'), ('friction', 'friction_N')):
+        if getattr(args, option) and swept in grid:
+            p.error(f'--{option} and a sweep of {swept} contradict: give one of them')
+    for option in ('plots', 'json'):
+        if getattr(args, option):
+            p.error(f'--{option} does not apply to --sweep (it writes sweep.csv, .json, .png)')
+    base = CaseBase(config, args.noise, args.seed)
+    rows = run_sweep(args.name, grid, args.duration, args.workers, base=base)
+    paths = write_sweep(rows, args.out or Path('sweep'), grid)
     failed = [r for r in rows if 'error' in r]
     print(f'{len(rows)} cases, {len(failed)} failed; ' + ', '.join(map(str, paths)))
     return 1 if failed else 0

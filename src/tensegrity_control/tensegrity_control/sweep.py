@@ -31,13 +31,15 @@ import itertools
 import json
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-__all__ = ['SWEEPABLE', 'parse_sweep', 'run_sweep', 'write_sweep']
+from tensegrity_pneumatics.plant import PlantConfig
+
+__all__ = ['SWEEPABLE', 'CaseBase', 'parse_sweep', 'run_sweep', 'write_sweep']
 
 #: Sweepable name -> what it sets (documented in the module).
 SWEEPABLE = ('B_mm', 'Bf_N', 'force_N', 'friction_N', 'damping_Nsm', 'noise_mV')
@@ -74,15 +76,27 @@ def parse_sweep(specs: Sequence[str]) -> dict[str, list[float]]:
     return grid
 
 
+@dataclass(frozen=True)
+class CaseBase:
+    """What every case of a sweep starts from (the scenario CLI's other options): the
+    plant (``--params``, ``--friction``), the sensor noise [V] (``--noise``) and its seed.
+    A swept parameter overrides its part of it.
+    """
+
+    plant: PlantConfig = field(default_factory=PlantConfig)
+    noise_voltage: float = 0.0
+    seed: int = 0
+
+
 def _case(args) -> dict:
     """One case (in a worker process): the scenario with these values, its metrics."""
     from tensegrity_control.scenario import SCENARIOS, ScenarioError, run_scenario
-    from tensegrity_pneumatics.plant import PlantConfig
 
-    name, values, duration = args
+    name, values, duration, *rest = args
+    base = rest[0] if rest else CaseBase()
     sc = SCENARIOS[name]
-    plant = PlantConfig()
-    noise = 0.0
+    plant = base.plant
+    noise = base.noise_voltage
     for key, v in values.items():
         if key == 'B_mm':
             sc = replace(sc, tolerance=v * 1e-3)
@@ -97,7 +111,9 @@ def _case(args) -> dict:
         else:
             noise = v * 1e-3
     try:
-        m = run_scenario(sc, duration, plant_config=plant, noise_voltage=noise).metrics
+        m = run_scenario(
+            sc, duration, plant_config=plant, noise_voltage=noise, seed=base.seed
+        ).metrics
     except ScenarioError as exc:
         return {**values, 'error': str(exc)}
     row = dict(values)
@@ -145,11 +161,14 @@ def run_sweep(
     duration: float | None = None,
     workers: int | None = None,
     progress: bool = True,
+    base: CaseBase | None = None,
 ) -> list[dict]:
-    """Every combination of ``grid`` for scenario ``name``, on ``workers`` processes."""
+    """Every combination of ``grid`` for scenario ``name``, on ``workers`` processes, each
+    case from ``base`` (default: the nominal plant, no noise) with its swept values.
+    """
     keys = list(grid)
     cases = [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
-    jobs = [(name, c, duration) for c in cases]
+    jobs = [(name, c, duration, base or CaseBase()) for c in cases]
     # spawn, not fork: the caller may have threads (rclpy, numba), which fork can deadlock
     context = multiprocessing.get_context('spawn')
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
