@@ -265,6 +265,20 @@ def test_equivalent_stiffness_matches_a_small_load(repo):
         (lambda d: d['nodes'].append({'label': 'lonely', 'position': [9, 9, 9]}), 'disconnected'),
         (lambda d: d['members'][0].update(kind='rope'), 'kind'),
         (lambda d: d['nodes'][0].update(position=[0, 0]), r'nodes\[0\].position'),
+        (
+            lambda d: d['nodes'][4].update(position=d['nodes'][3]['position']),
+            "nodes 'A1' and 'B1' are at the same position",
+        ),
+        (lambda d: d['nodes'][2].update(position=[1e300, 0, 0]), r'nodes\[2\] \(C0\).position'),
+        (lambda d: d['members'][0].update(rest_length=1e7), 'beyond any physical size'),
+        (
+            lambda d: d['members'][0].update(offsets=[[0, 0, 0.3272], [0, 0, -0.3272]]),
+            'its two joints coincide',
+        ),
+        (
+            lambda d: [n.update(position=[k * 0.1, 0, 0]) for k, n in enumerate(d['nodes'])],
+            'all nodes lie on one line',
+        ),
     ],
 )
 def test_invalid_files_name_field_and_reason(repo, mutate, match):

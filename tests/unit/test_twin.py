@@ -37,6 +37,9 @@ def test_a_twin_of_a_nominal_run_reproduces_its_sensors():
     errors = prediction_errors(rec, replay(rec, RIG))
     assert errors['displacement_mm']['max'] == [0.0] * 4  # (noise off: to the ADC step)
     assert errors['pressure_bar']['max'] == [0.0] * 4
+    # The force as the force lookup computes it from the twin's sensors: the recording's
+    # (the plant's own tension, with its damping, was 1.2 N RMS, 10 N max from it).
+    assert errors['force_N']['max'] == [0.0] * 4
 
 
 def test_the_fit_recovers_perturbed_parameters(tmp_path):

@@ -34,6 +34,8 @@ import numpy as np
 
 from tensegrity_control.transforms import rig_transforms
 from tensegrity_formfind.structure import Structure
+from tensegrity_pneumatics.force_estimation import ForceEstimator
+from tensegrity_pneumatics.force_table import default_table
 from tensegrity_pneumatics.plant import Plant, PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
 
@@ -83,11 +85,17 @@ class Recording:
 
 @dataclass
 class Prediction:
-    """The twin's sensors at each recorded sample, and its muscle forces."""
+    """The twin's sensors at each recorded sample and its muscle forces: ``force`` as the
+    force lookup computes it from those sensors (what ``muscle/forces`` carries: the
+    packaged table, mid-stroke zero lengths), so that it compares like with like with a
+    recording; ``tension`` the model's own muscle tension (the table at the model's exact
+    state, plus the muscle damping), which no sensor reports.
+    """
 
     pressure: np.ndarray
     displacement: np.ndarray
     force: np.ndarray
+    tension: np.ndarray
     from_rest: bool = True  # False: the first sample was not the model's rest state
 
 
@@ -116,9 +124,10 @@ def replay(
     if rec.pressure.shape[1] != a:
         raise ValueError(f'the recording has {rec.pressure.shape[1]} muscles, the plant {a}')
     sensors = SensorModel(a)
+    lookup = ForceEstimator(default_table(), np.full(a, plant.cfg.muscle_zero_length))
     from_rest = _start_from(plant, rec, sensors)
     period = float(np.median(np.diff(rec.t)))
-    out_p, out_d, out_f = (np.empty_like(rec.pressure, dtype=float) for _ in range(3))
+    out_p, out_d, out_f, out_t = (np.empty_like(rec.pressure, dtype=float) for _ in range(4))
     for k in range(len(rec.t)):
         if k:
             plant.advance(rec.applied[k - 1], period)
@@ -128,8 +137,9 @@ def replay(
             )
         else:
             out_p[k], out_d[k] = plant.gauge_pressure(), plant.displacement()
-        out_f[k] = plant.force
-    return Prediction(out_p, out_d, out_f, from_rest)
+        out_f[k] = lookup.estimate(out_p[k], out_d[k])[0]
+        out_t[k] = plant.force
+    return Prediction(out_p, out_d, out_f, out_t, from_rest)
 
 
 def _start_from(plant: Plant, rec: Recording, sensors: SensorModel) -> bool:

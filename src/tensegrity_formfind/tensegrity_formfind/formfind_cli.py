@@ -5,7 +5,10 @@
         --plot bend.png --out bend.yaml
 
 ``--actuate MEMBER=PERCENT`` changes a rest length by PERCENT % (negative: contract);
-``--load NODE=FX,FY,FZ`` adds a force [N]. Output lengths in m, forces in N.
+``--load NODE=FX,FY,FZ`` adds a force [N]; ``--hold A0,B0,C0`` reports the positions with
+those nodes where the file has them (a structure without supports is solved in the frame
+of an automatic support, which the output's ``frame`` names). Output lengths in m, forces
+in N. Exit codes: 0 converged, 1 not converged, 2 bad input (one line on stderr).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from typing import Sequence
 
 import yaml
 
+from tensegrity_formfind.frames import hold
 from tensegrity_formfind.report import result_summary
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
@@ -53,8 +57,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--json', action='store_true', help='print JSON instead of YAML')
     p.add_argument('--out', type=Path, help='write the result (YAML) here')
     p.add_argument('--plot', type=Path, help='write a picture (PNG) here')
+    p.add_argument(
+        '--hold',
+        metavar='NODES',
+        help='comma-separated nodes (at least 3) to report the positions with held where '
+        'the file has them (a rigid motion: forces are unchanged)',
+    )
     p.add_argument('--no-progress', action='store_true')
     return p
+
+
+def _check_output(path: Path | None, option: str) -> None:
+    """ValueError unless ``path`` can be written (its folder exists), before any work."""
+    if path is not None and not path.parent.is_dir():
+        raise ValueError(f'{option} {path}: the folder {path.parent} does not exist')
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -66,6 +82,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             k: [float(x) for x in v.split(',')] for k, v in _pairs(args.load, '--load').items()
         }
         s = s.with_rest_length_changes(changes).with_loads(loads)
+        held = [n.strip() for n in args.hold.split(',')] if args.hold else []
+        for n in held:
+            s.node_index(n)
+        _check_output(args.out, '--out')
+        _check_output(args.plot, '--plot')
     except (ValueError, FileNotFoundError) as exc:
         print(f'tensegrity-formfind: {exc}', file=sys.stderr)
         return 2
@@ -80,16 +101,25 @@ def main(argv: Sequence[str] | None = None) -> int:
             bar.update(1)
             bar.set_postfix(residual=f'{rms:.2e} N')
 
-    result = form_find(
-        s,
-        finite=not args.pin_jointed,
-        tolerance=args.tolerance,
-        max_iterations=args.max_iterations,
-        progress=progress,
-    )
-    if bar is not None:
-        bar.close()
-    summary = result_summary(result)
+    try:
+        result = form_find(
+            s,
+            finite=not args.pin_jointed,
+            tolerance=args.tolerance,
+            max_iterations=args.max_iterations,
+            progress=progress,
+        )
+        frame = None
+        if held:
+            result = hold(result, held)
+            frame = f'{", ".join(held)} held where the file has them'
+    except ValueError as exc:
+        print(f'tensegrity-formfind: {exc}', file=sys.stderr)
+        return 2
+    finally:
+        if bar is not None:
+            bar.close()
+    summary = result_summary(result, frame)
     text = json.dumps(summary, indent=2) if args.json else yaml.safe_dump(summary, sort_keys=False)
     if args.out:
         args.out.write_text(yaml.safe_dump(summary, sort_keys=False))

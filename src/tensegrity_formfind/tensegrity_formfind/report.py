@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from tensegrity_formfind.analysis import equilibrium_counts, stiffness_eigenvalues
+from tensegrity_formfind.frames import describe_frame
 from tensegrity_formfind.solver import FormFindResult
 
 __all__ = ['result_summary']
@@ -11,9 +12,11 @@ __all__ = ['result_summary']
 FULL_EIGEN_DOFS = 3000
 
 
-def result_summary(r: FormFindResult) -> dict:
-    """Converged flag, residuals, node positions and angles, member lengths and forces,
-    stiffness eigenvalues, stability, and mechanism / self-stress counts.
+def result_summary(r: FormFindResult, frame: str | None = None) -> dict:
+    """Converged flag, residuals, the frame of the positions (``frame``, default
+    :func:`~tensegrity_formfind.frames.describe_frame`), node positions and angles,
+    member lengths and forces, stiffness eigenvalues, stability, and mechanism /
+    self-stress counts.
     """
     s = r.structure
     st = stiffness_eigenvalues(r, count=None if r.free.sum() <= FULL_EIGEN_DOFS else 12)
@@ -26,6 +29,7 @@ def result_summary(r: FormFindResult) -> dict:
         'iterations': r.iterations,
         'residual_force_N': r.residual_force,
         'residual_moment_over_length_N': r.residual_moment,
+        'frame': frame or describe_frame(r),
         'stable': st.stable,
         'stability': st.verdict,
         'stiffness_eigenvalues': [float(x) for x in st.eigenvalues],

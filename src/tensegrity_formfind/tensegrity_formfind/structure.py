@@ -26,7 +26,10 @@ File format (SI units; angles in radians)::
 A strut must be in compression and a cable (or actuated member) in tension at
 equilibrium; a cable shorter than its rest length is slack (no force) and flagged.
 ``Structure.load`` raises ``ValueError`` naming the field and the reason for an unknown
-node, a zero length, a negative stiffness, a duplicate member or a disconnected structure.
+node, a zero length, a negative stiffness, a duplicate member, a disconnected structure,
+two nodes at one position, a coordinate or length beyond any physical size
+(:data:`MAX_SIZE`), a member whose two joints coincide, or nodes that all lie on a line:
+everything that can be checked before a solver runs.
 """
 
 from __future__ import annotations
@@ -43,6 +46,11 @@ from tensegrity_tools.parameter_files import load_yaml
 __all__ = ['Structure', 'MEMBER_KINDS', 'DOF_NAMES']
 
 MEMBER_KINDS = ('strut', 'cable', 'actuated')
+#: Largest coordinate, rest length or offset a structure may have [m]: far beyond any
+#: built structure, and small enough that float64 still resolves a micrometre there.
+MAX_SIZE = 1e5
+#: Nodes or joints closer than this fraction of the structure's size coincide.
+COINCIDENT = 1e-9
 DOF_NAMES = ('x', 'y', 'z', 'rx', 'ry', 'rz')
 
 
@@ -53,6 +61,15 @@ def _vector(path: str, value: Any, size: int = 3) -> np.ndarray:
         raise ValueError(f'{path}: expected {size} numbers, got {value!r}') from None
     if v.shape != (size,) or not np.all(np.isfinite(v)):
         raise ValueError(f'{path}: expected {size} finite numbers, got {value!r}')
+    return v
+
+
+def _bounded(path: str, v: np.ndarray) -> np.ndarray:
+    if np.any(np.abs(v) > MAX_SIZE):
+        raise ValueError(
+            f'{path}: {np.max(np.abs(v)):.3g} m is beyond any physical size (at most '
+            f'{MAX_SIZE:.0e} m; SI units: metres)'
+        )
     return v
 
 
@@ -210,7 +227,11 @@ class Structure:
             if label in labels:
                 raise ValueError(f'{path}: duplicate node label {label!r}')
             labels.append(label)
-            positions.append(_vector(f'{path}.position', node['position']))
+            positions.append(
+                _bounded(
+                    f'{path} ({label}).position', _vector(f'{path}.position', node['position'])
+                )
+            )
             sizes.append(_number(f'{path}.size', node['size']) if 'size' in node else 0.0)
             masses.append(
                 _number(f'{path}.mass', node['mass'], positive=False) if 'mass' in node else 0.0
@@ -247,6 +268,7 @@ class Structure:
             r = _number(f'{path}.rest_length', mem['rest_length'], positive=False)
             if r <= 0:
                 raise ValueError(f'{path}.rest_length: zero or negative length {r!r}')
+            _bounded(f'{path} ({label}).rest_length', np.array([r]))
             if 'stiffness' not in mem:
                 raise ValueError(f'{path}.stiffness: missing')
             k = _number(f'{path}.stiffness', mem['stiffness'], positive=False)
@@ -260,7 +282,12 @@ class Structure:
             kinds.append(kind)
             rest.append(r)
             stiff.append(k)
-            offsets.append([_vector(f'{path}.offsets[{j}]', off[j]) for j in range(2)])
+            offsets.append(
+                [
+                    _bounded(f'{path}.offsets', _vector(f'{path}.offsets[{j}]', off[j]))
+                    for j in range(2)
+                ]
+            )
         n = len(labels)
         fixed = np.zeros((n, 6), dtype=bool)
         for i, sup in enumerate(data.get('supports') or []):
@@ -303,7 +330,36 @@ class Structure:
             description=str(data.get('description', '')),
         )
         s._check_connected()
+        s._check_geometry()
         return s
+
+    def _check_geometry(self) -> None:
+        """Coincident nodes, coincident joints of a member, all nodes on one line."""
+        from scipy.spatial import cKDTree
+
+        X = self.positions
+        size = float(np.max(np.ptp(X, axis=0))) if self.num_nodes > 1 else 0.0
+        tol = COINCIDENT * max(size, 1e-300)
+        pairs = sorted(cKDTree(X).query_pairs(tol))
+        if pairs:
+            a, b = pairs[0]
+            raise ValueError(
+                f'nodes {self.node_labels[a]!r} and {self.node_labels[b]!r} are at the same '
+                f'position {self.positions[a].tolist()} m'
+            )
+        a, b = self.connectivity[:, 0], self.connectivity[:, 1]
+        joints = np.linalg.norm((X[b] + self.offsets[:, 1]) - (X[a] + self.offsets[:, 0]), axis=1)
+        short = np.flatnonzero(joints <= tol)
+        if short.size:
+            i = int(short[0])
+            raise ValueError(
+                f'member {self.member_labels[i]!r}: its two joints coincide (node positions '
+                'plus offsets): a member needs a length'
+            )
+        if self.num_nodes >= 3:
+            spread = np.linalg.svd(X - X.mean(axis=0), compute_uv=False)
+            if spread[1] <= COINCIDENT * spread[0]:
+                raise ValueError('all nodes lie on one line: a tensegrity needs at least a plane')
 
     def _check_connected(self) -> None:
         seen = {0}
