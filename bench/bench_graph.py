@@ -10,6 +10,8 @@ import subprocess
 from pathlib import Path
 from typing import Sequence
 
+from tensegrity_tools.processes import start_options, stop_groups
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -33,18 +35,13 @@ def launch(
             env={**os.environ, **(env or {})},
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
-            start_new_session=True,
+            **start_options(c[0]),
         )
         for c in commands
     ]
 
 
 def stop(procs: Sequence[subprocess.Popen], timeout: float = 10.0) -> None:
-    """SIGINT every process (the nodes' clean shutdown), SIGKILL what is left after ``timeout``."""
-    for p in procs:
-        p.send_signal(signal.SIGINT)
-    for p in procs:
-        try:
-            p.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            p.kill()
+    """SIGINT every process (the nodes' clean shutdown), SIGKILL what is left after
+    ``timeout``, named in a warning (``tensegrity_tools.processes.stop_groups``)."""
+    stop_groups([(' '.join(map(str, p.args[:2])), p) for p in procs], signal.SIGINT, timeout)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import tempfile
 import threading
@@ -22,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 from bench_graph import host_only_domain
+
+from tensegrity_tools.processes import stop_groups
 
 
 def run(rate: float, seconds: float, repo: Path) -> None:
@@ -54,43 +57,46 @@ def run(rate: float, seconds: float, repo: Path) -> None:
         stderr=subprocess.DEVNULL,
         start_new_session=True,
     )
-    node = rclpy.create_node(f'daq_bench_{int(rate)}')
-    stamps, arrivals = [], []
+    try:
+        node = rclpy.create_node(f'daq_bench_{int(rate)}')
+        stamps, arrivals = [], []
 
-    def on_sample(msg):
-        stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
-        arrivals.append(time.monotonic())
+        def on_sample(msg):
+            stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+            arrivals.append(time.monotonic())
 
-    node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', on_sample, 1000)
-    pub = node.create_publisher(ValveCommand, f'{ns}/valve/command', 10)
-    ex = SingleThreadedExecutor()
-    ex.add_node(node)
-    threading.Thread(target=ex.spin, daemon=True).start()
-    deadline = time.monotonic() + 30
-    while (len(stamps) < 20 or pub.get_subscription_count() < 1) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    stamps.clear()
-    arrivals.clear()
-    time.sleep(seconds)
-    period = np.diff(stamps)
-    recv = np.diff(arrivals)
-    sent = []
-    for i in range(200):
-        u = [1, 0, 0, 0] if i % 2 == 0 else [0, 1, 0, 0]
-        sent.append((time.monotonic(), u))
-        pub.publish(ValveCommand(command=u))
-        time.sleep(0.02 + 0.003 * (i % 7))
-    time.sleep(0.2)
-    outputs = [json.loads(x) for x in log.read_text().splitlines()]
-    delays = []
-    for t, u in sent:
-        match = [
-            o['t'] for o in outputs if o['t'] >= t and o['supply'] == [bool(x > 0) for x in u]
-        ]
-        if match:
-            delays.append(match[0] - t)
-    proc.terminate()
-    proc.wait(timeout=10)
+        node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', on_sample, 1000)
+        pub = node.create_publisher(ValveCommand, f'{ns}/valve/command', 10)
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        threading.Thread(target=ex.spin, daemon=True).start()
+        deadline = time.monotonic() + 30
+        while (
+            len(stamps) < 20 or pub.get_subscription_count() < 1
+        ) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        stamps.clear()
+        arrivals.clear()
+        time.sleep(seconds)
+        period = np.diff(stamps)
+        recv = np.diff(arrivals)
+        sent = []
+        for i in range(200):
+            u = [1, 0, 0, 0] if i % 2 == 0 else [0, 1, 0, 0]
+            sent.append((time.monotonic(), u))
+            pub.publish(ValveCommand(command=u))
+            time.sleep(0.02 + 0.003 * (i % 7))
+        time.sleep(0.2)
+        outputs = [json.loads(x) for x in log.read_text().splitlines()]
+        delays = []
+        for t, u in sent:
+            match = [
+                o['t'] for o in outputs if o['t'] >= t and o['supply'] == [bool(x > 0) for x in u]
+            ]
+            if match:
+                delays.append(match[0] - t)
+    finally:
+        stop_groups([('daq', proc)], signal.SIGTERM)
     ex.shutdown(timeout_sec=1)
     node.destroy_node()
     d = np.array(delays) * 1e3

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import signal
 import subprocess
 import tempfile
 import time
@@ -43,20 +42,22 @@ def _graph(mode: str, fused: bool = False) -> list[subprocess.Popen]:
 
 def record(seconds: float, tmp: Path) -> Path:
     procs = _graph('realtime')
-    time.sleep(6)
     bag = tmp / 'bag'
-    rec = subprocess.Popen(
-        ['tensegrity-bag', 'record', '-o', str(bag)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    time.sleep(2)
-    c0, t0 = _cpu_seconds(rec.pid), time.monotonic()
-    time.sleep(seconds)
-    c1, t1 = _cpu_seconds(rec.pid), time.monotonic()
-    rec.send_signal(signal.SIGINT)
-    rec.wait(timeout=20)
-    stop(procs)
+    try:
+        time.sleep(6)
+        rec = subprocess.Popen(
+            ['tensegrity-bag', 'record', '-o', str(bag)],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+        procs.insert(0, rec)  # stopped first: it closes the bag
+        time.sleep(2)
+        c0, t0 = _cpu_seconds(rec.pid), time.monotonic()
+        time.sleep(seconds)
+        c1, t1 = _cpu_seconds(rec.pid), time.monotonic()
+    finally:
+        stop(procs)
     size = sum(f.stat().st_size for f in bag.glob('*.mcap'))
     minutes = (t1 - t0) / 60
     print(
@@ -93,9 +94,14 @@ def replay_error(bag: Path) -> None:
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        start_new_session=True,
     )
-    while player.poll() is None:
-        rclpy.spin_once(node, timeout_sec=0.01)
+    give_up = time.monotonic() + 30 + len(rec) / 100  # the bag's length at 100 Hz, and more
+    try:
+        while player.poll() is None and time.monotonic() < give_up:
+            rclpy.spin_once(node, timeout_sec=0.01)
+    finally:
+        stop([player])
     end = time.monotonic() + 1
     while time.monotonic() < end:
         rclpy.spin_once(node, timeout_sec=0.01)

@@ -10,8 +10,11 @@
 # --realtime paces the plant by the wall clock (default: lockstep, deterministic).
 # --rig runs the real rig's graph instead of the simulator (needs the NI board).
 # --runs DIR puts the run folder under DIR (default: runs/ in the repository).
+# Every process it starts is stopped when it ends (SIGTERM, then SIGKILL after 3 s with a
+# warning naming it), also on Ctrl-C or an error.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'; }
 MODE=lockstep SCENARIO=square10 GRAPH=sim RUNS=
 while [[ $# -gt 0 ]]; do
     case "$1" in
@@ -20,7 +23,8 @@ while [[ $# -gt 0 ]]; do
         --scenario) SCENARIO="$2"; shift 2 ;;
         --rig) GRAPH=rig; MODE=realtime; shift ;;
         --runs) RUNS="$(realpath -m "$2")"; shift 2 ;;
-        *) echo "unknown option $1" >&2; exit 2 ;;
+        -h|--help) usage; exit 0 ;;
+        *) echo "demo.sh: unknown option $1 (--help for the usage)" >&2; exit 2 ;;
     esac
 done
 case "$SCENARIO" in
@@ -60,20 +64,20 @@ if [[ $MODE == lockstep ]]; then
     SIM_TIME=true RECORD_ARGS=(--use-sim-time) LEAD=0.1
 fi
 echo "[demo] $SCENARIO on the $GRAPH graph ($MODE), domain $ROS_DOMAIN_ID; run folder $RUN_DIR"
-tensegrity-bag record "${RECORD_ARGS[@]}" -o "$RUN_DIR/bag" > "$RUN_DIR/recorder.log" 2>&1 &
-RECORDER=$!
-bash scripts/launch_graph.sh "$GRAPH_FILE" --run-dir "$RUN_DIR/logs" > "$RUN_DIR/launch.log" 2>&1 &
-LAUNCH=$!
-demand_generator --ros-args -r __ns:=/tensegrity -p use_sim_time:=$SIM_TIME -p "kinds:=$KINDS" \
+# shellcheck disable=SC1091
+source "$ROOT/scripts/lib/processes.sh"
+proc_start recorder "$RUN_DIR/recorder.log" tensegrity-bag record "${RECORD_ARGS[@]}" -o "$RUN_DIR/bag"
+proc_start launch "$RUN_DIR/launch.log" bash scripts/launch_graph.sh "$GRAPH_FILE" --run-dir "$RUN_DIR/logs"
+proc_start demand_generator "$RUN_DIR/demand.log" demand_generator --ros-args -r __ns:=/tensegrity \
+    -p use_sim_time:=$SIM_TIME -p "kinds:=$KINDS" \
     -p "amplitudes:=$AMPS" -p 'periods:=[3.0, 3.0, 3.0]' -p 'delays:=[3.0, 3.0, 3.0]' \
-    -p 'force:=[200.0]' -p "lead:=$LEAD" > "$RUN_DIR/demand.log" 2>&1 &
-DEMAND=$!
+    -p 'force:=[200.0]' -p "lead:=$LEAD"
 cleanup() {
-    kill -INT $DEMAND 2>/dev/null || true
-    kill -TERM $LAUNCH 2>/dev/null || true
-    wait $LAUNCH 2>/dev/null || true
-    kill -INT $RECORDER 2>/dev/null || true
-    wait $RECORDER 2>/dev/null || true
+    # the demand first, then the graph (launch_graph.sh stops its nodes, within 3 s each),
+    # the recorder last: it keeps what the others sent until they stopped
+    proc_stop demand_generator
+    PROC_STOP_BOUND_S=8 proc_stop launch
+    proc_stop recorder
 }
 trap cleanup EXIT
 if [[ $SIM_TIME == true ]]; then

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Start a node graph, each node its own process with its parameter file from config/,
-# logs in a run folder. Ctrl-C or SIGTERM stops every node (SIGINT, then SIGKILL after 5 s).
+# logs in a run folder. Ctrl-C or SIGTERM stops every node: SIGTERM to each, then SIGKILL
+# (with a warning naming it) for any still running after 3 s (a node stops within 2 s).
 # Used by launch_sim.sh and launch_rig.sh; a graph file lists "executable params-file" lines.
 #
 #   scripts/launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID] [--stop-on-exit]
@@ -13,7 +14,12 @@
 # holds every valve but no longer does the job.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-GRAPH="${1:?usage: launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID]}"
+usage() { sed -n '2,/^set -uo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'; }
+case "${1:-}" in
+    -h|--help) usage; exit 0 ;;
+    '') usage >&2; exit 2 ;;
+esac
+GRAPH="$1"
 shift
 RUN_DIR="" NS="/tensegrity" STOP_ON_EXIT=0 LIST=0
 while [[ $# -gt 0 ]]; do
@@ -23,7 +29,8 @@ while [[ $# -gt 0 ]]; do
         --domain) export ROS_DOMAIN_ID="$2"; shift 2 ;;
         --stop-on-exit) STOP_ON_EXIT=1; shift ;;
         --list) LIST=1; shift ;;
-        *) echo "unknown option $1" >&2; exit 2 ;;
+        -h|--help) usage; exit 0 ;;
+        *) echo "launch_graph.sh: unknown option $1 (--help for the usage)" >&2; exit 2 ;;
     esac
 done
 [[ -f "$GRAPH" ]] || { echo "no graph file $GRAPH" >&2; exit 2; }
@@ -45,22 +52,16 @@ mkdir -p "$RUN_DIR"
 export ROS_LOG_DIR="$RUN_DIR/ros-logs"
 
 cd "$ROOT"   # parameter files name config/ paths relative to the repository
-PIDS=()
-NAMES=()
+# shellcheck disable=SC1091
+source "$ROOT/scripts/lib/processes.sh"
 stop_all() {
-    trap - INT TERM
-    echo "[launch] stopping ${#PIDS[@]} node(s)"
-    for pid in "${PIDS[@]}"; do kill -INT -- "-$pid" 2>/dev/null; done
-    local deadline=$((SECONDS + 5))
-    for pid in "${PIDS[@]}"; do
-        while kill -0 "$pid" 2>/dev/null && (( SECONDS < deadline )); do sleep 0.1; done
-        kill -KILL -- "-$pid" 2>/dev/null
-    done
-    wait 2>/dev/null
+    trap - INT TERM EXIT
+    echo "[launch] stopping ${#PROC_PIDS[@]} node(s)"
+    proc_stop_all TERM
     echo "[launch] stopped; logs in $RUN_DIR"
     exit 0
 }
-trap stop_all INT TERM
+trap stop_all INT TERM EXIT
 
 while read -r exe params rest; do
     [[ -z "$exe" || "$exe" == \#* ]] && continue
@@ -68,20 +69,19 @@ while read -r exe params rest; do
     [[ -n "${params:-}" && "$params" != "-" ]] && args+=(--params-file "$ROOT/$params")
     # shellcheck disable=SC2206
     [[ -n "${rest:-}" ]] && args+=($rest)
-    setsid "$exe" "${args[@]}" > "$RUN_DIR/$exe.log" 2>&1 &
-    PIDS+=($!)
-    NAMES+=("$exe")
-    echo "[launch] $exe (pid $!) -> $RUN_DIR/$exe.log"
+    proc_start "$exe" "$RUN_DIR/$exe.log" "$exe" "${args[@]}"
+    echo "[launch] $exe (pid $(proc_pid "$exe")) -> $RUN_DIR/$exe.log"
 done < "$GRAPH"
 echo "$RUN_DIR" > "$RUN_DIR/.run-dir"
 echo "[launch] graph up in namespace $NS, domain ${ROS_DOMAIN_ID:-0}; Ctrl-C stops it"
 # Wait; report a node that dies on its own, keep the others running.
+REPORTED=()
 while true; do
-    for i in "${!PIDS[@]}"; do
-        if ! kill -0 "${PIDS[$i]}" 2>/dev/null && [[ -n "${NAMES[$i]}" ]]; then
-            wait "${PIDS[$i]}" 2>/dev/null
-            echo "[launch] ${NAMES[$i]} exited with code $?; see $RUN_DIR/${NAMES[$i]}.log" >&2
-            NAMES[$i]=""
+    for i in "${!PROC_PIDS[@]}"; do
+        if [[ -z "${REPORTED[$i]:-}" ]] && ! kill -0 "${PROC_PIDS[$i]}" 2>/dev/null; then
+            wait "${PROC_PIDS[$i]}" 2>/dev/null
+            echo "[launch] ${PROC_NAMES[$i]} exited with code $?; see $RUN_DIR/${PROC_NAMES[$i]}.log" >&2
+            REPORTED[$i]=1
             if [[ $STOP_ON_EXIT == 1 ]]; then
                 echo "[launch] --stop-on-exit: stopping the graph" >&2
                 stop_all

@@ -15,6 +15,9 @@ while [[ $# -gt 0 ]]; do
     case "$1" in
         --host) HOST="$2"; shift 2 ;;
         --peer) export ROS_STATIC_PEERS="$2"; shift 2 ;;
+        -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'
+            echo "launch_graph.sh options:"; bash "$ROOT/scripts/launch_graph.sh" --help | sed 's/^/  /'
+            exit 0 ;;
         *) ARGS+=("$1"); shift ;;
     esac
 done

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
+from tensegrity_tools.processes import group_members, start_options, stop_groups
+
 STOP_TIMEOUT_S = 5.0
 
 
@@ -34,20 +36,6 @@ def process_alive(pid: int) -> bool:
             return f.read().split(') ')[-1][0] != 'Z'
     except FileNotFoundError:
         return False
-
-
-def group_members(pgid: int) -> list[int]:
-    """Pids of live processes whose process group is ``pgid``."""
-    members = []
-    for entry in Path('/proc').iterdir():
-        if entry.name.isdigit():
-            try:
-                fields = (entry / 'stat').read_text().split(') ')[-1].split()
-            except (FileNotFoundError, ProcessLookupError):
-                continue
-            if fields[0] != 'Z' and int(fields[2]) == pgid:
-                members.append(int(entry.name))
-    return members
 
 
 @dataclass
@@ -76,7 +64,7 @@ class NodeProcess:
             cwd=self.cwd,
             stdout=self._log,
             stderr=subprocess.STDOUT,
-            start_new_session=True,
+            **start_options(exe),
         )
         return self
 
@@ -96,26 +84,13 @@ class NodeProcess:
             os.killpg(self.pid, sig)
 
     def stop(self, sig: int = signal.SIGINT, timeout: float = STOP_TIMEOUT_S) -> int | None:
-        """Stop the process group: ``sig``, then SIGKILL after ``timeout``. Returns the code."""
+        """Stop the process group: ``sig``, then SIGKILL after ``timeout`` (warned, naming
+        the process). Returns the exit code."""
         if self.popen is None:
             return None
-        if self.popen.poll() is None:
-            try:
-                os.killpg(self.pid, sig)
-                self.popen.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.pid, signal.SIGKILL)
-                self.popen.wait(timeout=timeout)
-            except ProcessLookupError:
-                pass
-        # Children that outlived their parent in the same group.
-        for pid in group_members(self.pid):
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+        code = stop_groups([(self.name, self.popen)], sig, timeout)[self.name]
         self._log.close()
-        return self.popen.returncode
+        return code
 
 
 class Graph:

@@ -25,10 +25,10 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'controller = tensegrity_control.nodes.controller_node:main',
+            'controller = tensegrity_control.nodes:controller_main',
             'tensegrity-stability = tensegrity_control.stability_cli:main',
             'tensegrity-demand = tensegrity_control.demand_cli:main',
-            'demand_generator = tensegrity_control.nodes.demand_generator_node:main',
+            'demand_generator = tensegrity_control.nodes:demand_generator_main',
             'tensegrity-stability-plots = tensegrity_control.stability_plots:main',
             'tensegrity-plot = tensegrity_control.plot_cli:main',
             'tensegrity-twin = tensegrity_control.twin_cli:main',

@@ -26,7 +26,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'daq = tensegrity_daq.nodes.daq_node:main',
+            'daq = tensegrity_daq.nodes:daq_main',
             'tensegrity-daq-calibrate = tensegrity_daq.calibrate_cli:main',
             'tensegrity-daq-setup = tensegrity_daq.setup_cli:main',
         ],

@@ -26,7 +26,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'formfind_service = tensegrity_formfind.nodes.formfind_service_node:main',
+            'formfind_service = tensegrity_formfind.nodes:formfind_service_main',
             'tensegrity-formfind = tensegrity_formfind.formfind_cli:main',
             'tensegrity-size = tensegrity_formfind.sizing_cli:main',
         ],

@@ -25,10 +25,10 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'force_lookup = tensegrity_pneumatics.nodes.force_lookup_node:main',
-            'plant = tensegrity_pneumatics.nodes.plant_node:main',
-            'twin = tensegrity_pneumatics.nodes.twin_node:main',
-            'kinematics = tensegrity_pneumatics.nodes.kinematics_node:main',
+            'force_lookup = tensegrity_pneumatics.nodes:force_lookup_main',
+            'plant = tensegrity_pneumatics.nodes:plant_main',
+            'twin = tensegrity_pneumatics.nodes:twin_main',
+            'kinematics = tensegrity_pneumatics.nodes:kinematics_main',
             'tensegrity-workspace = tensegrity_pneumatics.workspace_cli:main',
         ],
     },

@@ -237,12 +237,17 @@ def test_a_lockstep_plant_started_on_trigger_sends_nothing_before_plant_start(ro
     ns = '/plant_trigger'
     graph.launch(
         ['plant', '--ros-args', '-r', f'__ns:={ns}', '-p', 'mode:=lockstep']
-        + ['-p', 'start_subscribers:=1', '-p', 'start_on_trigger:=true'],
+        + ['-p', 'start_subscribers:=1', '-p', 'start_on_trigger:=true', '-p', 'stop_at:=0.05'],
         name='plant_trigger',
     )
     samples: list[MuscleSensors] = []
-    ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', samples.append, 100)
     pub = ros.node.create_publisher(ValveCommand, f'{ns}/valve/command', 10)
+
+    def answer(msg):  # an all-hold for every sample: the lockstep run goes on to stop_at
+        samples.append(msg)
+        pub.publish(ValveCommand(header=msg.header, command=[0, 0, 0, 0]))
+
+    ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', answer, 100)
     client = ros.node.create_client(Trigger, f'{ns}/plant/start')
     ros.wait(lambda: client.service_is_ready() and pub.get_subscription_count() > 0, 30, 'plant')
     ros.spin_for(1.0)  # matched, and well past the start's settling time
@@ -252,6 +257,13 @@ def test_a_lockstep_plant_started_on_trigger_sends_nothing_before_plant_start(ro
     assert future.result().success
     ros.wait(lambda: samples, 10, 'the first sample')
     assert (samples[0].header.stamp.sec, samples[0].header.stamp.nanosec) == (0, 0)
+    ros.wait(lambda: len(samples) == 6, 10, 'the run to stop_at (6 samples)')
+    ros.spin_for(0.5)
+    assert len(samples) == 6
+    # After stop_at a call starts nothing, and says so (it answered "running").
+    again = client.call_async(Trigger.Request())
+    ros.wait(again.done, 10, 'plant/start again')
+    assert not again.result().success and 'the run is over' in again.result().message
 
 
 def test_a_lockstep_plant_restarted_from_zero_and_control_resumes(ros, graph, repo):

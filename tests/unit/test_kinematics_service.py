@@ -47,3 +47,35 @@ def test_an_unreachable_pose_is_answered_with_the_nearest():
     )
     assert reply.success and not reply.reachable and 'unreachable' in reply.message
     assert 0.05 < reply.equilibrium.pose[0] < 0.3
+
+
+def test_pressures_above_the_limit_are_not_reachable():
+    """70 bar was answered 'reachable' (stroke and force were checked, pressure not)."""
+    reply = KinematicsSolver().solve(KinematicsRequest(pressures=[7e6, 4e5, 4e5, 4e5]))
+    assert reply.success and not reply.reachable
+    assert 'muscle 0: pressure 7e+06 Pa above the limit' in reply.message
+
+
+def test_an_unstable_nearest_pose_says_so():
+    """x = 300 mm is out of reach; the nearest pose within the limits is an unstable
+    equilibrium (smallest eigenvalue about -11 N/m), and the answer now says it."""
+    reply = KinematicsSolver().solve(
+        KinematicsRequest(inverse=True, pose=[0.3, NAN, 0.0, NAN, NAN, NAN], mean_force=200.0)
+    )
+    assert not reply.equilibrium.stable and not reply.reachable
+    assert 'UNSTABLE (smallest stiffness eigenvalue' in reply.message
+
+
+def test_a_relative_structure_path_is_not_read_from_the_nodes_working_directory(
+    tmp_path, monkeypatch
+):
+    from tensegrity_formfind.structure_library import resolve_structure
+
+    (tmp_path / 'mine.yaml').write_text(resolve_structure('rig.yaml').read_text())
+    monkeypatch.chdir(tmp_path)
+    reply = KinematicsSolver().solve(
+        KinematicsRequest(structure_path='mine.yaml', pressures=[4e5] * 4)
+    )
+    assert not reply.success and 'not found' in reply.message
+    absolute = KinematicsRequest(structure_path=str(tmp_path / 'mine.yaml'), pressures=[4e5] * 4)
+    assert KinematicsSolver().solve(absolute).success

@@ -62,3 +62,29 @@ def test_the_1khz_graph_is_the_one_hop_mode():
     assert lines['plant'].endswith('-p sample_rate:=1000.0')
     for arg in ('force_lookup:=true', 'state_every:=10', 'sample_period:=0.001'):
         assert f'-p {arg}' in lines['controller']
+
+
+def test_the_sim_graph_serves_the_kinematics_the_readme_shows():
+    out = subprocess.run(
+        ['bash', str(REPO / 'scripts' / 'launch_sim.sh'), '--list'],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert out.returncode == 0, out.stderr
+    assert 'kinematics' in _nodes(out.stdout)
+
+
+@pytest.mark.parametrize(
+    'script',
+    ['demo.sh', 'launch_sim.sh', 'launch_rig.sh', 'launch_graph.sh', 'setup.sh', 'test.sh'],
+)
+def test_every_script_answers_help_with_its_usage(script):
+    out = subprocess.run(
+        ['bash', str(REPO / 'scripts' / script), '--help'],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert out.returncode == 0 and out.stdout.strip(), out.stderr
+    assert 'unknown option' not in out.stdout + out.stderr

@@ -322,3 +322,25 @@ def test_with_demand_coverage_a_sample_waits_for_its_demand():
     cmd = s.resume(now=3 * PERIOD)
     assert cmd.stamp == 3 * PERIOD and not cmd.holding and s.demand[0][0] == 0.01
     assert s.resume(now=3 * PERIOD) is None  # answered once
+
+
+def test_a_hold_is_logged_once_per_cause_with_its_count_not_per_sample():
+    """Forces that never come: 'no force for the sample stamped X s' differs every sample
+    (a loaded machine logged 7,216 such lines in 16 minutes); one WARN line for the cause,
+    and the count when control resumes."""
+    lines = []
+    s = Supervisor(SupervisorSettings(), log=lambda level, text: lines.append((level, text)))
+    assert s.on_demand([0.01, 0.0, 0.0], [200.0]) == ''
+    holds = 0
+    for k in range(40):
+        command = s.on_sensors(sample(k), now=k * PERIOD)  # no force for any of them
+        holds += command is not None and command.holding
+    assert holds > 30
+    warns = [t for level, t in lines if level == WARN]
+    assert len(warns) == 1, warns  # 'no force for the sample ...' (then the same cause)
+    assert warns[-1].startswith('holding all valves: no force for the sample stamped')
+    late = s.on_sensors(sample(40), now=40 * PERIOD)  # the hold for sample 37's force
+    holds += late is not None and late.holding
+    assert s.on_forces(forces(40), now=40 * PERIOD) is not None and not s.hold_reason
+    resumed = lines[-1][1]
+    assert lines[-1][0] == OK and f'{holds} sample(s) held' in resumed, resumed

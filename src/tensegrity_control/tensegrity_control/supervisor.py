@@ -32,6 +32,7 @@ Statuses ``control`` and ``demand`` (levels and counters of ``/diagnostics``) go
 from __future__ import annotations
 
 import bisect
+import re
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
@@ -174,6 +175,11 @@ def settings_from_parameters(values: Mapping[str, object]) -> SupervisorSettings
     )
 
 
+def _cause(reason: str) -> str:
+    """A hold reason without its numbers: what stays the same from sample to sample."""
+    return re.sub(r'[-+]?\d[\d.e+-]*', '#', reason)
+
+
 def _no_log(level: int, text: str) -> None:
     """The default log: nothing."""
 
@@ -215,6 +221,7 @@ class Supervisor:
         self.last_answered: int | None = None  # stamp of the newest sample answered
         self.feedback_age = FeedbackAge()
         self.hold_reason = 'no demand yet'
+        self.held_samples = 0  # samples held for the present cause
         self.steps = 0
         self.scheduled: list[tuple[int, int, tuple[np.ndarray, np.ndarray]]] = []
         self._scheduled_count = 0  # insertion order: equal stamps keep their order
@@ -435,8 +442,13 @@ class Supervisor:
         )
         self.steps += 1
         if self.hold_reason:
-            self._log(OK, f'control resumed (was holding: {self.hold_reason})')
+            self._log(
+                OK,
+                f'control resumed (was holding: {self.hold_reason}; '
+                f'{self.held_samples} sample(s) held)',
+            )
             self.hold_reason = ''
+            self.held_samples = 0
         clamped = out.demand_clamped
         self.status.set(
             'control',
@@ -447,8 +459,18 @@ class Supervisor:
         return Command(sensors.stamp, out.u, out, '')
 
     def _hold(self, stamp: int | None, reason: str) -> Command:
-        if reason != self.hold_reason:
-            self._log(WARN, f'holding all valves: {reason}')
+        # One log line per cause, not per held sample (a loaded machine held 7,216 samples
+        # in 16 minutes, each its own line): a reason that differs only in its numbers
+        # (the sample's stamp, an age) is the same cause; its count comes with the next line.
+        if _cause(reason) != _cause(self.hold_reason):
+            before = (
+                f' (after {self.held_samples} sample(s) held: {self.hold_reason})'
+                if self.hold_reason and self.held_samples
+                else ''
+            )
+            self._log(WARN, f'holding all valves: {reason}{before}')
+            self.held_samples = 0
+        self.held_samples += stamp is not None
         self.hold_reason = reason
         self.status.set(
             'control', ERROR if 'no demand' not in reason else WARN, f'holding: {reason}'

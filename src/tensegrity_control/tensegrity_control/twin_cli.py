@@ -70,6 +70,33 @@ def _figure(rec: Recording, pred, path: Path, title: str) -> None:
     plt.close(fig)
 
 
+def _twin(args, rec: Recording, structure, base):
+    """The replay (and with ``--fit`` the fit): the report, the prediction to draw, the
+    fit's result (None without ``--fit``). ValueError for a bag that does not match the
+    structure (its muscle count).
+    """
+    prediction = replay(rec, structure, base)
+    report: dict = {
+        'samples': len(rec.t),
+        'started_from': 'rest'
+        if prediction.from_rest
+        else "the first sample's pressures (not at rest: the shape is not in the bag)",
+        'errors': prediction_errors(rec, prediction),
+    }
+    result = None
+    if args.fit:
+        result = fit(rec, structure, args.fit, base)
+        report['fit'] = {
+            'values': result.values,
+            'std': result.std,
+            'rms_before': result.rms_before,
+            'rms_after': result.rms_after,
+        }
+        prediction = replay(rec, structure, result.config)
+        report['errors_fitted'] = prediction_errors(rec, prediction)
+    return report, prediction, result
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog='tensegrity-twin',
@@ -91,33 +118,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         rec = recording_from_bag(args.bag, args.namespace.rstrip('/'))
         structure = Structure.load(resolve_structure(args.structure))
         base = plant_config_from_file(args.params) if args.params else PlantConfig()
+        report, prediction, result = _twin(args, rec, structure, base)
+        out = args.out or args.bag.parent / f'{args.bag.name}_twin'
+        out.mkdir(parents=True, exist_ok=True)
     except (BagError, OSError, ValueError) as exc:
         print(f'tensegrity-twin: {exc}', file=sys.stderr)
         return 2
-    out = args.out or args.bag.parent / f'{args.bag.name}_twin'
-    out.mkdir(parents=True, exist_ok=True)
-    prediction = replay(rec, structure, base)
-    report: dict = {
-        'samples': len(rec.t),
-        'started_from': 'rest'
-        if prediction.from_rest
-        else "the first sample's pressures (not at rest: the shape is not in the bag)",
-        'errors': prediction_errors(rec, prediction),
-    }
-    if args.fit:
+    if result is not None:
         from tensegrity_control.twin import write_parameters
 
-        result = fit(rec, structure, args.fit, base)
         write_parameters(result, out / 'fitted.yaml')
-        report['fit'] = {
-            'values': result.values,
-            'std': result.std,
-            'rms_before': result.rms_before,
-            'rms_after': result.rms_after,
-            'parameters_file': str(out / 'fitted.yaml'),
-        }
-        prediction = replay(rec, structure, result.config)
-        report['errors_fitted'] = prediction_errors(rec, prediction)
+        report['fit']['parameters_file'] = str(out / 'fitted.yaml')
     _figure(rec, prediction, out / 'twin.png', f'twin of {args.bag.name}')
     print(json.dumps(report, indent=2, default=float))
     return 0

@@ -461,8 +461,8 @@ class ActuatedStatics:
         -------
         InverseResult
             Reachable: the request met within the tolerances, every muscle within its
-            stroke and force limit. Otherwise the nearest pose within the limits (in the
-            weighted norm) and ``reachable`` False.
+            stroke and force limit, and the equilibrium stable. Otherwise the nearest pose
+            within the limits (in the weighted norm) and ``reachable`` False.
 
         Notes
         -----
@@ -536,12 +536,15 @@ class ActuatedStatics:
         if mean_force is not None:
             within = within and abs(eq.muscle_forces.mean() - mean_force) <= FORCE_TOLERANCE_N
         inside = self.within_limits(eq)
-        if within and inside:
+        if within and inside and eq.stable:
             message = 'reachable'
         else:
             message = 'unreachable: the nearest pose within the limits is returned' + (
                 '' if inside else ' (a muscle still past its stroke or force limit)'
             )
+            if within and inside:
+                message = 'unreachable: the pose is an unstable equilibrium'
+        within = within and eq.stable
         return InverseResult(eq.pressures.copy(), eq, want, error, within and inside, message)
 
     def within_limits(self, eq: StaticEquilibrium, margin: float = 1e-6) -> bool:

@@ -66,12 +66,15 @@ class KinematicsSolver:
         except (OSError, ValueError, np.linalg.LinAlgError) as exc:
             return KinematicsReply(False, str(exc))
         self._last = eq
-        text = f'equilibrium in {eq.iterations} iterations' + ('' if eq.stable else ', UNSTABLE')
-        return self._reply(statics, eq, text, reachable=statics.within_limits(eq))
+        exceeded = statics.limits_exceeded(eq)
+        text = f'equilibrium in {eq.iterations} iterations' + _stability(eq)
+        text += ''.join(f'; {x}' for x in exceeded)
+        return self._reply(statics, eq, text, reachable=not exceeded and eq.stable)
 
     def _model(self, path: str) -> ActuatedStatics:
         if path != self._path:
-            structure = Structure.load(resolve_structure(path))
+            # not from the working directory: it is the node's, not the caller's
+            structure = Structure.load(resolve_structure(path, from_cwd=False))
             self._statics, self._path, self._last = ActuatedStatics(Plant(structure)), path, None
         return self._statics
 
@@ -83,12 +86,22 @@ class KinematicsSolver:
         force = req.mean_force or None
         r = statics.inverse(np.asarray(req.pose, dtype=float), mean_force=force, start=self._last)
         self._last = r.equilibrium
-        reply = self._reply(statics, r.equilibrium, r.message, r.reachable)
+        reply = self._reply(
+            statics, r.equilibrium, r.message + _stability(r.equilibrium), r.reachable
+        )
         reply.pose_error = r.error
         return reply
 
     @staticmethod
     def _reply(statics, eq, message, reachable) -> KinematicsReply:
+        """The reply for ``eq`` (the top plate's centroid in the structure's frame)."""
         centroid = statics.neutral[statics.top].mean(axis=0) + eq.pose[:3]
         labels = list(statics.plant.structure.node_labels)
         return KinematicsReply(True, message, reachable, eq, np.zeros(6), centroid, labels)
+
+
+def _stability(eq: StaticEquilibrium) -> str:
+    """'' for a stable equilibrium, else what says it is not."""
+    if eq.stable:
+        return ''
+    return f', UNSTABLE (smallest stiffness eigenvalue {eq.min_eigenvalue:.3g} N/m)'

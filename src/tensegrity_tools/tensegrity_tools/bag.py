@@ -360,14 +360,14 @@ class BagInfo:
     path: Path
     topics: dict[str, tuple[str, int]] = field(default_factory=dict)  # name -> (type, count)
     qos: dict[str, str] = field(default_factory=dict)  # name -> offered QoS profiles (YAML)
-    start_ns: int = 0
+    start_ns: int | None = None  # None: no message (0 is a log time: a lockstep run's)
     end_ns: int = 0
     damaged: str = ''
 
     @property
     def duration(self) -> float:
-        """From the first to the last message [s]."""
-        return (self.end_ns - self.start_ns) * 1e-9
+        """From the first to the last message [s] (0 for a bag without messages)."""
+        return 0.0 if self.start_ns is None else (self.end_ns - self.start_ns) * 1e-9
 
 
 def _mcap_file(path: Path) -> Path:
@@ -422,7 +422,7 @@ def bag_info(path: str | Path) -> BagInfo:
     for m in read_bag(path, report=info):
         typ, n = info.topics.get(m.topic, (m.type, 0))
         info.topics[m.topic] = (typ, n + 1)
-        info.start_ns = m.log_time if not info.start_ns else min(info.start_ns, m.log_time)
+        info.start_ns = m.log_time if info.start_ns is None else min(info.start_ns, m.log_time)
         info.end_ns = max(info.end_ns, m.log_time)
     return info
 
@@ -522,11 +522,16 @@ def decode_messages(path: str | Path, topics: list[str]) -> dict[str, list[tuple
     from mcap_ros2.decoder import DecoderFactory
 
     out: dict[str, list[tuple[int, object]]] = {t: [] for t in topics}
-    with open(_mcap_file(Path(path)), 'rb') as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        try:
+    f = _mcap_file(Path(path))
+    count = 0
+    try:
+        with open(f, 'rb') as stream:
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
             for _, channel, message, msg in reader.iter_decoded_messages(topics=topics):
                 out[channel.topic].append((message.log_time, msg))
-        except (McapError, EOFError, ValueError, struct.error) as exc:
-            print(f'{path}: stopped reading: {exc}', file=sys.stderr)
+                count += 1
+    except (McapError, EOFError, ValueError, OSError, struct.error) as exc:
+        if not count:
+            raise BagError(f'{f}: not a readable MCAP file ({exc})') from exc
+        print(f'{path}: stopped reading: {exc}', file=sys.stderr)
     return out

@@ -308,7 +308,7 @@ class ControllerNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(ControllerNode, args)
+    return run_node(ControllerNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

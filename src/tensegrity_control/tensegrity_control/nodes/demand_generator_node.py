@@ -138,7 +138,7 @@ class DemandGeneratorNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(DemandGeneratorNode, args)
+    return run_node(DemandGeneratorNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

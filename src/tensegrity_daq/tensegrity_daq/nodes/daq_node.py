@@ -376,7 +376,7 @@ class DaqNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(DaqNode, args)
+    return run_node(DaqNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

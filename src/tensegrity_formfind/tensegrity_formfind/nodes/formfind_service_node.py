@@ -106,7 +106,7 @@ class FormFindServiceNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(FormFindServiceNode, args)
+    return run_node(FormFindServiceNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

@@ -114,7 +114,7 @@ class ForceLookupNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(ForceLookupNode, args)
+    return run_node(ForceLookupNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

@@ -71,7 +71,7 @@ class KinematicsNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(KinematicsNode, args)
+    return run_node(KinematicsNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

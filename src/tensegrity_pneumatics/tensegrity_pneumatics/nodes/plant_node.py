@@ -290,9 +290,13 @@ class PlantNode(Node):
         self, request: Trigger.Request, response: Trigger.Response
     ) -> Trigger.Response:
         """plant/start: the lockstep run may start (once its subscribers are there too)."""
-        self.triggered = True
-        response.success = True
-        response.message = 'running' if self.started else 'starting once the subscribers match'
+        if self.stopped:  # the run is over: a call starts nothing
+            response.success = False
+            response.message = f'the run is over (stopped at stop_at = {self.stop_ns * 1e-9:g} s)'
+        else:
+            self.triggered = True
+            response.success = True
+            response.message = 'running' if self.started else 'starting once the subscribers match'
         self.get_logger().info(f'plant/start called: {response.message}')
         return response
 
@@ -479,7 +483,7 @@ class PlantNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(PlantNode, args)
+    return run_node(PlantNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

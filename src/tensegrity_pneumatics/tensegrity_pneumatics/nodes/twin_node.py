@@ -105,7 +105,7 @@ class TwinNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(TwinNode, args)
+    return run_node(TwinNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

@@ -1,0 +1,121 @@
+"""SIGINT and SIGTERM in a node process, from its first line to its exit.
+
+A node's process takes a second or two to import its modules (numba, scipy, rclpy) before
+``main`` runs; Python's default handler would end it there with a KeyboardInterrupt
+traceback and exit code -2 (a launch script that stops a graph just after starting it
+sends exactly that). So a node's console script is :func:`lazy_main` of its module: it
+installs :func:`exit_on_signal` first, a handler that ends the process at once
+(``os._exit(0)``) while there is nothing to clean up (no node, no valve touched), and only then
+imports the node module. :func:`tensegrity_tools.node_main.run_node` replaces it, before
+it does anything else, with :class:`StopFlag`: from then on a signal only sets a flag,
+which the spin loop reads after each executor wake-up, so no exception is ever raised
+inside a callback.
+
+A signal in the very first milliseconds, while the Python interpreter itself starts and
+before any line of ours runs, cannot be handled by the node. A launcher that starts a node
+with SIGINT and SIGTERM *blocked* (:func:`block_stop_signals` as ``preexec_fn``: the test
+harness and the benches do) holds such a signal pending until :func:`lazy_main` has its
+handler in place and unblocks them; then it is acted on at once. The launch scripts stop
+nodes with SIGTERM, which in that window ends the interpreter quietly (Python has no
+SIGTERM handler of its own: exit code 143, nothing started, nothing to clean up).
+
+No ROS import here: this runs before any.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import signal
+import threading
+from typing import Callable
+
+__all__ = [
+    'STOP_SIGNALS',
+    'exit_on_signal',
+    'StopFlag',
+    'Interrupted',
+    'lazy_main',
+    'block_stop_signals',
+]
+
+#: The signals that stop a node cleanly.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _exit_now(signum, frame):  # noqa: ARG001 (signal handler signature)
+    # Not SystemExit: raised inside an import, a library's bare ``except`` (optional
+    # dependencies) would swallow it, and the signal would be lost.
+    os._exit(0)
+
+
+def exit_on_signal() -> None:
+    """While a node's modules load: a signal ends the process with exit code 0. Unblocks
+    SIGINT and SIGTERM (a launcher may have blocked them: :func:`block_stop_signals`), so
+    that one that came while they were blocked is acted on now.
+    """
+    for s in STOP_SIGNALS:
+        signal.signal(s, _exit_now)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+
+
+def block_stop_signals() -> None:
+    """For a launcher's ``preexec_fn``: start a node with SIGINT and SIGTERM blocked (held
+    pending until the node's handler is installed).
+    """
+    signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+
+
+class Interrupted(BaseException):
+    """Raised by the handler while :attr:`StopFlag.interrupting` (a node still building:
+    nothing of it runs yet). A BaseException, so that ``except Exception`` lets it pass.
+    """
+
+
+class StopFlag:
+    """Set by SIGINT or SIGTERM (or :meth:`set`, from any thread); installed by
+    :meth:`install`, which returns the handlers it replaced. While ``interrupting`` is
+    true the handler also raises :class:`Interrupted` (a build that would otherwise run
+    on, seconds on a loaded machine, before the flag is read).
+    """
+
+    def __init__(self):
+        self._event = threading.Event()
+        self.signal: int | None = None
+        self.interrupting = False
+
+    def install(self) -> dict:
+        """Handle SIGINT and SIGTERM by setting the flag; returns the previous handlers."""
+        return {s: signal.signal(s, self._handler) for s in STOP_SIGNALS}
+
+    def _handler(self, signum, frame):  # noqa: ARG002 (signal handler signature)
+        self.signal = signum
+        self._event.set()
+        if self.interrupting:
+            self.interrupting = False
+            raise Interrupted
+
+    def set(self) -> None:
+        """Ask the node to stop (e.g. from its own thread on a fault)."""
+        self._event.set()
+
+    def __bool__(self) -> bool:
+        return self._event.is_set()
+
+    def clear(self) -> None:
+        """Forget an earlier request (a new run in the same process: tests)."""
+        self._event.clear()
+        self.signal = None
+
+
+def lazy_main(module: str, attribute: str = 'main') -> Callable:
+    """A console script's entry point for the node module ``module``: installs
+    :func:`exit_on_signal`, then imports the module and calls its ``main``.
+    """
+
+    def main(args=None):
+        exit_on_signal()
+        return getattr(importlib.import_module(module), attribute)(args)
+
+    main.__doc__ = f'Run {module}.{attribute} (signals handled from the first line).'
+    return main
