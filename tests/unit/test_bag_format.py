@@ -102,3 +102,24 @@ def test_unknown_type_is_refused_when_added(tmp_path):
     with pytest.raises(Exception, match='no .msg file'):
         writer.add_topic('/x', 'no_such_pkg/msg/Nothing')
     writer.close()
+
+
+def test_a_bag_from_time_zero_has_the_duration_its_metadata_and_rosbags_give(tmp_path):
+    """A lockstep bag's first log time is 0 (the simulated clock's start): it was taken as
+    unset, and info said 9.090 s where the metadata and rosbags said 9.100 s."""
+    import yaml
+
+    from tensegrity_tools.bag import bag_info
+
+    writer = BagWriter(tmp_path / 'bag')
+    writer.add_topic('/t/sensors', 'tensegrity_msgs/msg/MuscleSensors')
+    for k in range(911):
+        writer.write('/t/sensors', serialize_message(MuscleSensors()), 10_000_000 * k)
+    writer.close()
+    info = bag_info(tmp_path / 'bag')
+    meta = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())
+    duration_ns = meta['rosbag2_bagfile_information']['duration']['nanoseconds']
+    assert duration_ns == 9_100_000_000
+    with Reader(tmp_path / 'bag') as reader:  # rosbags counts both end nanoseconds
+        assert reader.duration == duration_ns + 1
+    assert info.start_ns == 0 and info.duration == pytest.approx(9.1, abs=1e-9)
