@@ -136,3 +136,22 @@ def test_the_far_end_of_the_bent_thesis_example_moves_110_mm_with_the_base_held(
 
     moved = centroid(bent) - centroid(neutral)
     assert moved[0] == pytest.approx(0.110, abs=0.001) and abs(moved[2]) < 1e-3
+
+
+def test_the_workspace_map_refuses_a_missing_output_folder_before_its_work(tmp_path, capsys):
+    import time
+
+    from tensegrity_pneumatics.workspace_cli import main as workspace_main
+
+    t0 = time.monotonic()
+    assert workspace_main(['rig.yaml', '--plot', str(tmp_path / 'no' / 'w.png')]) == 2
+    assert time.monotonic() - t0 < 5  # the map itself takes 14 s
+    assert 'does not exist' in capsys.readouterr().err
+
+
+def test_a_scenario_result_plots_into_a_folder_given_as_text(tmp_path):
+    from tensegrity_control.scenario import SCENARIOS, run_scenario
+
+    r = run_scenario(SCENARIOS['square10-b04'], duration=1.0)
+    paths = r.plot(str(tmp_path / 'plots'))
+    assert all(p.stat().st_size > 1000 for p in paths)

@@ -139,8 +139,10 @@ class ScenarioResult:
     metrics: dict = field(default_factory=dict)
     final_positions: np.ndarray | None = None  # (n_nodes, 3) the plant's nodes at the end [m]
 
-    def plot(self, out: Path) -> list[Path]:
-        """Write ``<name>_response.png`` and ``<name>_muscles.png`` into ``out``."""
+    def plot(self, out: str | Path) -> list[Path]:
+        """Write ``<name>_response.png`` and ``<name>_muscles.png`` into the folder ``out``
+        (made if needed); returns their paths.
+        """
         import matplotlib
 
         matplotlib.use('Agg')
@@ -148,6 +150,7 @@ class ScenarioResult:
 
         from tensegrity_control.run_figures import muscles_figure, response_figure, run_title
 
+        out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         sc = self.scenario
         title = run_title(sc.name, sc.tolerance, sc.force_tolerance, sc.force)

@@ -26,6 +26,7 @@ from tensegrity_formfind.report import result_summary
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import packaged_structures, resolve_structure
+from tensegrity_tools.cli_args import check_output
 
 
 def _pairs(items: Sequence[str], what: str) -> dict[str, str]:
@@ -67,12 +68,6 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _check_output(path: Path | None, option: str) -> None:
-    """ValueError unless ``path`` can be written (its folder exists), before any work."""
-    if path is not None and not path.parent.is_dir():
-        raise ValueError(f'{option} {path}: the folder {path.parent} does not exist')
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
@@ -85,8 +80,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         held = [n.strip() for n in args.hold.split(',')] if args.hold else []
         for n in held:
             s.node_index(n)
-        _check_output(args.out, '--out')
-        _check_output(args.plot, '--plot')
+        check_output(args.out, '--out')
+        check_output(args.plot, '--plot')
     except (ValueError, FileNotFoundError) as exc:
         print(f'tensegrity-formfind: {exc}', file=sys.stderr)
         return 2

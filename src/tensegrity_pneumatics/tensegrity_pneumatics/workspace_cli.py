@@ -23,6 +23,7 @@ from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import POSE_NAMES, ActuatedStatics
 from tensegrity_pneumatics.plant import Plant
 from tensegrity_pneumatics.workspace import WorkspaceMap, map_workspace
+from tensegrity_tools.cli_args import check_output
 
 __all__ = ['main', 'write_csv', 'plot_workspace']
 
@@ -96,13 +97,15 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
+        check_output(args.out, '--out')  # before the minutes of the map
+        check_output(args.plot, '--plot')
         structure = Structure.load(resolve_structure(args.structure))
         statics = ActuatedStatics(Plant(structure))
         start = time.perf_counter()
         w = map_workspace(statics, args.levels, args.low / BAR, progress=_progress())
     except (OSError, ValueError) as exc:
         print(f'tensegrity-workspace: {exc}', file=sys.stderr)
-        return 1
+        return 2
     seconds = time.perf_counter() - start
     write_csv(w, args.out)
     if args.plot:
