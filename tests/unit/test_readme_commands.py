@@ -23,6 +23,7 @@ import pytest
 import yaml
 
 from tensegrity_tools.messages import data_to_message, import_type
+from tensegrity_tools.processes import node_executables
 
 REPO = Path(__file__).resolve().parents[2]
 DOCS = [
@@ -31,6 +32,7 @@ DOCS = [
     *sorted(REPO.glob('src/*/README.md')),
     REPO / 'bench' / 'README.md',
 ]
+NODES = node_executables()
 SCRIPTS = {
     ep.name: ep.value
     for ep in entry_points(group='console_scripts')
@@ -101,8 +103,14 @@ def _check_cli(monkeypatch, argv: list[str]) -> None:
         getattr(importlib.import_module(module), func)(parsed.value.namespace)
 
 
+def _node_module(script: str):
+    """The module a node's console script runs (its entry point is a lazy_main)."""
+    package, _, name = SCRIPTS[script].partition(':')
+    return importlib.import_module(getattr(importlib.import_module(package), name).node_module)
+
+
 def _check_node(argv: list[str]) -> None:
-    module = importlib.import_module(SCRIPTS[argv[0]].partition(':')[0])
+    module = _node_module(argv[0])
     known = set(module.PARAMETERS) | {'use_sim_time'}
     for flag, value in zip(argv, argv[1:]):
         if flag == '-p':
@@ -142,7 +150,7 @@ def test_the_command_runs_as_written(monkeypatch, where, line):
             _, type_name, text = _positional(argv[3:])[:3]
             _check_message(type_name, text)
         return
-    if '.nodes.' in SCRIPTS[argv[0]]:
+    if argv[0] in NODES:
         _check_node(argv)
         return
     _check_cli(monkeypatch, argv)

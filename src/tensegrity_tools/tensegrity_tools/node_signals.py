@@ -118,4 +118,5 @@ def lazy_main(module: str, attribute: str = 'main') -> Callable:
         return getattr(importlib.import_module(module), attribute)(args)
 
     main.__doc__ = f'Run {module}.{attribute} (signals handled from the first line).'
+    main.node_module = module  # what it runs (for tools that inspect a node's parameters)
     return main
