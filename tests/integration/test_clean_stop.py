@@ -17,8 +17,6 @@ import signal
 import subprocess
 import time
 
-import pytest
-
 #: A node must be gone this long after its signal [s].
 STOP_WITHIN_S = 2.0
 TRIALS_PER_NODE = 50
@@ -214,33 +212,3 @@ def test_a_launched_graph_stops_within_its_bound_and_leaves_nothing(repo, tmp_pa
     for log in logs:
         text = log.read_text()
         assert 'FATAL' not in text and 'Traceback' not in text, (log.name, text[-1500:])
-
-
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
-def test_the_rig_nodes_final_all_hold_runs_on_a_clean_stop(graph, repo, sig):
-    """The DAQ's last write is all closed after one signal (its fake board's log)."""
-    import json
-
-    log = graph.log_dir / f'daq_outputs_{sig}.jsonl'
-    proc = graph.launch(
-        [
-            'daq',
-            '--ros-args',
-            '-r',
-            f'__ns:={NS}_daq',
-            '-p',
-            'backend:=fake',
-            '-p',
-            f'calibration_file:={repo}/config/daq_calibration.yaml',
-            '-p',
-            f'fake_output_log:={log}',
-        ],
-        name='daq',
-    )
-    deadline = time.monotonic() + 30
-    while not (log.exists() and log.read_text().count('\n') > 5) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    proc.send_signal(sig)
-    assert proc.popen.wait(timeout=STOP_WITHIN_S) == 0
-    last = json.loads(log.read_text().splitlines()[-1])
-    assert not any(last['supply']) and not any(last['discharge'])

@@ -135,12 +135,24 @@ def test_form_find_service_across_processes(ros, graph):
         assert not future.result().success
         assert 'load_nodes' in future.result().message
 
-        # The node keeps serving after a bad request.
+        # A resultant load on a structure without supports: the automatic support would
+        # carry it, so it is refused with the reason.
         future = client.call_async(
             FormFind.Request(structure_yaml=STRUCTURE, load_nodes=['b'], loads=[Vector3(x=0.01)])
         )
+        ros.wait(future.done, 20, 'the response to an unbalanced load')
+        assert not future.result().success and 'resultant' in future.result().message
+
+        # The node keeps serving after bad requests: a balanced pair of loads.
+        future = client.call_async(
+            FormFind.Request(
+                structure_yaml=STRUCTURE,
+                load_nodes=['a', 'b'],
+                loads=[Vector3(x=0.01), Vector3(x=-0.01)],
+            )
+        )
         ros.wait(future.done, 20, 'a response after the bad request')
-        assert future.result().success
+        assert future.result().success, future.result().message
     finally:
         ros.node.destroy_client(client)
 

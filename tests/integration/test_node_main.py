@@ -49,3 +49,24 @@ def test_a_raising_callback_exits_1_and_a_signal_exits_0_both_after_cleanup(
     proc.send_signal(signal.SIGTERM)
     rest, _ = proc.communicate(timeout=10)
     assert proc.returncode == 0 and 'destroy_node ran' in rest
+
+
+def test_node_help_bad_ros_arguments_and_a_missing_file_are_one_line_each(ros_domain, tmp_path):
+    """`plant --ros-args --help` (rcl's UnknownROSArgsError traceback before): the usage
+    with every parameter, exit 0; an unknown ROS argument, exit 2 in one line; a
+    structure_file that does not exist (FileNotFoundError traceback before), exit 2."""
+    from tensegrity_pneumatics.nodes.plant_node import PARAMETERS
+
+    def run(*argv):
+        return subprocess.run(list(argv), capture_output=True, text=True, timeout=60)
+
+    out = run('plant', '--ros-args', '--help')
+    assert out.returncode == 0 and out.stdout.startswith('usage: plant')
+    assert all(f'  {name} (default' in out.stdout for name in PARAMETERS)
+    bad = run('plant', '--ros-args', '--bogus')
+    assert bad.returncode == 2 and 'unknown ROS arguments' in bad.stderr
+    assert 'Traceback' not in bad.stderr + bad.stdout
+    missing = run('plant', '--ros-args', '-p', f'structure_file:={tmp_path}/none.yaml')
+    text = missing.stdout + missing.stderr
+    assert missing.returncode == 2 and 'refusing to start' in text and 'none.yaml' in text
+    assert 'Traceback' not in text and 'FATAL' not in text

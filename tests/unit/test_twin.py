@@ -70,3 +70,41 @@ def test_unknown_fit_parameters_short_recordings_and_bad_files_are_refused(tmp_p
     bad.write_text('plant: {mass: 1.0}')
     with pytest.raises(ValueError, match='unknown plant key'):
         plant_config_from_file(bad)
+
+
+def _bag(folder, muscles: int = 4, samples: int = 20):
+    """A bag of sensors and applied valve states at rest (as the plant would record)."""
+    from rclpy.serialization import serialize_message
+
+    from tensegrity_msgs.msg import MuscleSensors, ValveState
+    from tensegrity_tools.bag import BagWriter
+
+    writer = BagWriter(folder)
+    writer.add_topic('/tensegrity/muscle/sensors', 'tensegrity_msgs/msg/MuscleSensors')
+    writer.add_topic('/tensegrity/valve/state', 'tensegrity_msgs/msg/ValveState')
+    for k in range(samples):
+        stamp = 10_000_000 * k
+        s = MuscleSensors(pressure=[2e5] * muscles, displacement=[0.0] * muscles)
+        s.header.stamp.sec, s.header.stamp.nanosec = divmod(stamp, 10**9)
+        v = ValveState(applied=[0] * muscles)
+        v.header.stamp = s.header.stamp
+        writer.write('/tensegrity/muscle/sensors', serialize_message(s), stamp)
+        writer.write('/tensegrity/valve/state', serialize_message(v), stamp)
+    writer.close()
+    return folder
+
+
+def test_the_twin_cli_answers_bad_input_in_one_line(tmp_path, capsys):
+    """A file that is not MCAP (InvalidMagic before), a bag of another muscle count than
+    the structure's (a ValueError traceback before): one line, exit 2."""
+    from tensegrity_control.twin_cli import main
+
+    (tmp_path / 'not.mcap').write_text('not mcap')
+    assert main([str(tmp_path / 'not.mcap')]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'not a readable MCAP file' in err[0]
+    bag = _bag(tmp_path / 'three', muscles=3)
+    assert main([str(bag), '--out', str(tmp_path / 'out')]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'the recording has 3 muscles, the plant 4' in err[0], err
+    assert main([str(_bag(tmp_path / 'four')), '--out', str(tmp_path / 'out')]) == 0

@@ -97,6 +97,6 @@ def test_the_cli_writes_the_map_in_user_units_and_a_figure(tmp_path, capsys, wor
 
 
 def test_the_cli_refuses_bad_arguments(tmp_path, capsys):
-    assert main(['rig.yaml', '--levels', '1', '--out', str(tmp_path / 'w.csv')]) == 1
+    assert main(['rig.yaml', '--levels', '1', '--out', str(tmp_path / 'w.csv')]) == 2
     assert 'levels must be >= 2' in capsys.readouterr().err
-    assert main(['no_such_structure.yaml', '--out', str(tmp_path / 'w.csv')]) == 1
+    assert main(['no_such_structure.yaml', '--out', str(tmp_path / 'w.csv')]) == 2

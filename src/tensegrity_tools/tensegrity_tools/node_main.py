@@ -13,7 +13,7 @@ the first line of :func:`run_node` (and, before it, from the console script's fi
 
 1. a signal only sets a flag (:class:`~tensegrity_tools.node_signals.StopFlag`): no
    exception is raised inside a callback, so a clean stop logs no FATAL line (while the
-   node is still being built, nothing of it runs yet, and the build is abandoned at once);
+   node is still being built, nothing of it runs yet, and the process ends at once);
 2. the spin loop reads the flag after every executor wake-up (a 50 ms steady timer
    bounds the wait) and returns;
 3. the node is removed from the executor and the executor shut down, then
@@ -49,7 +49,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
-from tensegrity_tools.node_signals import Interrupted, StopFlag
+from tensegrity_tools.node_signals import StopFlag
 
 #: Longest time between executor wake-ups, so that a signal is acted on promptly [s].
 _WAKE_PERIOD_S = 0.05
@@ -130,19 +130,17 @@ def usage(name: str, parameters: Mapping[str, object], description: str = '') ->
 
 
 def _build(factory: Callable[[], object]):
-    """The node, or None: logged in one line if its configuration is invalid; silently if
-    a signal came while it was built (nothing of it ran: the build is abandoned).
+    """The node, or None (logged in one line) if its configuration is invalid. A signal
+    while it is built ends the process at once (nothing of it runs yet).
     """
-    STOP.interrupting = True
+    STOP.before_running = True
     try:
         return factory()
     except (ValueError, ParameterException, OSError) as exc:  # its configuration
         rclpy.logging.get_logger('main').error(f'refusing to start: {exc}')
         return None
-    except Interrupted:
-        return None
     finally:
-        STOP.interrupting = False
+        STOP.before_running = False
 
 
 def _spin(node) -> int:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import importlib
 import os
 import signal
+import sys
 import threading
 from typing import Callable
 
@@ -34,7 +35,6 @@ __all__ = [
     'STOP_SIGNALS',
     'exit_on_signal',
     'StopFlag',
-    'Interrupted',
     'lazy_main',
     'block_stop_signals',
 ]
@@ -46,6 +46,11 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 def _exit_now(signum, frame):  # noqa: ARG001 (signal handler signature)
     # Not SystemExit: raised inside an import, a library's bare ``except`` (optional
     # dependencies) would swallow it, and the signal would be lost.
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
     os._exit(0)
 
 
@@ -66,23 +71,19 @@ def block_stop_signals() -> None:
     signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
 
 
-class Interrupted(BaseException):
-    """Raised by the handler while :attr:`StopFlag.interrupting` (a node still building:
-    nothing of it runs yet). A BaseException, so that ``except Exception`` lets it pass.
-    """
-
-
 class StopFlag:
     """Set by SIGINT or SIGTERM (or :meth:`set`, from any thread); installed by
-    :meth:`install`, which returns the handlers it replaced. While ``interrupting`` is
-    true the handler also raises :class:`Interrupted` (a build that would otherwise run
-    on, seconds on a loaded machine, before the flag is read).
+    :meth:`install`, which returns the handlers it replaced. While ``before_running`` is
+    true (the node is still being built: nothing of it runs, no command is applied yet) a
+    signal ends the process at once, as :func:`exit_on_signal` does: an exception raised
+    there could be swallowed by the library it lands in (a ctypes callback of numba's
+    cache loader prints and drops it), and a build takes seconds on a loaded machine.
     """
 
     def __init__(self):
         self._event = threading.Event()
         self.signal: int | None = None
-        self.interrupting = False
+        self.before_running = False
 
     def install(self) -> dict:
         """Handle SIGINT and SIGTERM by setting the flag; returns the previous handlers."""
@@ -91,9 +92,8 @@ class StopFlag:
     def _handler(self, signum, frame):  # noqa: ARG002 (signal handler signature)
         self.signal = signum
         self._event.set()
-        if self.interrupting:
-            self.interrupting = False
-            raise Interrupted
+        if self.before_running:
+            _exit_now(signum, frame)
 
     def set(self) -> None:
         """Ask the node to stop (e.g. from its own thread on a fault)."""
