@@ -101,19 +101,25 @@ def test_the_relaxation_minimises_the_potential_energy_and_its_gradient_is_the_r
         assert fd == pytest.approx(g[k], rel=1e-5, abs=1e-6 * np.abs(g).max())
 
 
-def test_a_start_without_an_equilibrium_ends_with_one_clear_message_not_a_stall():
-    """A free-floating mechanism (a prism without its struts) pulled by a load at one
-    node and held at another: no equilibrium. The solver stops, says it did not converge,
-    the best residual and what to change."""
+def test_a_start_that_does_not_converge_ends_with_one_clear_message_not_a_stall():
+    """A rough start given too few iterations, and a degenerate one (the rig without its
+    struts, pulled at C2: a cable net, a mechanism where its cables go slack, which may or
+    may not find a hanging equilibrium depending on the rounding of its singular solves):
+    each returns within bounded time; one that has not converged says so in one line
+    with the best residual and what to check."""
     s = load('rig')
-    s = s.without_members([m for m, k in zip(s.member_labels, s.kinds) if k == 'strut'])
-    s = s.with_loads({'C2': [0.0, 50.0, 0.0]})
-    t0 = time.monotonic()
-    r = form_find(s, max_iterations=200)
-    assert time.monotonic() - t0 < 30
+    rough = perturbed(s, 0.05, np.random.default_rng(4))
+    r = form_find(rough, max_iterations=3)
     assert not r.converged
     assert 'best RMS residual' in r.message and 'check that' in r.message
     assert r.message.count('\n') == 0
+    net = s.without_members([m for m, k in zip(s.member_labels, s.kinds) if k == 'strut'])
+    net = net.with_loads({'C2': [0.0, 50.0, 0.0]})
+    t0 = time.monotonic()
+    r = form_find(net, max_iterations=200)
+    assert time.monotonic() - t0 < 30
+    if not r.converged:
+        assert 'best RMS residual' in r.message and r.message.count('\n') == 0
 
 
 def test_unbalanced_loads_on_a_structure_without_supports_are_refused():

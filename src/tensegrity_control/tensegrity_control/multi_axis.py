@@ -32,6 +32,7 @@ __all__ = [
     'limit_demand',
     'load_control_law',
     'valve_bits',
+    'workspace_feedback',
 ]
 
 #: Default per-muscle force limit [N]; the node delaminated at 780 N (thesis 5.5.1).
@@ -230,6 +231,18 @@ def control_law(
         blocked[i] = fa[i] > force_limit or (use_pressure and pa[i] > pressure_limit)
         if blocked[i] and u[i] > 0:
             u[i] = 0
+
+
+def workspace_feedback(transforms, da: ArrayLike, fa: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """``(P da, Q fa)``: the feedbacks in the workspace, computed as :func:`control_law`
+    computes them (its compiled products, not numpy's BLAS, whose kernels sum in another
+    order on another CPU), so that a log of them equals the law's to the bit.
+    """
+    P, Q = transforms.P, transforms.Q
+    dc, fd = np.empty(P.shape[0]), np.empty(Q.shape[0])
+    _matvec(P, np.ascontiguousarray(da, dtype=float), dc)
+    _matvec(Q, np.ascontiguousarray(fa, dtype=float), fd)
+    return dc, fd
 
 
 def load_control_law(config: ControllerConfig) -> None:

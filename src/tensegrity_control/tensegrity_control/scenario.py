@@ -25,7 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_control.compiled_loop import run_compiled
-from tensegrity_control.multi_axis import ControllerConfig
+from tensegrity_control.multi_axis import ControllerConfig, workspace_feedback
 from tensegrity_control.response_metrics import response_metrics
 from tensegrity_control.supervisor import ForceSample, SensorSample, Supervisor, SupervisorSettings
 from tensegrity_control.transforms import Transforms, rig_transforms
@@ -299,14 +299,8 @@ def _supervised(
             if command is not None:
                 u, u_time, holds[i] = command.u, t[i], command.hold_reason
         applied = u if t[i] - u_time <= COMMAND_WATCHDOG else np.zeros(a, dtype=np.int8)
-        fb[i], force[i], pressure[i], mforce[i], disp[i], u_log[i] = (
-            transforms.P @ d,
-            (transforms.Q @ f)[0],
-            p,
-            f,
-            d,
-            applied,
-        )
+        dc, fd = workspace_feedback(transforms, d, f)  # as the law computes them
+        fb[i], force[i], pressure[i], mforce[i], disp[i], u_log[i] = dc, fd[0], p, f, d, applied
         plant.advance(applied, SAMPLE)
     return ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
 
