@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from tensegrity_control.axis_identification import fit_second_order, identify_axis, loop_delay
-from tensegrity_control.scenario import SAMPLE, SCENARIOS, run_scenario
+from tensegrity_control.scenario import SCENARIOS, run_scenario
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 
 
 def free_response(wn: float, zeta: float, t: np.ndarray) -> np.ndarray:
@@ -44,7 +45,7 @@ def limit_cycle_frequency_simulated(force: float, tolerance: float) -> float:
     for a, b in zip(edges, [*edges[1:], error.size - 1]):
         plateau = error[a + 60 : b] - error[a + 60 : b].mean()  # 0.6 s after each edge
         up = np.flatnonzero(np.diff(np.sign(plateau)) > 0)
-        rates.append((up.size - 1) / ((up[-1] - up[0]) * SAMPLE))
+        rates.append((up.size - 1) / ((up[-1] - up[0]) * SAMPLE_PERIOD))
     return 2 * np.pi * float(np.median(rates))
 
 
@@ -60,7 +61,7 @@ def test_with_the_loops_dead_time_the_describing_function_predicts_the_rigs_limi
     assert axis.speed == pytest.approx(0.032, rel=0.03)
     assert axis.natural_frequency == pytest.approx(59.0, rel=0.02)
     assert axis.damping_ratio == pytest.approx(0.41, abs=0.01)
-    delay = loop_delay(SAMPLE, config.pneumatics.valve.response_time)
+    delay = loop_delay(SAMPLE_PERIOD, config.pneumatics.valve.response_time)
     assert delay == pytest.approx(0.015)
     predicted = axis.report(1e-4, delay).limit_cycle_frequency
     simulated = limit_cycle_frequency_simulated(200.0, 1e-4)

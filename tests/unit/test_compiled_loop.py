@@ -7,8 +7,9 @@ import pytest
 
 from tensegrity_control.compiled_loop import run_compiled
 from tensegrity_control.multi_axis import ControllerConfig
-from tensegrity_control.scenario import SAMPLE, SCENARIOS, _demand, _loop_parts, run_scenario
+from tensegrity_control.scenario import SCENARIOS, _demand, _loop_parts, run_scenario
 from tensegrity_pneumatics.plant import PlantConfig
+from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 
 SIGNALS = ('feedback', 'force', 'pressure', 'muscle_force', 'displacement', 'u')
 
@@ -56,12 +57,12 @@ def test_a_sample_the_supervisor_would_hold_stops_the_compiled_loop():
     # at that sample, and the runner's fallback (the supervised loop) raises as before.
     cfg_plant = PlantConfig(muscle_damping=0.0, member_damping_ratio=0.0)
     sc = SCENARIOS['square10-b02']
-    t = np.arange(int(round(sc.duration / SAMPLE))) * SAMPLE
+    t = np.arange(int(round(sc.duration / SAMPLE_PERIOD))) * SAMPLE_PERIOD
     plant, sensors, estimator = _loop_parts(sc, cfg_plant.dt, cfg_plant, 0.0, 0)
     cfg = ControllerConfig(position_tolerance=sc.tolerance)
     log, stop = run_compiled(
-        plant, sensors, estimator, cfg, _demand(sc, t), np.array([sc.force]), SAMPLE
+        plant, sensors, estimator, cfg, _demand(sc, t), np.array([sc.force]), SAMPLE_PERIOD
     )
     assert 0 < stop < t.size
     assert np.all(np.abs(log.displacement[:stop]) < 0.0625)
-    assert plant.time == pytest.approx(stop * SAMPLE)
+    assert plant.time == pytest.approx(stop * SAMPLE_PERIOD)

@@ -5,8 +5,8 @@ import pytest
 
 from tensegrity_daq.backend import BackendError
 from tensegrity_daq.backends import open_backend
-from tensegrity_daq.valve_safety import valve_outputs
-from tensegrity_tools.sensor_calibration import Calibration
+from tensegrity_tools.rig.sensor_calibration import Calibration
+from tensegrity_tools.rig.valve_safety import valve_outputs
 
 
 def test_nominal_calibration_is_table_5_5():
@@ -153,7 +153,7 @@ def test_backends_are_found_by_name_through_the_registry():
     [([1, 0, -1], 'need 4 values'), ([1, 0, 2, 0], 'got [1, 0, 2, 0]'), ([0, 0, 0, 0], '')],
 )
 def test_one_valve_command_check(values, problem):
-    from tensegrity_tools.valve_command import parse_valve_command, valve_command_problem
+    from tensegrity_tools.rig.valve_command import parse_valve_command, valve_command_problem
 
     assert (problem in valve_command_problem(values, 4)) and (
         bool(valve_command_problem(values, 4)) == bool(problem)
@@ -166,7 +166,7 @@ def test_one_valve_command_check(values, problem):
 
 
 def test_the_valve_dwell_delays_re_opening_never_closing():
-    from tensegrity_daq.valve_safety import VALVE_MAX_FREQUENCY, ValveDwell, ValveState
+    from tensegrity_tools.rig.valve_safety import VALVE_MAX_FREQUENCY, ValveDwell, ValveState
 
     dwell = ValveDwell(2, 1 / VALVE_MAX_FREQUENCY)  # 50 ms
     supply_0 = ValveState(np.array([True, False]), np.zeros(2, bool), ())

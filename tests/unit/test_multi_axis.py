@@ -4,13 +4,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tensegrity_control.multi_axis import (
-    RIG_MAX_DISPLACEMENT,
     ControllerConfig,
     control_step,
     limit_demand,
     valve_bits,
 )
 from tensegrity_control.transforms import rig_transforms
+from tensegrity_tools.rig.limits import MAX_DISPLACEMENT
 
 CFG = ControllerConfig()
 F200 = [200.0] * 4
@@ -67,13 +67,13 @@ def test_negative_feedback_with_a_static_plant():
 
 def test_demand_clamped_to_stroke():
     t = rig_transforms()
-    dr, clamped = limit_demand([0.1, 0.05, 0.0], t, RIG_MAX_DISPLACEMENT)
+    dr, clamped = limit_demand([0.1, 0.05, 0.0], t, MAX_DISPLACEMENT)
     assert clamped
-    assert np.max(np.abs(t.C @ dr)) == pytest.approx(RIG_MAX_DISPLACEMENT)
+    assert np.max(np.abs(t.C @ dr)) == pytest.approx(MAX_DISPLACEMENT)
     np.testing.assert_allclose(dr[1] / dr[0], 0.5)  # direction kept
     out = control_step(CFG, [0.1, 0, 0], [200.0], np.zeros(4), F200)
     assert out.demand_clamped
-    dr, clamped = limit_demand([0.01, 0.0, 0.0], t, RIG_MAX_DISPLACEMENT)
+    dr, clamped = limit_demand([0.01, 0.0, 0.0], t, MAX_DISPLACEMENT)
     assert not clamped and dr[0] == 0.01
 
 

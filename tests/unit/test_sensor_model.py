@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tensegrity_pneumatics.sensor_model import ADC_LSB, SensorModel
-from tensegrity_tools.sensor_calibration import Calibration
+from tensegrity_tools.rig.sensor_calibration import Calibration
 
 
 def _by_the_calibration(gauge, displacement, noise):

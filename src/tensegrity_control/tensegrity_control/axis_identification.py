@@ -28,11 +28,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from tensegrity_control.describing_function import StabilityReport, stability_report
-from tensegrity_control.scenario import SAMPLE
 from tensegrity_control.transforms import Transforms, rig_transforms
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 
 __all__ = [
     'AxisModel',
@@ -150,7 +150,7 @@ def identify_axis(
     if not speed > 0:
         raise ValueError(f'DOF {dof} does not move with its relay open (rate {speed} m/s)')
     wn, zeta = fit_second_order(run(hold, coast), step)
-    delay = loop_delay(SAMPLE, plant.cfg.pneumatics.valve.response_time)
+    delay = loop_delay(SAMPLE_PERIOD, plant.cfg.pneumatics.valve.response_time)
     return AxisModel(dof, float(force), wn, zeta, speed, delay)
 
 

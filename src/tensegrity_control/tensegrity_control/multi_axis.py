@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from tensegrity_control.transforms import Transforms, rig_transforms
-from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
+from tensegrity_tools.rig.limits import FORCE_LIMIT, MAX_DISPLACEMENT, PRESSURE_LIMIT
 
 __all__ = [
     'ControllerConfig',
@@ -34,13 +34,6 @@ __all__ = [
     'valve_bits',
     'workspace_feedback',
 ]
-
-#: Default per-muscle force limit [N]; the node delaminated at 780 N (thesis 5.5.1).
-RIG_FORCE_LIMIT = 450.0
-#: The tension at which the rig's node failed (thesis 5.5.1) [N].
-NODE_FAILURE_FORCE = 780.0
-#: The largest force limit the controller accepts: 10 % below the node failure [N].
-FORCE_LIMIT_MAX = 0.9 * NODE_FAILURE_FORCE
 
 
 @dataclass(frozen=True)
@@ -66,9 +59,9 @@ class ControllerConfig:
     transforms: Transforms = field(default_factory=rig_transforms)
     position_tolerance: float = 4.0e-4
     force_tolerance: float = 3.0
-    max_displacement: float = RIG_MAX_DISPLACEMENT
-    force_limit: float = RIG_FORCE_LIMIT
-    pressure_limit: float = RIG_PRESSURE_LIMIT
+    max_displacement: float = MAX_DISPLACEMENT
+    force_limit: float = FORCE_LIMIT
+    pressure_limit: float = PRESSURE_LIMIT
 
     def __post_init__(self):
         for name in ('position_tolerance', 'force_tolerance'):

@@ -20,12 +20,12 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_control.response_metrics import DOF_NAMES
-from tensegrity_pneumatics.muscle import MUSCLE_NOMINAL_LENGTH, RIG_MID_STROKE_LENGTH
+from tensegrity_tools.rig.limits import MID_STROKE_LENGTH, MUSCLE_NOMINAL_LENGTH
 
 __all__ = ['run_title', 'response_figure', 'muscles_figure', 'CONTRACTION_AT_MID_STROKE']
 
 #: The contraction from the nominal 290 mm at mid-stroke (displacement 0) [m].
-CONTRACTION_AT_MID_STROKE = MUSCLE_NOMINAL_LENGTH - RIG_MID_STROKE_LENGTH
+CONTRACTION_AT_MID_STROKE = MUSCLE_NOMINAL_LENGTH - MID_STROKE_LENGTH
 
 
 def run_title(

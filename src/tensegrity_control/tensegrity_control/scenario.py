@@ -36,12 +36,9 @@ from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table
 from tensegrity_pneumatics.plant import Plant, PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.sensor_model import SensorModel
+from tensegrity_tools.rig.limits import COMMAND_WATCHDOG, SAMPLE_PERIOD
 
 __all__ = ['Scenario', 'SCENARIOS', 'run_scenario', 'ScenarioResult', 'ScenarioError']
-
-SAMPLE = 0.01
-#: A command older than this is not applied (the DAQ's and the plant node's watchdog) [s].
-COMMAND_WATCHDOG = 0.05
 
 
 class ScenarioError(RuntimeError):
@@ -201,8 +198,8 @@ def run_scenario(
     would hold; ``compiled=False`` always runs the supervised loop.
     """
     T = duration or sc.duration
-    n = int(round(T / SAMPLE))
-    t = np.arange(n) * SAMPLE
+    n = int(round(T / SAMPLE_PERIOD))
+    t = np.arange(n) * SAMPLE_PERIOD
     demand = _demand(sc, t)
     cfg = ControllerConfig(
         position_tolerance=sc.tolerance,
@@ -213,7 +210,7 @@ def run_scenario(
     if compiled and sensor_dropout is None and not _demand_problem(cfg, demand, sc.force):
         plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
         log, stop = run_compiled(
-            plant, sensors, estimator, cfg, demand, np.array([sc.force]), SAMPLE
+            plant, sensors, estimator, cfg, demand, np.array([sc.force]), SAMPLE_PERIOD
         )
         if stop < 0:
             r = ScenarioResult(
@@ -230,7 +227,7 @@ def run_scenario(
 
 def _demand_problem(cfg: ControllerConfig, demand: np.ndarray, force: float) -> str:
     """The supervisor's objection to any of the run's demands ('' if none)."""
-    check = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE)).demand_problem
+    check = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE_PERIOD)).demand_problem
     for row in np.unique(demand, axis=0):
         problem = check(row, [force])
         if problem:
@@ -267,7 +264,7 @@ def _supervised(
 ) -> ScenarioResult:
     """The loop through the controller node's Supervisor, one sample at a time."""
     n, a = t.size, plant.num_muscles
-    supervisor = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE))
+    supervisor = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE_PERIOD))
     transforms = cfg.transforms
     fb = np.zeros((n, transforms.num_dofs))
     force = np.zeros(n)
@@ -301,7 +298,7 @@ def _supervised(
         applied = u if t[i] - u_time <= COMMAND_WATCHDOG else np.zeros(a, dtype=np.int8)
         dc, fd = workspace_feedback(transforms, d, f)  # as the law computes them
         fb[i], force[i], pressure[i], mforce[i], disp[i], u_log[i] = dc, fd[0], p, f, d, applied
-        plant.advance(applied, SAMPLE)
+        plant.advance(applied, SAMPLE_PERIOD)
     return ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
 
 

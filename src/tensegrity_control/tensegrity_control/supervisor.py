@@ -44,6 +44,7 @@ from tensegrity_control.multi_axis import ControllerConfig, ControlOutput, contr
 from tensegrity_control.sample_pairing import SamplePairer
 from tensegrity_control.transforms import transforms_from_parameters
 from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
+from tensegrity_tools.rig.limits import SAMPLE_PERIOD, STATUS_OK
 from tensegrity_tools.status import ERROR, OK, WARN, StatusBoard
 
 __all__ = [
@@ -58,8 +59,6 @@ __all__ = [
 
 #: How a hold for stale feedback starts its reason (controller/state, /diagnostics).
 STALE_REASON = 'feedback older than'
-#: Sensor channel status of a good reading (tensegrity_msgs/MuscleSensors.STATUS_OK).
-CHANNEL_OK = 0
 #: The smallest force demand accepted [N]: a pre-load that keeps every cable taut (at
 #: zero the structure goes slack; the thesis's demands are 100-200 N).
 FORCE_DEMAND_MIN = 20.0
@@ -125,7 +124,7 @@ class SupervisorSettings:
     """
 
     config: ControllerConfig = field(default_factory=ControllerConfig)
-    sample_period: float = 0.01
+    sample_period: float = SAMPLE_PERIOD
     stale_samples: int = 3
     default_force_demand: float = 200.0
     demand_coverage: bool = False
@@ -391,8 +390,8 @@ class Supervisor:
         if len(sensors.displacement) != a or len(forces.force) != a or len(sensors.pressure) != a:
             return f'feedback for {len(sensors.displacement)} muscles, expected {a}'
         status = np.asarray(sensors.channel_status)
-        if (status != CHANNEL_OK).any():
-            return f'sensor channel(s) {np.flatnonzero(status != CHANNEL_OK).tolist()} faulty'
+        if (status != STATUS_OK).any():
+            return f'sensor channel(s) {np.flatnonzero(status != STATUS_OK).tolist()} faulty'
         invalid = (np.asarray(forces.flag, dtype=np.uint8) & FLAG_INVALID_INPUT) != 0
         if invalid.any() or not np.isfinite(np.asarray(forces.force, dtype=float)).all():
             return f'force of muscle(s) {np.flatnonzero(invalid).tolist()} invalid'

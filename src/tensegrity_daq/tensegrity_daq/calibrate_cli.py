@@ -22,7 +22,7 @@ import yaml
 from tensegrity_daq.backend import BackendError
 from tensegrity_daq.backends import open_backend
 from tensegrity_tools.parameter_files import load_yaml
-from tensegrity_tools.sensor_calibration import Calibration
+from tensegrity_tools.rig.sensor_calibration import Calibration
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from tensegrity_pneumatics.force_table import ForceTable, bilinear_force
+from tensegrity_tools.rig.limits import MUSCLE_NOMINAL_LENGTH
 
 __all__ = ['FLAG_OK', 'FLAG_CLAMPED', 'FLAG_INVALID_INPUT', 'ForceEstimator']
 
@@ -63,7 +64,7 @@ class ForceEstimator:
 
     table: ForceTable
     zero_lengths: np.ndarray
-    nominal_length: float = 0.290
+    nominal_length: float = MUSCLE_NOMINAL_LENGTH
     pressure_range: tuple[float, float] = (-0.1e5, 10.1e5)
     displacement_range: tuple[float, float] = (-0.0625, 0.0625)
 

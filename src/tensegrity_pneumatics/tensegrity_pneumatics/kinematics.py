@@ -41,8 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_pneumatics.muscle import RIG_MAX_DISPLACEMENT, RIG_PRESSURE_LIMIT
 from tensegrity_pneumatics.plant import Plant
+from tensegrity_tools.rig.limits import FORCE_LIMIT, MAX_DISPLACEMENT, PRESSURE_LIMIT
 
 __all__ = [
     'POSE_NAMES',
@@ -54,9 +54,6 @@ __all__ = [
 
 #: The pose's coordinates: centroid displacement [m], rotation vector [rad].
 POSE_NAMES = ('x', 'y', 'z', 'rx', 'ry', 'rz')
-#: Largest muscle force [N]: the controller's ``force_limit`` default (the rig's node
-#: failed at 780 N).
-RIG_FORCE_LIMIT = 700.0
 #: Gauge pressures the inverse kinematics searches: below 0.2 bar a muscle hardly pulls
 #: (the structure would lose its prestress) [Pa]; and where it starts (about 250 N).
 MIN_PRESSURE = 2e4
@@ -164,7 +161,8 @@ class ActuatedStatics:
     stroke : float
         Largest muscle displacement either way from mid-stroke [m] (Table 5.4: 36.25 mm).
     force_limit : float
-        Largest muscle force [N] (the controller's ``force_limit``, 700 N).
+        Largest muscle force [N] (the controller's ``force_limit``, 450 N: a pose that
+        needs more is one the controller refuses).
     pressure_limit : float
         Largest gauge pressure [Pa] (the controller's ``pressure_limit``, 6 bar).
     loads : mapping of str to (3,) array_like, optional
@@ -185,9 +183,9 @@ class ActuatedStatics:
         self,
         plant: Plant,
         top=None,
-        stroke: float = RIG_MAX_DISPLACEMENT,
-        force_limit: float = RIG_FORCE_LIMIT,
-        pressure_limit: float = RIG_PRESSURE_LIMIT,
+        stroke: float = MAX_DISPLACEMENT,
+        force_limit: float = FORCE_LIMIT,
+        pressure_limit: float = PRESSURE_LIMIT,
         loads=None,
     ):
         self.plant = plant

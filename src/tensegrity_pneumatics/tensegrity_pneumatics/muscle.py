@@ -22,20 +22,7 @@ __all__ = [
     'no_load_length_derivative',
     'pressure_rate',
     'air_mass',
-    'MUSCLE_NOMINAL_LENGTH',
-    'RIG_MAX_DISPLACEMENT',
-    'RIG_MID_STROKE_LENGTH',
-    'RIG_PRESSURE_LIMIT',
 ]
-
-#: Muscle nominal length [m] (Festo DMSP-20-290, thesis Table 5.1).
-MUSCLE_NOMINAL_LENGTH = 0.290
-#: Usable motion each way from mid-stroke: 12.5 % of the nominal length (thesis 5.3) [m].
-RIG_MAX_DISPLACEMENT = 0.125 * MUSCLE_NOMINAL_LENGTH
-#: Each muscle's zero: its mid-stroke length, 12.5 % contraction (thesis 5.3) [m].
-RIG_MID_STROKE_LENGTH = MUSCLE_NOMINAL_LENGTH - RIG_MAX_DISPLACEMENT
-#: Muscle operating pressure limit, gauge [Pa] (6 bar, thesis Table 5.1).
-RIG_PRESSURE_LIMIT = 6.0e5
 
 _CM = 100.0  # cm per m
 _BAR = 1.0e5  # Pa per bar

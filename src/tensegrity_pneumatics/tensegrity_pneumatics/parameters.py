@@ -15,6 +15,7 @@ from typing import Any, Mapping
 import yaml
 
 from tensegrity_tools.parameter_files import load_yaml
+from tensegrity_tools.rig.limits import MUSCLE_NOMINAL_LENGTH
 
 __all__ = [
     'ValveParameters',
@@ -85,7 +86,7 @@ class SupplyLineParameters:
 class MuscleParameters:
     """Muscle volume (eqs. 6.14-6.15) and no-load length (Table 6.1)."""
 
-    nominal_length: float = 0.290
+    nominal_length: float = MUSCLE_NOMINAL_LENGTH
     nominal_diameter: float = 0.020
     volume_slope: float = -0.00568
     volume_intercept: float = 6.735

@@ -47,9 +47,9 @@ from scipy.linalg import eigh
 from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.force_table import ForceTable, bilinear_force, default_table
-from tensegrity_pneumatics.muscle import RIG_MID_STROKE_LENGTH
 from tensegrity_pneumatics.parameters import PneumaticParameters, load_parameters
 from tensegrity_tools.parameter_files import load_yaml
+from tensegrity_tools.rig.limits import MID_STROKE_LENGTH
 
 __all__ = ['PlantConfig', 'Plant', 'MUSCLE_MASS', 'plant_config_from_file', 'PLANT_FILE_KEYS']
 
@@ -75,7 +75,7 @@ class PlantConfig:
     cable_side: float = 0.003
     muscle_mass: float = MUSCLE_MASS
     initial_pressure: float = 3.0e5  # [Pa abs] all muscles at 3 bar abs (6.6.1)
-    muscle_zero_length: float = RIG_MID_STROKE_LENGTH  # mid-stroke [m]
+    muscle_zero_length: float = MID_STROKE_LENGTH  # mid-stroke [m]
     # Per muscle: how much longer than muscle_zero_length it really is at the neutral shape
     # [m] (the sensors still read from muscle_zero_length); () = none. A twin fits these.
     muscle_length_offsets: tuple[float, ...] = ()

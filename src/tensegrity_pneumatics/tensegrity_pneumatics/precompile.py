@@ -21,8 +21,8 @@ from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR, resolve_structure
 from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table
-from tensegrity_pneumatics.muscle import RIG_MID_STROKE_LENGTH
 from tensegrity_pneumatics.plant import Plant
+from tensegrity_tools.rig.limits import MID_STROKE_LENGTH
 
 #: The rig's structure file (packaged).
 RIG_FILE = STRUCTURES_DIR / 'rig.yaml'
@@ -33,7 +33,7 @@ def precompile(structure_file: Path = RIG_FILE) -> float:
     start = time.perf_counter()
     table = default_table()
     table.lookup([1e5, 2e5], [0.0, 0.1])
-    ForceEstimator(table, [RIG_MID_STROKE_LENGTH] * 4).estimate([1e5] * 4, [0.0] * 4)
+    ForceEstimator(table, [MID_STROKE_LENGTH] * 4).estimate([1e5] * 4, [0.0] * 4)
     plant = Plant(Structure.load(structure_file))
     plant.advance(np.zeros(plant.num_muscles, dtype=int), 0.01)
     return time.perf_counter() - start

@@ -24,8 +24,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_pneumatics.muscle import RIG_MID_STROKE_LENGTH, volume
+from tensegrity_pneumatics.muscle import volume
 from tensegrity_pneumatics.parameters import PneumaticParameters, load_parameters
+from tensegrity_tools.rig.limits import MID_STROKE_LENGTH
 
 __all__ = ['ClosedValvePredictor', 'LeakDetector', 'CLOSED_SAMPLES']
 
@@ -39,7 +40,7 @@ class ClosedValvePredictor:
     def __init__(
         self,
         params: PneumaticParameters | None = None,
-        zero_length: float = RIG_MID_STROKE_LENGTH,
+        zero_length: float = MID_STROKE_LENGTH,
     ):
         self.params = params or load_parameters()
         self.zero_length = zero_length

@@ -4,7 +4,7 @@ Pressure transducer 1 V/bar gauge; draw-wire sensor 0.04 V/mm, 5 V at mid-stroke
 positive displacement (contraction) lowering the voltage; the NI board's 16-bit
 quantisation over +-10 V; optional Gaussian voltage noise with a seed. The voltages are
 converted back with the DAQ node's nominal calibration
-(:meth:`tensegrity_tools.sensor_calibration.Calibration.nominal`), so the plant's MuscleSensors
+(:meth:`tensegrity_tools.rig.sensor_calibration.Calibration.nominal`), so the plant's MuscleSensors
 carry the same quantities, units and status codes as the real rig's.
 """
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from tensegrity_tools.sensor_calibration import Calibration
+from tensegrity_tools.rig.sensor_calibration import Calibration
 
 __all__ = ['SensorModel', 'ADC_LSB', 'sense']
 
@@ -28,7 +28,7 @@ def sense(gauge, disp, pg, po, dg, do, lo, hi, noise, v, p, d, status):
     Per channel: the voltage of the transducer (pressures first, then displacements:
     ``(x - offset) / gain``), plus ``noise`` [V], quantised to :data:`ADC_LSB` and
     limited to the board's range; its status as
-    :meth:`tensegrity_tools.sensor_calibration.Calibration.convert` gives it (0 ok,
+    :meth:`tensegrity_tools.rig.sensor_calibration.Calibration.convert` gives it (0 ok,
     1 under ``lo``, 2 over ``hi``, 3 NaN; ``status`` has 2a entries) and the value
     converted back with the same calibration (``gain * v + offset``; tests check the two
     agree).

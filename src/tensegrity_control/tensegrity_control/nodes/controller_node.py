@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
 
-from tensegrity_control.multi_axis import FORCE_LIMIT_MAX, RIG_FORCE_LIMIT, load_control_law
+from tensegrity_control.multi_axis import load_control_law
 from tensegrity_control.supervisor import (
     FORCE_DEMAND_MIN,
     Command,
@@ -38,14 +38,17 @@ from tensegrity_control.transforms import rig_transforms
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
-from tensegrity_pneumatics.muscle import (
-    MUSCLE_NOMINAL_LENGTH,
-    RIG_MAX_DISPLACEMENT,
-    RIG_MID_STROKE_LENGTH,
-    RIG_PRESSURE_LIMIT,
-)
 from tensegrity_tools.fields import float64_field, int8_field, time_ns
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.rig.limits import (
+    FORCE_LIMIT,
+    FORCE_LIMIT_MAX,
+    MAX_DISPLACEMENT,
+    MID_STROKE_LENGTH,
+    MUSCLE_NOMINAL_LENGTH,
+    PRESSURE_LIMIT,
+    SAMPLE_PERIOD,
+)
 from tensegrity_tools.ros_delivery import wait_acknowledged
 from tensegrity_tools.ros_diagnostics import DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
@@ -64,7 +67,7 @@ PARAMETERS = {
         4.0e-4,
         'dead band B of the position loops, actuator space (> 0, at most the stroke)',
         'm',
-        (1e-5, RIG_MAX_DISPLACEMENT),
+        (1e-5, MAX_DISPLACEMENT),
     ),
     'force_tolerance': ParameterSpec(
         3.0, 'dead band Bf of the force loops, actuator space (> 0)', 'N', (0.1, 100.0)
@@ -82,22 +85,22 @@ PARAMETERS = {
         [], 'D (a x (a-d)), row-major; empty = a Q^T; Q D must be positive definite'
     ),
     'max_displacement': ParameterSpec(
-        RIG_MAX_DISPLACEMENT,
+        MAX_DISPLACEMENT,
         'largest muscle displacement a demand may need (at most the stroke, 36.25 mm)',
         'm',
-        (1e-4, RIG_MAX_DISPLACEMENT),
+        (1e-4, MAX_DISPLACEMENT),
     ),
     'force_limit': ParameterSpec(
-        RIG_FORCE_LIMIT,
+        FORCE_LIMIT,
         'above this tension a supply valve never opens (at most 700 N: the node failed at 780 N)',
         'N',
         (1.0, FORCE_LIMIT_MAX),
     ),
     'pressure_limit': ParameterSpec(
-        RIG_PRESSURE_LIMIT,
+        PRESSURE_LIMIT,
         'above this gauge pressure a supply valve never opens (at most the muscle rating)',
         'Pa',
-        (1e3, RIG_PRESSURE_LIMIT),
+        (1e3, PRESSURE_LIMIT),
     ),
     'default_force_demand': ParameterSpec(
         200.0,
@@ -128,7 +131,7 @@ PARAMETERS = {
         (1, 1000),
         read_only=True,
     ),
-    'sample_period': ParameterSpec(0.01, 'sensor sample period', 's', (1e-4, 1.0)),
+    'sample_period': ParameterSpec(SAMPLE_PERIOD, 'sensor sample period', 's', (1e-4, 1.0)),
     'stale_samples': ParameterSpec(
         3, 'hold when feedback is older than this many sample periods', '', (1, 1000)
     ),
@@ -220,7 +223,7 @@ class ControllerNode(Node):
         """The force lookup's core, as the force_lookup node builds it by default."""
         a = self.values['num_actuators']
         table = ForceTable.from_csv(self.values['table_file'] or DEFAULT_TABLE_FILE)
-        estimator = ForceEstimator(table, [RIG_MID_STROKE_LENGTH] * a, MUSCLE_NOMINAL_LENGTH)
+        estimator = ForceEstimator(table, [MID_STROKE_LENGTH] * a, MUSCLE_NOMINAL_LENGTH)
         estimator.estimate([0.0] * a, [0.0] * a)  # load the compiled kernel now
         return estimator
 

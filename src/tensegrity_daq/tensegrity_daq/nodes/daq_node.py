@@ -3,13 +3,14 @@
 An acquisition thread blocks on the backend's hardware-timed sample (default 100 Hz),
 converts the 8 voltages with the calibration, publishes ``muscle/sensors`` stamped with the
 sample time, and writes the valves with the last ``valve/command`` after every interlock
-(:mod:`tensegrity_daq.valve_safety`): command watchdog, over-pressure, sensor faults and
-implausible sensors, never both valves of a muscle, two commanding publishers, manual
-mode, shutdown. What was written is published on ``valve/state`` every sample.
+(:mod:`tensegrity_tools.rig.interlocks`, the same as the simulated plant's): command
+watchdog, over-pressure, sensor faults and implausible sensors, never both valves of a
+muscle, two commanding publishers, manual mode, shutdown. What was written is published
+on ``valve/state`` every sample.
 
 Commands answer samples: a command whose stamp is not one of the last ``command_window``
 sample stamps opens nothing (it is dropped and counted), so replayed, backlogged and
-duplicated commands are harmless (:mod:`tensegrity_tools.command_window`).
+duplicated commands are harmless (:mod:`tensegrity_tools.rig.command_window`).
 
 Any exception in the acquisition thread closes every valve, reports the reason on
 ``/diagnostics`` and in the log, and ends the node with exit code 3. In ``manual_mode``
@@ -30,29 +31,27 @@ from rclpy.time import Time
 
 from tensegrity_daq.backend import BackendError
 from tensegrity_daq.backends import open_backend
-from tensegrity_daq.plausibility import SupplyPlausibility, displacement_status
-from tensegrity_daq.valve_safety import ValveDwell, ValveState, valve_outputs
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_msgs.srv import SetValves
-from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import request_exit, run_node
 from tensegrity_tools.parameter_files import load_yaml
+from tensegrity_tools.rig.command_window import DEFAULT_WINDOW, CommandWindow
+from tensegrity_tools.rig.interlocks import Interlocks, channel_ok
+from tensegrity_tools.rig.limits import SAMPLE_RATE, SUPPLY_PRESSURE
+from tensegrity_tools.rig.sensor_calibration import Calibration
+from tensegrity_tools.rig.valve_command import parse_valve_command, valve_command_problem
+from tensegrity_tools.rig.valve_safety import ValveState
 from tensegrity_tools.ros_commanders import CommanderWatch
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_interlocks import INTERLOCK_PARAMETERS, interlock_settings
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 from tensegrity_tools.ros_rig_messages import sensors_message, valve_state_message
-from tensegrity_tools.sensor_calibration import Calibration
-from tensegrity_tools.valve_command import parse_valve_command, valve_command_problem
 
-#: The muscle's rated pressure, gauge [Pa] (DMSP-20, thesis Table 5.1): no limit above it.
-MUSCLE_RATED_PRESSURE = 6.0e5
 #: Exit code of a node whose acquisition failed (0 signal, 1 callback, 2 configuration).
 EXIT_ACQUISITION_FAULT = 3
-#: Status of a pressure channel found implausible (tensegrity_msgs/MuscleSensors).
-STATUS_INVALID = 3
 
 PARAMETERS = {
     'backend': ParameterSpec(
@@ -60,18 +59,8 @@ PARAMETERS = {
     ),
     'board_file': ParameterSpec('', 'device, AI channels, DO lines (YAML)', read_only=True),
     'calibration_file': ParameterSpec('', 'calibration YAML (required)', read_only=True),
-    'sample_rate': ParameterSpec(100.0, 'sample rate', 'Hz', (1.0, 5000.0), read_only=True),
-    'watchdog_timeout': ParameterSpec(
-        0.05, 'no command for this long -> all valves closed', 's', (0.001, 1.0), read_only=True
-    ),
-    'pressure_limit': ParameterSpec(
-        5.5e5,
-        'gauge pressure above which the supply valve closes (below the 6 bar gauge supply, '
-        'never above the muscle rating of 6 bar)',
-        'Pa',
-        (1.0e4, MUSCLE_RATED_PRESSURE),
-        read_only=True,
-    ),
+    'sample_rate': ParameterSpec(SAMPLE_RATE, 'sample rate', 'Hz', (1.0, 5000.0), read_only=True),
+    **INTERLOCK_PARAMETERS,
     'command_window': ParameterSpec(
         DEFAULT_WINDOW,
         'a command is applied only if it answers one of this many newest samples',
@@ -86,30 +75,8 @@ PARAMETERS = {
         (0.01, 2.0),
         read_only=True,
     ),
-    'min_valve_dwell': ParameterSpec(
-        0.0,
-        'a valve re-opens only after this long closed (0: off; 0.05 keeps the valves at or '
-        'below their rated 20 Hz, thesis Table 5.2); closing is never delayed',
-        's',
-        (0.0, 0.2),
-        read_only=True,
-    ),
-    'displacement_limits': ParameterSpec(
-        [-0.045, 0.045],
-        'plausible displacement: low, high (the stroke is +-36.25 mm); outside -> channel fault',
-        'm',
-        read_only=True,
-    ),
-    'plausibility_samples': ParameterSpec(
-        50,
-        'supply open this many samples with the pressure rising less than 5 kPa (below the '
-        'supply) flags the pressure channel (0: off)',
-        '',
-        (0, 100000),
-        read_only=True,
-    ),
     'supply_pressure': ParameterSpec(
-        6.0e5, 'supply pressure, gauge (7 bar abs)', 'Pa', (1.0e4, 1.0e6), read_only=True
+        SUPPLY_PRESSURE, 'supply pressure, gauge (7 bar abs)', 'Pa', (1.0e4, 1.0e6), read_only=True
     ),
     'manual_mode': ParameterSpec(False, 'valves only through set_valves', read_only=True),
     'fake_state_file': ParameterSpec('', 'fake backend: voltages JSON', read_only=True),
@@ -124,19 +91,12 @@ class DaqNode(Node):
         super().__init__('daq')
         v = declare_parameters(self, PARAMETERS)
         self.backend_name = v['backend']
-        self.rate, self.watchdog = v['sample_rate'], v['watchdog_timeout']
-        self.pressure_limit, self.manual = v['pressure_limit'], v['manual_mode']
+        self.rate, self.manual = v['sample_rate'], v['manual_mode']
         self.max_pulse = v['max_manual_pulse']
-        self.displacement_limits = tuple(v['displacement_limits'])
-        if len(self.displacement_limits) != 2 or not (
-            self.displacement_limits[0] < 0 < self.displacement_limits[1]
-        ):
-            raise ValueError('displacement_limits must be [low < 0, high > 0] [m]')
+        settings = interlock_settings(v, v['supply_pressure'])  # ValueError: refuse
         self.calibration = Calibration.load(v['calibration_file'])  # ValueError: refuse
         self.a = self.calibration.num_muscles
-        self.plausibility = SupplyPlausibility(
-            self.a, v['plausibility_samples'], supply_pressure=v['supply_pressure']
-        )
+        self.interlocks = Interlocks(self.a, settings)
         board = load_yaml(Path(v['board_file']).read_text()) if v['board_file'] else {}
         board = dict(
             board or {}, fake_state_file=v['fake_state_file'], fake_output_log=v['fake_output_log']
@@ -155,7 +115,6 @@ class DaqNode(Node):
         self.manual_until = 0.0
         self.stopping = threading.Event()
         self.state = ValveState.closed(self.a, 'start')
-        self.dwell = ValveDwell(self.a, v['min_valve_dwell'])
 
         self.diagnostics = DiagnosticsReporter(self)
         self.publisher = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
@@ -256,23 +215,19 @@ class DaqNode(Node):
 
     def _sample(self, voltages: np.ndarray, stamp_ns: int) -> None:
         pressure, displacement, status = self.calibration.convert(voltages)
-        a = self.a
-        wire = displacement_status(displacement, self.displacement_limits)
-        status[a:] = np.where(status[a:] == 0, wire, status[a:])
-        status[:a][self.plausibility.flagged] = STATUS_INVALID
+        status = self.interlocks.sensor_status(displacement, status)
         stamp = Time(nanoseconds=stamp_ns).to_msg()
         self.publisher.publish(sensors_message(stamp, pressure, displacement, voltages, status))
         with self.lock:
             self.window.sampled(stamp_ns)
-        channel_ok = (status[:a] == 0) & (status[a:] == 0)
-        self._report_sensors(status, voltages, channel_ok)
-        self._apply(pressure, channel_ok, stamp)
+        self._report_sensors(status, voltages, channel_ok(status))
+        self._apply(pressure, status, stamp)
 
     def _report_sensors(self, status: np.ndarray, voltages: np.ndarray, ok: np.ndarray) -> None:
         if not ok.all():
             bad = np.flatnonzero(status).tolist()
             self.diagnostics.count('sensors', 'faulty_samples')
-            implausible = np.flatnonzero(self.plausibility.flagged).tolist()
+            implausible = self.interlocks.implausible
             extra = f'; pressure of muscle(s) {implausible} not rising' if implausible else ''
             self.diagnostics.set(
                 'sensors',
@@ -283,7 +238,7 @@ class DaqNode(Node):
         elif self.diagnostics.level('sensors') != OK:
             self.diagnostics.set('sensors', OK, 'ok')
 
-    def _apply(self, pressure: np.ndarray, channel_ok: np.ndarray, stamp) -> None:
+    def _apply(self, pressure: np.ndarray, status: np.ndarray, stamp) -> None:
         now = time.monotonic()
         with self.lock:
             if self.manual:
@@ -295,16 +250,13 @@ class DaqNode(Node):
             conflict = self.commanders.conflict
             hold = 'shutdown' if self.stopping.is_set() else ('conflict' if conflict else '')
             command_stamp, dropped = self.command_stamp, self.window.dropped
-        state = valve_outputs(
-            command, age, self.watchdog, pressure, self.pressure_limit, channel_ok, hold
-        )
-        state = self.dwell.apply(state, now)
+        state = self.interlocks.outputs(command, age, pressure, status, now, hold)
         try:
             self.backend.write(state.supply, state.discharge)
         except BackendError as exc:
             self._fault(f'valve write: {exc}')
             return
-        self.plausibility.update(state.supply, pressure)
+        self.interlocks.written(state, pressure)
         self._publish_state(state, command, command_stamp, dropped, stamp)
         if state.reasons != self.state.reasons:
             self._report_valves(state, command)

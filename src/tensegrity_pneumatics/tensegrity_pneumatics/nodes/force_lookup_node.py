@@ -13,9 +13,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
-from tensegrity_pneumatics.muscle import MUSCLE_NOMINAL_LENGTH, RIG_MID_STROKE_LENGTH
 from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.rig.limits import MID_STROKE_LENGTH, MUSCLE_NOMINAL_LENGTH
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
@@ -27,8 +27,7 @@ PARAMETERS = {
     'num_muscles': ParameterSpec(4, 'number of muscles', read_only=True),
     'zero_lengths': ParameterSpec(
         [],
-        'length of each muscle at zero displacement (empty: '
-        f'mid-stroke, {RIG_MID_STROKE_LENGTH} m)',
+        f'length of each muscle at zero displacement (empty: mid-stroke, {MID_STROKE_LENGTH} m)',
         'm',
         read_only=True,
     ),
@@ -57,7 +56,7 @@ class ForceLookupNode(Node):
             v['nominal_length'],
         )
         p_range, d_range = v['pressure_range'], v['displacement_range']
-        zero = list(zero) or [RIG_MID_STROKE_LENGTH] * num
+        zero = list(zero) or [MID_STROKE_LENGTH] * num
         table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
         if len(zero) != num:
             raise ValueError(f'zero_lengths has {len(zero)} entries for {num} muscles')

@@ -23,8 +23,11 @@ Modes (parameter ``mode``):
 
 As on the rig: a command is applied only if it answers one of the last ``command_window``
 samples; two publishers on ``valve/command`` hold every valve and name both
-(:mod:`tensegrity_tools.ros_commanders`, the DAQ's rule); a watchdog trip is logged and
-counted on ``/diagnostics``. Diagnostics are stamped with the plant's own time (simulated
+(:mod:`tensegrity_tools.ros_commanders`, the DAQ's rule); and every sample passes the
+DAQ's own interlocks (:class:`tensegrity_tools.rig.interlocks.Interlocks`, with the same
+parameters and defaults: watchdog, pressure limit, implausible sensors, valve dwell), so a
+study meets in simulation the rules the rig applies. A watchdog trip is logged and counted
+on ``/diagnostics``. Diagnostics are stamped with the plant's own time (simulated
 in lockstep), so a lockstep graph has one clock.
 """
 
@@ -52,15 +55,19 @@ from tensegrity_pneumatics.kinematics import ActuatedStatics
 from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.plant import Plant, PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.sensor_model import SensorModel
-from tensegrity_tools.command_window import DEFAULT_WINDOW, CommandWindow
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.rig.command_window import DEFAULT_WINDOW, CommandWindow
+from tensegrity_tools.rig.interlocks import Interlocks
+from tensegrity_tools.rig.limits import SAMPLE_RATE
+from tensegrity_tools.rig.valve_command import parse_valve_command
+from tensegrity_tools.rig.valve_safety import ValveState
 from tensegrity_tools.ros_commanders import CommanderWatch
 from tensegrity_tools.ros_diagnostics import OK, WARN, DiagnosticsReporter
+from tensegrity_tools.ros_interlocks import INTERLOCK_PARAMETERS, interlock_settings
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 from tensegrity_tools.ros_rig_messages import sensors_message, valve_state_message
-from tensegrity_tools.valve_command import parse_valve_command
 
 #: Wall time after which lockstep republishes the pending sample if a subscriber joined [s].
 LOCKSTEP_REPUBLISH_S = 1.0
@@ -90,11 +97,9 @@ PARAMETERS = {
         read_only=True,
     ),
     'table_file': ParameterSpec('', "force table CSV ('' = the packaged one)", read_only=True),
-    'sample_rate': ParameterSpec(100.0, 'sample rate', 'Hz', read_only=True),
+    'sample_rate': ParameterSpec(SAMPLE_RATE, 'sample rate', 'Hz', read_only=True),
     'mode': ParameterSpec('realtime', 'realtime | lockstep', read_only=True),
-    'watchdog_timeout': ParameterSpec(
-        0.05, 'realtime: a command older than this holds', 's', read_only=True
-    ),
+    **INTERLOCK_PARAMETERS,  # realtime: the watchdog in wall time; lockstep: in simulated time
     'noise_voltage': ParameterSpec(0.0, 'sensor noise, standard deviation', 'V', read_only=True),
     'seed': ParameterSpec(0, 'noise seed', read_only=True),
     'dt': ParameterSpec(PlantConfig.dt, 'integration step', 's', read_only=True),
@@ -169,13 +174,13 @@ class PlantNode(Node):
             v['pneumatics_file'],
             v['table_file'],
         )
-        self.rate, self.mode, self.watchdog = v['sample_rate'], v['mode'], v['watchdog_timeout']
+        self.rate, self.mode = v['sample_rate'], v['mode']
         noise, seed, dt = v['noise_voltage'], v['seed'], v['dt']
         self.start_subscribers = v['start_subscribers']
         if self.mode not in ('realtime', 'lockstep'):
             raise ValueError(f"mode must be 'realtime' or 'lockstep', got {self.mode!r}")
-        if not (self.rate > 0 and self.watchdog > 0 and 0 < dt < 1.0 / self.rate):
-            raise ValueError('need sample_rate > 0, watchdog_timeout > 0, 0 < dt < sample period')
+        if not (self.rate > 0 and 0 < dt < 1.0 / self.rate):
+            raise ValueError('need sample_rate > 0 and 0 < dt < sample period')
         if self.start_subscribers < 0:
             raise ValueError(f'start_subscribers must be >= 0, got {self.start_subscribers}')
         self.stop_ns = int(round(v['stop_at'] * 1e9))
@@ -222,9 +227,17 @@ class PlantNode(Node):
         self.plant.advance(np.zeros(self.plant.num_muscles, dtype=int), 0.0)
         self.plant.reset()
         self.sensors = SensorModel(self.plant.num_muscles, noise, seed)
+        pp = self.plant.cfg.pneumatics
+        self.interlocks = Interlocks(
+            self.plant.num_muscles,
+            interlock_settings(v, pp.supply_pressure - pp.atmospheric_pressure),
+        )
+        self.watchdog = self.interlocks.settings.watchdog
+        self.sample_pressure = np.zeros(self.plant.num_muscles)  # of the last sample published
+        self.sample_status = np.zeros(2 * self.plant.num_muscles, dtype=np.uint8)
         self.period = 1.0 / self.rate
         self.lock = threading.Lock()
-        self.command = np.zeros(self.plant.num_muscles, dtype=int)
+        self.command: np.ndarray | None = None  # none yet: the watchdog holds
         self.command_time = -np.inf
         self.answered: int | None = None
         self.window = CommandWindow(v['command_window'])
@@ -302,9 +315,12 @@ class PlantNode(Node):
 
     # --- sampling ---------------------------------------------------------------------------
     def _sample(self, stamp) -> MuscleSensors:
+        """The sensors now, after the rig's plausibility interlocks (as the DAQ does)."""
         volts, pressure, displacement, status = self.sensors.measure(
             self.plant.gauge_pressure(), self.plant.displacement()
         )
+        status = self.interlocks.sensor_status(displacement, status)
+        self.sample_pressure, self.sample_status = pressure, status
         return sensors_message(stamp, pressure, displacement, volts, status)
 
     def _now(self):
@@ -313,24 +329,28 @@ class PlantNode(Node):
             return Time(nanoseconds=self.sim_ns).to_msg()
         return Time(nanoseconds=self.get_clock().now().nanoseconds + self.clock_offset_ns).to_msg()
 
-    def _applied(self, requested: np.ndarray, fresh: bool) -> tuple[np.ndarray, list[str]]:
-        """What the valves do with ``requested``: the DAQ's watchdog and commanders rules."""
-        if self.commanders.conflict:
-            return np.zeros_like(requested), (['conflict'] if requested.any() else [])
-        if not fresh and requested.any():
-            if not self.tripped:
-                n = self.diagnostics.count('plant', 'watchdog_trips')
-                self.diagnostics.set('plant', WARN, 'watchdog: no fresh command, valves held')
-                self.get_logger().warn(
-                    f'no command for {self.watchdog:g} s: all valves held [{n}]',
-                    throttle_duration_sec=1.0,
-                )
+    def _applied(self, command: np.ndarray | None, age: float, now: float) -> ValveState:
+        """What the valves do with ``command`` (``age`` [s] old): the DAQ's interlocks, with
+        the last sample's pressures and channel status; a watchdog trip is reported once.
+        """
+        hold = 'conflict' if self.commanders.conflict else ''
+        state = self.interlocks.outputs(
+            command, age, self.sample_pressure, self.sample_status, now, hold
+        )
+        self.interlocks.written(state, self.sample_pressure)
+        stale = 'watchdog' in state.reasons
+        if stale and command is not None and command.any() and not self.tripped:
             self.tripped = True
-            return np.zeros_like(requested), ['watchdog']
-        if self.tripped and fresh:
+            n = self.diagnostics.count('plant', 'watchdog_trips')
+            self.diagnostics.set('plant', WARN, 'watchdog: no fresh command, valves held')
+            self.get_logger().warn(
+                f'no command for {self.watchdog:g} s: all valves held [{n}]',
+                throttle_duration_sec=1.0,
+            )
+        elif self.tripped and not stale:
             self.tripped = False
             self.diagnostics.set('plant', OK, f'{self.mode}: commands again')
-        return requested, []
+        return state
 
     def _open_leak(self) -> None:
         if self.leak_after > 0 and self.plant.time >= self.leak_after and self.leak.any():
@@ -342,12 +362,12 @@ class PlantNode(Node):
 
     def realtime_callback(self) -> None:
         self._open_leak()
+        now = time.monotonic()
         with self.lock:
-            fresh = time.monotonic() - self.command_time <= self.watchdog
-            requested, command_stamp = self.command.copy(), self.command_stamp
-        u, overrides = self._applied(requested, fresh)
-        self.plant.advance(u, self.period)
-        self._publish_state(u, requested, command_stamp, overrides)
+            command, command_stamp = self.command, self.command_stamp
+            age = now - self.command_time
+        state = self._applied(command, age, now)
+        self._advance(state, command, command_stamp)
         now = self.get_clock().now().nanoseconds + self.clock_offset_ns
         self._publish_sample(Time(nanoseconds=now).to_msg())
 
@@ -376,11 +396,16 @@ class PlantNode(Node):
         o.x, o.y, o.z, o.w = (float(v) for v in q)
         return msg
 
-    def _publish_state(self, u, requested, command_stamp, overrides) -> None:
-        """valve/state: what was applied over the sample period that just ended."""
+    def _advance(self, state: ValveState, command: np.ndarray | None, command_stamp) -> None:
+        """One sample period with the valves of ``state``; then valve/state says what was
+        applied over it.
+        """
+        u = state.supply.astype(np.int8) - state.discharge.astype(np.int8)
+        self.plant.advance(u, self.period)
+        requested = np.zeros(self.plant.num_muscles, dtype=int) if command is None else command
         self.state_pub.publish(
             valve_state_message(
-                self.last_stamp, u, requested, command_stamp, overrides, self.window.dropped
+                self.last_stamp, u, requested, command_stamp, state.reasons, self.window.dropped
             )
         )
 
@@ -413,8 +438,7 @@ class PlantNode(Node):
             return
         with self.lock:
             answered = self.answered == self.pending_stamp
-            u = self.command.copy()
-            command_stamp = self.command_stamp
+            command, command_stamp = self.command, self.command_stamp
         if not answered:
             waited = time.monotonic() - self.pending_wall
             if waited > LOCKSTEP_CLOCK_REPUBLISH_S * (self.clock_repeats + 1):
@@ -427,10 +451,9 @@ class PlantNode(Node):
                 self.pending_wall, self.clock_repeats = time.monotonic(), 0
                 self.pending_subscribers = self.sensor_pub.get_subscription_count()
             return
-        applied, overrides = self._applied(u, True)
+        state = self._applied(command, 0.0, self.sim_ns * 1e-9)  # the answer: fresh
         self._open_leak()
-        self.plant.advance(applied, self.period)
-        self._publish_state(applied, u, command_stamp, overrides)
+        self._advance(state, command, command_stamp)
         if self.stop_ns and self.pending_stamp >= self.stop_ns:
             self._stop()
             return

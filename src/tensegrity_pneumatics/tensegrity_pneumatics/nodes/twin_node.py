@@ -21,6 +21,7 @@ from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.prediction import CLOSED_SAMPLES, ClosedValvePredictor, LeakDetector
 from tensegrity_tools.fields import float64_field, time_ns
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 from tensegrity_tools.ros_diagnostics import ERROR, OK, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
@@ -30,7 +31,9 @@ PARAMETERS = {
         '', "pneumatic parameters YAML ('' = Table 6.2)", read_only=True
     ),
     'num_muscles': ParameterSpec(4, 'muscles', '', (1, 64), read_only=True),
-    'sample_period': ParameterSpec(0.01, 'sensor sample period', 's', (1e-4, 1.0), read_only=True),
+    'sample_period': ParameterSpec(
+        SAMPLE_PERIOD, 'sensor sample period', 's', (1e-4, 1.0), read_only=True
+    ),
     'leak_slack': ParameterSpec(10.0, 'CUSUM slack per sample', 'Pa', (0.0, 1e4), read_only=True),
     'leak_threshold': ParameterSpec(
         1000.0, 'CUSUM score that flags a leak', 'Pa', (1.0, 1e6), read_only=True

@@ -19,12 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_tools.valve_command import valve_command_problem
+from tensegrity_tools.rig.limits import VALVE_MAX_FREQUENCY
+from tensegrity_tools.rig.valve_command import valve_command_problem
 
 __all__ = ['ValveState', 'ValveDwell', 'valve_outputs', 'HOLD_REASONS', 'VALVE_MAX_FREQUENCY']
-
-#: The valves' maximum operating frequency (SMC V114A/V124A, thesis Table 5.2) [Hz].
-VALVE_MAX_FREQUENCY = 20.0
 
 HOLD_REASONS = ('watchdog', 'conflict', 'shutdown', 'manual', 'invalid command')
 

@@ -17,11 +17,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['STATUS_UNDER_RANGE', 'STATUS_OVER_RANGE', 'displacement_status', 'SupplyPlausibility']
+from tensegrity_tools.rig.limits import STATUS_OVER_RANGE, STATUS_UNDER_RANGE, SUPPLY_PRESSURE
 
-#: Channel status codes (tensegrity_msgs/MuscleSensors).
-STATUS_UNDER_RANGE = 1
-STATUS_OVER_RANGE = 2
+__all__ = ['displacement_status', 'SupplyPlausibility']
 
 
 def displacement_status(displacement: ArrayLike, limits: tuple[float, float]) -> np.ndarray:
@@ -55,7 +53,7 @@ class SupplyPlausibility:
         num_muscles: int,
         samples: int = 50,
         min_rise: float = 5.0e3,
-        supply_pressure: float = 6.0e5,
+        supply_pressure: float = SUPPLY_PRESSURE,
         margin: float = 0.5e5,
     ):
         if samples < 0 or min_rise <= 0:
