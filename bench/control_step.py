@@ -1,6 +1,6 @@
 """Time of one control step of the multi-axis controller (core only).
 
-:func:`~tensegrity_control.multi_axis.control_step` (checks, demand limit, the compiled
+:func:`~tensegrity_control.law.multi_axis.control_step` (checks, demand limit, the compiled
 control law; the demand's limit computed once per demand) against a baseline in the same
 run: the same step written in numpy, as it was before (``tests/unit/test_multi_axis.py``
 checks that the two agree).
@@ -12,8 +12,8 @@ import time
 
 import numpy as np
 
-from tensegrity_control.dead_band import relay, sign_detect
-from tensegrity_control.multi_axis import ControllerConfig, _checked, control_step
+from tensegrity_control.law.dead_band import relay, sign_detect
+from tensegrity_control.law.multi_axis import ControllerConfig, _checked, control_step
 
 
 def numpy_step(cfg: ControllerConfig, demand, force_demand, disp, force) -> np.ndarray:

@@ -16,9 +16,10 @@ import time
 
 import numpy as np
 
-from tensegrity_control.kinematic_transforms import kinematic_transforms
-from tensegrity_control.pose_demand import pose_demand, run_pose_demand
-from tensegrity_control.transforms import rig_transforms
+from tensegrity_control.analysis.kinematic_transforms import kinematic_transforms
+from tensegrity_control.demand.pose_demand import pose_demand
+from tensegrity_control.law.transforms import rig_transforms
+from tensegrity_control.offline.scenario import run_pose_demand
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import ActuatedStatics

@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from tensegrity_control.scenario import SCENARIOS, Scenario, run_scenario
+from tensegrity_control.offline.scenario import SCENARIOS, Scenario, run_scenario
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_pneumatics.plant import Plant, PlantConfig

@@ -3,7 +3,7 @@
     python bench/scenario_sweep.py [--cases-serial 6]
 
 Runs ``square10-b04`` over B = 0.1 ... 1.0 mm x force demand 100 ... 200 N (50 cases) in a
-process pool (``tensegrity_control.sweep``), and a few of the same cases in this process,
+process pool (``tensegrity_control.offline.sweep``), and a few of the same cases in this process,
 serially, as the baseline; prints the wall time of each and the ratio per case.
 """
 
@@ -13,7 +13,7 @@ import argparse
 import os
 import time
 
-from tensegrity_control.sweep import _case, parse_sweep, run_sweep
+from tensegrity_control.offline.sweep import _case, parse_sweep, run_sweep
 
 
 def main() -> None:

@@ -145,5 +145,5 @@ if [[ "$(cat "$KERNEL_STAMP" 2>/dev/null)" != "$KERNEL_HASH" ]]; then
     echo "$KERNEL_HASH" > "$KERNEL_STAMP"
 fi
 log "numba kernels: $( (source "$ROOT/scripts/env.sh" >/dev/null && \
-    python -m tensegrity_control.precompile ) 2>&1 | tail -1)"
+    python -m tensegrity_control.offline.precompile ) 2>&1 | tail -1)"
 log "done. In a new shell: source scripts/env.sh"

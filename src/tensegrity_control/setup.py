@@ -26,14 +26,14 @@ setup(
     entry_points={
         'console_scripts': [
             'controller = tensegrity_control.nodes:controller_main',
-            'tensegrity-stability = tensegrity_control.stability_cli:main',
-            'tensegrity-demand = tensegrity_control.demand_cli:main',
+            'tensegrity-stability = tensegrity_control.cli.stability_cli:main',
+            'tensegrity-demand = tensegrity_control.cli.demand_cli:main',
             'demand_generator = tensegrity_control.nodes:demand_generator_main',
-            'tensegrity-stability-plots = tensegrity_control.stability_plots:main',
-            'tensegrity-plot = tensegrity_control.plot_cli:main',
-            'tensegrity-twin = tensegrity_control.twin_cli:main',
-            'tensegrity-scenario = tensegrity_control.scenario:main',
-            'tensegrity-kinematics = tensegrity_control.kinematics_cli:main',
+            'tensegrity-stability-plots = tensegrity_control.cli.stability_plots_cli:main',
+            'tensegrity-plot = tensegrity_control.cli.plot_cli:main',
+            'tensegrity-twin = tensegrity_control.cli.twin_cli:main',
+            'tensegrity-scenario = tensegrity_control.cli.scenario_cli:main',
+            'tensegrity-kinematics = tensegrity_control.cli.kinematics_cli:main',
         ],
     },
 )

@@ -27,7 +27,7 @@ setup(
         'console_scripts': [
             'force_lookup = tensegrity_pneumatics.nodes:force_lookup_main',
             'plant = tensegrity_pneumatics.nodes:plant_main',
-            'twin = tensegrity_pneumatics.nodes:twin_main',
+            'twin = tensegrity_pneumatics.nodes:leak_detector_main',  # the executable's name stays
             'kinematics = tensegrity_pneumatics.nodes:kinematics_main',
             'tensegrity-workspace = tensegrity_pneumatics.workspace_cli:main',
         ],

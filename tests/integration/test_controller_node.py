@@ -378,7 +378,7 @@ def test_out_of_range_demands_and_limits_are_rejected_and_the_last_valid_kept(ri
 
 
 def rig_c():
-    from tensegrity_control.transforms import rig_transforms
+    from tensegrity_control.law.transforms import rig_transforms
 
     return rig_transforms().C.ravel()
 

@@ -16,7 +16,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 from two_hosts import TwoHosts, two_hosts_unavailable
 
-from tensegrity_control.response_metrics import response_metrics
+from tensegrity_control.analysis.response_metrics import response_metrics
 from tensegrity_msgs.msg import ControllerState, MuscleSensors, ValveCommand
 from tensegrity_tools.bag import read_bag
 

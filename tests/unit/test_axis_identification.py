@@ -5,8 +5,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tensegrity_control.axis_identification import fit_second_order, identify_axis, loop_delay
-from tensegrity_control.scenario import SCENARIOS, run_scenario
+from tensegrity_control.analysis.axis_identification import (
+    fit_second_order,
+    identify_axis,
+    loop_delay,
+)
+from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_pneumatics.plant import Plant, PlantConfig

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tensegrity_control.compiled_loop import run_compiled
-from tensegrity_control.multi_axis import ControllerConfig
-from tensegrity_control.scenario import SCENARIOS, _demand, _loop_parts, run_scenario
+from tensegrity_control.law.multi_axis import ControllerConfig
+from tensegrity_control.offline.compiled_loop import run_compiled
+from tensegrity_control.offline.scenario import SCENARIOS, _demand, _loop_parts, run_scenario
 from tensegrity_pneumatics.plant import PlantConfig
 from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 

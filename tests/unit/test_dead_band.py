@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from tensegrity_control.dead_band import dead_band, sign_detect
+from tensegrity_control.law.dead_band import dead_band, sign_detect
 
 
 @pytest.mark.parametrize('error, expected', [(0.5, 1), (0.4, 0), (-0.4, 0), (-0.41, -1), (0.0, 0)])

@@ -1,7 +1,7 @@
 import pytest
 
-from tensegrity_control.demand_cli import build_signal
-from tensegrity_control.demand_signal import DemandSignal, DofWave
+from tensegrity_control.cli.demand_cli import build_signal
+from tensegrity_control.demand.demand_signal import DemandSignal, DofWave
 
 
 def test_square_per_dof_with_delay():

@@ -2,7 +2,7 @@ import control
 import numpy as np
 import pytest
 
-from tensegrity_control.describing_function import (
+from tensegrity_control.analysis.describing_function import (
     coast_distance,
     describing_function,
     describing_function_max,

@@ -150,7 +150,7 @@ def test_the_workspace_map_refuses_a_missing_output_folder_before_its_work(tmp_p
 
 
 def test_a_scenario_result_plots_into_a_folder_given_as_text(tmp_path):
-    from tensegrity_control.scenario import SCENARIOS, run_scenario
+    from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
 
     r = run_scenario(SCENARIOS['square10-b04'], duration=1.0)
     paths = r.plot(str(tmp_path / 'plots'))

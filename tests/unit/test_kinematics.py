@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tensegrity_control.kinematic_transforms import kinematic_transforms
-from tensegrity_control.pose_demand import pose_demand, pose_from_user_units, run_pose_demand
-from tensegrity_control.transforms import rig_transforms
+from tensegrity_control.analysis.kinematic_transforms import kinematic_transforms
+from tensegrity_control.demand.pose_demand import pose_demand, pose_from_user_units
+from tensegrity_control.law.transforms import rig_transforms
+from tensegrity_control.offline.scenario import run_pose_demand
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.force_table import bilinear_force
@@ -219,7 +220,7 @@ def test_kinematic_transforms_map_muscle_motion_to_plate_motion(statics):
 
 
 def test_tensegrity_demand_pose_sends_what_inverse_kinematics_gives(statics, capsys):
-    from tensegrity_control.demand_cli import main
+    from tensegrity_control.cli.demand_cli import main
 
     thesis = ['--controller-config', str(REPO / 'config' / 'controller.yaml')]
     assert (

@@ -7,12 +7,13 @@ import re
 
 import numpy as np
 
-from tensegrity_control.demand_cli import main as demand_main
-from tensegrity_control.kinematic_transforms import kinematic_transforms
-from tensegrity_control.kinematics_cli import main, transforms_yaml
-from tensegrity_control.pose_demand import pose_demand, pose_from_user_units, run_pose_demand
-from tensegrity_control.supervisor import settings_from_parameters
-from tensegrity_control.transforms import rig_transforms, transforms_from_files
+from tensegrity_control.analysis.kinematic_transforms import kinematic_transforms
+from tensegrity_control.cli.demand_cli import main as demand_main
+from tensegrity_control.cli.kinematics_cli import main, transforms_yaml
+from tensegrity_control.demand.pose_demand import pose_demand, pose_from_user_units
+from tensegrity_control.law.supervisor import settings_from_parameters
+from tensegrity_control.law.transforms import rig_transforms, transforms_from_files
+from tensegrity_control.offline.scenario import run_pose_demand
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import ActuatedStatics

@@ -3,13 +3,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tensegrity_control.multi_axis import (
+from tensegrity_control.law.multi_axis import (
     ControllerConfig,
     control_step,
     limit_demand,
     valve_bits,
 )
-from tensegrity_control.transforms import rig_transforms
+from tensegrity_control.law.transforms import rig_transforms
 from tensegrity_tools.rig.limits import MAX_DISPLACEMENT
 
 CFG = ControllerConfig()
@@ -156,7 +156,7 @@ def test_the_compiled_law_equals_fig_4_18_written_in_numpy(
 def test_the_cached_demand_limit_follows_every_change():
     # limit_demand keeps its last answer: a new demand, other transforms or another stroke
     # are computed afresh, and a caller that edits the answer does not edit the cache.
-    from tensegrity_control.transforms import Transforms
+    from tensegrity_control.law.transforms import Transforms
 
     t = rig_transforms()
     first, clamped = limit_demand([0.1, 0.0, 0.0], t, 0.03625)

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tensegrity_control.scenario import SCENARIOS, run_scenario
+from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_pneumatics.plant import Plant, PlantConfig
@@ -239,7 +239,7 @@ def test_with_sensor_noise_b02_cycles_and_b04_settles():
 
 def test_a_run_that_leaves_the_sensor_range_stops_with_a_clear_error():
     # No damping at all: the rig shakes itself out of the draw-wire sensors' range.
-    from tensegrity_control.scenario import ScenarioError
+    from tensegrity_control.offline.scenario import ScenarioError
 
     with pytest.raises(ScenarioError, match=r'at t = .* left the sensors\' range'):
         run_scenario(

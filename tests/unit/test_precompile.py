@@ -1,10 +1,10 @@
-"""``python -m tensegrity_control.precompile``: what setup.sh runs to fill numba's cache."""
+"""``python -m tensegrity_control.offline.precompile``: what setup.sh runs to fill the cache."""
 
 from __future__ import annotations
 
 import pytest
 
-from tensegrity_control import precompile as control_precompile
+from tensegrity_control.offline import precompile as control_precompile
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
 from tensegrity_pneumatics import precompile
 

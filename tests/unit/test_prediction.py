@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tensegrity_control.scenario import SCENARIOS, run_scenario
+from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
 from tensegrity_pneumatics.plant import PlantConfig
 from tensegrity_pneumatics.prediction import CLOSED_SAMPLES, ClosedValvePredictor, LeakDetector
 

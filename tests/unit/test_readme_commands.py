@@ -84,7 +84,7 @@ class _Parsed(Exception):
 
 
 #: Checks a CLI makes after parsing, before it does anything: run them too.
-AFTER_PARSING = {'tensegrity-demand': 'tensegrity_control.demand_cli:build_signal'}
+AFTER_PARSING = {'tensegrity-demand': 'tensegrity_control.cli.demand_cli:build_signal'}
 
 
 def _check_cli(monkeypatch, argv: list[str]) -> None:

@@ -5,14 +5,17 @@ from functools import partial
 import numpy as np
 import pytest
 
-from tensegrity_control.describing_function import recommended_tolerance, stability_criterion
-from tensegrity_control.relay_simulation import (
+from tensegrity_control.analysis.describing_function import (
+    recommended_tolerance,
+    stability_criterion,
+)
+from tensegrity_control.analysis.relay_simulation import (
     detect_limit_cycle,
     simulate_antagonistic,
     simulate_simplified,
     simulate_simplified_batch,
 )
-from tensegrity_control.waveforms import square
+from tensegrity_control.demand.waveforms import square
 
 SQUARE_10MM = partial(square, amplitude=0.01, period=10.0)
 

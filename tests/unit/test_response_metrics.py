@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tensegrity_control.response_metrics import response_metrics, steady_state_windows
+from tensegrity_control.analysis.response_metrics import response_metrics, steady_state_windows
 
 
 def test_square_wave_offset_and_force_error():

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tensegrity_control.sample_pairing import SamplePairer
+from tensegrity_control.law.sample_pairing import SamplePairer
 from tensegrity_tools.rig.command_window import CommandWindow
 from tensegrity_tools.rig.interlocks import Interlocks, InterlockSettings, channel_ok
 from tensegrity_tools.rig.limits import (

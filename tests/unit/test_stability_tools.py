@@ -2,7 +2,8 @@ import json
 
 import pytest
 
-from tensegrity_control import stability_cli, stability_plots
+from tensegrity_control.analysis import stability_plots
+from tensegrity_control.cli import stability_cli
 
 
 def test_stability_cli_json(capsys):

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tensegrity_control.multi_axis import ControllerConfig, control_step
-from tensegrity_control.scenario import SCENARIOS, run_scenario
-from tensegrity_control.supervisor import (
+from tensegrity_control.law.multi_axis import ControllerConfig, control_step
+from tensegrity_control.law.supervisor import (
     STALE_REASON,
     ForceSample,
     SensorSample,
@@ -15,6 +14,7 @@ from tensegrity_control.supervisor import (
     SupervisorSettings,
     settings_from_parameters,
 )
+from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
 from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
 from tensegrity_tools.status import ERROR, OK, WARN
 
@@ -269,7 +269,7 @@ def test_stamps_jumping_backwards_restart_the_stream(sup):
 
 
 def test_feedback_age_tracks_a_slow_clock_drift_and_still_flags_a_stall():
-    from tensegrity_control.feedback_age import MAX_CLOCK_DRIFT, FeedbackAge
+    from tensegrity_control.law.feedback_age import MAX_CLOCK_DRIFT, FeedbackAge
 
     age, stale = FeedbackAge(), 30 * MS
     drift = 0.5 * MAX_CLOCK_DRIFT  # the sampling clock runs slow by 50 ppm
@@ -302,7 +302,7 @@ def test_a_demand_stamped_ahead_applies_from_its_sample():
 
 def test_a_demand_stamped_too_far_ahead_applies_at_once():
     """Clocks apart (two hosts): a stamp more than DEMAND_LEAD_MAX ahead is not waited for."""
-    from tensegrity_control.supervisor import DEMAND_LEAD_MAX
+    from tensegrity_control.law.supervisor import DEMAND_LEAD_MAX
 
     s = Supervisor(SupervisorSettings())
     step(s, 1)

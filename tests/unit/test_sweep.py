@@ -8,8 +8,8 @@ from dataclasses import replace
 
 import pytest
 
-from tensegrity_control.scenario import main as scenario_main
-from tensegrity_control.sweep import parse_sweep, run_sweep, write_sweep
+from tensegrity_control.cli.scenario_cli import main as scenario_main
+from tensegrity_control.offline.sweep import parse_sweep, run_sweep, write_sweep
 
 
 def test_ranges_and_lists_parse_and_bad_ones_are_refused():
@@ -56,7 +56,7 @@ def test_the_cli_refuses_a_bad_sweep_with_the_reason(capsys):
 def test_every_option_applies_to_every_case_of_a_sweep_or_is_refused(tmp_path, capsys):
     """--params, --friction, --noise and --seed reach every case (they were dropped: each
     case ran the nominal plant); an option that cannot apply is refused, exit 2."""
-    from tensegrity_control.scenario import SCENARIOS, run_scenario
+    from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
     from tensegrity_pneumatics.plant import plant_config_from_file
 
     params = tmp_path / 'plant.yaml'

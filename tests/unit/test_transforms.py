@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from tensegrity_control.transforms import Transforms, rig_transforms
+from tensegrity_control.law.transforms import Transforms, rig_transforms
 
 
 def test_rig_transforms_as_thesis():

@@ -7,8 +7,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tensegrity_control.scenario import SCENARIOS, run_scenario
-from tensegrity_control.twin import Recording, fit, prediction_errors, replay, write_parameters
+from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
+from tensegrity_control.offline.twin import (
+    Recording,
+    fit,
+    prediction_errors,
+    replay,
+    write_parameters,
+)
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.parameters import load_parameters
@@ -97,7 +103,7 @@ def _bag(folder, muscles: int = 4, samples: int = 20):
 def test_the_twin_cli_answers_bad_input_in_one_line(tmp_path, capsys):
     """A file that is not MCAP (InvalidMagic before), a bag of another muscle count than
     the structure's (a ValueError traceback before): one line, exit 2."""
-    from tensegrity_control.twin_cli import main
+    from tensegrity_control.cli.twin_cli import main
 
     (tmp_path / 'not.mcap').write_text('not mcap')
     assert main([str(tmp_path / 'not.mcap')]) == 2

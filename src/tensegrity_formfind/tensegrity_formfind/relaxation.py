@@ -86,7 +86,8 @@ class _Energy:
         x[self.free] = u
         return x.reshape(-1, 3)
 
-    def _state(self, u: np.ndarray):
+    def state(self, u: np.ndarray):
+        """The members' state at the free coordinates ``u`` (cached for the last ``u``)."""
         key = u.tobytes()
         if key != self._key:
             X = self.positions(u)
@@ -95,15 +96,15 @@ class _Energy:
         return self._ms
 
     def energy(self, u: np.ndarray) -> float:
-        ms = self._state(u)
+        ms = self.state(u)
         stretch = np.where(ms.slack, 0.0, ms.length - self.s.rest_lengths)
         return float(0.5 * np.sum(self.s.stiffness * stretch**2) - np.sum(self.s.forces * self._X))
 
     def gradient(self, u: np.ndarray) -> np.ndarray:
-        return -residual(self.s, self._state(u), False)[self.free]
+        return -residual(self.s, self.state(u), False)[self.free]
 
     def hessp(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        ms = self._state(u)
+        ms = self.state(u)
         if self._K is None:
             self._K = tangent_stiffness(self.s, ms, False)[self.free][:, self.free]
         return self._K @ v
@@ -193,7 +194,7 @@ class _Watch:
         """
         g = self.f.gradient(u)
         rms = float(np.sqrt(np.mean(g**2))) if g.size else 0.0
-        forces = self.f._state(u).force
+        forces = self.f.state(u).force
         return rms <= within * float(np.sqrt(np.mean(forces**2))), rms
 
     def __call__(self, u: np.ndarray) -> None:

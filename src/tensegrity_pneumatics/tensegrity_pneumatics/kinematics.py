@@ -200,7 +200,7 @@ class ActuatedStatics:
         self.kind = plant.kind
         self.muscle_members = plant.muscle_members
         self.free = plant.free
-        self.neutral = plant._neutral.copy()
+        self.neutral = plant.neutral
         self.stroke, self.force_limit, self.pressure_limit = stroke, force_limit, pressure_limit
         self.top = self._top_nodes(top)
         self.labels = [s.node_labels[i] for i in self.top] if s.node_labels else []
@@ -208,7 +208,8 @@ class ActuatedStatics:
         self._P, self._C, self._F = table.pressures, table.contractions, table.forces
         self._Lnom = plant.cfg.pneumatics.muscle.nominal_length
         n = s.num_nodes
-        self._dofs = (3 * self.free[:, None] + np.arange(3)).ravel()
+        #: The free nodes' coordinates in the stacked (3n) vector, in order.
+        self.free_dofs = (3 * self.free[:, None] + np.arange(3)).ravel()
         self._ndof = 3 * n
 
     # --- set-up ---------------------------------------------------------------------------
@@ -308,7 +309,7 @@ class ActuatedStatics:
         """
         p = self._check_pressures(pressures)
         X = self._start(start)
-        dofs = self._dofs
+        dofs = self.free_dofs
         for iteration in range(1, MAX_ITERATIONS + 1):
             e, L, tension, axial, _ = self._members(X, p)
             R = self._balance(e, tension).ravel()[dofs]
@@ -351,7 +352,7 @@ class ActuatedStatics:
         tensions, axial stiffnesses at X; ``R`` its out-of-balance forces).
         """
         e, L, tension, axial = members
-        dofs = self._dofs
+        dofs = self.free_dofs
         K = self._stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
         m = self.muscle_members
         lengths = L[m] - self.plant.fitting
@@ -382,7 +383,7 @@ class ActuatedStatics:
     def pose_derivative(self, positions: np.ndarray) -> np.ndarray:
         """D pose / d x on the free DOFs (6 x f), by central differences of the pose."""
         X = np.array(positions, dtype=float)
-        dofs = self._dofs
+        dofs = self.free_dofs
         J = np.zeros((6, dofs.size))
         flat = X.reshape(-1)
         for col, dof in enumerate(dofs):
@@ -422,8 +423,8 @@ class ActuatedStatics:
             dR_dp[3 * b : 3 * b + 3, j] = -df_dp[j] * e[member]
             E[j, 3 * a : 3 * a + 3] = -e[member]
             E[j, 3 * b : 3 * b + 3] = e[member]
-        dx_dp = np.linalg.solve(eq.stiffness, dR_dp[self._dofs])
-        return dx_dp, E[:, self._dofs] @ dx_dp
+        dx_dp = np.linalg.solve(eq.stiffness, dR_dp[self.free_dofs])
+        return dx_dp, E[:, self.free_dofs] @ dx_dp
 
     # --- inverse --------------------------------------------------------------------------
     def inverse(

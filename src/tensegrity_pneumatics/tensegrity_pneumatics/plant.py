@@ -478,6 +478,11 @@ class Plant:
         self.table = cfg.table
         self.reset(eq.positions)
 
+    @property
+    def neutral(self) -> np.ndarray:
+        """The neutral equilibrium's node positions (n, 3) [m] (a copy)."""
+        return self._neutral.copy()
+
     def reset(self, positions: np.ndarray | None = None) -> None:
         """Neutral equilibrium, at rest, all muscles at the initial pressure."""
         if positions is not None:

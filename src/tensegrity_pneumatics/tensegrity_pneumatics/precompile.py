@@ -41,7 +41,7 @@ def precompile(structure_file: Path = RIG_FILE) -> float:
 
 def main(argv: list[str] | None = None, run: Callable[[Path], float] = precompile) -> int:
     """Command line: ``python -m tensegrity_pneumatics.precompile [STRUCTURE]`` (``run``:
-    the kernels to compile; :mod:`tensegrity_control.precompile` passes its own).
+    the kernels to compile; :mod:`tensegrity_control.offline.precompile` passes its own).
     """
     args = sys.argv[1:] if argv is None else argv
     try:

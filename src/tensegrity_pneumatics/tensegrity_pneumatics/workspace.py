@@ -47,7 +47,7 @@ class WorkspaceMap:
 
 def plate_stiffness(statics: ActuatedStatics, eq: StaticEquilibrium) -> np.ndarray:
     """The top plate's translational stiffness along x, y, z [N/m] at ``eq``."""
-    dofs = statics._dofs
+    dofs = statics.free_dofs
     G = np.zeros((dofs.size, 3))
     for node in statics.top:
         for c in range(3):

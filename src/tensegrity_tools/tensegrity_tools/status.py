@@ -1,6 +1,6 @@
 """Named statuses with levels and counters, the content of ``/diagnostics`` (no ROS).
 
-The supervision cores (the controller's :class:`tensegrity_control.supervisor.Supervisor`,
+The supervision cores (the controller's :class:`tensegrity_control.law.supervisor.Supervisor`,
 the DAQ's interlocks) report through a :class:`StatusBoard`; the ROS adapter
 :class:`tensegrity_tools.ros_diagnostics.DiagnosticsReporter` is one that also publishes.
 Levels are those of ``diagnostic_msgs/DiagnosticStatus``.

@@ -9,8 +9,8 @@ node's core, :class:`tensegrity_pneumatics.force_estimation.ForceEstimator`, its
 table) and does not subscribe ``muscle/forces``: one DDS hop less, the 1 kHz mode.
 
 This node is message conversion, timing and publishing only: the supervision (pairing,
-demand checks, every hold and its reason) is :class:`tensegrity_control.supervisor.
-Supervisor`, the control law :func:`tensegrity_control.multi_axis.control_step`.
+demand checks, every hold and its reason) is :class:`tensegrity_control.law.supervisor.
+Supervisor`, the control law :func:`tensegrity_control.law.multi_axis.control_step`.
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
 
-from tensegrity_control.multi_axis import load_control_law
-from tensegrity_control.supervisor import (
+from tensegrity_control.law.multi_axis import load_control_law
+from tensegrity_control.law.supervisor import (
     FORCE_DEMAND_MIN,
     Command,
     ForceSample,
@@ -34,7 +34,7 @@ from tensegrity_control.supervisor import (
     Supervisor,
     settings_from_parameters,
 )
-from tensegrity_control.transforms import rig_transforms
+from tensegrity_control.law.transforms import rig_transforms
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
 from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable

@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
-from tensegrity_control.demand_signal import DemandSignal, DofWave
+from tensegrity_control.demand.demand_signal import DemandSignal, DofWave
 from tensegrity_msgs.msg import Demand
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node

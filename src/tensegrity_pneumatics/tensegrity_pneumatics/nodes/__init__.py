@@ -9,5 +9,5 @@ from tensegrity_tools.node_signals import lazy_main
 
 force_lookup_main = lazy_main('tensegrity_pneumatics.nodes.force_lookup_node')
 plant_main = lazy_main('tensegrity_pneumatics.nodes.plant_node')
-twin_main = lazy_main('tensegrity_pneumatics.nodes.twin_node')
+leak_detector_main = lazy_main('tensegrity_pneumatics.nodes.leak_detector_node')
 kinematics_main = lazy_main('tensegrity_pneumatics.nodes.kinematics_node')

@@ -26,9 +26,9 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.kinematic_transforms import KINEMATIC_DOFS, kinematic_transforms
-from tensegrity_control.pose_demand import pose_demand, pose_from_user_units
-from tensegrity_control.transforms import (
+from tensegrity_control.analysis.kinematic_transforms import KINEMATIC_DOFS, kinematic_transforms
+from tensegrity_control.demand.pose_demand import pose_demand, pose_from_user_units
+from tensegrity_control.law.transforms import (
     CONTROLLER_NODE,
     Transforms,
     rig_transforms,

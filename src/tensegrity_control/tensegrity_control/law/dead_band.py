@@ -50,7 +50,7 @@ def dead_band(error: ArrayLike, tolerance: float | ArrayLike) -> np.ndarray:
 def relay(error: np.ndarray, tolerance: float | np.ndarray) -> np.ndarray:
     """:func:`dead_band` without the checks, for callers that have made them (any shape,
     a tolerance per error or one for all). The control step's compiled law applies the
-    same rule (``tensegrity_control.multi_axis._relay``; ``tests/unit/test_multi_axis.py``
+    same rule (``tensegrity_control.law.multi_axis._relay``; ``tests/unit/test_multi_axis.py``
     checks the law against this written out in numpy).
     """
     return (error > tolerance).astype(np.int8) - (error < -tolerance).astype(np.int8)

@@ -1,7 +1,7 @@
 """Demand signals per DOF: the demand generator's core (no ROS).
 
 A :class:`DemandSignal` holds, for each workspace DOF, a waveform (constant, step, square,
-sine, ramp; :mod:`tensegrity_control.waveforms`) with amplitude [m], period [s], offset
+sine, ramp; :mod:`tensegrity_control.demand.waveforms`) with amplitude [m], period [s], offset
 [m] and start delay [s], and the virtual force demand [N]; ``at(t)`` gives the Demand's
 position and force arrays at time t since the start.
 """
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tensegrity_control.waveforms import WAVEFORMS, waveform
+from tensegrity_control.demand.waveforms import WAVEFORMS, waveform
 
 __all__ = ['DofWave', 'DemandSignal']
 

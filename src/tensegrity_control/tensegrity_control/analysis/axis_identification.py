@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tensegrity_control.describing_function import StabilityReport, stability_report
-from tensegrity_control.transforms import Transforms, rig_transforms
+from tensegrity_control.analysis.describing_function import StabilityReport, stability_report
+from tensegrity_control.law.transforms import Transforms, rig_transforms
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.plant import Plant, PlantConfig

@@ -6,7 +6,7 @@
 
 Reads ``muscle/sensors`` and ``valve/state`` (what the DAQ or the plant applied each
 sample) and ``muscle/forces`` from the bag, replays the applied commands through the plant
-from the state the first sample implies (:mod:`tensegrity_control.twin`), prints per
+from the state the first sample implies (:mod:`tensegrity_control.offline.twin`), prints per
 channel RMS and max errors (pressure in bar, displacement in mm, force in N, the DOFs in
 mm) as JSON and draws ``twin.png`` (recorded against predicted). ``--fit`` identifies the
 named parameters by bounded least squares, prints each with its standard error and the
@@ -24,7 +24,13 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.twin import FIT_PARAMETERS, Recording, fit, prediction_errors, replay
+from tensegrity_control.offline.twin import (
+    FIT_PARAMETERS,
+    Recording,
+    fit,
+    prediction_errors,
+    replay,
+)
 from tensegrity_tools.bag import BagError, decode_messages
 from tensegrity_tools.fields import time_ns
 
@@ -125,7 +131,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'tensegrity-twin: {exc}', file=sys.stderr)
         return 2
     if result is not None:
-        from tensegrity_control.twin import write_parameters
+        from tensegrity_control.offline.twin import write_parameters
 
         write_parameters(result, out / 'fitted.yaml')
         report['fit']['parameters_file'] = str(out / 'fitted.yaml')

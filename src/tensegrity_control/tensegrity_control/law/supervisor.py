@@ -4,7 +4,7 @@ The controller node and the offline scenarios drive the same :class:`Supervisor`
 offline study runs the safety rules the rig runs. Its inputs are a demand, sensor samples
 and the forces computed from them (each with the sensor sample's stamp, integer ns), and
 the clock; each call returns the :class:`Command` to publish, if any. The maths of a step
-is :func:`tensegrity_control.multi_axis.control_step` (thesis 4.5, Fig. 4.18).
+is :func:`tensegrity_control.law.multi_axis.control_step` (thesis 4.5, Fig. 4.18).
 
 All valves hold (a :class:`Command` with ``u = 0`` and a reason):
 
@@ -15,7 +15,7 @@ All valves hold (a :class:`Command` with ``u = 0`` and a reason):
 - when no sensor sample has arrived for ``stale_samples`` sample periods (stale feedback,
   which supersedes any other reason, so that it is always reported);
 - when a sample is older than ``stale_samples`` periods when its step would run: by its
-  stamp against the clock (:class:`~tensegrity_control.feedback_age.FeedbackAge`, which
+  stamp against the clock (:class:`~tensegrity_control.law.feedback_age.FeedbackAge`, which
   needs no common clock with the sampling host) or against the newest stamp seen. A
   backlog released after a stall is answered with holds, never with commands;
 - for the first sample after the stamps jumped backwards (a restarted plant, a looped
@@ -39,10 +39,10 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_control.feedback_age import FeedbackAge
-from tensegrity_control.multi_axis import ControllerConfig, ControlOutput, control_step
-from tensegrity_control.sample_pairing import SamplePairer
-from tensegrity_control.transforms import transforms_from_parameters
+from tensegrity_control.law.feedback_age import FeedbackAge
+from tensegrity_control.law.multi_axis import ControllerConfig, ControlOutput, control_step
+from tensegrity_control.law.sample_pairing import SamplePairer
+from tensegrity_control.law.transforms import transforms_from_parameters
 from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
 from tensegrity_tools.rig.limits import SAMPLE_PERIOD, STATUS_OK
 from tensegrity_tools.status import ERROR, OK, WARN, StatusBoard

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tensegrity_control.transforms import Transforms
+from tensegrity_control.law.transforms import Transforms
 from tensegrity_pneumatics.kinematics import OPERATING_PRESSURE, POSE_NAMES, ActuatedStatics
 
 __all__ = ['kinematic_transforms', 'KINEMATIC_DOFS']

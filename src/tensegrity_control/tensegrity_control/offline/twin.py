@@ -32,7 +32,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.transforms import rig_transforms
+from tensegrity_control.law.transforms import rig_transforms
 from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table

@@ -8,7 +8,7 @@ of the second, limit cycles marked).
 
 Beside each case's simulation, the describing function's prediction for it: the moving DOF
 is identified on the case's plant as the simplified system of 4.4.1
-(:mod:`tensegrity_control.axis_identification`) and the criterion (4.13) evaluated at the
+(:mod:`tensegrity_control.analysis.axis_identification`) and the criterion (4.13) evaluated at the
 case's B, in the thesis's form and with the loop's dead time (half a sample plus the
 valves' lag). The rows carry ``df_criterion``, ``df_min_B_mm`` and their ``_delayed``
 counterparts; the figure rings the cases the delayed criterion (>= 1) says may cycle and,
@@ -90,7 +90,7 @@ class CaseBase:
 
 def _case(args) -> dict:
     """One case (in a worker process): the scenario with these values, its metrics."""
-    from tensegrity_control.scenario import SCENARIOS, ScenarioError, run_scenario
+    from tensegrity_control.offline.scenario import SCENARIOS, ScenarioError, run_scenario
 
     name, values, duration, *rest = args
     base = rest[0] if rest else CaseBase()
@@ -134,7 +134,7 @@ _AXES: dict = {}
 
 def _prediction(sc, plant_config) -> dict:
     """The describing function's verdict for scenario ``sc`` on ``plant_config``."""
-    from tensegrity_control.axis_identification import identify_structure_axis
+    from tensegrity_control.analysis.axis_identification import identify_structure_axis
 
     if plant_config.friction_coulomb > 0:  # the coast sticks: no linear axis to identify
         return {'df_error': 'Coulomb friction: the axis of 4.4.1 is linear'}

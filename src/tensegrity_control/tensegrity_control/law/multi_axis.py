@@ -20,7 +20,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_control.transforms import Transforms, rig_transforms
+from tensegrity_control.law.transforms import Transforms, rig_transforms
 from tensegrity_tools.rig.limits import FORCE_LIMIT, MAX_DISPLACEMENT, PRESSURE_LIMIT
 
 __all__ = [
@@ -190,7 +190,7 @@ def _matvec(A, x, out):
 
 @numba.njit(cache=True)
 def _relay(x, tolerance, out):
-    # Eq. (4.2), G(x) with dead band +-tolerance (tensegrity_control.dead_band.relay).
+    # Eq. (4.2), G(x) with dead band +-tolerance (tensegrity_control.law.dead_band.relay).
     for i in range(x.size):
         out[i] = 1 if x[i] > tolerance else (-1 if x[i] < -tolerance else 0)
 
@@ -206,7 +206,7 @@ def control_law(
     ``efa = D ef``, ``uc = G(ea)``, ``ud = Gf(efa)``, ``u = sign(uc + ud)``, then no supply
     where ``fa > force_limit`` (or, with ``use_pressure``, ``pa > pressure_limit``).
     No checks: :func:`control_step` validates; the offline compiled loop
-    (:mod:`tensegrity_control.compiled_loop`) shares this one law.
+    (:mod:`tensegrity_control.offline.compiled_loop`) shares this one law.
     """
     _matvec(P, da, dc)
     _matvec(Q, fa, fd)

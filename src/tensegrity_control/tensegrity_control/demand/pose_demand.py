@@ -2,7 +2,7 @@
 
 A controller works in its own workspace coordinates: the thesis's pair-mean differences
 of muscle displacements (``P`` of eq. 4.16) and a mean force (``Q``, eq. 4.17), or the
-kinematic ones of :mod:`tensegrity_control.kinematic_transforms`, or a user's. A pose of
+kinematic ones of :mod:`tensegrity_control.analysis.kinematic_transforms`, or a user's. A pose of
 the top plate (mm and degrees for a user) becomes demands by inverse kinematics
 (:meth:`tensegrity_pneumatics.kinematics.ActuatedStatics.inverse`): the muscle
 displacements ``d`` and forces ``f`` of the equilibrium with that pose give the demands
@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_control.transforms import Transforms
+from tensegrity_control.law.transforms import Transforms
 from tensegrity_pneumatics.kinematics import ActuatedStatics, InverseResult
 
-__all__ = ['PoseDemand', 'pose_demand', 'pose_from_user_units', 'run_pose_demand']
+__all__ = ['PoseDemand', 'pose_demand', 'pose_from_user_units']
 
 
 @dataclass
@@ -64,26 +64,6 @@ def pose_demand(
     r = statics.inverse(requested, mean_force=mean_force)
     eq = r.equilibrium
     return PoseDemand(t.P @ eq.displacement, t.Q @ eq.muscle_forces, r)
-
-
-def run_pose_demand(
-    statics: ActuatedStatics,
-    demand: PoseDemand,
-    transforms: Transforms,
-    tolerance: float = 0.3e-3,
-    duration: float = 8.0,
-):
-    """The demand held by the dead-band controller on the simulated rig, offline
-    (:func:`tensegrity_control.scenario.run_scenario`: steps at 0.5 s, dead band
-    ``tolerance`` [m]) with ``transforms`` (those ``demand`` was made for); returns the
-    run and the top plate's pose at its end [m, rad].
-    """
-    from tensegrity_control.scenario import Scenario, run_scenario
-
-    waves = tuple(('step', float(v), 1.0) for v in demand.position)
-    sc = Scenario('pose', waves, float(demand.force[0]), tolerance, delay=0.5, duration=duration)
-    run = run_scenario(sc, transforms=transforms)
-    return run, statics.pose(run.final_positions)
 
 
 def pose_from_user_units(values: ArrayLike) -> np.ndarray:

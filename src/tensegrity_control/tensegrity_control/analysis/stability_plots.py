@@ -9,21 +9,18 @@
 
 from __future__ import annotations
 
-import argparse
-import sys
 from functools import partial
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.describing_function import describing_function, linear_part
-from tensegrity_control.relay_simulation import (
+from tensegrity_control.analysis.describing_function import describing_function, linear_part
+from tensegrity_control.analysis.relay_simulation import (
     RelayResponse,
     simulate_antagonistic,
     simulate_simplified,
 )
-from tensegrity_control.waveforms import square
+from tensegrity_control.demand.waveforms import square
 
 TABLE_4_2 = dict(stiffness=1e3, damping=50.0, speed=0.014)
 
@@ -134,21 +131,3 @@ def write_all(out: Path) -> list[Path]:
     save(plot_describing_function(), 'describing_function.png')
     save(plot_nyquist(12.0, 1e-3), 'nyquist_12kg_1mm.png')
     return written
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Command line of ``tensegrity-stability-plots``."""
-    p = argparse.ArgumentParser(
-        prog='tensegrity-stability-plots',
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    p.add_argument('out', type=Path, help='output folder')
-    args = p.parse_args(argv)
-    for path in write_all(args.out):
-        print(path)
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -1,19 +1,19 @@
 """The offline closed loop in one compiled function: sensors, force lookup, control, plant.
 
-:func:`tensegrity_control.scenario.run_scenario`'s fast path. Every 10 ms sample it runs
+:func:`tensegrity_control.offline.scenario.run_scenario`'s fast path. Every 10 ms sample it runs
 the same kernels as the supervised loop, in the same order, without leaving numba:
 
 - the sensor chain (:func:`tensegrity_pneumatics.sensor_model.sense`: quantised voltages,
   converted back with the DAQ's nominal calibration; the run's noise drawn beforehand in
   :class:`~tensegrity_pneumatics.sensor_model.SensorModel`'s order);
 - the force lookup (:func:`tensegrity_pneumatics.force_estimation._estimate`);
-- the control law (:func:`tensegrity_control.multi_axis.control_law`, the arithmetic of
-  :func:`~tensegrity_control.multi_axis.control_step`; the demands limited beforehand by
-  :func:`~tensegrity_control.multi_axis.limit_demand`, once per change);
+- the control law (:func:`tensegrity_control.law.multi_axis.control_law`, the arithmetic of
+  :func:`~tensegrity_control.law.multi_axis.control_step`; the demands limited beforehand by
+  :func:`~tensegrity_control.law.multi_axis.limit_demand`, once per change);
 - the plant (:func:`tensegrity_pneumatics.plant._advance`) with the command held over
   the sample.
 
-It leaves out the :class:`~tensegrity_control.supervisor.Supervisor`, which offline (every
+It leaves out the :class:`~tensegrity_control.law.supervisor.Supervisor`, which offline (every
 sample fresh, paired and demanded) holds only for a faulty channel or an invalid force. The
 loop stops at the first such sample and says so; the runner then runs the supervised loop
 from the start, so a result is always the supervised loop's (the tests compare the two
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from tensegrity_control.multi_axis import ControllerConfig, control_law, limit_demand
+from tensegrity_control.law.multi_axis import ControllerConfig, control_law, limit_demand
 from tensegrity_pneumatics.force_estimation import ForceEstimator, _estimate
 from tensegrity_pneumatics.plant import Plant, _advance
 from tensegrity_pneumatics.sensor_model import SensorModel, sense

@@ -3,12 +3,12 @@ metrics of a recorded run.
 
 Reads ``/tensegrity/controller/state`` and ``/tensegrity/muscle/sensors`` (and
 ``muscle/forces``) from an MCAP bag and writes, like the thesis's figures
-(:mod:`tensegrity_control.run_figures`, all on the sample stamps' time base):
+(:mod:`tensegrity_control.offline.run_figures`, all on the sample stamps' time base):
 ``response.png`` (demand and response per DOF, the mean force) and ``muscles.png`` (per
 muscle, with a legend: force, pressure, contraction from 290 mm), titled with the run's
 name (``--title``, default the bag's folder), B and Bf (from ``--controller-config``, the
 controller's parameter file) and the force demand; and
-``metrics.json`` (:mod:`tensegrity_control.response_metrics`, as ``tensegrity-scenario``):
+``metrics.json`` (:mod:`tensegrity_control.analysis.response_metrics`, as ``tensegrity-scenario``):
 per DOF the steady-state error (mean |error| over the last 20 % of every constant-demand
 segment), the force error, a limit-cycle verdict and, for sinusoidal demands, phase lag
 and amplitude ratio.
@@ -24,7 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.response_metrics import response_metrics
+from tensegrity_control.analysis.response_metrics import response_metrics
 from tensegrity_tools.bag import BagError, BagInfo, decode_messages, read_bag
 from tensegrity_tools.fields import time_ns
 
@@ -95,7 +95,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    from tensegrity_control.run_figures import muscles_figure, response_figure, run_title
+    from tensegrity_control.offline.run_figures import muscles_figure, response_figure, run_title
 
     name = args.title or args.bag.resolve().name
     title = run_title(name, *tolerances, float(np.median(force_demand)))

@@ -2,7 +2,7 @@
 
 Inputs in SI units (kg, N/m, N s/m, m/s, m, s): the simplified system of 4.4.1 given, or
 identified on the simulated rig (``--structure``: one DOF at a mean muscle tension, see
-:mod:`tensegrity_control.axis_identification`; the delay then defaults to the loop's dead
+:mod:`tensegrity_control.analysis.axis_identification`; the delay then defaults to the loop's dead
 time, half a sample plus the valves' lag)::
 
     tensegrity-stability --mass 12 --stiffness 1e3 --damping 50 --speed 0.014 --tolerance 1e-3
@@ -17,12 +17,12 @@ import json
 import sys
 from typing import Sequence
 
-from tensegrity_control.describing_function import (
+from tensegrity_control.analysis.describing_function import (
     COAST_RATIO_LIMIT,
     DEFAULT_CRITERION_TARGET,
     stability_report,
 )
-from tensegrity_control.response_metrics import DOF_NAMES
+from tensegrity_control.analysis.response_metrics import DOF_NAMES
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -88,7 +88,7 @@ def _system(args) -> tuple[tuple[float, float, float, float], float, dict | None
         return manual, args.delay or 0.0, None
     if any(v is not None for v in manual):
         raise ValueError('--structure identifies m, k, c and v: do not give them too')
-    from tensegrity_control.axis_identification import identify_structure_axis
+    from tensegrity_control.analysis.axis_identification import identify_structure_axis
 
     axis = identify_structure_axis(args.structure, DOF_NAMES.index(args.dof), args.force)
     delay = axis.delay if args.delay is None else args.delay

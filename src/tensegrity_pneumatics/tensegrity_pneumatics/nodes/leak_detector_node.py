@@ -1,4 +1,4 @@
-"""``twin``: a model-based fault detector running beside the rig (or the simulated plant).
+"""``twin`` (the leak detector): a model-based fault detector beside the rig or the plant.
 
 Subscribes ``muscle/sensors`` and ``valve/state`` (what the DAQ applied). For every muscle
 whose valves have stayed closed, it predicts each next sample's pressure from the one
@@ -44,7 +44,7 @@ PARAMETERS = {
 STATES_KEPT = 20
 
 
-class TwinNode(Node):
+class LeakDetectorNode(Node):
     """One-step prediction of the rig's pressures; a leak detector on the residual."""
 
     def __init__(self):
@@ -108,7 +108,7 @@ class TwinNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(TwinNode, args, PARAMETERS, __doc__)
+    return run_node(LeakDetectorNode, args, PARAMETERS, __doc__)
 
 
 if __name__ == '__main__':

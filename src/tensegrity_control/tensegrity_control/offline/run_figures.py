@@ -19,7 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.response_metrics import DOF_NAMES
+from tensegrity_control.analysis.response_metrics import DOF_NAMES
 from tensegrity_tools.rig.limits import MID_STROKE_LENGTH, MUSCLE_NOMINAL_LENGTH
 
 __all__ = ['run_title', 'response_figure', 'muscles_figure', 'CONTRACTION_AT_MID_STROKE']

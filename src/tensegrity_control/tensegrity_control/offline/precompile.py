@@ -1,9 +1,9 @@
 """Compile every numba kernel of the toolkit into its on-disk cache.
 
-``python -m tensegrity_control.precompile [STRUCTURE]``: the force lookup's and the plant's
+``python -m tensegrity_control.offline.precompile [STRUCTURE]``: the force lookup's and the plant's
 kernels (:mod:`tensegrity_pneumatics.precompile`), the control law
-(:func:`tensegrity_control.multi_axis.control_law`) and the compiled offline loop
-(:mod:`tensegrity_control.compiled_loop`). ``scripts/setup.sh`` runs it, so that a node's
+(:func:`tensegrity_control.law.multi_axis.control_law`) and the compiled offline loop
+(:mod:`tensegrity_control.offline.compiled_loop`). ``scripts/setup.sh`` runs it, so that a node's
 first start, and a user's first ``tensegrity-scenario``, load them instead of compiling.
 """
 
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import time
 
-from tensegrity_control.multi_axis import ControllerConfig, load_control_law
-from tensegrity_control.scenario import SCENARIOS, run_scenario
+from tensegrity_control.law.multi_axis import ControllerConfig, load_control_law
+from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
 from tensegrity_pneumatics import precompile as pneumatics_precompile
 
 
@@ -26,7 +26,7 @@ def precompile(structure_file=pneumatics_precompile.RIG_FILE) -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command line: ``python -m tensegrity_control.precompile [STRUCTURE]``."""
+    """Command line: ``python -m tensegrity_control.offline.precompile [STRUCTURE]``."""
     return pneumatics_precompile.main(argv, run=precompile)
 
 

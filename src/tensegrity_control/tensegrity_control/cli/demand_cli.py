@@ -21,8 +21,8 @@ import time
 from pathlib import Path
 from typing import Sequence
 
-from tensegrity_control.demand_signal import DemandSignal, DofWave
-from tensegrity_control.transforms import CONTROLLER_NODE
+from tensegrity_control.demand.demand_signal import DemandSignal, DofWave
+from tensegrity_control.law.transforms import CONTROLLER_NODE
 
 DOFS = ('bend', 'shear', 'twist')
 MM = 1e-3
@@ -33,7 +33,7 @@ def pose_transforms(args, node=None):
     its parameter files (``--controller-config``) or, without them, the running node
     ``--controller`` asked over ROS from ``node``.
     """
-    from tensegrity_control.transforms import (
+    from tensegrity_control.law.transforms import (
         TRANSFORM_PARAMETERS,
         transforms_from_files,
         transforms_from_parameters,
@@ -65,7 +65,7 @@ def pose_signal(args, node=None) -> tuple[DemandSignal, str]:
     """
     import numpy as np
 
-    from tensegrity_control.pose_demand import pose_demand, pose_from_user_units
+    from tensegrity_control.demand.pose_demand import pose_demand, pose_from_user_units
     from tensegrity_formfind.structure import Structure
     from tensegrity_formfind.structure_library import resolve_structure
     from tensegrity_pneumatics.kinematics import ActuatedStatics

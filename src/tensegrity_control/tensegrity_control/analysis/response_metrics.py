@@ -7,7 +7,7 @@ One function, :func:`response_metrics`, for the offline scenarios
   mean |feedback - demand| over the last ``window_fraction`` (20 %) of every segment of
   constant demand (not a last segment cut short by the end of the run); the force error,
   the mean |f_d - f_r| over the same windows; and a limit-cycle verdict,
-  :func:`~tensegrity_control.relay_simulation.detect_limit_cycle`
+  :func:`~tensegrity_control.analysis.relay_simulation.detect_limit_cycle`
   (valve reversals sustained once each segment has settled);
 - sine demands: per demanded DOF the amplitude ratio and phase lag of the response, from
   a least-squares fit of the fundamental (the period given, or found from the demand's
@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_control.relay_simulation import detect_limit_cycle
+from tensegrity_control.analysis.relay_simulation import detect_limit_cycle
 
 __all__ = ['response_metrics', 'steady_state_windows', 'fit_sine', 'DOF_NAMES']
 

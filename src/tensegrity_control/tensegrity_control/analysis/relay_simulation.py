@@ -18,7 +18,7 @@ from typing import Callable
 
 import numpy as np
 
-from tensegrity_control.dead_band import dead_band, sign_detect
+from tensegrity_control.law.dead_band import dead_band, sign_detect
 
 __all__ = [
     'RelayResponse',

@@ -1,13 +1,14 @@
 """Closed-loop scenarios of thesis 6.6 and 7.2, offline: controller core + plant in lockstep.
 
-``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]``.
+``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]``
+(:mod:`tensegrity_control.cli.scenario_cli`).
 Every 10 ms sample: the plant's sensors (quantised, as the DAQ would report them), the
-force lookup, the controller's :class:`~tensegrity_control.supervisor.Supervisor` (so
+force lookup, the controller's :class:`~tensegrity_control.law.supervisor.Supervisor` (so
 every hold of the rig's controller applies offline too: a stale sensor stream, missing or
 invalid forces) and its control step, the valve command held over the next sample for at
 most the plant's command watchdog (50 ms), as the DAQ does.
 
-Metrics per scenario (:mod:`tensegrity_control.response_metrics`, the same as
+Metrics per scenario (:mod:`tensegrity_control.analysis.response_metrics`, the same as
 ``tensegrity-plot`` computes from a bag): per DOF the steady-state error, the force error,
 a limit-cycle verdict, and for sines the phase lag and amplitude ratio of each demanded DOF
 (fitted after the first period).
@@ -15,30 +16,40 @@ a limit-cycle verdict, and for sines the phase lag and amplitude ratio of each d
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.compiled_loop import run_compiled
-from tensegrity_control.multi_axis import ControllerConfig, workspace_feedback
-from tensegrity_control.response_metrics import response_metrics
-from tensegrity_control.supervisor import ForceSample, SensorSample, Supervisor, SupervisorSettings
-from tensegrity_control.transforms import Transforms, rig_transforms
-from tensegrity_control.waveforms import waveform
+from tensegrity_control.analysis.response_metrics import response_metrics
+from tensegrity_control.demand.pose_demand import PoseDemand
+from tensegrity_control.demand.waveforms import waveform
+from tensegrity_control.law.multi_axis import ControllerConfig, workspace_feedback
+from tensegrity_control.law.supervisor import (
+    ForceSample,
+    SensorSample,
+    Supervisor,
+    SupervisorSettings,
+)
+from tensegrity_control.law.transforms import Transforms, rig_transforms
+from tensegrity_control.offline.compiled_loop import run_compiled
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table
-from tensegrity_pneumatics.plant import Plant, PlantConfig, plant_config_from_file
+from tensegrity_pneumatics.kinematics import ActuatedStatics
+from tensegrity_pneumatics.plant import Plant, PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
 from tensegrity_tools.rig.limits import COMMAND_WATCHDOG, SAMPLE_PERIOD
 
-__all__ = ['Scenario', 'SCENARIOS', 'run_scenario', 'ScenarioResult', 'ScenarioError']
+__all__ = [
+    'Scenario',
+    'SCENARIOS',
+    'run_scenario',
+    'run_pose_demand',
+    'ScenarioResult',
+    'ScenarioError',
+]
 
 
 class ScenarioError(RuntimeError):
@@ -145,7 +156,11 @@ class ScenarioResult:
         matplotlib.use('Agg')
         import matplotlib.pyplot as plt
 
-        from tensegrity_control.run_figures import muscles_figure, response_figure, run_title
+        from tensegrity_control.offline.run_figures import (
+            muscles_figure,
+            response_figure,
+            run_title,
+        )
 
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
@@ -190,10 +205,10 @@ def run_scenario(
     of the model's sensitivity; ``sensor_dropout = (start, end)`` [s] delivers no sensor
     sample to the controller in that window (a stalled DAQ or link), whose holds the
     result's ``hold_reason`` records; ``transforms`` replaces the thesis's P, C, Q, D (e.g.
-    :func:`tensegrity_control.kinematic_transforms.kinematic_transforms`).
+    :func:`tensegrity_control.analysis.kinematic_transforms.kinematic_transforms`).
 
     With ``compiled`` (default) a run without a dropout goes through the compiled loop
-    (:mod:`tensegrity_control.compiled_loop`: the same kernels, 10-20 times faster), and
+    (:mod:`tensegrity_control.offline.compiled_loop`: the same kernels, 10-20 times faster), and
     falls back to the supervised loop from the start at the first sample the supervisor
     would hold; ``compiled=False`` always runs the supervised loop.
     """
@@ -303,7 +318,7 @@ def _supervised(
 
 
 def metrics(r: ScenarioResult) -> dict:
-    """The run's metrics (:func:`tensegrity_control.response_metrics.response_metrics`);
+    """The run's metrics (:func:`tensegrity_control.analysis.response_metrics.response_metrics`);
     sines are fitted after their first period.
     """
     sc = r.scenario
@@ -328,103 +343,19 @@ def metrics(r: ScenarioResult) -> dict:
     return out
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
-        prog='tensegrity-scenario',
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    p.add_argument('name', choices=sorted(SCENARIOS))
-    p.add_argument('--json', action='store_true')
-    p.add_argument('--plots', type=Path)
-    p.add_argument('--duration', type=float)
-    p.add_argument(
-        '--noise',
-        type=float,
-        default=0.0,
-        help='sensor noise, standard deviation [V] (1 mV = 25 um of displacement, 100 Pa)',
-    )
-    p.add_argument('--seed', type=int, default=0)
-    p.add_argument(
-        '--friction',
-        type=float,
-        default=0.0,
-        metavar='N',
-        help="joint friction along each muscle's travel, Coulomb [N] (plant.py; 0: off)",
-    )
-    p.add_argument(
-        '--params',
-        type=Path,
-        metavar='FILE',
-        help='plant parameter file (tensegrity-twin --fit writes one)',
-    )
-    p.add_argument(
-        '--sweep',
-        nargs='+',
-        metavar='NAME=START:STOP:STEP',
-        help='run the grid of these parameters on every core (tensegrity_control.sweep: '
-        'B_mm, Bf_N, force_N, friction_N, damping_Nsm, noise_mV); writes sweep.csv/json/png',
-    )
-    p.add_argument('--workers', type=int, help='sweep processes (default: every core)')
-    p.add_argument('--out', type=Path, help='sweep output folder (default: sweep)')
-    args = p.parse_args(argv)
-    if args.noise < 0:
-        p.error('--noise must be >= 0')
-    if args.friction < 0:
-        p.error('--friction must be >= 0')
-    try:
-        config = plant_config_from_file(args.params) if args.params else PlantConfig()
-    except ValueError as exc:
-        p.error(str(exc))
-    if args.friction:
-        config = replace(config, friction_coulomb=args.friction)
-    if args.sweep:
-        return _sweep(p, args, config)
-    for option in ('workers', 'out'):
-        if getattr(args, option) is not None:
-            p.error(f'--{option} applies to --sweep only')
-    try:
-        r = run_scenario(
-            SCENARIOS[args.name],
-            args.duration,
-            plant_config=config,
-            noise_voltage=args.noise,
-            seed=args.seed,
-        )
-    except ScenarioError as exc:
-        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
-        return 1
-    if args.plots:
-        r.plot(args.plots)
-    print(
-        json.dumps(r.metrics, indent=2)
-        if args.json
-        else '\n'.join(f'{k}: {v}' for k, v in r.metrics.items())
-    )
-    return 0
-
-
-def _sweep(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:
-    """``--sweep``: every other option applies to every case, or is refused."""
-    from tensegrity_control.sweep import CaseBase, parse_sweep, run_sweep, write_sweep
-
-    try:
-        grid = parse_sweep(args.sweep)
-    except ValueError as exc:
-        p.error(str(exc))
-    for option, swept in (('noise', 'noise_mV'), ('friction', 'friction_N')):
-        if getattr(args, option) and swept in grid:
-            p.error(f'--{option} and a sweep of {swept} contradict: give one of them')
-    for option in ('plots', 'json'):
-        if getattr(args, option):
-            p.error(f'--{option} does not apply to --sweep (it writes sweep.csv, .json, .png)')
-    base = CaseBase(config, args.noise, args.seed)
-    rows = run_sweep(args.name, grid, args.duration, args.workers, base=base)
-    paths = write_sweep(rows, args.out or Path('sweep'), grid)
-    failed = [r for r in rows if 'error' in r]
-    print(f'{len(rows)} cases, {len(failed)} failed; ' + ', '.join(map(str, paths)))
-    return 1 if failed else 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())
+def run_pose_demand(
+    statics: ActuatedStatics,
+    demand: PoseDemand,
+    transforms: Transforms,
+    tolerance: float = 0.3e-3,
+    duration: float = 8.0,
+):
+    """The demand held by the dead-band controller on the simulated rig, offline
+    (:func:`run_scenario`: steps at 0.5 s, dead band
+    ``tolerance`` [m]) with ``transforms`` (those ``demand`` was made for); returns the
+    run and the top plate's pose at its end [m, rad].
+    """
+    waves = tuple(('step', float(v), 1.0) for v in demand.position)
+    sc = Scenario('pose', waves, float(demand.force[0]), tolerance, delay=0.5, duration=duration)
+    run = run_scenario(sc, transforms=transforms)
+    return run, statics.pose(run.final_positions)

@@ -1,0 +1,123 @@
+"""``tensegrity-scenario``: a closed-loop scenario offline, or a sweep of one.
+
+``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]
+[--friction N] [--params FILE] [--sweep NAME=START:STOP:STEP ... [--workers N] [--out DIR]]``.
+The scenarios and their metrics: :mod:`tensegrity_control.offline.scenario`; the sweep:
+:mod:`tensegrity_control.offline.sweep`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+from typing import Sequence
+
+from tensegrity_control.offline import scenario
+from tensegrity_control.offline.scenario import SCENARIOS, ScenarioError, run_scenario
+from tensegrity_control.offline.sweep import CaseBase, parse_sweep, run_sweep, write_sweep
+from tensegrity_pneumatics.plant import PlantConfig, plant_config_from_file
+
+__all__ = ['main']
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog='tensegrity-scenario',
+        description=scenario.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument('name', choices=sorted(SCENARIOS))
+    p.add_argument('--json', action='store_true')
+    p.add_argument('--plots', type=Path)
+    p.add_argument('--duration', type=float)
+    p.add_argument(
+        '--noise',
+        type=float,
+        default=0.0,
+        help='sensor noise, standard deviation [V] (1 mV = 25 um of displacement, 100 Pa)',
+    )
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument(
+        '--friction',
+        type=float,
+        default=0.0,
+        metavar='N',
+        help="joint friction along each muscle's travel, Coulomb [N] (plant.py; 0: off)",
+    )
+    p.add_argument(
+        '--params',
+        type=Path,
+        metavar='FILE',
+        help='plant parameter file (tensegrity-twin --fit writes one)',
+    )
+    p.add_argument(
+        '--sweep',
+        nargs='+',
+        metavar='NAME=START:STOP:STEP',
+        help='run the grid of these parameters on every core (tensegrity_control.offline.sweep: '
+        'B_mm, Bf_N, force_N, friction_N, damping_Nsm, noise_mV); writes sweep.csv/json/png',
+    )
+    p.add_argument('--workers', type=int, help='sweep processes (default: every core)')
+    p.add_argument('--out', type=Path, help='sweep output folder (default: sweep)')
+    args = p.parse_args(argv)
+    if args.noise < 0:
+        p.error('--noise must be >= 0')
+    if args.friction < 0:
+        p.error('--friction must be >= 0')
+    try:
+        config = plant_config_from_file(args.params) if args.params else PlantConfig()
+    except ValueError as exc:
+        p.error(str(exc))
+    if args.friction:
+        config = replace(config, friction_coulomb=args.friction)
+    if args.sweep:
+        return _sweep(p, args, config)
+    for option in ('workers', 'out'):
+        if getattr(args, option) is not None:
+            p.error(f'--{option} applies to --sweep only')
+    try:
+        r = run_scenario(
+            SCENARIOS[args.name],
+            args.duration,
+            plant_config=config,
+            noise_voltage=args.noise,
+            seed=args.seed,
+        )
+    except ScenarioError as exc:
+        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
+        return 1
+    if args.plots:
+        r.plot(args.plots)
+    print(
+        json.dumps(r.metrics, indent=2)
+        if args.json
+        else '\n'.join(f'{k}: {v}' for k, v in r.metrics.items())
+    )
+    return 0
+
+
+def _sweep(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:
+    """``--sweep``: every other option applies to every case, or is refused."""
+    try:
+        grid = parse_sweep(args.sweep)
+    except ValueError as exc:
+        p.error(str(exc))
+    for option, swept in (('noise', 'noise_mV'), ('friction', 'friction_N')):
+        if getattr(args, option) and swept in grid:
+            p.error(f'--{option} and a sweep of {swept} contradict: give one of them')
+    for option in ('plots', 'json'):
+        if getattr(args, option):
+            p.error(f'--{option} does not apply to --sweep (it writes sweep.csv, .json, .png)')
+    base = CaseBase(config, args.noise, args.seed)
+    rows = run_sweep(args.name, grid, args.duration, args.workers, base=base)
+    paths = write_sweep(rows, args.out or Path('sweep'), grid)
+    failed = [r for r in rows if 'error' in r]
+    print(f'{len(rows)} cases, {len(failed)} failed; ' + ', '.join(map(str, paths)))
+    return 1 if failed else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

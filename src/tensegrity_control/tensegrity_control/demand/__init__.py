@@ -1,0 +1,1 @@
+"""What the controller is asked to do: waveforms, demand signals, pose demands (no ROS)."""
