@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
-
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand, ValveState
 
 INTERLOCKS = [
@@ -101,7 +99,7 @@ def test_the_plant_applies_the_daqs_interlocks_rule_by_rule(ros, graph, tmp_path
     for c in nodes.values():
         c.script = [list(u) for u in SCRIPT]
     ros.wait(
-        lambda: all(len(c.applied) >= len(SCRIPT) - 1 for c in nodes.values()),
+        lambda: all(len(c.applied) >= len(SCRIPT) for c in nodes.values()),
         10,
         'both nodes to apply the script',
     )
@@ -125,7 +123,11 @@ def test_the_plant_applies_the_daqs_interlocks_rule_by_rule(ros, graph, tmp_path
         return c.states and c.last() == ((0, 0, 0, 0), {'conflict'})
 
     ros.wait(lambda: all(conflict(c) for c in nodes.values()), 10, 'both to see two commanders')
-    held = {name: np.array([list(m.applied) for m in c.states[-20:]]) for name, c in nodes.items()}
-    assert all(not h.any() for h in held.values()), held
+    since = {name: len(c.states) for name, c in nodes.items()}
+    ros.spin_for(0.3)  # the commands go on: every sample holds, for the conflict
+    for name, c in nodes.items():
+        later = c.states[since[name] :]
+        assert len(later) >= 10, name
+        assert all(not any(m.applied) and list(m.overrides) == ['conflict'] for m in later), name
     for name, pub in second.items():
         ros.node.destroy_publisher(pub)
