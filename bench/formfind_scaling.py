@@ -13,7 +13,7 @@ same pre-stress) up to 40 x 40 (3,321 nodes, 19,440 DOF), each with its stabilit
 from the few smallest stiffness eigenvalues (sparse shift-invert) and that verdict's time.
 
 ``--figure`` also times the dense method on the towers up to 100 cells and draws both
-methods' time against the number of DOF, log-log (the README's docs/formfind_scaling.png).
+methods' time against the number of DOF, log-log (docs/formfind_scaling.png, in docs/results.md).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 #
 #   scripts/launch_rig.sh [--host daq|control] [--peer ADDRESS] [launch_graph.sh options]
 #
-# On one PC: everything, discovery on this host only. Split across two (docs/two-hosts.md):
+# On one PC: everything, discovery on this host only. Split across two (docs/how-to/two-hosts.md):
 # --host daq on the rig PC (the DAQ node only), --host control on the workstation (force
 # lookup, controller, form-finding service); both then discover over the subnet
 # (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET), and --peer names the other PC's address as a

@@ -19,6 +19,9 @@ ruff format --check --quiet . || { echo "[test] ERROR: files need 'ruff format'"
 lint-imports --no-cache > "$ROOT/log/lint-imports.txt" 2>&1 || {
     cat "$ROOT/log/lint-imports.txt"; echo "[test] ERROR: an import breaks a layer" >&2; exit 1; }
 grep -E "^Contracts:" "$ROOT/log/lint-imports.txt" | sed 's/^/[test] lint-imports: /'
+echo "[test] docs: sphinx -W (scripts/docs.sh)"
+bash "$ROOT/scripts/docs.sh" > "$ROOT/log/docs.txt" 2>&1 || {
+    cat "$ROOT/log/docs.txt"; echo "[test] ERROR: the documentation does not build cleanly" >&2; exit 1; }
 set +e
 python -m pytest "${@:-tests}"
 code=$?

@@ -94,6 +94,26 @@ class Rig:
             self.forces.publish(f)
         return self.stamp
 
+    def set_demand(self, position, force=(200.0,), timeout=10.0):
+        """Publish a demand and wait until the controller steps with it: samples are sent
+        until a state shows it (a condition, not a fixed sleep); those answers are
+        forgotten."""
+        msg = Demand(position=[float(x) for x in position], force=[float(x) for x in force])
+
+        def taken():
+            return any(
+                np.allclose(st.position_demand, msg.position)
+                and np.allclose(st.force_demand, msg.force)
+                for st in self.states
+            )
+
+        self.ros.send_until(
+            lambda: (self.demand.publish(msg), self.sample()), taken, timeout, 'the demand'
+        )
+        self.commands.clear()
+        self.arrivals.clear()
+        self.states.clear()
+
     def answer(self, stamp, timeout=5.0) -> ValveCommand:
         def found():
             return any(_ns(c.header.stamp) == stamp for c in self.commands)
@@ -137,8 +157,7 @@ def test_holds_before_demand_then_controls(rig):
     stamp = rig.sample()
     assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
     assert rig.state_for(stamp).holding and 'no demand' in rig.state_for(stamp).hold_reason
-    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
-    rig.ros.spin_for(0.2)
+    rig.set_demand([0.01, 0.0, 0.0])
     stamp = rig.sample()
     assert list(rig.answer(stamp).command) == [1, 1, -1, -1]
     state = rig.state_for(stamp)
@@ -164,8 +183,7 @@ def test_bad_demand_rejected_and_last_kept(rig):
 
 
 def test_faults_hold_all_valves(rig):
-    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
-    rig.ros.spin_for(0.2)
+    rig.set_demand([0.01, 0.0, 0.0])
     # A faulty sensor channel (e.g. a broken wire seen by the DAQ node).
     stamp = rig.sample(status=(0, 0, 0, 0, 0, 1, 0, 0))
     assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
@@ -192,8 +210,7 @@ def test_faults_hold_all_valves(rig):
 
 
 def test_stale_feedback_holds_within_three_samples(rig):
-    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
-    rig.ros.spin_for(0.2)
+    rig.set_demand([0.01, 0.0, 0.0])
     stamp = rig.sample()
     assert list(rig.answer(stamp).command) == [1, 1, -1, -1]
     n = len(rig.commands)
@@ -289,15 +306,13 @@ def test_parameters_validated_at_run_time(rig):
         ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.02),
     )
     assert good.successful
-    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
-    rig.ros.spin_for(0.2)
+    rig.set_demand([0.01, 0.0, 0.0])
     stamp = rig.sample()  # 5 mm per muscle is inside B = 20 mm now
     assert list(rig.answer(stamp).command) == [0, 0, 0, 0]
 
 
 def test_final_all_hold_on_shutdown(rig):
-    rig.demand.publish(Demand(position=[0.01, 0.0, 0.0], force=[200.0]))
-    rig.ros.spin_for(0.2)
+    rig.set_demand([0.01, 0.0, 0.0])
     stamp = rig.sample()
     assert list(rig.answer(stamp).command) == [1, 1, -1, -1]
     n = len(rig.commands)

@@ -133,9 +133,9 @@ def test_commands_drive_valves_and_watchdog_closes_them(ros, rig):
     last = rig.command([1, 0, -1, 0])
     supply, discharge = rig.valves()
     assert supply == [True, False, False, False] and discharge == [False, False, True, False]
-    ros.spin_for(0.3)
+    ros.wait(lambda: _closed_at(rig.outputs(), last) is not None, 2, 'the valves to close')
     closed = _closed_at(rig.outputs(), last)
-    assert closed is not None and closed - last < 0.050 + 0.015  # watchdog + one sample
+    assert closed - last < 0.050 + 0.015  # watchdog + one sample
 
 
 def test_killed_controller_means_all_closed(ros, graph, rig, repo):
@@ -157,14 +157,14 @@ def test_killed_controller_means_all_closed(ros, graph, rig, repo):
     )
     killed = time.monotonic()
     ctl.send_signal(signal.SIGKILL)
-    ros.spin_for(0.3)
+    ros.wait(lambda: _closed_at(rig.outputs(), killed) is not None, 2, 'the valves to close')
     closed = _closed_at(rig.outputs(), killed)
-    assert closed is not None and closed - killed < 0.050 + 0.015
+    assert closed - killed < 0.050 + 0.015
 
 
 def test_over_pressure_closes_supply_at_the_daq(ros, rig):
     rig.set_voltages([6.5, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, 5.0])  # 6.5 bar gauge on muscle 0
-    ros.spin_for(0.1)
+    ros.wait(lambda: rig.samples[-1].pressure[0] > 6.4e5, 2, 'a sample at 6.5 bar')
     rig.command([1, 1, 0, 0])
     supply, _ = rig.valves()
     assert supply == [False, True, False, False]
@@ -289,8 +289,7 @@ def test_an_exception_in_acquisition_closes_every_valve_and_ends_the_node(
         assert r.proc.popen.returncode == 3  # the acquisition fault's exit code
         closed = _closed_at(r.outputs(), injected)
         assert closed is not None and closed - injected < 0.010 + 0.015  # within one sample
-        ros.spin_for(0.2)
-        assert r.error_seen(f'acquisition stopped by {reason}')
+        ros.wait(lambda: r.error_seen(f'acquisition stopped by {reason}'), 5, 'the error')
     finally:
         r.close()
 
@@ -341,8 +340,7 @@ def test_commands_that_answer_no_recent_sample_move_nothing(ros, rig):
         assert all(not any(s.applied) for s in states)
         assert states[-1].dropped_commands >= 20  # 0.3 s at 100 Hz, each dropped
         rig.command([1, 0, 0, 0])  # answering the newest sample: applied
-        ros.spin_for(0.05)
-        assert any(list(s.applied) == [1, 0, 0, 0] for s in states)
+        ros.wait(lambda: any(list(s.applied) == [1, 0, 0, 0] for s in states), 2, 'applied')
     finally:
         ros.node.destroy_subscription(sub)
 
@@ -357,9 +355,9 @@ def test_a_manual_pulse_without_an_end_closes_within_its_cap(ros, graph, tmp_pat
         assert future.result().success and 'capped at 0.3 s' in future.result().message
         opened = time.monotonic()
         ros.wait(lambda: r.valves()[0][0], 2, 'the valve to open')
-        ros.spin_for(0.6)
+        ros.wait(lambda: _closed_at(r.outputs(), opened) is not None, 2, 'the pulse to end')
         closed = _closed_at(r.outputs(), opened)
-        assert closed is not None and closed - opened < 0.3 + 0.05
+        assert closed - opened < 0.3 + 0.05
     finally:
         ros.node.destroy_client(client)
         r.close()

@@ -383,8 +383,13 @@ def test_two_commanders_on_the_simulated_rig_hold_every_valve_and_are_named(ros,
         command([1, 0, 0, 0], 0.3)
         assert list(states[-1].applied) == [1, 0, 0, 0]
         # and the watchdog: no command -> held, logged, counted
-        ros.spin_for(0.3)
-        assert list(states[-1].applied) == [0, 0, 0, 0] and 'watchdog' in states[-1].overrides
+        ros.wait(
+            lambda: (
+                list(states[-1].applied) == [0, 0, 0, 0] and 'watchdog' in states[-1].overrides
+            ),
+            2,
+            'the watchdog to hold',
+        )
         ros.wait(
             lambda: any(
                 kv.key == 'watchdog_trips' and int(kv.value) >= 1

@@ -1,4 +1,4 @@
-"""The layout the README's Architecture section states, beyond what import-linter checks:
+"""The layout docs/explanation/architecture.md states, beyond what import-linter checks:
 no import cycle between the product's modules (function-level imports included), and every
 console script of tensegrity_control in its cli/ or nodes/."""
 

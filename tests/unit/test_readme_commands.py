@@ -28,7 +28,7 @@ from tensegrity_tools.processes import node_executables
 REPO = Path(__file__).resolve().parents[2]
 DOCS = [
     REPO / 'README.md',
-    *sorted((REPO / 'docs').glob('*.md')),
+    *sorted(p for p in (REPO / 'docs').rglob('*.md') if '_build' not in p.parts),
     *sorted(REPO.glob('src/*/README.md')),
     REPO / 'bench' / 'README.md',
 ]

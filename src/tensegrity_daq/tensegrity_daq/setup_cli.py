@@ -8,7 +8,7 @@
 
 ``--power-up-low`` stores, in the device, a low power-up state for every valve line (and
 the heartbeat line): after a power cycle or a device reset, before any software runs, the
-valves stay closed. It is done once per board (docs/rig-bringup.md). Exit codes: 0 done,
+valves stay closed. It is done once per board (docs/how-to/rig-bringup.md). Exit codes: 0 done,
 1 a driver error, 2 a board file that is malformed or does not match the device.
 """
 

@@ -47,7 +47,7 @@ class FillingResult:
 
     @property
     def peak_flow(self) -> float:
-        """Largest |mass flow| [kg/s]."""
+        """Largest ``|mass flow|`` [kg/s]."""
         return float(np.max(np.abs(self.mass_flow)))
 
     def time_to_fraction(self, fraction: float = 0.9) -> float:

@@ -1,5 +1,7 @@
 """``tensegrity-bag``: record, play and inspect MCAP bags (rosbag2 conventions) without rosbag2.
 
+Usage::
+
     tensegrity-bag record [-o DIR] [--use-sim-time] [TOPICS...]
                         # default: /tensegrity/*, /diagnostics and /clock
     tensegrity-bag play BAG [--rate R] [--start S] [--loop] [--topics T ...] [--remap A:=B]

@@ -4,9 +4,9 @@ One function, :func:`response_metrics`, for the offline scenarios
 (``tensegrity-scenario``) and for recorded bags (``tensegrity-plot``):
 
 - piecewise-constant demands (steps, square waves): per DOF the steady-state error, the
-  mean |feedback - demand| over the last ``window_fraction`` (20 %) of every segment of
+  mean ``|feedback - demand|`` over the last ``window_fraction`` (20 %) of every segment of
   constant demand (not a last segment cut short by the end of the run); the force error,
-  the mean |f_d - f_r| over the same windows; and a limit-cycle verdict,
+  the mean ``|f_d - f_r|`` over the same windows; and a limit-cycle verdict,
   :func:`~tensegrity_control.analysis.relay_simulation.detect_limit_cycle`
   (valve reversals sustained once each segment has settled);
 - sine demands: per demanded DOF the amplitude ratio and phase lag of the response, from

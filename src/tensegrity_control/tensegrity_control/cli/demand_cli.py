@@ -1,5 +1,7 @@
 """``tensegrity-demand``: send demands without ros2cli (mm and N here, SI on the wire).
 
+Usage::
+
     tensegrity-demand constant --bend 10 --force 200 --once      # one message
     tensegrity-demand square --dof bend --amplitude 10 --period 3 --delay 3 --force 200
     tensegrity-demand sine --dof shear --amplitude 10 --period 3

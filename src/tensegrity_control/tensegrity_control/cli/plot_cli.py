@@ -9,7 +9,7 @@ muscle, with a legend: force, pressure, contraction from 290 mm), titled with th
 name (``--title``, default the bag's folder), B and Bf (from ``--controller-config``, the
 controller's parameter file) and the force demand; and
 ``metrics.json`` (:mod:`tensegrity_control.analysis.response_metrics`, as ``tensegrity-scenario``):
-per DOF the steady-state error (mean |error| over the last 20 % of every constant-demand
+per DOF the steady-state error (mean ``|error|`` over the last 20 % of every constant-demand
 segment), the force error, a limit-cycle verdict and, for sinusoidal demands, phase lag
 and amplitude ratio.
 """

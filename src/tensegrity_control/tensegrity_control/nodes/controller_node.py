@@ -46,6 +46,7 @@ from tensegrity_tools.rig.limits import (
     MAX_DISPLACEMENT,
     MID_STROKE_LENGTH,
     MUSCLE_NOMINAL_LENGTH,
+    NODE_FAILURE_FORCE,
     PRESSURE_LIMIT,
     SAMPLE_PERIOD,
 )
@@ -92,7 +93,8 @@ PARAMETERS = {
     ),
     'force_limit': ParameterSpec(
         FORCE_LIMIT,
-        'above this tension a supply valve never opens (at most 700 N: the node failed at 780 N)',
+        f'above this tension a supply valve never opens (at most {FORCE_LIMIT_MAX:g} N, 90 % of '
+        f'the {NODE_FAILURE_FORCE:g} N at which the node failed)',
         'N',
         (1.0, FORCE_LIMIT_MAX),
     ),

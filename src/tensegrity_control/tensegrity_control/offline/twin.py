@@ -158,7 +158,7 @@ def _start_from(plant: Plant, rec: Recording, sensors: SensorModel) -> bool:
 
 
 def prediction_errors(rec: Recording, pred: Prediction) -> dict[str, dict[str, list[float]]]:
-    """Per channel RMS and max |predicted - recorded|: bar, mm, N, and the DOFs in mm."""
+    """Per channel RMS and max ``|predicted - recorded|``: bar, mm, N, and the DOFs in mm."""
     P = rig_transforms().P if rec.pressure.shape[1] == 4 else None
     series = {
         'pressure_bar': (pred.pressure - rec.pressure) / 1e5,
