@@ -101,9 +101,11 @@ class Rig:
         msg = Demand(position=[float(x) for x in position], force=[float(x) for x in force])
 
         def taken():
+            def same(a, b):
+                return len(a) == len(b) and np.allclose(a, b)
+
             return any(
-                np.allclose(st.position_demand, msg.position)
-                and np.allclose(st.force_demand, msg.force)
+                same(st.position_demand, msg.position) and same(st.force_demand, msg.force)
                 for st in self.states
             )
 
