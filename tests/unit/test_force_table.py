@@ -144,3 +144,29 @@ def test_the_compiled_estimate_is_the_table_lookup_at_the_contraction():
         assert bool(problems) == (not ok.all())
     with pytest.raises(ValueError, match='channel_ok'):
         est.estimate([1e5] * 4, [0.0] * 4, channel_ok=[True] * 3)
+
+
+def test_the_force_law_and_its_slopes_are_the_lookups_and_its_derivatives():
+    """One force law: force_and_slopes gives lookup's force (the same bilinear law, to
+    rounding), and its slopes match central differences inside the cells (where the law is
+    linear along each axis, so the difference is exact to rounding: 1e-6 relative)."""
+    t = default_table()
+    rng = np.random.default_rng(0)
+    p = rng.uniform(t.pressures[0], t.pressures[-1], 200)
+    c = rng.uniform(t.contractions[0], t.contractions[-1], 200)
+    f, df_dp, df_dc = t.force_and_slopes(p, c)
+    np.testing.assert_allclose(f, t.lookup(p, c).force, rtol=1e-12, atol=1e-9)
+    hp, hc = 1.0, 1e-7  # [Pa], [-]: far inside any cell (cells are 0.25 bar and 1 % wide)
+    live = f > 1.0
+    fd_p = (t.lookup(p + hp, c).force - t.lookup(p - hp, c).force) / (2 * hp)
+    fd_c = (t.lookup(p, c + hc).force - t.lookup(p, c - hc).force) / (2 * hc)
+    np.testing.assert_allclose(df_dp[live], fd_p[live], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(df_dc[live], fd_c[live], rtol=1e-6, atol=1e-3)
+
+
+def test_beyond_the_table_the_slope_along_that_axis_is_zero():
+    t = default_table()
+    f, df_dp, df_dc = t.force_and_slopes([t.pressures[-1] + 1e5], [0.1])
+    assert (
+        df_dp[0] == 0.0 and df_dc[0] != 0.0 and f[0] == t.lookup([t.pressures[-1]], [0.1]).force[0]
+    )

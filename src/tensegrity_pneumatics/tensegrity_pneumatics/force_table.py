@@ -176,6 +176,41 @@ class ForceTable:
         )
         return LookupResult(force, clamped)
 
+    def force_and_slopes(
+        self, pressure: ArrayLike, contraction: ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The force law with its derivatives, for the statics and the kinematics: the
+        tension [N] of :meth:`lookup` (the same bilinear law, clamped to the table's edge,
+        never negative) and its slopes dF/dp [N/Pa] and dF/dc [N] (each cell's own; zero
+        beyond the edge along that axis, and where the muscle is slack).
+
+        Examples
+        --------
+        >>> t = default_table()
+        >>> f, df_dp, df_dc = t.force_and_slopes([4e5], [0.125])
+        >>> bool(f[0] == t.lookup([4e5], [0.125]).force[0]), bool(df_dp[0] > 0 > df_dc[0])
+        (True, True)
+        """
+        P, C, F = self.pressures, self.contractions, self.forces
+        p, c = np.broadcast_arrays(
+            np.asarray(pressure, dtype=float), np.asarray(contraction, dtype=float)
+        )
+        pc, cc = np.clip(p, P[0], P[-1]), np.clip(c, C[0], C[-1])
+        i = np.clip(np.searchsorted(P, pc, side='right') - 1, 0, P.size - 2)
+        j = np.clip(np.searchsorted(C, cc, side='right') - 1, 0, C.size - 2)
+        dp, dc = P[i + 1] - P[i], C[j + 1] - C[j]
+        u, v = (pc - P[i]) / dp, (cc - C[j]) / dc
+        f00, f01, f10, f11 = F[i, j], F[i, j + 1], F[i + 1, j], F[i + 1, j + 1]
+        f = (1 - u) * (1 - v) * f00 + (1 - u) * v * f01 + u * (1 - v) * f10 + u * v * f11
+        df_dp = np.where(pc == p, ((1 - v) * (f10 - f00) + v * (f11 - f01)) / dp, 0.0)
+        df_dc = np.where(cc == c, ((1 - u) * (f01 - f00) + u * (f11 - f10)) / dc, 0.0)
+        slack = f <= 0.0
+        return (
+            np.where(slack, 0.0, f),
+            np.where(slack, 0.0, df_dp),
+            np.where(slack, 0.0, df_dc),
+        )
+
     # --- files ------------------------------------------------------------------------
     @classmethod
     def from_csv(cls, path: str | Path) -> 'ForceTable':

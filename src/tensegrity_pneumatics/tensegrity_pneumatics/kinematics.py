@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tensegrity_formfind.assembly import MemberState, tangent_stiffness
 from tensegrity_pneumatics.plant import Plant
 from tensegrity_tools.rig.limits import FORCE_LIMIT, MAX_DISPLACEMENT, PRESSURE_LIMIT
 
@@ -204,8 +205,6 @@ class ActuatedStatics:
         self.stroke, self.force_limit, self.pressure_limit = stroke, force_limit, pressure_limit
         self.top = self._top_nodes(top)
         self.labels = [s.node_labels[i] for i in self.top] if s.node_labels else []
-        table = plant.table
-        self._P, self._C, self._F = table.pressures, table.contractions, table.forces
         self._Lnom = plant.cfg.pneumatics.muscle.nominal_length
         n = s.num_nodes
         #: The free nodes' coordinates in the stacked (3n) vector, in order.
@@ -231,29 +230,12 @@ class ActuatedStatics:
     # --- the model ------------------------------------------------------------------------
     def _muscle_law(self, pressures: np.ndarray, lengths: np.ndarray):
         """Muscle tension [N] and its slopes d/dp [N/Pa], d/dL [N/m]: the force table's
-        bilinear law (:func:`~tensegrity_pneumatics.force_table.bilinear_force`), at the
-        muscle's own length (member length less its fittings).
+        law (:meth:`~tensegrity_pneumatics.force_table.ForceTable.force_and_slopes`) at
+        the muscle's own length (member length less its fittings).
         """
-        P, C, F = self._P, self._C, self._F
-        c = 1.0 - (lengths - self.plant.fitting) / self._Lnom
-        pc = np.clip(pressures, P[0], P[-1])
-        cc = np.clip(c, C[0], C[-1])
-        i = np.clip(np.searchsorted(P, pc, side='right') - 1, 0, P.size - 2)
-        j = np.clip(np.searchsorted(C, cc, side='right') - 1, 0, C.size - 2)
-        dp, dc = P[i + 1] - P[i], C[j + 1] - C[j]
-        u, v = (pc - P[i]) / dp, (cc - C[j]) / dc
-        f00, f01, f10, f11 = F[i, j], F[i, j + 1], F[i + 1, j], F[i + 1, j + 1]
-        f = (1 - u) * (1 - v) * f00 + (1 - u) * v * f01 + u * (1 - v) * f10 + u * v * f11
-        df_du = (1 - v) * (f10 - f00) + v * (f11 - f01)
-        df_dv = (1 - u) * (f01 - f00) + u * (f11 - f10)
-        df_dp = np.where(pc == pressures, df_du / dp, 0.0)
-        df_dL = np.where(cc == c, -df_dv / dc / self._Lnom, 0.0)
-        slack = f <= 0.0
-        return (
-            np.where(slack, 0.0, f),
-            np.where(slack, 0.0, df_dp),
-            np.where(slack, 0.0, df_dL),
-        )
+        contraction = 1.0 - (lengths - self.plant.fitting) / self._Lnom
+        f, df_dp, df_dc = self.plant.table.force_and_slopes(pressures, contraction)
+        return f, df_dp, -df_dc / self._Lnom
 
     def _members(self, X: np.ndarray, pressures: np.ndarray):
         """Each member's unit vector, length, tension and axial stiffness dT/dL."""
@@ -282,18 +264,16 @@ class ActuatedStatics:
         return R
 
     def _stiffness(self, e, L, tension, axial) -> np.ndarray:
-        """Tangent stiffness (material + geometric) on every DOF, dense (3n x 3n)."""
-        n3 = self._ndof
-        K = np.zeros((n3, n3))
-        eye = np.eye(3)
-        for i, (a, b) in enumerate(self.conn):
-            k = axial[i] * np.outer(e[i], e[i]) + tension[i] / L[i] * (eye - np.outer(e[i], e[i]))
-            ia, ib = slice(3 * a, 3 * a + 3), slice(3 * b, 3 * b + 3)
-            K[ia, ia] += k
-            K[ib, ib] += k
-            K[ia, ib] -= k
-            K[ib, ia] -= k
-        return K
+        """Tangent stiffness (material + geometric) on every DOF, dense (3n x 3n): the
+        form-finding's own assembly (:func:`tensegrity_formfind.assembly.tangent_stiffness`,
+        pin-jointed) with the members' tensions and axial stiffnesses here (the muscles':
+        dF/dL of the force law).
+        """
+        zero = np.zeros_like(e)
+        members = MemberState(
+            zero, zero, e * L[:, None], L, e, tension, np.zeros(L.size, dtype=bool), axial
+        )
+        return tangent_stiffness(self.plant.structure, members, finite=False, sparse=False)
 
     # --- forward --------------------------------------------------------------------------
     def forward(
@@ -559,7 +539,7 @@ class ActuatedStatics:
         is said so too: the model's force there is the table's edge, not a measurement.
         """
         out = []
-        top = float(self._P[-1])
+        top = float(self.plant.table.pressures[-1])
         for i, (p, d, f) in enumerate(zip(eq.pressures, eq.displacement, eq.muscle_forces)):
             if p > self.pressure_limit + 1.0:
                 beyond = f' (beyond the force table, {top:.4g} Pa)' if p > top else ''
