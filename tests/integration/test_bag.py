@@ -100,6 +100,7 @@ def test_sigkill_loses_at_most_the_last_second_and_recover_makes_it_readable_any
     assert [round(m.position[0] / 0.001) for m in got] == list(range(first, first + len(got)))
 
 
+@pytest.mark.slow
 def test_play_republishes_with_timing(ros, graph, tmp_path):
     topic = TOPIC + '_play'
     pub = ros.node.create_publisher(Demand, topic, 10)

@@ -17,6 +17,8 @@ import signal
 import subprocess
 import time
 
+import pytest
+
 #: A node must be gone this long after its signal [s].
 STOP_WITHIN_S = 2.0
 TRIALS_PER_NODE = 50
@@ -142,6 +144,7 @@ def _verdict(name, proc, sig, phase, took, hung=False) -> dict:
     }
 
 
+@pytest.mark.slow
 def test_every_node_stops_cleanly_on_one_signal_at_any_moment(ros, graph, repo, tmp_path):
     nodes = _nodes(repo, tmp_path)
     rng = random.Random(20261217)

@@ -93,6 +93,7 @@ def _sensor_log_and_stamps(bag):
     return pairs
 
 
+@pytest.mark.slow
 def test_the_demo_twice_holds_exactly_the_run_with_identical_metrics(ros, repo, tmp_path):
     """scripts/demo.sh (lockstep, stop_at, demands sent ahead): the same run, twice."""
     runs = [_demo(repo, tmp_path / f'runs{k}') for k in range(2)]
@@ -208,6 +209,7 @@ def test_killed_plant_means_hold_then_resume(ros, graph, repo):
             ros.node.destroy_subscription(s)
 
 
+@pytest.mark.slow
 def test_replayed_bag_reproduces_the_valve_commands(ros, graph, repo, tmp_path):
     """Record a lockstep run, play its sensors, forces and demands into a fresh controller
     (another namespace) and compare its commands with the recorded ones, sample by sample."""
@@ -309,6 +311,7 @@ def test_replayed_bag_reproduces_the_valve_commands(ros, graph, repo, tmp_path):
     assert same == len(compared), f'{len(compared) - same} of {len(compared)} commands differ'
 
 
+@pytest.mark.slow
 def test_a_twin_fitted_to_a_recorded_run_finds_the_perturbed_plant(ros, graph, repo, tmp_path):
     """A lockstep run of a plant with supply area x 0.8, damping x 1.5 and muscle 0 2 mm long,
     recorded; tensegrity-twin --fit on the bag recovers each parameter."""

@@ -115,6 +115,7 @@ def _run_demand_first(ros, graph, repo, samples, ns):
         ros.node.destroy_publisher(demand)
 
 
+@pytest.mark.slow
 def test_lockstep_is_deterministic(ros, graph, repo):
     runs = []
     for run in range(2):
@@ -266,6 +267,7 @@ def test_a_lockstep_plant_started_on_trigger_sends_nothing_before_plant_start(ro
     assert not again.result().success and 'the run is over' in again.result().message
 
 
+@pytest.mark.slow
 def test_a_lockstep_plant_restarted_from_zero_and_control_resumes(ros, graph, repo):
     """The plant crashes and is started again: its clock and stamps jump back to 0; the
     controller restarts its pairing (one held sample) and controls from the next sample."""
@@ -415,6 +417,7 @@ def _leak_opened(diags):
     return None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('leak', [0.0, 1e-8])
 def test_the_live_twin_flags_a_leaking_muscle_and_stays_quiet_on_a_healthy_rig(
     ros, graph, repo, tmp_path, leak
@@ -522,6 +525,7 @@ def test_the_top_pose_of_each_sample_is_the_forward_kinematics_at_rest(ros, grap
             ros.node.destroy_subscription(s)
 
 
+@pytest.mark.slow
 def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, graph, repo):
     """``tensegrity-demand --pose`` (inverse kinematics, in the coordinates it asks the
     running controller for: config/controller_kinematic.yaml over config/controller.yaml)
@@ -589,6 +593,7 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
         ros.node.destroy_subscription(sub)
 
 
+@pytest.mark.slow
 def test_the_controller_with_its_own_force_lookup_closes_the_loop_alone(ros, graph, repo):
     """force_lookup:=true: no force_lookup node, no muscle/forces; the loop runs (a bend
     demand tracked within the dead band) and controller/state comes every 5th step."""

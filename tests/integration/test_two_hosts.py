@@ -76,6 +76,7 @@ SQUARE = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('offset', [0.0, 2.0, -2.0])
 def test_a_square_wave_across_the_link_with_the_hosts_clocks_apart(
     graph, hosts, repo, tmp_path, offset
