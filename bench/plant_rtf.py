@@ -21,7 +21,8 @@ import numpy as np
 from tensegrity_control.offline.scenario import SCENARIOS, Scenario, run_scenario
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
-from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.plant_config import PlantConfig
 
 SECONDS = 60.0
 

@@ -13,7 +13,8 @@ from tensegrity_control.analysis.axis_identification import (
 from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
-from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 
 

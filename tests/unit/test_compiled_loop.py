@@ -8,7 +8,7 @@ import pytest
 from tensegrity_control.law.multi_axis import ControllerConfig
 from tensegrity_control.offline.compiled_loop import run_compiled
 from tensegrity_control.offline.scenario import SCENARIOS, _demand, _loop_parts, run_scenario
-from tensegrity_pneumatics.plant import PlantConfig
+from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 
 SIGNALS = ('feedback', 'force', 'pressure', 'muscle_force', 'displacement', 'u')

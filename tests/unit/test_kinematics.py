@@ -78,7 +78,7 @@ def test_the_force_law_is_the_plants_and_its_slopes_are_its_derivatives(statics,
     lengths = plant.fitting + plant.cfg.pneumatics.muscle.nominal_length * (
         1 - np.array([0.06, 0.11, 0.17, 0.21])
     )
-    f, df_dp, df_dL = statics._muscle_law(OFF_GRID, lengths)
+    f, df_dp, df_dL = statics.model.muscle_law(OFF_GRID, lengths)
     c = 1 - (lengths - plant.fitting) / plant.cfg.pneumatics.muscle.nominal_length
     ref = [
         bilinear_force(t.pressures, t.contractions, t.forces, p, cc)[0]
@@ -87,12 +87,12 @@ def test_the_force_law_is_the_plants_and_its_slopes_are_its_derivatives(statics,
     np.testing.assert_allclose(f, ref, rtol=1e-12)
     h = 1.0
     fd_p = (
-        statics._muscle_law(OFF_GRID + h, lengths)[0]
-        - statics._muscle_law(OFF_GRID - h, lengths)[0]
+        statics.model.muscle_law(OFF_GRID + h, lengths)[0]
+        - statics.model.muscle_law(OFF_GRID - h, lengths)[0]
     ) / (2 * h)
     fd_L = (
-        statics._muscle_law(OFF_GRID, lengths + 1e-7)[0]
-        - statics._muscle_law(OFF_GRID, lengths - 1e-7)[0]
+        statics.model.muscle_law(OFF_GRID, lengths + 1e-7)[0]
+        - statics.model.muscle_law(OFF_GRID, lengths - 1e-7)[0]
     ) / 2e-7
     np.testing.assert_allclose(df_dp, fd_p, rtol=1e-9)
     np.testing.assert_allclose(df_dL, fd_L, rtol=1e-6)

@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import STRUCTURES_DIR
-from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.plant_config import PlantConfig
 
 
 @pytest.fixture(scope='module')

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
-from tensegrity_pneumatics.plant import PlantConfig
+from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_pneumatics.prediction import CLOSED_SAMPLES, ClosedValvePredictor, LeakDetector
 
 

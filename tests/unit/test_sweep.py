@@ -57,7 +57,7 @@ def test_every_option_applies_to_every_case_of_a_sweep_or_is_refused(tmp_path, c
     """--params, --friction, --noise and --seed reach every case (they were dropped: each
     case ran the nominal plant); an option that cannot apply is refused, exit 2."""
     from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
-    from tensegrity_pneumatics.plant import plant_config_from_file
+    from tensegrity_pneumatics.plant_config import plant_config_from_file
 
     params = tmp_path / 'plant.yaml'
     params.write_text('plant:\n  muscle_damping: 3.0e2\n')

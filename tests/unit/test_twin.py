@@ -18,7 +18,7 @@ from tensegrity_control.offline.twin import (
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.parameters import load_parameters
-from tensegrity_pneumatics.plant import PlantConfig, plant_config_from_file
+from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
 
 RIG = Structure.load(resolve_structure('rig.yaml'))
 

@@ -54,21 +54,21 @@ def test_a_small_load_on_the_plate_moves_it_by_load_over_stiffness(statics):
     p = np.array([3.2e5, 3.55e5, 4.1e5, 4.7e5])
     eq = statics.forward(p)
     k = plate_stiffness(statics, eq)
-    plant = statics.plant
+    model = statics.model
     for axis in range(3):
         force = np.zeros(3)
         force[axis] = 1e-2
-        loads = {statics.plant.structure.node_labels[i]: force / 3 for i in statics.top}
-        loaded = ActuatedStatics(plant, loads=loads).forward(p, start=eq)
+        loads = {statics.structure.node_labels[i]: force / 3 for i in statics.top}
+        loaded = ActuatedStatics(model, loads=loads).forward(p, start=eq)
         moved = loaded.pose[axis] - eq.pose[axis]
         assert moved == pytest.approx(force[axis] / k[axis], rel=1e-3), axis
 
 
 def test_a_bad_load_is_refused(statics):
     with pytest.raises(ValueError, match='3 finite numbers'):
-        ActuatedStatics(statics.plant, loads={'A2': [1.0, 2.0]})
+        ActuatedStatics(statics.model, loads={'A2': [1.0, 2.0]})
     with pytest.raises(ValueError):
-        ActuatedStatics(statics.plant, loads={'nowhere': [1.0, 0.0, 0.0]})
+        ActuatedStatics(statics.model, loads={'nowhere': [1.0, 0.0, 0.0]})
 
 
 def test_the_workspace_is_symmetric_like_the_rig(workspace):

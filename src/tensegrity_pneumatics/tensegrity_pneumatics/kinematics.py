@@ -4,10 +4,11 @@ The thesis asks for it ("calculating the forward kinematics would be a vital fir
 ... for actual control, inverse kinematics would be usually required", 8.2); its
 controller works in pair-mean differences of muscle displacements (P of eq. 4.16). This
 module gives the structure's geometry instead, with the simulated rig's own model
-(:mod:`tensegrity_pneumatics.plant`, built from a :class:`~tensegrity_pneumatics.plant.Plant`
-so that the two cannot differ): pin-jointed node centres; struts and cables elastic
-(cables go slack); every muscle pulls with the force table at its gauge pressure and
-contraction (thesis 6.3, the plant's law); gravity on the node masses; the supports fixed.
+(:class:`~tensegrity_pneumatics.rig_model.RigModel`, the one a
+:class:`~tensegrity_pneumatics.plant.Plant` integrates, so that the two cannot differ):
+pin-jointed node centres; struts and cables elastic (cables go slack); every muscle pulls
+with the force table at its gauge pressure and contraction (thesis 6.3, the plant's law);
+gravity on the node masses; the supports fixed.
 
 - **Forward kinematics** (:meth:`ActuatedStatics.forward`): the static equilibrium at
   given muscle pressures, by Newton's method on the tangent stiffness (material plus
@@ -41,8 +42,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_formfind.assembly import MemberState, tangent_stiffness
+from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.plant_config import PlantConfig
+from tensegrity_pneumatics.rig_model import RigModel
 from tensegrity_tools.rig.limits import FORCE_LIMIT, MAX_DISPLACEMENT, PRESSURE_LIMIT
 
 __all__ = [
@@ -154,8 +157,9 @@ class ActuatedStatics:
 
     Parameters
     ----------
-    plant : Plant
-        Its structure, members, fittings, force table and gravity are used.
+    model : RigModel or Plant
+        The actuated structure (a plant's own :attr:`~Plant.model`); build one with
+        :meth:`from_structure` where no dynamics are needed.
     top : sequence of str or int, optional
         The top plate's nodes (labels or indices); default: the free nodes farthest
         against gravity (the rig's A2, B2, C2).
@@ -174,7 +178,7 @@ class ActuatedStatics:
     --------
     >>> from tensegrity_formfind.structure import Structure
     >>> from tensegrity_formfind.structure_library import resolve_structure
-    >>> statics = ActuatedStatics(Plant(Structure.load(resolve_structure('rig.yaml'))))
+    >>> statics = ActuatedStatics.from_structure(Structure.load(resolve_structure('rig.yaml')))
     >>> eq = statics.forward([2e5, 2e5, 2e5, 2e5])
     >>> bool(eq.stable), eq.pose.shape
     (True, (6,))
@@ -182,42 +186,48 @@ class ActuatedStatics:
 
     def __init__(
         self,
-        plant: Plant,
+        model: RigModel | Plant,
         top=None,
         stroke: float = MAX_DISPLACEMENT,
         force_limit: float = FORCE_LIMIT,
         pressure_limit: float = PRESSURE_LIMIT,
         loads=None,
     ):
-        self.plant = plant
-        s = plant.structure
-        self.external = plant.g_force.copy()  # gravity on the node masses, plus the loads
+        self.model = model = model.model if isinstance(model, Plant) else model
+        s = self.structure = model.structure
+        self.external = model.g_force.copy()  # gravity on the node masses, plus the loads
         for label, force in (loads or {}).items():
             f = np.asarray(force, dtype=float)
             if f.shape != (3,) or not np.all(np.isfinite(f)):
                 raise ValueError(f'load on {label}: expected 3 finite numbers [N], got {force}')
             self.external[s.node_index(label)] += f
-        self.conn = plant.conn
-        self.kind = plant.kind
-        self.muscle_members = plant.muscle_members
-        self.free = plant.free
-        self.neutral = plant.neutral
+        self.muscle_members = model.muscle_members
+        self.free = model.free
+        self.neutral = model.neutral
         self.stroke, self.force_limit, self.pressure_limit = stroke, force_limit, pressure_limit
         self.top = self._top_nodes(top)
         self.labels = [s.node_labels[i] for i in self.top] if s.node_labels else []
-        self._Lnom = plant.cfg.pneumatics.muscle.nominal_length
         n = s.num_nodes
         #: The free nodes' coordinates in the stacked (3n) vector, in order.
         self.free_dofs = (3 * self.free[:, None] + np.arange(3)).ravel()
         self._ndof = 3 * n
 
+    @classmethod
+    def from_structure(
+        cls, structure: Structure, config: PlantConfig | None = None, **kwargs
+    ) -> 'ActuatedStatics':
+        """The statics of ``structure`` (its :class:`RigModel` with ``config``), without
+        the dynamics' mass and eigen-analysis; ``kwargs`` as for the constructor.
+        """
+        return cls(RigModel(structure, config), **kwargs)
+
     # --- set-up ---------------------------------------------------------------------------
     def _top_nodes(self, top) -> np.ndarray:
-        s = self.plant.structure
+        s = self.structure
         if top is not None:
             idx = np.array([s.node_index(t) if isinstance(t, str) else int(t) for t in top])
         else:
-            up = -np.asarray(self.plant.cfg.gravity, dtype=float)
+            up = -np.asarray(self.model.cfg.gravity, dtype=float)
             up /= np.linalg.norm(up)
             height = self.neutral @ up
             span = height.max() - height.min()
@@ -228,35 +238,13 @@ class ActuatedStatics:
         return idx
 
     # --- the model ------------------------------------------------------------------------
-    def _muscle_law(self, pressures: np.ndarray, lengths: np.ndarray):
-        """Muscle tension [N] and its slopes d/dp [N/Pa], d/dL [N/m]: the force table's
-        law (:meth:`~tensegrity_pneumatics.force_table.ForceTable.force_and_slopes`) at
-        the muscle's own length (member length less its fittings).
-        """
-        contraction = 1.0 - (lengths - self.plant.fitting) / self._Lnom
-        f, df_dp, df_dc = self.plant.table.force_and_slopes(pressures, contraction)
-        return f, df_dp, -df_dc / self._Lnom
-
     def _members(self, X: np.ndarray, pressures: np.ndarray):
         """Each member's unit vector, length, tension and axial stiffness dT/dL."""
-        a, b = self.conn.T
-        d = X[b] - X[a]
-        L = np.linalg.norm(d, axis=1)
-        e = d / L[:, None]
-        p = self.plant
-        stretch = L - p.rest
-        tension = p.stiff * stretch
-        axial = p.stiff.copy()
-        slack = (self.kind == 1) & (stretch < 0.0)
-        tension[slack], axial[slack] = 0.0, 0.0
-        m = self.muscle_members
-        f, df_dp, df_dL = self._muscle_law(pressures, L[m])
-        tension[m], axial[m] = f, df_dL
-        return e, L, tension, axial, df_dp
+        return self.model.members(X, pressures)
 
     def _balance(self, e, tension) -> np.ndarray:
         """Out-of-balance force on every node [N]: gravity, the loads, the members' pulls."""
-        a, b = self.conn.T
+        a, b = self.model.conn.T
         R = self.external.copy()
         pull = tension[:, None] * e
         np.add.at(R, a, pull)
@@ -264,16 +252,8 @@ class ActuatedStatics:
         return R
 
     def _stiffness(self, e, L, tension, axial) -> np.ndarray:
-        """Tangent stiffness (material + geometric) on every DOF, dense (3n x 3n): the
-        form-finding's own assembly (:func:`tensegrity_formfind.assembly.tangent_stiffness`,
-        pin-jointed) with the members' tensions and axial stiffnesses here (the muscles':
-        dF/dL of the force law).
-        """
-        zero = np.zeros_like(e)
-        members = MemberState(
-            zero, zero, e * L[:, None], L, e, tension, np.zeros(L.size, dtype=bool), axial
-        )
-        return tangent_stiffness(self.plant.structure, members, finite=False, sparse=False)
+        """Tangent stiffness (material + geometric) on every DOF, dense (3n x 3n)."""
+        return self.model.tangent_stiffness(e, L, tension, axial)
 
     # --- forward --------------------------------------------------------------------------
     def forward(
@@ -335,14 +315,14 @@ class ActuatedStatics:
         dofs = self.free_dofs
         K = self._stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
         m = self.muscle_members
-        lengths = L[m] - self.plant.fitting
+        lengths = L[m] - self.model.fitting
         return StaticEquilibrium(
             pressures=p.copy(),
             positions=X.copy(),
             member_forces=tension,
             muscle_forces=tension[m].copy(),
             muscle_lengths=lengths,
-            displacement=self.plant.cfg.muscle_zero_length - lengths,
+            displacement=self.model.cfg.muscle_zero_length - lengths,
             pose=self.pose(X),
             stiffness=K,
             min_eigenvalue=float(np.linalg.eigvalsh(K)[0]),
@@ -398,7 +378,7 @@ class ActuatedStatics:
         dR_dp = np.zeros((self._ndof, m.size))
         E = np.zeros((m.size, self._ndof))
         for j, member in enumerate(m):
-            a, b = self.conn[member]
+            a, b = self.model.conn[member]
             dR_dp[3 * a : 3 * a + 3, j] = df_dp[j] * e[member]
             dR_dp[3 * b : 3 * b + 3, j] = -df_dp[j] * e[member]
             E[j, 3 * a : 3 * a + 3] = -e[member]
@@ -539,7 +519,7 @@ class ActuatedStatics:
         is said so too: the model's force there is the table's edge, not a measurement.
         """
         out = []
-        top = float(self.plant.table.pressures[-1])
+        top = float(self.model.table.pressures[-1])
         for i, (p, d, f) in enumerate(zip(eq.pressures, eq.displacement, eq.muscle_forces)):
             if p > self.pressure_limit + 1.0:
                 beyond = f' (beyond the force table, {top:.4g} Pa)' if p > top else ''

@@ -16,7 +16,6 @@ import numpy as np
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import ActuatedStatics, StaticEquilibrium
-from tensegrity_pneumatics.plant import Plant
 
 __all__ = ['KinematicsRequest', 'KinematicsReply', 'KinematicsSolver']
 
@@ -75,7 +74,11 @@ class KinematicsSolver:
         if path != self._path:
             # not from the working directory: it is the node's, not the caller's
             structure = Structure.load(resolve_structure(path, from_cwd=False))
-            self._statics, self._path, self._last = ActuatedStatics(Plant(structure)), path, None
+            self._statics, self._path, self._last = (
+                ActuatedStatics.from_structure(structure),
+                path,
+                None,
+            )
         return self._statics
 
     def _inverse(self, statics: ActuatedStatics, req: KinematicsRequest) -> KinematicsReply:
@@ -96,7 +99,7 @@ class KinematicsSolver:
     def _reply(statics, eq, message, reachable) -> KinematicsReply:
         """The reply for ``eq`` (the top plate's centroid in the structure's frame)."""
         centroid = statics.neutral[statics.top].mean(axis=0) + eq.pose[:3]
-        labels = list(statics.plant.structure.node_labels)
+        labels = list(statics.structure.node_labels)
         return KinematicsReply(True, message, reachable, eq, np.zeros(6), centroid, labels)
 
 

@@ -38,123 +38,16 @@ Valve commands are held over each call of :meth:`Plant.advance` (the 10 ms sampl
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numba
 import numpy as np
 from scipy.linalg import eigh
 
-from tensegrity_formfind.solver import form_find
 from tensegrity_formfind.structure import Structure
-from tensegrity_pneumatics.force_table import ForceTable, bilinear_force, default_table
-from tensegrity_pneumatics.parameters import PneumaticParameters, load_parameters
-from tensegrity_tools.parameter_files import load_yaml
-from tensegrity_tools.rig.limits import MID_STROKE_LENGTH
+from tensegrity_pneumatics.force_table import bilinear_force
+from tensegrity_pneumatics.plant_config import PlantConfig
+from tensegrity_pneumatics.rig_model import RigModel
 
-__all__ = ['PlantConfig', 'Plant', 'MUSCLE_MASS', 'plant_config_from_file', 'PLANT_FILE_KEYS']
-
-#: Muscle moving mass from Table 6.3 [kg]: cylinders of 40 mm x 200 mm and 40 mm x 245 mm
-#: at 400 kg/m^3 plus the short grey cylinder 14 mm x 100 mm at 2000 kg/m^3.
-MUSCLE_MASS = 400.0 * np.pi * 0.02**2 * (0.200 + 0.245) + 2000.0 * np.pi * 0.007**2 * 0.100
-
-
-@dataclass
-class PlantConfig:
-    """Settings of the simulated rig (SI)."""
-
-    dt: float = 2e-4  # integration step [s]
-    gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
-    member_damping_ratio: float = 0.02  # of each strut/cable's axial mode
-    muscle_damping: float = 150.0  # [N s/m] along each muscle (Table 6.3)
-    friction_coulomb: float = 0.0  # [N] joint friction along each muscle's travel (off)
-    friction_viscous: float = 0.0  # [N s/m] its viscous part (off)
-    friction_velocity: float = 0.002  # [m/s] Coulomb regularisation v_s
-    strut_density: float = 2025.0  # [kg/m^3] solid 12.8 mm rods (Table 6.3)
-    strut_diameter: float = 0.0128
-    cable_density: float = 1000.0  # [kg/m^3] 3 mm square section (Table 6.3)
-    cable_side: float = 0.003
-    muscle_mass: float = MUSCLE_MASS
-    initial_pressure: float = 3.0e5  # [Pa abs] all muscles at 3 bar abs (6.6.1)
-    muscle_zero_length: float = MID_STROKE_LENGTH  # mid-stroke [m]
-    # Per muscle: how much longer than muscle_zero_length it really is at the neutral shape
-    # [m] (the sensors still read from muscle_zero_length); () = none. A twin fits these.
-    muscle_length_offsets: tuple[float, ...] = ()
-    # Per muscle: an orifice to atmosphere [m^2] (a leaking fitting; tests of the live
-    # twin's fault detector); () = none.
-    leak_areas: tuple[float, ...] = ()
-    ideal_muscles: bool = False  # muscles as linear springs (energy checks)
-    ideal_muscle_stiffness: float = 1e4  # [N/m]
-    pneumatics: PneumaticParameters = field(default_factory=load_parameters)
-    table: ForceTable = field(default_factory=default_table)
-
-
-#: The PlantConfig fields a plant parameter file may set (besides ``pneumatics``).
-PLANT_FILE_KEYS = (
-    'leak_areas',
-    'muscle_damping',
-    'friction_coulomb',
-    'friction_viscous',
-    'muscle_length_offsets',
-    'member_damping_ratio',
-    'initial_pressure',
-)
-
-
-def plant_config_from_file(path, **base) -> PlantConfig:
-    """A PlantConfig from a plant parameter file (``tensegrity-twin --fit`` writes them).
-
-    For example::
-
-        pneumatics: {valve: {supply_area: 3.1e-7}, supply_line: {loss_scale: 1.1}}
-        plant: {muscle_damping: 180.0, muscle_length_offsets: [0.002, 0, 0, 0]}
-
-    ``pneumatics`` is merged over Table 6.2 (:func:`load_parameters`); ``plant`` sets the
-    fields in :data:`PLANT_FILE_KEYS`; ``base`` other PlantConfig fields (``dt``...).
-
-    Raises
-    ------
-    ValueError
-        An unreadable file, an unknown key or a bad value (naming it).
-    """
-    import yaml
-
-    try:
-        with open(path) as f:
-            data = load_yaml(f.read()) or {}
-    except (OSError, yaml.YAMLError) as exc:
-        raise ValueError(f'cannot read plant parameters {path}: {exc}') from exc
-    if not isinstance(data, dict) or set(data) - {'pneumatics', 'plant'}:
-        raise ValueError(f'{path}: expected the keys pneumatics and plant')
-    plant = data.get('plant') or {}
-    unknown = sorted(set(plant) - set(PLANT_FILE_KEYS))
-    if unknown:
-        raise ValueError(f'{path}: unknown plant key(s) {unknown}: known are {PLANT_FILE_KEYS}')
-    values = {}
-    for key, value in plant.items():
-        if key in ('muscle_length_offsets', 'leak_areas'):
-            values[key] = tuple(float(v) for v in value)
-        else:
-            values[key] = float(value)
-    return PlantConfig(
-        pneumatics=load_parameters(overrides=data.get('pneumatics') or {}), **values, **base
-    )
-
-
-def _mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
-    M = np.diag(s.masses.astype(float).copy())
-    a, b = s.connectivity.T
-    L = np.linalg.norm(s.positions[b] - s.positions[a], axis=1)
-    for i in range(s.num_members):
-        if s.kinds[i] == 'strut':
-            m = cfg.strut_density * np.pi * cfg.strut_diameter**2 / 4 * L[i]
-        elif s.kinds[i] == 'cable':
-            m = cfg.cable_density * cfg.cable_side**2 * L[i]
-        else:
-            m = cfg.muscle_mass
-        block = m / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]])
-        idx = [a[i], b[i]]
-        M[np.ix_(idx, idx)] += block
-    return M
+__all__ = ['Plant']
 
 
 def _highest_mode(K: np.ndarray, M: np.ndarray, free: np.ndarray) -> float:
@@ -396,34 +289,24 @@ class Plant:
 
     def __init__(self, structure: Structure, config: PlantConfig | None = None):
         self.cfg = cfg = config or PlantConfig()
-        s = structure
-        if not s.has_supports:
-            raise ValueError('the plant needs a supported structure (e.g. the rig\'s fixed base)')
-        self.structure = s
-        self.muscle_members = np.flatnonzero(s.kinds == 'actuated')
-        self.num_muscles = self.muscle_members.size
-        if self.num_muscles == 0:
-            raise ValueError('the structure has no actuated members (muscles)')
         if not (cfg.friction_coulomb >= 0 and cfg.friction_viscous >= 0):
             raise ValueError('friction_coulomb and friction_viscous must be >= 0')
         if not cfg.friction_velocity > 0:
             raise ValueError('friction_velocity must be > 0 [m/s]')
+        #: The actuated structure at rest, shared with the statics (ActuatedStatics).
+        self.model = model = RigModel(structure, cfg)
+        s = self.structure = model.structure
+        self.muscle_members, self.num_muscles = model.muscle_members, model.num_muscles
         self.leak = np.zeros(self.num_muscles)
         if cfg.leak_areas:
             self.leak[:] = cfg.leak_areas  # (a, ) or a ValueError
             if np.any(self.leak < 0):
                 raise ValueError('leak_areas must be >= 0 [m^2]')
-        # Neutral equilibrium of the structure (pin-jointed node-centre model, thesis 6.5).
-        eq = form_find(s, finite=False)
-        if not eq.converged:
-            raise ValueError(f'no neutral equilibrium: {eq.message}')
-        self.fixed = s.fixed[:, :3].all(axis=1)
-        M = _mass_matrix(s, cfg)
-        free = ~self.fixed
-        self.free = np.flatnonzero(free)
-        self.Minv_free = np.linalg.inv(M[np.ix_(free, free)])  # M^-1 on the free nodes
-        self.mass_matrix = M
-        self.highest_mode = _highest_mode(eq.stiffness_matrix(sparse=False), M, self.free)
+        self.fixed, self.free = model.fixed, model.free
+        M = self.mass_matrix = model.mass_matrix
+        self.Minv_free = np.linalg.inv(M[np.ix_(~self.fixed, ~self.fixed)])  # on the free nodes
+        K = model.equilibrium.stiffness_matrix(sparse=False)
+        self.highest_mode = _highest_mode(K, M, self.free)
         self.step_limit = 2.0 / self.highest_mode
         if not cfg.dt <= STEP_MARGIN * self.step_limit:
             raise ValueError(
@@ -431,20 +314,15 @@ class Plant:
                 f'{self.highest_mode / (2 * np.pi):.0f} Hz, makes the integrator unstable above '
                 f'{self.step_limit * 1e3:.3f} ms (use dt <= {STEP_MARGIN:g} of that)'
             )
-        self.conn = s.connectivity.astype(np.int64)
-        self.kind = np.where(s.kinds == 'strut', 0, np.where(s.kinds == 'cable', 1, 2)).astype(
-            np.int64
-        )
-        p = s.as_pin_jointed()
-        self.rest = p.rest_lengths.astype(float).copy()
-        self.stiff = p.stiffness.astype(float).copy()
+        self.conn, self.kind = model.conn, model.kind
+        self.rest, self.stiff = model.rest, model.stiff
         # Damping of each elastic member: a ratio of its axial mode with the lighter node.
-        node_mass = np.diag(M)
+        node_mass = model.node_mass
         m_end = np.minimum(node_mass[self.conn[:, 0]], node_mass[self.conn[:, 1]])
         self.damp = 2 * cfg.member_damping_ratio * np.sqrt(self.stiff * m_end)
         self.muscle_index = -np.ones(s.num_members, dtype=np.int64)
         self.muscle_index[self.muscle_members] = np.arange(self.num_muscles)
-        self.g_force = np.outer(node_mass, np.asarray(cfg.gravity, dtype=float))
+        self.g_force = model.g_force
         pp = cfg.pneumatics
         line = pp.supply_line
         area = np.pi * line.diameter**2 / 4
@@ -476,26 +354,17 @@ class Plant:
             ]
         )
         self.table = cfg.table
-        self.reset(eq.positions)
+        self.fitting = model.fitting
+        self.reset()
 
     @property
     def neutral(self) -> np.ndarray:
         """The neutral equilibrium's node positions (n, 3) [m] (a copy)."""
-        return self._neutral.copy()
+        return self.model.neutral
 
-    def reset(self, positions: np.ndarray | None = None) -> None:
+    def reset(self) -> None:
         """Neutral equilibrium, at rest, all muscles at the initial pressure."""
-        if positions is not None:
-            self._neutral = positions.copy()
-            # Clevises, rod eyes and node halves: the member's neutral length less the
-            # muscle's mid-stroke length (Table 5.4: 524.8 mm assembly, 253.75 mm muscle).
-            c = self.conn[self.muscle_members]
-            neutral = np.linalg.norm(positions[c[:, 1]] - positions[c[:, 0]], axis=1)
-            offsets = np.zeros(self.num_muscles)
-            if self.cfg.muscle_length_offsets:
-                offsets[:] = self.cfg.muscle_length_offsets  # (a, ) or a ValueError
-            self.fitting = neutral - self.cfg.muscle_zero_length - offsets
-        self.X = self._neutral.copy()
+        self.X = self.model.neutral
         self.V = np.zeros_like(self.X)
         self.A = np.zeros_like(self.X)
         a = self.num_muscles

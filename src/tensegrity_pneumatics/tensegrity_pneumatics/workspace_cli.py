@@ -21,7 +21,6 @@ import numpy as np
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import POSE_NAMES, ActuatedStatics
-from tensegrity_pneumatics.plant import Plant
 from tensegrity_pneumatics.workspace import WorkspaceMap, map_workspace
 from tensegrity_tools.cli_args import check_output
 
@@ -100,7 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         check_output(args.out, '--out')  # before the minutes of the map
         check_output(args.plot, '--plot')
         structure = Structure.load(resolve_structure(args.structure))
-        statics = ActuatedStatics(Plant(structure))
+        statics = ActuatedStatics.from_structure(structure)
         start = time.perf_counter()
         w = map_workspace(statics, args.levels, args.low / BAR, progress=_progress())
     except (OSError, ValueError) as exc:

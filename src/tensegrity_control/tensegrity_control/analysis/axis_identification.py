@@ -31,7 +31,8 @@ from tensegrity_control.analysis.describing_function import StabilityReport, sta
 from tensegrity_control.law.transforms import Transforms, rig_transforms
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
-from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 
 __all__ = [

@@ -71,14 +71,13 @@ def pose_signal(args, node=None) -> tuple[DemandSignal, str]:
     from tensegrity_formfind.structure import Structure
     from tensegrity_formfind.structure_library import resolve_structure
     from tensegrity_pneumatics.kinematics import ActuatedStatics
-    from tensegrity_pneumatics.plant import Plant
 
     if args.kind != 'constant' or any(getattr(args, k) for k in DOFS) or len(args.force) != 1:
         raise ValueError(
             '--pose takes the constant kind, one --force and no --bend/--shear/--twist'
         )
     transforms, source = pose_transforms(args, node)
-    statics = ActuatedStatics(Plant(Structure.load(resolve_structure(args.structure))))
+    statics = ActuatedStatics.from_structure(Structure.load(resolve_structure(args.structure)))
     demand = pose_demand(statics, pose_from_user_units(args.pose), args.force[0], transforms)
     eq = demand.inverse.equilibrium
     got = np.concatenate([eq.pose[:3] / MM, np.degrees(eq.pose[3:])])

@@ -37,7 +37,6 @@ from tensegrity_control.law.transforms import (
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.kinematics import ActuatedStatics, StaticEquilibrium
-from tensegrity_pneumatics.plant import Plant
 
 __all__ = ['main', 'transforms_yaml']
 
@@ -55,7 +54,7 @@ def _statics(name: str, loads: Sequence[str] = ()) -> ActuatedStatics:
             sep = ''
         if not sep or len(forces[node]) != 3:
             raise ValueError(f'--load {item!r}: expected NODE=FX,FY,FZ [N]')
-    return ActuatedStatics(Plant(Structure.load(resolve_structure(name))), loads=forces)
+    return ActuatedStatics.from_structure(Structure.load(resolve_structure(name)), loads=forces)
 
 
 def _summary(eq: StaticEquilibrium) -> dict:

@@ -18,7 +18,7 @@ from typing import Sequence
 from tensegrity_control.offline import scenario
 from tensegrity_control.offline.scenario import SCENARIOS, ScenarioError, run_scenario
 from tensegrity_control.offline.sweep import CaseBase, parse_sweep, run_sweep, write_sweep
-from tensegrity_pneumatics.plant import PlantConfig, plant_config_from_file
+from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
 
 __all__ = ['main']
 

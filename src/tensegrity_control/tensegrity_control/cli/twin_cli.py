@@ -118,7 +118,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = p.parse_args(argv)
     from tensegrity_formfind.structure import Structure
     from tensegrity_formfind.structure_library import resolve_structure
-    from tensegrity_pneumatics.plant import PlantConfig, plant_config_from_file
+    from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
 
     try:
         rec = recording_from_bag(args.bag, args.namespace.rstrip('/'))

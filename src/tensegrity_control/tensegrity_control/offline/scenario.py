@@ -38,7 +38,8 @@ from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table
 from tensegrity_pneumatics.kinematics import ActuatedStatics
-from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
 from tensegrity_tools.rig.limits import COMMAND_WATCHDOG, SAMPLE_PERIOD
 

@@ -37,7 +37,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_pneumatics.plant import PlantConfig
+from tensegrity_pneumatics.plant_config import PlantConfig
 
 __all__ = ['SWEEPABLE', 'CaseBase', 'parse_sweep', 'run_sweep', 'write_sweep']
 

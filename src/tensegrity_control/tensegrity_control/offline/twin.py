@@ -36,7 +36,8 @@ from tensegrity_control.law.transforms import rig_transforms
 from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table
-from tensegrity_pneumatics.plant import Plant, PlantConfig
+from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
 
 __all__ = [

@@ -53,7 +53,8 @@ from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.kinematics import ActuatedStatics
 from tensegrity_pneumatics.parameters import load_parameters
-from tensegrity_pneumatics.plant import Plant, PlantConfig, plant_config_from_file
+from tensegrity_pneumatics.plant import Plant
+from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.sensor_model import SensorModel
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
