@@ -53,8 +53,10 @@ from tensegrity_tools.node_signals import StopFlag
 
 #: Longest time between executor wake-ups, so that a signal is acted on promptly [s].
 _WAKE_PERIOD_S = 0.05
-#: Longest time the node's cleanup (executor shutdown, destroy_node) may take [s].
-CLEANUP_DEADLINE_S = 1.5
+#: Longest time the node's cleanup (destroy_node, rclpy's shutdown) may take [s]: it ends
+#: within the 2 s a stop may take with the wake-up period and the spin's exit to spare
+#: (measured under the 400-signal test: up to 1.6 s once in 400, while peers churn).
+CLEANUP_DEADLINE_S = 1.8
 
 #: Set by SIGINT / SIGTERM or :func:`request_exit`.
 STOP = StopFlag()
@@ -170,10 +172,12 @@ def _spin(node) -> int:
 
 def _clean_up(node, code: int) -> int:
     """``destroy_node`` (the final all-hold) and rclpy's shutdown, within the deadline."""
+    stage = ['destroy_node']
 
     def too_late():
         sys.stderr.write(
-            f'[ERROR] cleanup took longer than {CLEANUP_DEADLINE_S} s: exiting without it\n'
+            f'[ERROR] cleanup took longer than {CLEANUP_DEADLINE_S} s (in {stage[0]}): '
+            'exiting without it\n'
         )
         sys.stderr.flush()
         os._exit(1)
@@ -184,6 +188,7 @@ def _clean_up(node, code: int) -> int:
     try:
         if node is not None:
             node.destroy_node()
+        stage[0] = "rclpy's shutdown"
         rclpy.try_shutdown()
     finally:
         deadline.cancel()
