@@ -99,16 +99,22 @@ def _trial_batch(ros, graph, nodes, rng, batch) -> list[dict]:
     }
     up: dict[str, float] = {}
     results, sent = {}, {}
+    steady = float('inf')  # when every node of the batch is up (or already signalled)
     while len(results) < len(procs):
         assert time.monotonic() - start < BATCH_TIMEOUT_S, f'batch {batch} hung: {sent}, {up}'
         visible = _in_graph(ros)
         for name, proc in procs.items():
+            if name not in up and (name in visible or proc.log().strip()):
+                up[name] = time.monotonic()
+        if steady == float('inf') and all(n in up or n in sent for n in procs):
+            steady = time.monotonic()
+        for name, proc in procs.items():
             if name in results:
                 continue
             running, delay, sig = plan[name]
-            if name not in up and (name in visible or proc.log().strip()):
-                up[name] = time.monotonic()
-            due = (up.get(name, float('inf')) if running else start) + delay
+            # running: once the batch runs steadily (its start-up storm over), not while
+            # its peers still load
+            due = (max(steady, up.get(name, float('inf'))) if running else start) + delay
             if name not in sent and time.monotonic() >= due:
                 phase = 'running' if name in up else 'start-up'
                 sent[name] = (time.monotonic(), phase)
