@@ -116,8 +116,6 @@ def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
     for _ in range(60):
         inflow, slope = _line_inflow_and_slope(ps, p, area, rst, resistance_fixed)
         g = p - pu - c * (inflow - total_in)
-        if abs(g) <= LINE_TOLERANCE:  # g' >= 1: p is within |g| of the root
-            return p
         if g > 0.0:
             hi = p
         else:
@@ -127,8 +125,8 @@ def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
         new = p - step
         if not (lo < new < hi) or step == 0.0:
             new = 0.5 * (lo + hi)
-        if hi - lo <= LINE_TOLERANCE:  # not a small Newton step: at ps the slope is
-            return new  # infinite and Newton crawls while the root is still far
+        if abs(new - p) <= LINE_TOLERANCE or hi - lo <= LINE_TOLERANCE:
+            return new
         p = new
     return p
 
