@@ -54,13 +54,8 @@ export ROS_LOG_DIR="$RUN_DIR/ros-logs"
 cd "$ROOT"   # parameter files name config/ paths relative to the repository
 # shellcheck disable=SC1091
 source "$ROOT/scripts/lib/processes.sh"
-WAIT_PID=''   # the wait loop's sleep: it must not outlive the script either
 stop_all() {
     trap - INT TERM EXIT
-    if [[ -n "$WAIT_PID" ]]; then
-        kill "$WAIT_PID" 2>/dev/null || true
-        wait "$WAIT_PID" 2>/dev/null || true
-    fi
     echo "[launch] stopping ${#PROC_PIDS[@]} node(s)"
     proc_stop_all TERM
     echo "[launch] stopped; logs in $RUN_DIR"
@@ -94,6 +89,5 @@ while true; do
         fi
     done
     sleep 0.5 &
-    WAIT_PID=$!
-    wait "$WAIT_PID" 2>/dev/null
+    wait $! 2>/dev/null
 done
