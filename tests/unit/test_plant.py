@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
@@ -144,13 +144,16 @@ def test_sine_tracking(rig):
     total_in=st.floats(0.0, 5e-3),
     dt=st.sampled_from([1e-4, 2e-4, 1e-3]),
 )
+# Found by hypothesis: one ulp below the supply pressure, where the inflow's slope is near
+# infinite and Newton's steps shrink while the root is still 0.028 Pa away.
+@example(pu=np.nextafter(7.0e5, 0.0), total_in=3.7e-7, dt=2e-4)
 def test_implicit_supply_line_step_matches_brentq(pu, total_in, dt):
     # The compiled safeguarded Newton step of (6.16) against SciPy's root finder on the
     # same implicit Euler equation, written here from (6.16) and (6.19).
     from scipy.optimize import brentq
 
     from tensegrity_pneumatics.parameters import load_parameters
-    from tensegrity_pneumatics.plant import _line_step
+    from tensegrity_pneumatics.plant import LINE_TOLERANCE, _line_step
     from tensegrity_pneumatics.supply_line import line_area, supply_inflow
 
     prm = load_parameters()
@@ -167,7 +170,7 @@ def test_implicit_supply_line_step_matches_brentq(pu, total_in, dt):
     expected = ps if g(ps) <= 0 else patm if g(patm) >= 0 else brentq(g, patm, ps, xtol=1e-9)
     resistance = line.loss_scale * 4 * line.friction_factor * line.length / line.diameter
     got = _line_step(pu, total_in, dt, ps, patm, area, line.length, rst, resistance)
-    assert got == pytest.approx(expected, abs=1e-2)  # [Pa]
+    assert got == pytest.approx(expected, abs=2 * LINE_TOLERANCE)  # [Pa], the step's own
 
 
 def test_integration_error_is_below_the_sensor_resolution(rig):

@@ -102,13 +102,21 @@ STEP_MARGIN = 0.9
 #: Absolute tolerance of the implicit supply-line step [Pa] (1e-8 of the supply pressure).
 LINE_TOLERANCE = 1e-3
 
+#: The largest slope g' at which a small Newton step ends the supply-line step. g' >= 1, so
+#: |p - root| <= |g(p)|: where g' is near 1 a step below the tolerance is as good as a
+#: residual below it, but next to the supply pressure g' grows without bound (the inflow's
+#: slope is infinite at ps), Newton's steps shrink while the root is still far, and only the
+#: bracket or the residual may end the iteration.
+LINE_NEWTON_SLOPE_LIMIT = 100.0
+
 
 @numba.njit(cache=True)
 def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
     """One implicit Euler step of (6.16): the root in [patm, ps] of
     ``g(p) = p - pu - dt Rs T / (A l) (ms'(p) - m_in')``, g increasing (g' >= 1).
     Newton from the last pressure, kept inside a shrinking bracket (bisection when a
-    Newton step leaves it): two or three iterations where plain bisection needs 40.
+    Newton step leaves it): two or three iterations where plain bisection needs 40. It ends
+    on a small step where the slope is moderate, on the residual, or on the bracket.
     """
     c = dt * rst / (area * length)
     lo, hi = patm, ps
@@ -123,9 +131,13 @@ def _line_step(pu, total_in, dt, ps, patm, area, length, rst, resistance_fixed):
         dg = 1.0 - c * slope
         step = g / dg if np.isfinite(dg) else 0.0
         new = p - step
-        if not (lo < new < hi) or step == 0.0:
+        newton = lo < new < hi and step != 0.0
+        if abs(g) <= LINE_TOLERANCE:  # g' >= 1: p is already within the tolerance
+            return new if newton else p
+        if not newton:
             new = 0.5 * (lo + hi)
-        if abs(new - p) <= LINE_TOLERANCE or hi - lo <= LINE_TOLERANCE:
+        small_step = abs(new - p) <= LINE_TOLERANCE and dg <= LINE_NEWTON_SLOPE_LIMIT
+        if small_step or hi - lo <= LINE_TOLERANCE:
             return new
         p = new
     return p
