@@ -74,7 +74,10 @@ while read -r exe params rest; do
 done < "$GRAPH"
 echo "$RUN_DIR" > "$RUN_DIR/.run-dir"
 echo "[launch] graph up in namespace $NS, domain ${ROS_DOMAIN_ID:-0}; Ctrl-C stops it"
-# Wait; report a node that dies on its own, keep the others running.
+# Wait; report a node that dies on its own, keep the others running. The pause is a
+# timed read of a pipe that never delivers (a builtin: no sleep process that could outlive
+# the script, and a signal runs the trap at once).
+exec {PAUSE_FD}<> <(:)
 REPORTED=()
 while true; do
     for i in "${!PROC_PIDS[@]}"; do
@@ -88,6 +91,5 @@ while true; do
             fi
         fi
     done
-    sleep 0.5 &
-    wait $! 2>/dev/null
+    read -r -t 0.5 -u "$PAUSE_FD" _ || true
 done
