@@ -279,6 +279,26 @@ def test_compiled_valve_flow_matches_the_model_module():
                 assert got == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
+def test_compiled_line_inflow_matches_the_model_module_and_its_slope():
+    # The plant's compiled (6.19) with fixed friction against supply_line.supply_inflow,
+    # and its slope against a central difference (step 1 Pa: truncation ~1e-9 relative).
+    from tensegrity_pneumatics.parameters import load_parameters
+    from tensegrity_pneumatics.plant import _line_inflow_and_slope
+    from tensegrity_pneumatics.supply_line import line_area, supply_inflow
+
+    p = load_parameters()
+    line = p.supply_line
+    res = line.loss_scale * 4 * line.friction_factor * line.length / line.diameter
+    args = (line_area(p), p.gas_constant * p.temperature, res)
+    for pu in np.linspace(1.2e5, 6.99e5, 25):
+        flow, slope = _line_inflow_and_slope(p.supply_pressure, pu, *args)
+        assert flow == pytest.approx(supply_inflow(pu, p), rel=1e-12)
+        up = _line_inflow_and_slope(p.supply_pressure, pu + 1.0, *args)[0]
+        down = _line_inflow_and_slope(p.supply_pressure, pu - 1.0, *args)[0]
+        assert slope == pytest.approx((up - down) / 2.0, rel=1e-6)
+    assert _line_inflow_and_slope(p.supply_pressure, p.supply_pressure, *args) == (0.0, -np.inf)
+
+
 def test_compiled_muscle_volume_matches_the_model_module():
     from tensegrity_pneumatics.muscle import volume, volume_derivative
     from tensegrity_pneumatics.parameters import load_parameters

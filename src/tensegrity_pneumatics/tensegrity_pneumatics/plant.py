@@ -60,6 +60,12 @@ def _highest_mode(K: np.ndarray, M: np.ndarray, free: np.ndarray) -> float:
     return float(np.sqrt(max(w2.max(), 0.0)))
 
 
+# The three kernels below are second writings of their physics modules' numpy functions,
+# kept here on purpose: numba's on-disk cache watches only the file of the function it
+# compiles, so a step that called kernels in valve_flow.py or muscle.py would keep an old
+# formula after an edit there; and the numpy functions cost 190-2,200x a compiled call
+# (bench/plant_kernels.py: 0.35 s per simulated second against 0.3 ms). Each is pinned to
+# its module by tests/unit/test_plant.py (relative 1e-12).
 @numba.njit(cache=True)
 def _muscle_volume(length, b1, b0):
     # Eqs. (6.14)-(6.15), compiled (muscle.volume, muscle.volume_derivative): the volume
