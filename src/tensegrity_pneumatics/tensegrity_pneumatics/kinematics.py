@@ -238,10 +238,6 @@ class ActuatedStatics:
         return idx
 
     # --- the model ------------------------------------------------------------------------
-    def _members(self, X: np.ndarray, pressures: np.ndarray):
-        """Each member's unit vector, length, tension and axial stiffness dT/dL."""
-        return self.model.members(X, pressures)
-
     def _balance(self, e, tension) -> np.ndarray:
         """Out-of-balance force on every node [N]: gravity, the loads, the members' pulls."""
         a, b = self.model.conn.T
@@ -250,10 +246,6 @@ class ActuatedStatics:
         np.add.at(R, a, pull)
         np.add.at(R, b, -pull)
         return R
-
-    def _stiffness(self, e, L, tension, axial) -> np.ndarray:
-        """Tangent stiffness (material + geometric) on every DOF, dense (3n x 3n)."""
-        return self.model.tangent_stiffness(e, L, tension, axial)
 
     # --- forward --------------------------------------------------------------------------
     def forward(
@@ -271,12 +263,12 @@ class ActuatedStatics:
         X = self._start(start)
         dofs = self.free_dofs
         for iteration in range(1, MAX_ITERATIONS + 1):
-            e, L, tension, axial, _ = self._members(X, p)
+            e, L, tension, axial, _ = self.model.members(X, p)
             R = self._balance(e, tension).ravel()[dofs]
             scale = max(np.abs(tension).max(), 1.0)
             if np.abs(R).max() <= FORCE_TOLERANCE * scale and iteration > 1:
                 break
-            K = self._stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
+            K = self.model.tangent_stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
             step = np.linalg.solve(K, R)
             X.reshape(-1)[dofs] += self._damped(step)
         else:
@@ -313,7 +305,7 @@ class ActuatedStatics:
         """
         e, L, tension, axial = members
         dofs = self.free_dofs
-        K = self._stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
+        K = self.model.tangent_stiffness(e, L, tension, axial)[np.ix_(dofs, dofs)]
         m = self.muscle_members
         lengths = L[m] - self.model.fitting
         return StaticEquilibrium(
@@ -373,7 +365,7 @@ class ActuatedStatics:
 
     def _sensitivities(self, eq: StaticEquilibrium) -> tuple[np.ndarray, np.ndarray]:
         """dx/dp on the free DOFs (f x a) and the muscle lengths' dL/dp (a x a)."""
-        e, _, _, _, df_dp = self._members(eq.positions, eq.pressures)
+        e, _, _, _, df_dp = self.model.members(eq.positions, eq.pressures)
         m = self.muscle_members
         dR_dp = np.zeros((self._ndof, m.size))
         E = np.zeros((m.size, self._ndof))
@@ -540,7 +532,7 @@ class ActuatedStatics:
         return self._force_slopes(eq, self._sensitivities(eq)[1])
 
     def _force_slopes(self, eq: StaticEquilibrium, dL_dp: np.ndarray) -> np.ndarray:
-        _, _, _, axial, df_dp = self._members(eq.positions, eq.pressures)
+        _, _, _, axial, df_dp = self.model.members(eq.positions, eq.pressures)
         # The force law at the member's length: dF = dF/dp dp + dF/dL dL.
         return np.diag(df_dp) + axial[self.muscle_members][:, None] * dL_dp
 

@@ -170,56 +170,8 @@ class PlantNode(Node):
     def __init__(self):
         super().__init__('plant')
         v = declare_parameters(self, PARAMETERS)
-        structure_file, pneumatics_file, table_file = (
-            v['structure_file'],
-            v['pneumatics_file'],
-            v['table_file'],
-        )
-        self.rate, self.mode = v['sample_rate'], v['mode']
-        noise, seed, dt = v['noise_voltage'], v['seed'], v['dt']
-        self.start_subscribers = v['start_subscribers']
-        if self.mode not in ('realtime', 'lockstep'):
-            raise ValueError(f"mode must be 'realtime' or 'lockstep', got {self.mode!r}")
-        if not (self.rate > 0 and 0 < dt < 1.0 / self.rate):
-            raise ValueError('need sample_rate > 0 and 0 < dt < sample period')
-        if self.start_subscribers < 0:
-            raise ValueError(f'start_subscribers must be >= 0, got {self.start_subscribers}')
-        self.stop_ns = int(round(v['stop_at'] * 1e9))
-        if self.stop_ns and self.mode != 'lockstep':
-            raise ValueError('stop_at needs mode lockstep (a real-time run ends when stopped)')
-        self.stopped = False
-        self.tripped = False
-        self.clock_offset_ns = int(round(v['clock_offset'] * 1e9))
-        if self.clock_offset_ns and self.mode != 'realtime':
-            raise ValueError('clock_offset needs mode realtime (lockstep has its own clock)')
-        self.start_on_trigger = v['start_on_trigger']
-        if self.start_on_trigger and self.mode != 'lockstep':
-            raise ValueError('start_on_trigger needs mode lockstep (a real-time run runs at once)')
-        self.max_speed = v['max_speed']
-        if self.max_speed and self.mode != 'lockstep':
-            raise ValueError('max_speed needs mode lockstep (a real-time run runs at 1)')
-        # wall time and simulated time of the first sample (max_speed paces from them)
-        self.run_wall0, self.run_sim0 = None, 0
-        self.triggered = False
-        self.started = self.mode != 'lockstep' or (
-            self.start_subscribers == 0 and not self.start_on_trigger
-        )
-        table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
-        if v['plant_file']:  # a fitted model (tensegrity-twin --fit)
-            if pneumatics_file:
-                raise ValueError('give plant_file or pneumatics_file, not both')
-            cfg = plant_config_from_file(v['plant_file'], dt=dt, table=table)
-        else:
-            cfg = PlantConfig(
-                dt=dt, pneumatics=load_parameters(pneumatics_file or None), table=table
-            )
-        if v['friction_coulomb'] or v['friction_viscous']:
-            cfg = replace(
-                cfg,
-                friction_coulomb=v['friction_coulomb'],
-                friction_viscous=v['friction_viscous'],
-            )
-        self.plant = Plant(Structure.load(resolve_structure(structure_file)), cfg)
+        self._take_run_options(v)
+        self.plant = self._build_plant(v)
         self.leak = self.plant.leak.copy()  # the fault, opened at leak_after
         self.leak_after = v['leak_after']
         if self.leak_after > 0:
@@ -227,21 +179,82 @@ class PlantNode(Node):
         # Load (or compile) the integrator now, not in the first sample period.
         self.plant.advance(np.zeros(self.plant.num_muscles, dtype=int), 0.0)
         self.plant.reset()
-        self.sensors = SensorModel(self.plant.num_muscles, noise, seed)
+        self.sensors = SensorModel(self.plant.num_muscles, v['noise_voltage'], v['seed'])
         pp = self.plant.cfg.pneumatics
         self.interlocks = Interlocks(
             self.plant.num_muscles,
             interlock_settings(v, pp.supply_pressure - pp.atmospheric_pressure),
         )
-        self.watchdog = self.interlocks.settings.watchdog
-        self.sample_pressure = np.zeros(self.plant.num_muscles)  # of the last sample published
-        self.sample_status = np.zeros(2 * self.plant.num_muscles, dtype=np.uint8)
+        self.window = CommandWindow(v['command_window'])
+        self._reset_loop_state()
+        self._create_entities()
+        self.diagnostics.set('plant', OK, f'{self.mode}, {self.plant.num_muscles} muscles')
+        self.get_logger().info(
+            f"simulated rig ({v['structure_file']}), {self.mode} at {self.rate:g} Hz"
+        )
+
+    def _take_run_options(self, v: dict) -> None:
+        """The run's mode and pacing options, each checked against the mode it needs."""
+        self.rate, self.mode = v['sample_rate'], v['mode']
+        self.start_subscribers = v['start_subscribers']
+        if self.mode not in ('realtime', 'lockstep'):
+            raise ValueError(f"mode must be 'realtime' or 'lockstep', got {self.mode!r}")
+        if not (self.rate > 0 and 0 < v['dt'] < 1.0 / self.rate):
+            raise ValueError('need sample_rate > 0 and 0 < dt < sample period')
+        if self.start_subscribers < 0:
+            raise ValueError(f'start_subscribers must be >= 0, got {self.start_subscribers}')
+        self.stop_ns = int(round(v['stop_at'] * 1e9))
+        self.clock_offset_ns = int(round(v['clock_offset'] * 1e9))
+        self.start_on_trigger = v['start_on_trigger']
+        self.max_speed = v['max_speed']
+        lockstep_only = {
+            'stop_at': (self.stop_ns, 'a real-time run ends when stopped'),
+            'start_on_trigger': (self.start_on_trigger, 'a real-time run runs at once'),
+            'max_speed': (self.max_speed, 'a real-time run runs at 1'),
+        }
+        for name, (value, why) in lockstep_only.items():
+            if value and self.mode != 'lockstep':
+                raise ValueError(f'{name} needs mode lockstep ({why})')
+        if self.clock_offset_ns and self.mode != 'realtime':
+            raise ValueError('clock_offset needs mode realtime (lockstep has its own clock)')
         self.period = 1.0 / self.rate
+
+    @staticmethod
+    def _build_plant(v: dict) -> Plant:
+        """The simulated rig from the structure, pneumatics (or fitted plant) and table files."""
+        table = ForceTable.from_csv(v['table_file'] or DEFAULT_TABLE_FILE)
+        if v['plant_file']:  # a fitted model (tensegrity-twin --fit)
+            if v['pneumatics_file']:
+                raise ValueError('give plant_file or pneumatics_file, not both')
+            cfg = plant_config_from_file(v['plant_file'], dt=v['dt'], table=table)
+        else:
+            pneumatics = load_parameters(v['pneumatics_file'] or None)
+            cfg = PlantConfig(dt=v['dt'], pneumatics=pneumatics, table=table)
+        if v['friction_coulomb'] or v['friction_viscous']:
+            cfg = replace(
+                cfg,
+                friction_coulomb=v['friction_coulomb'],
+                friction_viscous=v['friction_viscous'],
+            )
+        return Plant(Structure.load(resolve_structure(v['structure_file'])), cfg)
+
+    def _reset_loop_state(self) -> None:
+        """The loop's state before the first sample: no command yet (the watchdog holds)."""
+        self.stopped = False
+        self.tripped = False
+        # wall time and simulated time of the first sample (max_speed paces from them)
+        self.run_wall0, self.run_sim0 = None, 0
+        self.triggered = False
+        self.started = self.mode != 'lockstep' or (
+            self.start_subscribers == 0 and not self.start_on_trigger
+        )
+        n = self.plant.num_muscles
+        self.sample_pressure = np.zeros(n)  # of the last sample published
+        self.sample_status = np.zeros(2 * n, dtype=np.uint8)
         self.lock = threading.Lock()
         self.command: np.ndarray | None = None  # none yet: the watchdog holds
         self.command_time = -np.inf
         self.answered: int | None = None
-        self.window = CommandWindow(v['command_window'])
         self.command_stamp = Time().to_msg()
         self.last_stamp = Time().to_msg()
         self.pending: MuscleSensors | None = None
@@ -250,6 +263,8 @@ class PlantNode(Node):
         self.pending_subscribers = 0
         self.subscribed_at: float | None = None
 
+    def _create_entities(self) -> None:
+        """Publishers, the command subscription, the services and the mode's timers."""
         self.diagnostics = DiagnosticsReporter(self, now=self._now)
         self.commanders = CommanderWatch(self, self.diagnostics)
         self.sensor_pub = loop_publisher(self, MuscleSensors, 'muscle/sensors', 100)
@@ -267,10 +282,6 @@ class PlantNode(Node):
         else:
             self.create_timer(self.period, self.realtime_callback)
         self.create_timer(MARKER_PERIOD_S, self.markers_callback)
-        self.diagnostics.set('plant', OK, f'{self.mode}, {self.plant.num_muscles} muscles')
-        self.get_logger().info(
-            f'simulated rig ({structure_file}), {self.mode} at {self.rate:g} Hz'
-        )
 
     # --- commands -------------------------------------------------------------------------
     def command_callback(self, msg: ValveCommand) -> None:
@@ -345,7 +356,7 @@ class PlantNode(Node):
             n = self.diagnostics.count('plant', 'watchdog_trips')
             self.diagnostics.set('plant', WARN, 'watchdog: no fresh command, valves held')
             self.get_logger().warn(
-                f'no command for {self.watchdog:g} s: all valves held [{n}]',
+                f'no command for {self.interlocks.settings.watchdog:g} s: all valves held [{n}]',
                 throttle_duration_sec=1.0,
             )
         elif self.tripped and not stale:
