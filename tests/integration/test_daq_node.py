@@ -403,3 +403,72 @@ def test_bag_play_leaves_valve_commands_out_unless_allowed_and_then_they_move_no
         assert not any(o['supply'][0] for o in rig.outputs())
     finally:
         ros.node.destroy_subscription(sub)
+
+
+def _ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_sample(
+    ros, graph, tmp_path, repo
+):
+    """The two writers hammered together: at 500 Hz every sample is answered the moment it
+    arrives with a new pattern (each muscle's supply and discharge valves alternate), so
+    the command callback writes while the acquisition thread writes each sample. Every
+    answer that finds its sample still the newest is written on arrival (its valve/state
+    answers that sample and carries that command); at most one sample-time write and one
+    on-arrival write per sample; the board never sees both valves of a muscle open; the
+    node stays up with no error.
+    """
+    rig = Rig(ros, graph, tmp_path, repo, sample_rate=500.0)
+    patterns = [[1, -1, 0, 1], [-1, 1, 1, 0], [0, 0, -1, -1], [1, 1, -1, -1]]
+    states: list[ValveState] = []
+    sub = ros.node.create_subscription(ValveState, f'{NS}/valve/state', states.append, 1000)
+    answered: dict[int, list[int]] = {}
+
+    def answer(msg: MuscleSensors) -> None:
+        u = patterns[len(answered) % len(patterns)]
+        answered[_ns(msg.header.stamp)] = u
+        cmd = ValveCommand(command=u)
+        cmd.header.stamp = msg.header.stamp
+        rig.commands.publish(cmd)
+
+    hammer = ros.node.create_subscription(MuscleSensors, f'{NS}/muscle/sensors', answer, 100)
+    try:
+        ros.spin_for(5.0)
+        ros.node.destroy_subscription(hammer)
+        ros.spin_for(0.3)
+    finally:
+        ros.node.destroy_subscription(sub)
+        rig.close()
+    assert rig.proc.running(), 'the daq node died under the hammer'
+    per_sample: dict[int, list[ValveState]] = {}
+    for s in states:
+        per_sample.setdefault(_ns(s.header.stamp), []).append(s)
+    on_arrival = {
+        k: s
+        for k, ss in per_sample.items()
+        for s in ss
+        if _ns(s.command_stamp) == k and k in answered
+    }
+    assert len(answered) > 1500  # 5 s at 500 Hz, the test process keeping up
+    # the rest arrived after the next sample was read (this process answers within 2 ms
+    # most of the time, not always): they are written at that sample, as before
+    assert len(on_arrival) >= 0.8 * len(answered)
+    for k, s in on_arrival.items():
+        assert list(s.applied) == answered[k] and list(s.requested) == answered[k]
+        # written after its sample (whose stamp is the sample grid's, which the read of a
+        # software-timed board may lead by some microseconds: 0.5 ms allowed)
+        assert _ns(s.write_time) - k > -500_000
+    # never written against an older sample's sensors once a newer one was read: the
+    # writes' samples never go back (one writer, delivered in order)
+    headers = [_ns(s.header.stamp) for s in states]
+    assert all(b >= a for a, b in zip(headers, headers[1:]))
+    assert max(len(ss) for ss in per_sample.values()) <= 2
+    outputs = rig.outputs()
+    assert len(outputs) > len(on_arrival) // 2  # the patterns change the outputs each time
+    for o in outputs:
+        assert not any(sup and dis for sup, dis in zip(o['supply'], o['discharge']))
+    errors = [st.message for d in rig.diags for st in d.status if st.level == 2]
+    assert not errors
+    assert 'ERROR' not in rig.proc.log() and 'FATAL' not in rig.proc.log()

@@ -1,9 +1,15 @@
-# The valve outputs actually written for one sample, after every interlock: published by
-# the DAQ node (the real board) and by the simulated plant, once per sample, on
-# valve/state. Bags and tests see from it what the valves did and which interlock acted.
+# The valve outputs actually written, after every interlock: published by the DAQ node
+# (the real board) and by the simulated plant on valve/state at every write: once at each
+# sample (the command in force, re-checked against the new sensors), and again when a
+# command that answers the newest sample arrives and is written at once. Bags and tests see
+# from it what the valves did, when, and which interlock acted.
 
-# stamp: the sensor sample (MuscleSensors) at which these outputs were written.
+# stamp: the sensor sample (MuscleSensors) these outputs answer (the newest sample read).
 std_msgs/Header header
+
+# When the outputs were written, on the sampling host's clock (the stamps' clock); the
+# plant: the simulated time the command reaches the valves.
+builtin_interfaces/Time write_time
 
 # Per muscle, as written: -1 discharge valve open, 0 both closed, +1 supply valve open.
 int8[] applied

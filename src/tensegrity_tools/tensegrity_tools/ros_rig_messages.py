@@ -42,8 +42,12 @@ def valve_state_message(
     command_stamp: Time,
     overrides: Sequence[str],
     dropped: int,
+    write_time: Time | None = None,
 ) -> ValveState:
-    """ValveState of one sample: the outputs written (-1/0/+1), the command in force."""
+    """ValveState of one write: the outputs (-1/0/+1) answering the sample ``stamp``, the
+    command in force, and when they were written (``write_time``; the sample's own time if
+    None).
+    """
     msg = ValveState(
         applied=int8_field(applied),
         requested=int8_field(requested),
@@ -52,4 +56,5 @@ def valve_state_message(
         dropped_commands=int(dropped),
     )
     msg.header.stamp = stamp
+    msg.write_time = stamp if write_time is None else write_time
     return msg

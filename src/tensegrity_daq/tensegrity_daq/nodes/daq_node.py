@@ -2,11 +2,22 @@
 
 An acquisition thread blocks on the backend's hardware-timed sample (default 100 Hz),
 converts the 8 voltages with the calibration, publishes ``muscle/sensors`` stamped with the
-sample time, and writes the valves with the last ``valve/command`` after every interlock
+sample time, and writes the valves with the command in force after every interlock
 (:mod:`tensegrity_tools.rig.interlocks`, the same as the simulated plant's): command
 watchdog, over-pressure, sensor faults and implausible sensors, never both valves of a
-muscle, two commanding publishers, manual mode, shutdown. What was written is published
-on ``valve/state`` every sample.
+muscle, two commanding publishers, manual mode, shutdown.
+
+Valves are written on arrival (``write_on_arrival``, default on): a ``valve/command`` that
+answers the newest sample is written the moment it arrives, through the same interlocks with
+that sample's sensors, as the thesis's xPC target wrote its outputs in the sample it read
+them; a command for an older sample (within the window) waits for the next sample's write.
+Every sample also re-writes the command in force against its new sensors (an over-pressure
+closes a supply valve at the sample that shows it). Every write is published on
+``valve/state`` with the sample it answers and the time of the write; the per-sample rules
+(the pressure-rise plausibility count) count at the sample's write only. The two writers
+(the acquisition thread and the command callback) take one lock, and a command written on
+arrival is dropped from that path if a newer sample was read meanwhile (that sample's write
+has taken it).
 
 Commands answer samples: a command whose stamp is not one of the last ``command_window``
 sample stamps opens nothing (it is dropped and counted), so replayed, backlogged and
@@ -23,6 +34,7 @@ from __future__ import annotations
 import threading
 import time
 import traceback
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -79,9 +91,25 @@ PARAMETERS = {
         SUPPLY_PRESSURE, 'supply pressure, gauge (7 bar abs)', 'Pa', (1.0e4, 1.0e6), read_only=True
     ),
     'manual_mode': ParameterSpec(False, 'valves only through set_valves', read_only=True),
+    'write_on_arrival': ParameterSpec(
+        True,
+        'write a command that answers the newest sample when it arrives (false: at the next '
+        'sample, one period later)',
+        read_only=True,
+    ),
     'fake_state_file': ParameterSpec('', 'fake backend: voltages JSON', read_only=True),
     'fake_output_log': ParameterSpec('', 'fake backend: output log', read_only=True),
 }
+
+
+@dataclass(frozen=True)
+class Sample:
+    """The newest sample read: its stamp and what the interlocks check a command against."""
+
+    stamp_ns: int
+    stamp: object  # builtin_interfaces/Time
+    pressure: np.ndarray  # gauge [Pa]
+    status: np.ndarray  # channel status after the plausibility checks
 
 
 class DaqNode(Node):
@@ -92,6 +120,7 @@ class DaqNode(Node):
         v = declare_parameters(self, PARAMETERS)
         self.backend_name = v['backend']
         self.rate, self.manual = v['sample_rate'], v['manual_mode']
+        self.write_on_arrival = v['write_on_arrival']
         self.max_pulse = v['max_manual_pulse']
         settings = interlock_settings(v, v['supply_pressure'])  # ValueError: refuse
         self.calibration = Calibration.load(v['calibration_file'])  # ValueError: refuse
@@ -106,7 +135,9 @@ class DaqNode(Node):
         except BackendError as exc:
             raise ValueError(str(exc)) from exc
 
-        self.lock = threading.Lock()
+        self.lock = threading.Lock()  # the command in force, the window, the newest sample
+        self.write_lock = threading.Lock()  # one writer at a time: a sample or a command
+        self.newest: Sample | None = None
         self.window = CommandWindow(v['command_window'])
         self.command: np.ndarray | None = None
         self.command_time = 0.0
@@ -144,21 +175,38 @@ class DaqNode(Node):
                 f'invalid valve command {list(msg.command)}: holding', throttle_duration_sec=1.0
             )
             u = None
+        stamp_ns = time_ns(msg.header.stamp)
         with self.lock:
-            if u is not None and not self.window.accepts(time_ns(msg.header.stamp), u):
+            if u is not None and not self.window.accepts(stamp_ns, u):
                 dropped = self.window.dropped
             else:
                 dropped = 0
                 self.command = u
                 self.command_time = time.monotonic()
                 self.command_stamp = msg.header.stamp
+            now_answered = self.newest is not None and self.newest.stamp_ns == stamp_ns
         if dropped:
             self.diagnostics.count('valves', 'dropped_commands')
             self.get_logger().warn(
-                f'command stamped {time_ns(msg.header.stamp) * 1e-9:.3f} s answers none of the '
+                f'command stamped {stamp_ns * 1e-9:.3f} s answers none of the '
                 f'last samples: dropped [{dropped}]',
                 throttle_duration_sec=1.0,
             )
+        elif now_answered and self.write_on_arrival and not self.manual:
+            self._write_on_arrival(stamp_ns)
+
+    def _write_on_arrival(self, stamp_ns: int) -> None:
+        """Write the command that answers sample ``stamp_ns`` now, if that is still the
+        newest sample (else the newer sample's write has taken it).
+        """
+        try:
+            with self.write_lock:
+                with self.lock:
+                    sample = self.newest
+                if sample is not None and sample.stamp_ns == stamp_ns:
+                    self._write(sample, per_sample=False)
+        except Exception as exc:  # noqa: BLE001 (every fault must close the valves)
+            self._fatal(exc)
 
     def set_valves_callback(self, request: SetValves.Request, response: SetValves.Response):
         problem = valve_command_problem(request.command, self.a)
@@ -216,12 +264,16 @@ class DaqNode(Node):
     def _sample(self, voltages: np.ndarray, stamp_ns: int) -> None:
         pressure, displacement, status = self.calibration.convert(voltages)
         status = self.interlocks.sensor_status(displacement, status)
-        stamp = Time(nanoseconds=stamp_ns).to_msg()
-        self.publisher.publish(sensors_message(stamp, pressure, displacement, voltages, status))
-        with self.lock:
+        sample = Sample(stamp_ns, Time(nanoseconds=stamp_ns).to_msg(), pressure, status)
+        with self.lock:  # first: an answer may arrive as soon as the sample is out
             self.window.sampled(stamp_ns)
+            self.newest = sample
+        self.publisher.publish(
+            sensors_message(sample.stamp, pressure, displacement, voltages, status)
+        )
         self._report_sensors(status, voltages, channel_ok(status))
-        self._apply(pressure, status, stamp)
+        with self.write_lock:
+            self._write(sample, per_sample=True)
 
     def _report_sensors(self, status: np.ndarray, voltages: np.ndarray, ok: np.ndarray) -> None:
         if not ok.all():
@@ -238,7 +290,11 @@ class DaqNode(Node):
         elif self.diagnostics.level('sensors') != OK:
             self.diagnostics.set('sensors', OK, 'ok')
 
-    def _apply(self, pressure: np.ndarray, status: np.ndarray, stamp) -> None:
+    def _write(self, sample: Sample, per_sample: bool) -> None:
+        """Write the command in force through the interlocks, with ``sample``'s sensors
+        (the caller holds ``write_lock``); ``per_sample``: this is the sample's own write,
+        at which the per-sample rules count.
+        """
         now = time.monotonic()
         with self.lock:
             if self.manual:
@@ -250,23 +306,29 @@ class DaqNode(Node):
             conflict = self.commanders.conflict
             hold = 'shutdown' if self.stopping.is_set() else ('conflict' if conflict else '')
             command_stamp, dropped = self.command_stamp, self.window.dropped
-        state = self.interlocks.outputs(command, age, pressure, status, now, hold)
+        state = self.interlocks.outputs(command, age, sample.pressure, sample.status, now, hold)
         try:
             self.backend.write(state.supply, state.discharge)
         except BackendError as exc:
             self._fault(f'valve write: {exc}')
             return
-        self.interlocks.written(state, pressure)
-        self._publish_state(state, command, command_stamp, dropped, stamp)
+        written = Time(nanoseconds=self.get_clock().now().nanoseconds).to_msg()
+        if per_sample:
+            self.interlocks.written(state, sample.pressure)
+        self._publish_state(state, command, command_stamp, dropped, sample.stamp, written)
         if state.reasons != self.state.reasons:
             self._report_valves(state, command)
         self.state = state
 
-    def _publish_state(self, state: ValveState, command, command_stamp, dropped, stamp) -> None:
+    def _publish_state(
+        self, state: ValveState, command, command_stamp, dropped, stamp, written
+    ) -> None:
         applied = state.supply.astype(np.int8) - state.discharge.astype(np.int8)
         requested = np.zeros(self.a) if command is None else command
         self.state_pub.publish(
-            valve_state_message(stamp, applied, requested, command_stamp, state.reasons, dropped)
+            valve_state_message(
+                stamp, applied, requested, command_stamp, state.reasons, dropped, written
+            )
         )
 
     def _report_valves(self, state: ValveState, command) -> None:
@@ -308,6 +370,7 @@ class DaqNode(Node):
         except Exception as again:  # noqa: BLE001 (report both)
             text += f'; closing the valves failed too: {again}'
         self.state = ValveState.closed(self.a, 'fault')
+        self.stopping.set()  # from the command path too: the acquisition writes no more
         self.diagnostics.set('acquisition', ERROR, text)
         self.get_logger().fatal(f'{text}: all valves closed, stopping\n{traceback.format_exc()}')
         request_exit(EXIT_ACQUISITION_FAULT)
