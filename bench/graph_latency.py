@@ -22,8 +22,10 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from bench_graph import REPO, host_only_domain, launch, stop
@@ -62,6 +64,20 @@ def baseline_commands(args, ns: str) -> list[list[str]]:
     return [[sys.executable, str(REPO / 'bench' / 'relay_node.py'), role, ns] for role in roles]
 
 
+def cpu_seconds(pid: int) -> float:
+    """CPU time (user + system) a process has used so far [s] (its own /proc counters)."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def busy_loop(cpu: int) -> subprocess.Popen:
+    """A process that keeps ``cpu`` busy (sharing it halves what a node pinned there gets)."""
+    return subprocess.Popen(
+        ['taskset', '-c', str(cpu), sys.executable, '-c', 'while True: pass'],
+        start_new_session=True,
+    )
+
+
 def measure(
     args, ns: str, argvs: list[list[str]], wants_demand: bool, prefix=(), env=None
 ) -> dict:
@@ -77,7 +93,13 @@ def measure(
     # This node stands in for the DAQ node, so its loop topics are made the same way.
     from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
 
+    throttled = args.throttle and not prefix
+    cpu = os.cpu_count() - 1
+    if throttled:  # the nodes on the last CPU, shared with a busy loop; this process not
+        prefix = ('taskset', '-c', str(cpu))
+        os.sched_setaffinity(0, set(range(cpu)) or {cpu})
     procs = launch(argvs, prefix, env)
+    hog = busy_loop(cpu) if throttled else None
     node = rclpy.create_node('latency_bench_' + ns.strip('/'))
     qos = QoSProfile(depth=100)
     sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
@@ -89,9 +111,12 @@ def measure(
     def key(msg) -> int:
         return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
+    steps: list[bool] = []  # per answer: a valve opened (a control step, not a hold)
+
     def on_answer(msg) -> None:
         if key(msg) in sent:
             latency.append(time.perf_counter() - sent.pop(key(msg)))
+            steps.append(any(getattr(msg, 'command', ())))
 
     if args.lookup_only:
         loop_subscription(node, MuscleForces, f'{ns}/muscle/forces', on_answer, qos)
@@ -150,14 +175,25 @@ def measure(
     warmup_unanswered = len(sent)
     sent.clear()
     latency.clear()
+    steps.clear()
+    cpu0 = [cpu_seconds(p.pid) for p in procs]
     first_stamp = stream(int(args.seconds * args.rate))
+    cpu1 = [cpu_seconds(p.pid) for p in procs]
     time.sleep(1.0)
+    if hog is not None:
+        stop([hog], timeout=2.0)
     executor.shutdown(timeout_sec=5.0)
     spinner.join(timeout=5.0)  # before the node goes away under it
     stop(procs)
     node.destroy_node()
     unanswered = sorted(round((k - first_stamp) / (period * 1e9)) for k in sent)
+    samples = int(args.seconds * args.rate)
     return {
+        'cpu_us_per_sample': {
+            ' '.join(map(str, a[:2])): (c1 - c0) / samples * 1e6
+            for a, c0, c1 in zip(argvs, cpu0, cpu1)
+        },
+        'stepped': float(np.mean(steps)) if steps else 0.0,
         'latency_ms': np.array(latency) * 1e3,
         'unanswered': unanswered,
         'unanswered_with_force': sum(k in forces_seen for k in sent),
@@ -174,6 +210,10 @@ def report(name: str, r: dict, args) -> None:
         f'unanswered {len(r["unanswered"])} '
         f'(warm-up: {r["warmup_unanswered"]} of {int(args.warmup * args.rate)})'
     )
+    cpu = ', '.join(
+        f'{name.split("/")[-1]} {us:.0f} us' for name, us in r['cpu_us_per_sample'].items()
+    )
+    print(f'  CPU per sample: {cpu}; answers that opened a valve: {100 * r["stepped"]:.1f} %')
     if r['unanswered'] and not args.lookup_only:
         print(
             f'  unanswered: {r["unanswered_with_force"]} had their force; '
@@ -221,6 +261,12 @@ def main() -> int:
         '--executor',
         choices=['single', 'events'],
         help="the nodes' executor (TENSEGRITY_EXECUTOR); then also the other one, same run",
+    )
+    ap.add_argument(
+        '--throttle',
+        action='store_true',
+        help="the graph's nodes pinned to the last CPU beside a busy loop (half a core), this "
+        'process on the others',
     )
     ap.add_argument('--inside-host', help=argparse.SUPPRESS)
     args = ap.parse_args()

@@ -414,6 +414,8 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(
         name=f'controller_stall{int(force_lookup)}',
     )
     rig = Rig(ros, ns)
+    diags: list[DiagnosticArray] = []
+    diag_sub = ros.node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 100)
     # Judged by which sample each command answers (not by when it arrives here: under load
     # this process takes in commands late and in bursts, which would age fresh ones).
     sent: list[int] = []
@@ -483,9 +485,25 @@ def test_a_stalled_then_released_stream_gets_no_command_from_old_feedback(
             f'the backlog {backlog} after the stall was answered with holds; '
             f'answers near the stall: {near}'
         )
+
+        # ... found queued behind the first one taken, and answered at once as superseded
+        # (no step for any of them: the controller's latency does not grow with a backlog)
+        def superseded() -> int:
+            values = [
+                int(kv.value)
+                for d in diags
+                for st in d.status
+                if ns.strip('/') in st.name
+                for kv in st.values
+                if kv.key == 'superseded_samples'
+            ]
+            return max(values, default=0)
+
+        ros.wait(lambda: superseded() >= 10, 10, 'superseded samples on /diagnostics')
     finally:
         proc.send_signal(signal.SIGCONT)
         ros.node.destroy_subscription(sub)
+        ros.node.destroy_subscription(diag_sub)
         rig.close()
 
 

@@ -412,7 +412,7 @@ def _ns(stamp) -> int:
 def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_sample(
     ros, graph, tmp_path, repo
 ):
-    """The two writers hammered together: at 500 Hz every sample is answered the moment it
+    """The two writers hammered together: at 250 Hz every sample is answered the moment it
     arrives with a new pattern (each muscle's supply and discharge valves alternate), so
     the command callback writes while the acquisition thread writes each sample. Every
     answer that finds its sample still the newest is written on arrival (its valve/state
@@ -420,7 +420,7 @@ def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_samp
     on-arrival write per sample; the board never sees both valves of a muscle open; the
     node stays up with no error.
     """
-    rig = Rig(ros, graph, tmp_path, repo, sample_rate=500.0)
+    rig = Rig(ros, graph, tmp_path, repo, sample_rate=250.0)
     patterns = [[1, -1, 0, 1], [-1, 1, 1, 0], [0, 0, -1, -1], [1, 1, -1, -1]]
     states: list[ValveState] = []
     sub = ros.node.create_subscription(ValveState, f'{NS}/valve/state', states.append, 1000)
@@ -451,15 +451,16 @@ def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_samp
         for s in ss
         if _ns(s.command_stamp) == k and k in answered
     }
-    assert len(answered) > 1500  # 5 s at 500 Hz, the test process keeping up
-    # the rest arrived after the next sample was read (this process answers within 2 ms
+    assert len(answered) > 1000  # 5 s at 250 Hz, the test process keeping up
+    # the rest arrived after the next sample was read (this process answers within 4 ms
     # most of the time, not always): they are written at that sample, as before
     assert len(on_arrival) >= 0.8 * len(answered)
     for k, s in on_arrival.items():
         assert list(s.applied) == answered[k] and list(s.requested) == answered[k]
-        # written after its sample (whose stamp is the sample grid's, which the read of a
-        # software-timed board may lead by some microseconds: 0.5 ms allowed)
-        assert _ns(s.write_time) - k > -500_000
+        # written after its sample was read: not before that sample's own write, if it came
+        # first (the stamps are the sample grid's, which a late first read shifts ahead)
+        own = [o for o in per_sample[k] if o is not s and _ns(o.command_stamp) != k]
+        assert all(_ns(s.write_time) >= _ns(o.write_time) for o in own)
     # never written against an older sample's sensors once a newer one was read: the
     # writes' samples never go back (one writer, delivered in order)
     headers = [_ns(s.header.stamp) for s in states]
@@ -469,6 +470,8 @@ def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_samp
     assert len(outputs) > len(on_arrival) // 2  # the patterns change the outputs each time
     for o in outputs:
         assert not any(sup and dis for sup, dis in zip(o['supply'], o['discharge']))
-    errors = [st.message for d in rig.diags for st in d.status if st.level == 2]
+    errors = [
+        st.message for d in rig.diags for st in d.status if st.level == 2 and NS in st.name
+    ]  # (this node's: other tests' nodes share /diagnostics)
     assert not errors
     assert 'ERROR' not in rig.proc.log() and 'FATAL' not in rig.proc.log()

@@ -100,8 +100,10 @@ def test_the_demo_twice_holds_exactly_the_run_with_identical_metrics(ros, repo, 
     metrics = [json.loads((r / 'plots' / 'metrics.json').read_text()) for r in runs]
     assert metrics[0] == metrics[1]
     # README "Results": the demo's 10 mm bend square wave at 200 N, B = 0.4 mm
-    assert metrics[0]['steady_state_error_mm']['bend'] == pytest.approx(0.20, abs=0.02)
-    assert metrics[0]['force_error_N'] == pytest.approx(1.5, abs=0.2)
+    # (each command 2 ms after its sample: offline, run_scenario(..., duration=9.0) gives the
+    # same 0.2097 mm)
+    assert metrics[0]['steady_state_error_mm']['bend'] == pytest.approx(0.21, abs=0.02)
+    assert metrics[0]['force_error_N'] == pytest.approx(1.28, abs=0.2)
     assert metrics[0]['limit_cycle'] is False
     # every sample 0 ... 9.00 s answered with its demand: none held for 'no demand yet'
     # (the demand generator's first batch starts at the clock's time, not at its lead)

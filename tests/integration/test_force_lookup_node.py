@@ -92,15 +92,19 @@ def test_one_output_per_input_with_stamps(ros, lookup, rate):
 def test_invalid_input_flagged_never_a_force(ros, lookup):
     pub, got, diags = lookup
     ros.wait(lambda: diags, 5, 'the first /diagnostics message')
-    pub.publish(_sample(1, pressure=(float('nan'), 3e5, 3e5, 3e5)))
-    pub.publish(_sample(2, pressure=(3e5, 3e5, 3e5)))  # wrong length
-    pub.publish(_sample(3, displacement=(0.0, 0.5, 0.0, 0.0)))  # far outside the sensor
-    pub.publish(_sample(4, displacement=(-0.04, 0.0, 0.0, 0.0)))  # stretched: clamped
     bad_channel = _sample(5)
     bad_channel.channel_status = [0, 0, 0, 0, 0, 0, 1, 0]
-    pub.publish(bad_channel)
-    pub.publish(_sample(6))  # and it keeps working
-    ros.wait(lambda: len(got) >= 6, 10, 'six outputs')
+    samples = [
+        _sample(1, pressure=(float('nan'), 3e5, 3e5, 3e5)),
+        _sample(2, pressure=(3e5, 3e5, 3e5)),  # wrong length
+        _sample(3, displacement=(0.0, 0.5, 0.0, 0.0)),  # far outside the sensor
+        _sample(4, displacement=(-0.04, 0.0, 0.0, 0.0)),  # stretched: clamped
+        bad_channel,
+        _sample(6),  # and it keeps working
+    ]
+    for k, msg in enumerate(samples, 1):  # one at a time, as a DAQ sends them (a burst
+        pub.publish(msg)  # would be superseded but for its newest)
+        ros.wait(lambda k=k: len(got) >= k, 10, f'output {k}')
     by_stamp = {m.header.stamp.nanosec // 1_000_000: m for m in got}
     assert by_stamp[1].flag[0] == MuscleForces.FLAG_INVALID_INPUT and np.isnan(
         by_stamp[1].force[0]
@@ -121,3 +125,30 @@ def test_invalid_input_flagged_never_a_force(ros, lookup):
         5,
         'an error on /diagnostics',
     )
+
+
+def test_a_burst_is_looked_up_for_its_newest_sample_and_the_rest_superseded(ros, lookup):
+    """Samples that arrive faster than they are looked up (a burst after a stall, a PC
+    too slow for the rate): the ones queued behind the one being handled, but the newest,
+    come out at once as NaN forces flagged superseded (one output per input still); the
+    newest gets its forces, and /diagnostics counts the superseded ones."""
+    pub, got, diags = lookup
+    for i in range(200):  # published back to back: a queue forms behind the first
+        pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
+    ros.wait(lambda: len(got) >= 200, 20, '200 outputs')
+    assert [m.header.stamp.nanosec // 1_000_000 for m in got] == list(range(200))
+    superseded = [m for m in got if all(f == MuscleForces.FLAG_SUPERSEDED for f in m.flag)]
+    assert superseded and all(np.isnan(m.force).all() for m in superseded)
+    assert list(got[-1].flag) == [0, 0, 0, 0]  # the newest: looked up
+    expected = default_table().lookup(3e5 + 199, 0.125).force
+    assert got[-1].force[0] == pytest.approx(float(expected))
+    ros.spin_for(1.2)
+    counts = [
+        int(kv.value)
+        for d in diags
+        for st in d.status
+        if st.name.endswith(f'{NS}/force_lookup: lookup')
+        for kv in st.values
+        if kv.key == 'superseded_samples'
+    ]
+    assert counts and counts[-1] == len(superseded)

@@ -626,7 +626,11 @@ def test_the_controller_with_its_own_force_lookup_closes_the_loop_alone(ros, gra
         n_state = sum(1 for s in active)
         assert 4 < n_cmd / n_state < 6  # one state for every 5 steps while controlling
         last = active[-1]
-        assert abs(last.position_feedback[0] - 0.005) < 0.0006, last.position_feedback
+        # within the dead band, which is in actuator space (B = 0.4 mm per muscle, plus one
+        # ADC step of 7.6 um): the bend itself rests 0.4-0.65 mm short, where the run puts it
+        band = np.abs(last.actuator_position_error).max()
+        assert band <= 0.4e-3 + 7.6e-6, last.actuator_position_error
+        assert abs(last.position_feedback[0] - 0.005) < 0.0008, last.position_feedback
         assert abs(last.force_feedback[0] - 200.0) < 5.0
     finally:
         for s in subs:
@@ -671,3 +675,59 @@ def test_a_lockstep_plant_with_max_speed_keeps_to_it(ros, graph):
     (w0, s0), (w1, s1) = arrivals[0], arrivals[-1]
     assert (s1 - s0) * 1e-9 == pytest.approx(1.5)
     assert 0.375 * 0.95 <= w1 - w0 < 0.375 + 0.5, arrivals[:3]
+
+
+@pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
+def test_the_plant_writes_each_answer_when_it_reaches_the_valves(ros, graph, mode):
+    """Per sample two writes on valve/state, as the DAQ's: the sample's own (the command in
+    force, at the sample's time) and its answer, in lockstep ``command_latency`` (here 3 ms)
+    after the sample, in real time at the answer's own arrival (this process answers at
+    once: within a few ms); the answer's write carries that answer."""
+    from tensegrity_msgs.msg import ValveCommand, ValveState
+
+    ns = f'/plant_writes_{mode}'
+    params = ['-p', f'mode:={mode}', '-p', 'command_latency:=0.003']
+    if mode == 'lockstep':
+        params += ['-p', 'start_subscribers:=1', '-p', 'stop_at:=0.5']
+    graph.launch(['plant', '--ros-args', '-r', f'__ns:={ns}', *params], name=f'plant_{mode}')
+    patterns = [[1, 0, -1, 0], [0, 1, 0, -1]]
+    answers: dict[int, list[int]] = {}
+    states: list[ValveState] = []
+    pub = ros.node.create_publisher(ValveCommand, f'{ns}/valve/command', 10)
+
+    def answer(msg):
+        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        answers[stamp] = patterns[(len(answers) // 10) % 2]  # a new pattern every 10
+        pub.publish(ValveCommand(header=msg.header, command=answers[stamp]))
+
+    subs = [
+        ros.node.create_subscription(MuscleSensors, f'{ns}/muscle/sensors', answer, 100),
+        ros.node.create_subscription(ValveState, f'{ns}/valve/state', states.append, 1000),
+    ]
+    try:
+        ros.wait(lambda: len(answers) >= 50, 30, '50 samples answered')
+        ros.spin_for(0.2)
+    finally:
+        for s in subs:
+            ros.node.destroy_subscription(s)
+
+    def ns_(t) -> int:
+        return t.sec * 10**9 + t.nanosec
+
+    late = [s for s in states if ns_(s.write_time) != ns_(s.header.stamp)]
+    own = [s for s in states if ns_(s.write_time) == ns_(s.header.stamp)]
+    assert len(own) >= 45 and len(late) >= 0.9 * len(own)
+    offsets = np.array([ns_(s.write_time) - ns_(s.header.stamp) for s in late]) * 1e-9
+    if mode == 'lockstep':
+        np.testing.assert_allclose(offsets, 0.003, atol=1e-9)
+    else:
+        assert offsets.min() > 0 and np.median(offsets) < 0.005
+    for s in late:
+        assert list(s.applied) == answers[ns_(s.header.stamp)] == list(s.requested)
+    # the sample's own write holds the answer before it (the first: none yet, closed)
+    by_stamp = {ns_(s.header.stamp): s for s in late}
+    stamps = sorted(answers)
+    for before, now in zip(stamps, stamps[1:]):
+        mine = [s for s in own if ns_(s.header.stamp) == now]
+        if before in by_stamp and mine:
+            assert list(mine[0].applied) == answers[before]

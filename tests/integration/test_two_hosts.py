@@ -136,10 +136,13 @@ def test_a_square_wave_across_the_link_with_the_hosts_clocks_apart(
         np.array([m.force_demand[0] for m in before]),
         np.array([m.u for m in before]),
     )
-    # 0.26-0.44 mm in 6 runs (offline 0.18): the graph has a sample more of dead time than
-    # the offline loop (the plant, as the DAQ, applies a command at the next sample; offline
-    # with that delay 0.25 mm), and the link's jitter on top.
-    assert metrics['steady_state_error_mm']['bend'] < 0.5, metrics
+    # The plant writes each answer at its arrival, as the DAQ does (offline with the default
+    # graph's 2 ms: 0.25 mm); here over three plateaus of a real-time run, where in the band
+    # (B = 0.4 mm per muscle: the bend may rest beyond 0.4 mm) each plateau ends varies with
+    # the link's timing: 0.35-0.47 mm in 3 runs, so the thesis's 0.4 mm is not a bound here.
+    bend = metrics['steady_state_error_mm']['bend']
+    print(f'clock offset {offset:+g} s: bend error {bend} mm')
+    assert bend < 0.5, metrics
     assert np.ptp(np.array([m.position_demand[0] for m in before])) > 0.015  # it moved
 
 

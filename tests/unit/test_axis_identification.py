@@ -56,8 +56,9 @@ def limit_cycle_frequency_simulated(force: float, tolerance: float) -> float:
 
 def test_with_the_loops_dead_time_the_describing_function_predicts_the_rigs_limit_cycle():
     """The bend at 200 N: the describing function of the identified axis, with the loop's
-    15 ms dead time, gives the frequency of the plant's limit cycle at B = 0.1 mm (55 against
-    49.5 rad/s: 11 % high; at 100 N 51 against 44, 18 %)."""
+    17 ms dead time (the command written 2 ms after its sample), gives the frequency of the
+    plant's limit cycle at B = 0.1 mm (52.8 against 47.5 rad/s: 11 % high; at 100 N 49.4
+    against 41.9, 18 %)."""
     config = PlantConfig()
     plant = Plant(Structure.load(STRUCTURES_DIR / 'rig.yaml'), config)
     axis = identify_axis(plant, 0, 200.0)
@@ -67,7 +68,7 @@ def test_with_the_loops_dead_time_the_describing_function_predicts_the_rigs_limi
     assert axis.natural_frequency == pytest.approx(59.0, rel=0.02)
     assert axis.damping_ratio == pytest.approx(0.41, abs=0.01)
     delay = loop_delay(SAMPLE_PERIOD, config.pneumatics.valve.response_time)
-    assert delay == pytest.approx(0.015)
+    assert delay == pytest.approx(0.017)
     predicted = axis.report(1e-4, delay).limit_cycle_frequency
     simulated = limit_cycle_frequency_simulated(200.0, 1e-4)
     assert predicted == pytest.approx(simulated, rel=0.13)

@@ -199,9 +199,10 @@ def _closed_loop_errors(statics, transforms, n, seed, at_rest=True):
 def test_the_controller_brings_the_plant_to_20_poses_from_inverse_kinematics(statics):
     """IK -> demands (P d, Q f) -> the dead-band controller (B = 0.3 mm) on the plant: the
     top plate within 1 mm and 0.5 degrees, the issue's bound (measured, bench/kinematics.py:
-    worst 0.56 mm, 0.028 degrees; asserted 0.75 mm, 0.1 degrees)."""
+    worst 0.42 mm, 0.030 degrees, each command 2 ms after its sample; asserted 0.6 mm,
+    0.1 degrees: where in the band a DOF stops moves with any detail of the run)."""
     err = _closed_loop_errors(statics, rig_transforms(), 20, seed=5)
-    assert err[:, 0].max() < 0.75e-3 and np.degrees(err[:, 1].max()) < 0.1, err
+    assert err[:, 0].max() < 0.6e-3 and np.degrees(err[:, 1].max()) < 0.1, err
 
 
 def test_kinematic_transforms_map_muscle_motion_to_plate_motion(statics):
@@ -214,9 +215,9 @@ def test_kinematic_transforms_map_muscle_motion_to_plate_motion(statics):
     actual = np.array([moved[0], moved[2], radius * moved[4]])
     np.testing.assert_allclose(predicted, actual, atol=2e-3 * np.abs(actual).max())
     # (C = P^+ here: a run may still correct now and then after 7 s; not asserted. The
-    # error: worst 0.57 mm / 0.032 deg, bench/kinematics.py.)
+    # error: worst 0.88 mm / 0.037 deg, bench/kinematics.py; the issue's bound 1 mm.)
     err = _closed_loop_errors(statics, kt, 20, seed=5, at_rest=False)
-    assert err[:, 0].max() < 0.75e-3 and np.degrees(err[:, 1].max()) < 0.1, err
+    assert err[:, 0].max() < 1.0e-3 and np.degrees(err[:, 1].max()) < 0.1, err
 
 
 def test_tensegrity_demand_pose_sends_what_inverse_kinematics_gives(statics, capsys):

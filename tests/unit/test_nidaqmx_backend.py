@@ -173,8 +173,22 @@ def test_the_hardware_watchdog_where_the_board_has_one(monkeypatch):
     assert {s.expiration_state for s in states} == {Level.LOW}
     b.write(np.zeros(4, bool), np.zeros(4, bool))
     assert ni.calls[-1] == ('watchdog.reset',)
+    b.write(np.array([1, 0, 0, 0], bool), np.zeros(4, bool), beat=False)  # on arrival
+    assert ni.calls[-1][0] == 'write'  # the valves moved; the watchdog was not reset
     b.close()
     assert 'watchdog.close' in _steps(ni)
+
+
+def test_a_write_on_arrival_moves_the_valves_but_not_the_heartbeat(ni):
+    """Only the sample's own write (the acquisition loop) toggles the dead-man's line: a
+    command written on arrival from the callback thread moves the valves and holds it."""
+    b = _started(ni, heartbeat_line='port1/line0')
+    b.write(np.zeros(4, bool), np.zeros(4, bool))
+    beat = ni.calls[-1][1][-1]
+    b.write(np.array([1, 0, 0, 0], bool), np.zeros(4, bool), beat=False)
+    assert ni.calls[-1] == ('write', [True] + [False] * 7 + [beat])
+    b.write(np.array([1, 0, 0, 0], bool), np.zeros(4, bool))  # the next sample's write
+    assert ni.calls[-1][1][-1] is (not beat)
 
 
 def test_a_watchdog_asked_of_an_m_series_board_refuses_to_start(ni):

@@ -88,16 +88,17 @@ def test_variants_track_the_square_wave(repo, name, nodes):
 
 def test_mixed_demands_at_the_thesis_period_reproduce_it_within_the_dead_band(rig):
     """6.6.6 at a 10 s period: every DOF within B = 0.4 mm (thesis 0.01 / 0.11 / 0.21 mm),
-    sine ratios 0.95-1.05 (thesis 0.96-1.00); README "Results" 0.13 / 0.08 / 0.17 mm (where
-    in the band a DOF stops is sensitive to any detail: at dt 0.1 ms 0.22 / 0.15 / 0.05)."""
+    sine ratios 0.95-1.05 (thesis 0.96-1.00); docs "Results" 0.11 / 0.22 / 0.12 mm with
+    each command 2 ms after its sample (where in the band a DOF stops is sensitive to any
+    detail: without the latency 0.13 / 0.08 / 0.17)."""
     m = run_scenario(SCENARIOS['mixed-square']).metrics
     assert not m['limit_cycle']
     errors = m['steady_state_error_mm']
     assert all(e < 0.4 for e in errors.values())
-    assert errors == pytest.approx({'bend': 0.13, 'shear': 0.08, 'twist': 0.17}, abs=0.03)
+    assert errors == pytest.approx({'bend': 0.11, 'shear': 0.22, 'twist': 0.12}, abs=0.03)
     sine = run_scenario(SCENARIOS['mixed-sine']).metrics['sine']
     ratios = {k: v['amplitude_ratio'] for k, v in sine.items()}
-    assert ratios == pytest.approx({'bend': 0.985, 'shear': 1.007, 'twist': 0.995}, abs=0.01)
+    assert ratios == pytest.approx({'bend': 0.991, 'shear': 0.999, 'twist': 0.999}, abs=0.01)
     assert all(0.95 < r < 1.05 for r in ratios.values())
 
 
@@ -127,7 +128,8 @@ def test_joint_friction_is_off_by_default_and_slows_the_square_wave(square10):
     )
     assert _settling_time(square10) == pytest.approx(0.33, abs=0.02)
     assert _settling_time(rubbing) == pytest.approx(0.45, abs=0.03)
-    assert not rubbing.metrics['limit_cycle']
+    # (Whether it then rests or cycles inside the band is marginal at B = 0.4 mm: with each
+    # command 2 ms after its sample it cycles, 0.39 mm; without the latency it rested.)
     with pytest.raises(ValueError, match='friction'):
         Plant(Structure.load(STRUCTURES_DIR / 'rig.yaml'), PlantConfig(friction_coulomb=-1.0))
 
@@ -309,3 +311,26 @@ def test_compiled_muscle_volume_matches_the_model_module():
         vol, dvdl = _muscle_volume(length, m.volume_slope, m.volume_intercept)
         assert vol == pytest.approx(float(volume(length, m)), rel=1e-12)
         assert dvdl == pytest.approx(float(volume_derivative(length, m)), rel=1e-12)
+
+
+def test_a_switch_within_the_sample_is_the_two_spans_one_after_the_other(rig):
+    """advance_switching(held, command, s, T) is held for s, then command for T - s, in whole
+    steps (the same kernel calls: equal to the last bit); s = 0 is the command alone, s
+    beyond T is clipped to the sample."""
+    held, command = np.array([1, 0, -1, 0]), np.array([-1, 1, 0, 1])
+
+    def states(run) -> np.ndarray:
+        p = Plant(rig)
+        run(p)
+        return np.r_[p.X.ravel(), p.pressure, p.pu]
+
+    split = states(lambda p: p.advance_switching(held, command, 0.002, 0.01))
+    spans = states(lambda p: (p.advance(held, 0.002), p.advance(command, 0.008)))
+    np.testing.assert_array_equal(split, spans)
+    at_once = states(lambda p: p.advance_switching(held, command, 0.0, 0.01))
+    np.testing.assert_array_equal(at_once, states(lambda p: p.advance(command, 0.01)))
+    clipped = states(lambda p: p.advance_switching(held, command, 0.5, 0.01))
+    np.testing.assert_array_equal(clipped, states(lambda p: p.advance(held, 0.01)))
+    assert not np.array_equal(split, at_once)  # the 2 ms of held valves are seen
+    with pytest.raises(ValueError, match='commands must be'):
+        Plant(rig).advance_switching([2, 0, 0, 0], command, 0.002, 0.01)

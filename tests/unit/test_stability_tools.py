@@ -47,13 +47,13 @@ def test_plots_written(tmp_path):
 
 def test_stability_cli_identifies_the_rigs_bend_axis(capsys):
     """--structure: the axis identified on the simulated rig, the loop's dead time by default
-    (README: w_n 59 rad/s, zeta 0.41, v 32 mm/s at 200 N; B_min 0.60 mm with 15 ms)."""
+    (README: w_n 59 rad/s, zeta 0.41, v 32 mm/s at 200 N; B_min 0.62 mm with 17 ms)."""
     argv = ['--structure', 'rig.yaml', '--dof', 'bend', '--force', '200', '--tolerance', '4e-4']
     assert stability_cli.main([*argv, '--json']) == 0
     report = json.loads(capsys.readouterr().out)
     assert report['axis']['natural_frequency'] == pytest.approx(59.0, rel=0.02)
-    assert report['delay'] == pytest.approx(0.015)
-    assert report['minimum_tolerance'] == pytest.approx(0.60e-3, rel=0.03)
+    assert report['delay'] == pytest.approx(0.017)
+    assert report['minimum_tolerance'] == pytest.approx(0.62e-3, rel=0.03)
     assert report['criterion'] == pytest.approx(report['minimum_tolerance'] / 4e-4)
     assert stability_cli.main([*argv, '--delay', '0']) == 0  # the thesis's form
     assert 'bend at 200 N' in capsys.readouterr().out

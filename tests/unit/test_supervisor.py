@@ -8,6 +8,7 @@ import pytest
 from tensegrity_control.law.multi_axis import ControllerConfig, control_step
 from tensegrity_control.law.supervisor import (
     STALE_REASON,
+    SUPERSEDED_REASON,
     ForceSample,
     SensorSample,
     Supervisor,
@@ -344,3 +345,20 @@ def test_a_hold_is_logged_once_per_cause_with_its_count_not_per_sample():
     assert s.on_forces(forces(40), now=40 * PERIOD) is not None and not s.hold_reason
     resumed = lines[-1][1]
     assert lines[-1][0] == OK and f'{holds} sample(s) held' in resumed, resumed
+
+
+def test_a_superseded_sample_is_held_once_and_its_late_partner_ignored(sup):
+    """A node that fell behind: samples 1 and 2 queued behind 0's handling. 0 and 1 are
+    answered with holds (no step, the hold state untouched), 2 is stepped; 1's force,
+    arriving later, moves nothing; superseding a sample already answered gives nothing."""
+    assert not step(sup, 0).holding  # controlling
+    assert sup.on_sensors(sample(1), now=PERIOD) is None  # 1's sensors in, its force not yet
+    held = [sup.supersede(1 * PERIOD), sup.supersede(1 * PERIOD)]
+    assert held[0].holding and held[0].hold_reason == SUPERSEDED_REASON and not held[0].u.any()
+    assert held[0].stamp == PERIOD and held[1] is None  # once per sample
+    assert sup.hold_reason == '' and sup.status.level('control') == OK  # still controlling
+    assert sup.on_forces(forces(1), now=2 * PERIOD) is None  # the partner: ignored
+    assert sup.supersede(0) is None  # answered by its step already
+    cmd = step(sup, 2)
+    assert not cmd.holding and cmd.stamp == 2 * PERIOD
+    assert sup.status.counter('control', 'superseded_samples') == 1

@@ -24,7 +24,8 @@ RIG = Structure.load(resolve_structure('rig.yaml'))
 
 
 def _recording(r) -> Recording:
-    return Recording(r.t, r.pressure, r.displacement, r.u, r.muscle_force)
+    switch = np.full(len(r.t), r.command_latency)  # each command's write, as valve/state says
+    return Recording(r.t, r.pressure, r.displacement, r.u, r.muscle_force, switch)
 
 
 def perturbed() -> PlantConfig:

@@ -59,8 +59,12 @@ class DaqBackend(abc.ABC):
         """
 
     @abc.abstractmethod
-    def write(self, supply: np.ndarray, discharge: np.ndarray) -> None:
-        """Set the 2a digital outputs (True = valve open)."""
+    def write(self, supply: np.ndarray, discharge: np.ndarray, beat: bool = True) -> None:
+        """Set the 2a digital outputs (True = valve open). ``beat``: this is the sample's
+        own write, which alone keeps a heartbeat or hardware watchdog alive (False: a
+        command written on its arrival). Called from the acquisition thread and the command
+        callback, never both at once (the node serialises them).
+        """
 
     @abc.abstractmethod
     def close(self) -> None:

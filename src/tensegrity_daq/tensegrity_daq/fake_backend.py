@@ -54,6 +54,7 @@ class FakeBackend(DaqBackend):
         self._next = None
         self.outputs = (np.zeros(num_muscles, bool), np.zeros(num_muscles, bool))
         self.writes = 0
+        self.beats = 0  # writes that kept the heartbeat alive (the samples' own)
 
     def start(self, sample_rate: float) -> None:
         """Start the sample clock at ``sample_rate`` [Hz], outputs off."""
@@ -109,8 +110,8 @@ class FakeBackend(DaqBackend):
         self.index += behind + 1
         return self.voltages.copy(), behind, self.index
 
-    def write(self, supply: np.ndarray, discharge: np.ndarray) -> None:
-        """Set the outputs; refuses both valves of a muscle open."""
+    def write(self, supply: np.ndarray, discharge: np.ndarray, beat: bool = True) -> None:
+        """Set the outputs; refuses both valves of a muscle open; counts the beats."""
         supply = np.asarray(supply, bool)
         discharge = np.asarray(discharge, bool)
         if np.any(supply & discharge):
@@ -120,6 +121,7 @@ class FakeBackend(DaqBackend):
         )
         self.outputs = (supply.copy(), discharge.copy())
         self.writes += 1
+        self.beats += bool(beat)
         if changed or self.writes == 1:
             self._log()
 

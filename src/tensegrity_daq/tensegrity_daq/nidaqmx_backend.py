@@ -6,10 +6,12 @@
   the task's start time plus index / rate, not with the time it was read) and counts the
   older ones as overrun. A read error (-200279: the buffer overflowed; a timeout) closes
   the valves in the node, which then calls :meth:`~NidaqmxBackend.restart`.
-- **Valves**: one digital-output task, one channel per line, written every sample; never
-  both valves of a muscle (refused here too, below the node's interlock). An optional
-  ``heartbeat_line`` is toggled by every write, for an external dead-man circuit that cuts
-  the valve supply when the toggling stops (a hung or killed process). An optional
+- **Valves**: one on-demand digital-output task, one channel per line, written every
+  sample and when a command arrives (the node's write on arrival); never both valves of a
+  muscle (refused here too, below the node's interlock). An optional ``heartbeat_line`` is
+  toggled by every sample's write (not by a write on arrival: only the acquisition loop
+  keeps it alive), for an external dead-man circuit that cuts the valve supply when the
+  toggling stops (a hung or killed process). An optional
   ``hardware_watchdog`` [s] starts a DAQmx watchdog task that drives every valve line low
   if no write resets it in time: X-series boards and some cDAQ chassis have one, the
   M-series PCI-6251 does not (the board then refuses to start, it does not run unguarded
@@ -215,17 +217,21 @@ class NidaqmxBackend(DaqBackend):
         self._read = 0
         self._call('AI restart', self._ai_task.start)
 
-    def write(self, supply: np.ndarray, discharge: np.ndarray) -> None:
-        """Write the 2a valve lines (supply, then discharge), toggle the heartbeat."""
+    def write(self, supply: np.ndarray, discharge: np.ndarray, beat: bool = True) -> None:
+        """Write the 2a valve lines (supply, then discharge) through the on-demand DO task;
+        with ``beat`` (the sample's own write) also toggle the heartbeat and reset the
+        hardware watchdog, without (a command written on its arrival) hold the heartbeat
+        line where it is: only the acquisition loop keeps the dead-man alive.
+        """
         supply, discharge = np.asarray(supply, bool), np.asarray(discharge, bool)
         if np.any(supply & discharge):
             raise BackendError('refusing to open both valves of a muscle')
         values = [bool(x) for x in np.r_[supply, discharge]]
         if self.cfg.heartbeat:
-            self._beat = not self._beat
+            self._beat = self._beat != beat  # toggled by a beat only
             values.append(self._beat)
         self._write_lines(values)
-        if self._watchdog is not None:
+        if beat and self._watchdog is not None:
             self._call('watchdog reset', self._watchdog.reset_timer)
 
     def _write_lines(self, values: list[bool]) -> None:

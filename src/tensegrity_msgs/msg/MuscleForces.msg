@@ -14,3 +14,6 @@ uint8 FLAG_CLAMPED = 1
 # The sensor input was invalid (NaN, out of the sensor's range, bad channel status):
 # force is NaN and must not be used.
 uint8 FLAG_INVALID_INPUT = 2
+# Not looked up: a newer sample was queued behind this one (the force lookup fell behind);
+# force is NaN, and the controller answers the sample with a hold.
+uint8 FLAG_SUPERSEDED = 4

@@ -17,11 +17,14 @@ from numpy.typing import ArrayLike
 from tensegrity_pneumatics.force_table import ForceTable, bilinear_force
 from tensegrity_tools.rig.limits import MUSCLE_NOMINAL_LENGTH
 
-__all__ = ['FLAG_OK', 'FLAG_CLAMPED', 'FLAG_INVALID_INPUT', 'ForceEstimator']
+__all__ = ['FLAG_OK', 'FLAG_CLAMPED', 'FLAG_INVALID_INPUT', 'FLAG_SUPERSEDED', 'ForceEstimator']
 
 FLAG_OK = 0
 FLAG_CLAMPED = 1
 FLAG_INVALID_INPUT = 2
+#: Not computed: a newer sample was queued behind this one (the force lookup fell behind);
+#: the controller answers it with a hold (MuscleForces.FLAG_SUPERSEDED).
+FLAG_SUPERSEDED = 4
 
 
 @numba.njit(cache=True)

@@ -420,10 +420,29 @@ class Plant:
 
     def advance(self, commands, duration: float) -> None:
         """Integrate ``duration`` [s] with valve commands (-1/0/+1 per muscle) held."""
+        self._advance_steps(self._checked(commands), int(round(duration / self.cfg.dt)))
+
+    def advance_switching(self, held, commands, switch: float, duration: float) -> None:
+        """One sample with a command that reaches the valves late: ``held`` (the valves
+        as the sample found them) for ``switch`` [s], then ``commands`` for the rest of
+        ``duration`` [s]. Both in whole steps of ``dt``, together ``round(duration / dt)``
+        steps (``switch`` is clipped to [0, duration]): the loop's command latency, as
+        the DAQ writes a command on arrival.
+        """
+        held, cmd = self._checked(held), self._checked(commands)
+        total = int(round(duration / self.cfg.dt))
+        first = min(max(int(round(switch / self.cfg.dt)), 0), total)
+        if first:
+            self._advance_steps(held, first)
+        self._advance_steps(cmd, total - first)
+
+    def _checked(self, commands) -> np.ndarray:
         cmd = np.asarray(commands, dtype=np.int64)
         if cmd.shape != (self.num_muscles,) or np.abs(cmd).max() > 1:
             raise ValueError(f'commands must be {self.num_muscles} values in -1, 0, 1')
-        steps = int(round(duration / self.cfg.dt))
+        return cmd
+
+    def _advance_steps(self, cmd: np.ndarray, steps: int) -> None:
         pu = _advance(cmd, self.pu, steps, not self._started, *self.kernel_state())
         self.advanced(steps, pu)
 

@@ -22,7 +22,7 @@ from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
-__all__ = ['loop_publisher', 'loop_subscription']
+__all__ = ['loop_publisher', 'loop_subscription', 'take_queued']
 
 
 def loop_publisher(node: Node, msg_type: Any, topic: str, qos: QoSProfile | int) -> Publisher:
@@ -49,3 +49,21 @@ def loop_subscription(
         raw=raw,
         event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False),
     )
+
+
+def take_queued(subscription: Subscription) -> list[Any]:
+    """The messages already queued on ``subscription`` behind the one being handled,
+    oldest first, taken now (the executor then finds none of them: both of rclpy's
+    executors skip an event whose take returns nothing).
+
+    A node that falls behind the sample rate calls this in its callback, answers the older
+    samples cheaply and computes only the newest: its latency stays bounded instead of
+    growing with a backlog worked through sample by sample.
+    """
+    queued = []
+    with subscription.handle:
+        while True:
+            taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+            if taken is None:
+                return queued
+            queued.append(taken[0])

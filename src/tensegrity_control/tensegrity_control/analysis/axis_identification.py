@@ -15,10 +15,12 @@ The criterion depends on ``m, k, c`` only through ``w_n = sqrt(k / m)`` and
 ``zeta = c / (2 sqrt(k m))``, so :class:`AxisModel` is per unit mass (``m = 1``).
 
 The loop's dead time (:func:`loop_delay`): a sample held for a period is, on average,
-half a period old, and each valve opens with a first-order lag of its response time;
-for the rig, 5 + 10 = 15 ms. With it, the describing function's limit-cycle frequency is
-within 11 % (200 N) to 18 % (100 N) of the simulated rig's limit cycles at B = 0.1 mm;
-without it (the thesis's form) it is twice theirs (``tests/unit/test_axis_identification.py``).
+half a period old, the command reaches the valves its latency after the sample (2 ms in
+the default graph, the DAQ writing on arrival), and each valve opens with a first-order
+lag of its response time; for the rig, 5 + 2 + 10 = 17 ms. With it, the describing
+function's limit-cycle frequency is within 11 % (200 N) to 18 % (100 N) of the simulated
+rig's limit cycles at B = 0.1 mm; without it (the thesis's form) it is twice theirs
+(``tests/unit/test_axis_identification.py``).
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics.plant import Plant
 from tensegrity_pneumatics.plant_config import PlantConfig
-from tensegrity_tools.rig.limits import SAMPLE_PERIOD
+from tensegrity_tools.rig.limits import COMMAND_LATENCY, SAMPLE_PERIOD
 
 __all__ = [
     'AxisModel',
@@ -74,9 +76,15 @@ class AxisModel:
         return stability_report(*self.system, tolerance, delay=delay)
 
 
-def loop_delay(sample_period: float, valve_response_time: float) -> float:
-    """The loop's dead time [s]: half a sample period (the hold) plus the valves' lag."""
-    return 0.5 * sample_period + valve_response_time
+def loop_delay(
+    sample_period: float, valve_response_time: float, command_latency: float = COMMAND_LATENCY
+) -> float:
+    """The loop's dead time [s]: half a sample period (the hold), the command's latency
+    from its sample to the valves (:data:`~tensegrity_tools.rig.limits.COMMAND_LATENCY`,
+    the DAQ writing on arrival; a full period for a DAQ that writes at the next sample)
+    and the valves' lag.
+    """
+    return 0.5 * sample_period + command_latency + valve_response_time
 
 
 def fit_second_order(y: np.ndarray, step: float) -> tuple[float, float]:

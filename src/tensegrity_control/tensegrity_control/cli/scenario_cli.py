@@ -1,7 +1,8 @@
 """``tensegrity-scenario``: a closed-loop scenario offline, or a sweep of one.
 
 ``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]
-[--friction N] [--params FILE] [--sweep NAME=START:STOP:STEP ... [--workers N] [--out DIR]]``.
+[--friction N] [--latency MS] [--params FILE]
+[--sweep NAME=START:STOP:STEP ... [--workers N] [--out DIR]]``.
 The scenarios and their metrics: :mod:`tensegrity_control.offline.scenario`; the sweep:
 :mod:`tensegrity_control.offline.sweep`.
 """
@@ -19,6 +20,7 @@ from tensegrity_control.offline import scenario
 from tensegrity_control.offline.scenario import SCENARIOS, ScenarioError, run_scenario
 from tensegrity_control.offline.sweep import CaseBase, parse_sweep, run_sweep, write_sweep
 from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
+from tensegrity_tools.rig.limits import COMMAND_LATENCY, SAMPLE_PERIOD
 
 __all__ = ['main']
 
@@ -41,6 +43,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p.add_argument('--seed', type=int, default=0)
     p.add_argument(
+        '--latency',
+        type=float,
+        default=COMMAND_LATENCY * 1e3,
+        metavar='MS',
+        help='each command reaches the valves this long after its sample [ms] (default: the '
+        "default graph's, 2; 0: none; 10: a DAQ that writes at the next sample)",
+    )
+    p.add_argument(
         '--friction',
         type=float,
         default=0.0,
@@ -58,7 +68,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         nargs='+',
         metavar='NAME=START:STOP:STEP',
         help='run the grid of these parameters on every core (tensegrity_control.offline.sweep: '
-        'B_mm, Bf_N, force_N, friction_N, damping_Nsm, noise_mV); writes sweep.csv/json/png',
+        'B_mm, Bf_N, force_N, friction_N, damping_Nsm, noise_mV, latency_ms); writes '
+        'sweep.csv/json/png',
     )
     p.add_argument('--workers', type=int, help='sweep processes (default: every core)')
     p.add_argument('--out', type=Path, help='sweep output folder (default: sweep)')
@@ -67,6 +78,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error('--noise must be >= 0')
     if args.friction < 0:
         p.error('--friction must be >= 0')
+    if not 0 <= args.latency <= SAMPLE_PERIOD * 1e3:
+        p.error(f'--latency must be in [0, {SAMPLE_PERIOD * 1e3:g}] ms')
     try:
         config = plant_config_from_file(args.params) if args.params else PlantConfig()
     except ValueError as exc:
@@ -85,6 +98,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             plant_config=config,
             noise_voltage=args.noise,
             seed=args.seed,
+            command_latency=args.latency * 1e-3,
         )
     except ScenarioError as exc:
         print(f'tensegrity-scenario: {exc}', file=sys.stderr)
@@ -105,13 +119,16 @@ def _sweep(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:
         grid = parse_sweep(args.sweep)
     except ValueError as exc:
         p.error(str(exc))
+    latency_given = args.latency != COMMAND_LATENCY * 1e3
     for option, swept in (('noise', 'noise_mV'), ('friction', 'friction_N')):
         if getattr(args, option) and swept in grid:
             p.error(f'--{option} and a sweep of {swept} contradict: give one of them')
+    if latency_given and 'latency_ms' in grid:
+        p.error('--latency and a sweep of latency_ms contradict: give one of them')
     for option in ('plots', 'json'):
         if getattr(args, option):
             p.error(f'--{option} does not apply to --sweep (it writes sweep.csv, .json, .png)')
-    base = CaseBase(config, args.noise, args.seed)
+    base = CaseBase(config, args.noise, args.seed, args.latency * 1e-3)
     rows = run_sweep(args.name, grid, args.duration, args.workers, base=base)
     paths = write_sweep(rows, args.out or Path('sweep'), grid)
     failed = [r for r in rows if 'error' in r]

@@ -36,11 +36,17 @@ from tensegrity_tools.fields import time_ns
 
 
 def recording_from_bag(bag: Path, ns: str = '/tensegrity') -> Recording:
-    """The samples that have both their sensors and their applied valve state."""
+    """The samples that have both their sensors and their applied valve state: per
+    sample, the valves of its first write (``held``) and of its last (``applied``) from
+    that write's time on (``switch``).
+    """
     topics = [f'{ns}/muscle/sensors', f'{ns}/valve/state', f'{ns}/muscle/forces']
     data = decode_messages(bag, topics)
     sensors = {time_ns(m.header.stamp): m for _, m in data[topics[0]]}
-    states = {time_ns(m.header.stamp): m for _, m in data[topics[1]]}
+    writes: dict[int, list] = {}  # per sample, its writes in order (the sample's, on arrival)
+    for _, m in data[topics[1]]:
+        writes.setdefault(time_ns(m.header.stamp), []).append(m)
+    states = {s: w[-1] for s, w in writes.items()}
     forces = {time_ns(m.header.stamp): m for _, m in data[topics[2]]}
     stamps = sorted(set(sensors) & set(states))
     if len(stamps) < 2:
@@ -52,6 +58,8 @@ def recording_from_bag(bag: Path, ns: str = '/tensegrity') -> Recording:
         displacement=np.array([sensors[s].displacement for s in stamps], dtype=float),
         applied=np.array([states[s].applied for s in stamps], dtype=int),
         force=np.array([forces[s].force for s in stamps], dtype=float) if with_force else None,
+        switch=np.array([max(time_ns(states[s].write_time) - s, 0) * 1e-9 for s in stamps]),
+        held=np.array([writes[s][0].applied for s in stamps], dtype=int),
     )
 
 

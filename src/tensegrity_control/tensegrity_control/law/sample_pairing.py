@@ -70,6 +70,11 @@ class SamplePairer(Generic[S, F]):
             del self._sensors[s]
         return late[0] if late else None
 
+    def forget(self, stamp: int) -> None:
+        """Forget the unmatched sensors and forces of sample ``stamp``, if any."""
+        self._sensors.pop(stamp, None)
+        self._forces.pop(stamp, None)
+
     def clear(self) -> None:
         """Forget every unmatched message."""
         self._sensors.clear()

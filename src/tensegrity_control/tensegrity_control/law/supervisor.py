@@ -25,6 +25,12 @@ All valves hold (a :class:`Command` with ``u = 0`` and a reason):
 Only the newest sample is answered: a pair that completes for a sample older than one
 already answered gets no command at all.
 
+Overload degrades to holds, not to a backlog: a node that finds samples queued behind the
+one it is handling answers every one but the newest with :meth:`Supervisor.supersede` (an
+all-hold, no control step, no change of the hold state) and steps the newest, so that its
+latency stays bounded on a machine too slow for the sample rate; the partner (sensors or
+forces) of a superseded sample, arriving later, is ignored.
+
 Statuses ``control`` and ``demand`` (levels and counters of ``/diagnostics``) go to a
 :class:`tensegrity_tools.status.StatusBoard`.
 """
@@ -55,10 +61,13 @@ __all__ = [
     'Supervisor',
     'settings_from_parameters',
     'STALE_REASON',
+    'SUPERSEDED_REASON',
 ]
 
 #: How a hold for stale feedback starts its reason (controller/state, /diagnostics).
 STALE_REASON = 'feedback older than'
+#: The reason of :meth:`Supervisor.supersede`'s holds.
+SUPERSEDED_REASON = 'superseded: a newer sample was queued (the node fell behind)'
 #: The smallest force demand accepted [N]: a pre-load that keeps every cable taut (at
 #: zero the structure goes slack; the thesis's demands are 100-200 N).
 FORCE_DEMAND_MIN = 20.0
@@ -226,6 +235,7 @@ class Supervisor:
         self._scheduled_count = 0  # insertion order: equal stamps keep their order
         self.demand_reach = -1  # the newest demand stamp received [ns]
         self.deferred: tuple[SensorSample, ForceSample] | None = None  # awaits its demand
+        self.superseded_upto: int | None = None  # the newest stamp answered by supersede
         self.status.set('control', WARN, 'holding: no demand yet')
 
     @property
@@ -322,6 +332,8 @@ class Supervisor:
         self.last_feedback_time = now
         self.last_sensor_stamp = sample.stamp
         self.feedback_age.observe(sample.stamp, now, self.settings.stale_ns)
+        if self._was_superseded(sample.stamp):
+            return None
         pair = self.pairer.add_sensor(sample.stamp, sample)
         if pair:
             return self._step(*pair, now)
@@ -334,12 +346,33 @@ class Supervisor:
 
     def on_forces(self, forces: ForceSample, now: int) -> Command | None:
         """The forces of a sample arrived at ``now`` [ns]: a step if its sensor sample is here."""
+        if self._was_superseded(forces.stamp):
+            return None
         pair = self.pairer.add_force(forces.stamp, forces)
         return self._step(*pair, now) if pair else None
+
+    def supersede(self, stamp: int) -> Command | None:
+        """An all-hold answering the sample ``stamp``, for which a newer sample is already
+        queued: no control step (the node that fell behind steps the newest only), the hold
+        state unchanged; its sensors or forces, if they come later, are ignored. None if
+        the sample was answered already (superseded or stepped).
+        """
+        answered = self.last_answered is not None and stamp <= self.last_answered
+        if answered or self._was_superseded(stamp):
+            return None
+        self.pairer.forget(stamp)
+        if self.superseded_upto is None or stamp > self.superseded_upto:
+            self.superseded_upto = stamp
+        self.status.count('control', 'superseded_samples')
+        return Command(stamp, self._zeros(), None, SUPERSEDED_REASON)
+
+    def _was_superseded(self, stamp: int) -> bool:
+        return self.superseded_upto is not None and stamp <= self.superseded_upto
 
     def _restart(self, sample: SensorSample, now: int) -> Command:
         """The stamps jumped backwards: forget the old stream, hold this first sample."""
         self.pairer.restart(sample.stamp)
+        self.superseded_upto = None
         self.feedback_age.reset()
         self.feedback_age.observe(sample.stamp, now, self.settings.stale_ns)
         self.last_answered = None

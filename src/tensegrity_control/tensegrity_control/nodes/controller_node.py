@@ -36,7 +36,11 @@ from tensegrity_control.law.supervisor import (
 )
 from tensegrity_control.law.transforms import rig_transforms
 from tensegrity_msgs.msg import ControllerState, Demand, MuscleForces, MuscleSensors, ValveCommand
-from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT, ForceEstimator
+from tensegrity_pneumatics.force_estimation import (
+    FLAG_INVALID_INPUT,
+    FLAG_SUPERSEDED,
+    ForceEstimator,
+)
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_tools.fields import float64_field, int8_field, time_ns
 from tensegrity_tools.node_main import run_node
@@ -52,7 +56,7 @@ from tensegrity_tools.rig.limits import (
 )
 from tensegrity_tools.ros_delivery import wait_acknowledged
 from tensegrity_tools.ros_diagnostics import DiagnosticsReporter
-from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_queued
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 from tensegrity_tools.status import ERROR, WARN
 
@@ -158,10 +162,14 @@ class ControllerNode(Node):
         self.state_pub = loop_publisher(self, ControllerState, 'controller/state', 100)
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
         # Deep queues: no sample may be dropped at 1 kHz while a callback runs.
-        loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, 100)
+        self.sensors_sub = loop_subscription(
+            self, MuscleSensors, 'muscle/sensors', self.sensors_callback, 100
+        )
         self.estimator = self._estimator() if self.values['force_lookup'] else None
         if self.estimator is None:
-            loop_subscription(self, MuscleForces, 'muscle/forces', self.forces_callback, 100)
+            self.forces_sub = loop_subscription(
+                self, MuscleForces, 'muscle/forces', self.forces_callback, 100
+            )
         self.state_every, self.steps = self.values['state_every'], 0
         self.watchdog = self.create_timer(settings.sample_period, self.watchdog_callback)
         self.last_state_time = -float('inf')
@@ -213,6 +221,7 @@ class ControllerNode(Node):
         self.publish(self.supervisor.resume(self.get_clock().now().nanoseconds))
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
+        msg = self._newest(msg, self.sensors_sub)
         sample = SensorSample(
             time_ns(msg.header.stamp), msg.displacement, msg.pressure, msg.channel_status
         )
@@ -238,7 +247,29 @@ class ControllerNode(Node):
             force, flags = [float('nan')] * a, [FLAG_INVALID_INPUT] * a
         return ForceSample(sample.stamp, force, flags)
 
+    def _newest(self, msg, subscription):
+        """``msg``, or the newest of the samples queued behind it, the older ones answered
+        with holds at once (:meth:`Supervisor.supersede`): overload degrades to holds, not
+        to a backlog worked through sample by sample.
+        """
+        queued = take_queued(subscription)
+        if not queued:
+            return msg
+        for old in [msg, *queued[:-1]]:
+            self._supersede(time_ns(old.header.stamp))
+        return queued[-1]
+
+    def _supersede(self, stamp: int) -> None:
+        """A hold for sample ``stamp`` (a valve command, no controller/state: cheap)."""
+        command = self.supervisor.supersede(stamp)
+        if command is not None:
+            self.command_pub.publish(self._command(command))
+
     def forces_callback(self, msg: MuscleForces) -> None:
+        msg = self._newest(msg, self.forces_sub)
+        if msg.flag and all(f & FLAG_SUPERSEDED for f in msg.flag):  # the lookup fell behind
+            self._supersede(time_ns(msg.header.stamp))
+            return
         forces = ForceSample(time_ns(msg.header.stamp), msg.force, msg.flag)
         self.publish(self.supervisor.on_forces(forces, self.get_clock().now().nanoseconds))
 

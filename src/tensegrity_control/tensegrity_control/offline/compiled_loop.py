@@ -10,8 +10,9 @@ the same kernels as the supervised loop, in the same order, without leaving numb
 - the control law (:func:`tensegrity_control.law.multi_axis.control_law`, the arithmetic of
   :func:`~tensegrity_control.law.multi_axis.control_step`; the demands limited beforehand by
   :func:`~tensegrity_control.law.multi_axis.limit_demand`, once per change);
-- the plant (:func:`tensegrity_pneumatics.plant._advance`) with the command held over
-  the sample.
+- the plant (:func:`tensegrity_pneumatics.plant._advance`): the previous command for the
+  command latency, then the new one for the rest of the sample
+  (:meth:`~tensegrity_pneumatics.plant.Plant.advance_switching`'s split).
 
 It leaves out the :class:`~tensegrity_control.law.supervisor.Supervisor`, which offline (every
 sample fresh, paired and demanded) holds only for a faulty channel or an invalid force. The
@@ -66,8 +67,10 @@ def run_compiled(
     demand: np.ndarray,
     force_demand: np.ndarray,
     sample: float,
+    command_latency: float = 0.0,
 ) -> tuple[LoopLog, int]:
-    """Run ``len(demand)`` samples of ``sample`` [s] from the plant's present state.
+    """Run ``len(demand)`` samples of ``sample`` [s] from the plant's present state, each
+    command reaching the valves ``command_latency`` [s] after its sample.
 
     Returns the log and -1, or, when a sample would make the supervisor hold (a channel
     out of range, an invalid force), the log so far and that sample's index.
@@ -82,9 +85,10 @@ def run_compiled(
     )  # fmt: skip
     c, cal, tab = plant.cfg, sensors.calibration, estimator.table
     steps = int(round(sample / c.dt))
+    late = min(max(int(round(command_latency / c.dt)), 0), steps)
     pu, stop = _closed_loop(
         # plant: its integrator's state and model, the pressures and lengths the sensors read
-        plant.kernel_state(), plant.pu, steps, not plant.started, plant.pressure,
+        plant.kernel_state(), plant.pu, steps, late, not plant.started, plant.pressure,
         plant.length, c.pneumatics.atmospheric_pressure, c.muscle_zero_length,
         # sensors
         cal.pressure_gain, cal.pressure_offset, cal.displacement_gain,
@@ -105,7 +109,7 @@ def run_compiled(
 
 @numba.njit(cache=True)
 def _closed_loop(
-    plant_state, pu, steps, start, P_abs, length, patm, zero_length,
+    plant_state, pu, steps, late, start, P_abs, length, patm, zero_length,
     pg, po, dg, do, v_lo, v_hi, noise,
     EP, EC, EF, zero, nominal, p_lo, p_hi, d_lo, d_hi,
     P, C, Q, D, dr, fr, B, Bf, force_limit, pressure_limit,
@@ -120,7 +124,7 @@ def _closed_loop(
     ea, efa = np.empty(a), np.empty(a)
     uc, ud, u = np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.int8)
     blocked = np.empty(a, np.bool_)
-    cmd = np.empty(a, np.int64)
+    cmd, held = np.empty(a, np.int64), np.zeros(a, np.int64)
     for i in range(dr.shape[0]):
         for j in range(a):
             gauge[j] = P_abs[j] - patm
@@ -140,5 +144,9 @@ def _closed_loop(
         for j in range(a):
             cmd[j] = u[j]
         first = start and i == 0
-        pu = _advance(cmd, pu, steps, first, *plant_state)
+        if late > 0:  # the valves as the sample found them, until the command arrives
+            pu = _advance(held, pu, late, first, *plant_state)
+            first = False
+        pu = _advance(cmd, pu, steps - late, first, *plant_state)
+        held[:] = cmd
     return pu, -1

@@ -41,7 +41,7 @@ from tensegrity_pneumatics.kinematics import ActuatedStatics
 from tensegrity_pneumatics.plant import Plant
 from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_pneumatics.sensor_model import SensorModel
-from tensegrity_tools.rig.limits import COMMAND_WATCHDOG, SAMPLE_PERIOD
+from tensegrity_tools.rig.limits import COMMAND_LATENCY, COMMAND_WATCHDOG, SAMPLE_PERIOD
 
 __all__ = [
     'Scenario',
@@ -147,6 +147,7 @@ class ScenarioResult:
     hold_reason: list[str] = field(default_factory=list)  # per sample: '' = controlling
     metrics: dict = field(default_factory=dict)
     final_positions: np.ndarray | None = None  # (n_nodes, 3) the plant's nodes at the end [m]
+    command_latency: float = 0.0  # [s] each command reached the valves after its sample
 
     def plot(self, out: str | Path) -> list[Path]:
         """Write ``<name>_response.png`` and ``<name>_muscles.png`` into the folder ``out``
@@ -198,6 +199,7 @@ def run_scenario(
     sensor_dropout: tuple[float, float] | None = None,
     transforms: Transforms | None = None,
     compiled: bool = True,
+    command_latency: float = COMMAND_LATENCY,
 ) -> ScenarioResult:
     """Run one scenario offline and compute its metrics.
 
@@ -207,12 +209,18 @@ def run_scenario(
     sample to the controller in that window (a stalled DAQ or link), whose holds the
     result's ``hold_reason`` records; ``transforms`` replaces the thesis's P, C, Q, D (e.g.
     :func:`tensegrity_control.analysis.kinematic_transforms.kinematic_transforms`).
+    ``command_latency`` [s] is how long after its sample each command reaches the valves
+    (the previous valves hold until then), as the graph's DAQ writes on arrival; 0 is the
+    loop without latency, ``SAMPLE_PERIOD`` the one-sample delay of a DAQ that writes at
+    the next sample.
 
     With ``compiled`` (default) a run without a dropout goes through the compiled loop
     (:mod:`tensegrity_control.offline.compiled_loop`: the same kernels, 10-20 times faster), and
     falls back to the supervised loop from the start at the first sample the supervisor
     would hold; ``compiled=False`` always runs the supervised loop.
     """
+    if not (0.0 <= command_latency <= SAMPLE_PERIOD):
+        raise ValueError(f'command_latency must be in [0, {SAMPLE_PERIOD:g}] s')
     T = duration or sc.duration
     n = int(round(T / SAMPLE_PERIOD))
     t = np.arange(n) * SAMPLE_PERIOD
@@ -226,7 +234,14 @@ def run_scenario(
     if compiled and sensor_dropout is None and not _demand_problem(cfg, demand, sc.force):
         plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
         log, stop = run_compiled(
-            plant, sensors, estimator, cfg, demand, np.array([sc.force]), SAMPLE_PERIOD
+            plant,
+            sensors,
+            estimator,
+            cfg,
+            demand,
+            np.array([sc.force]),
+            SAMPLE_PERIOD,
+            command_latency,
         )
         if stop < 0:
             r = ScenarioResult(
@@ -235,8 +250,11 @@ def run_scenario(
             )  # fmt: skip
     if r is None:
         plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
-        r = _supervised(sc, t, demand, cfg, plant, sensors, estimator, sensor_dropout)
+        r = _supervised(
+            sc, t, demand, cfg, plant, sensors, estimator, sensor_dropout, command_latency
+        )
     r.final_positions = plant.X.copy()
+    r.command_latency = command_latency
     r.metrics = metrics(r)
     return r
 
@@ -277,6 +295,7 @@ def _supervised(
     sensors: SensorModel,
     estimator: ForceEstimator,
     sensor_dropout: tuple[float, float] | None,
+    command_latency: float,
 ) -> ScenarioResult:
     """The loop through the controller node's Supervisor, one sample at a time."""
     n, a = t.size, plant.num_muscles
@@ -290,6 +309,7 @@ def _supervised(
     u_log = np.zeros((n, a), dtype=np.int8)
     holds = [''] * n
     u, u_time = np.zeros(a, dtype=np.int8), -np.inf
+    held = np.zeros(a, dtype=np.int8)  # the valves as each sample finds them
     for i in range(n):
         now = int(round(t[i] * 1e9))
         _, p, d, status = sensors.measure(plant.gauge_pressure(), plant.displacement())
@@ -314,7 +334,8 @@ def _supervised(
         applied = u if t[i] - u_time <= COMMAND_WATCHDOG else np.zeros(a, dtype=np.int8)
         dc, fd = workspace_feedback(transforms, d, f)  # as the law computes them
         fb[i], force[i], pressure[i], mforce[i], disp[i], u_log[i] = dc, fd[0], p, f, d, applied
-        plant.advance(applied, SAMPLE_PERIOD)
+        plant.advance_switching(held, applied, command_latency, SAMPLE_PERIOD)
+        held = applied
     return ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
 
 

@@ -8,12 +8,13 @@ of the second, limit cycles marked).
 
 Beside each case's simulation, the describing function's prediction for it: the moving DOF
 is identified on the case's plant as the simplified system of 4.4.1
-(:mod:`tensegrity_control.analysis.axis_identification`) and the criterion (4.13) evaluated at the
-case's B, in the thesis's form and with the loop's dead time (half a sample plus the
-valves' lag). The rows carry ``df_criterion``, ``df_min_B_mm`` and their ``_delayed``
-counterparts; the figure rings the cases the delayed criterion (>= 1) says may cycle and,
-against ``B_mm``, draws each series' smallest stable B of both forms. With Coulomb friction
-the coast sticks and there is no linear axis: those rows carry ``df_error`` instead.
+(:mod:`tensegrity_control.analysis.axis_identification`) and the criterion (4.13) evaluated
+at the case's B, in the thesis's form and with the loop's dead time (half a sample, the
+case's command latency and the valves' lag). The rows carry ``df_criterion``,
+``df_min_B_mm`` and their ``_delayed`` counterparts; the figure rings the cases the delayed
+criterion (>= 1) says may cycle and, against ``B_mm``, draws each series' smallest stable B
+of both forms. With Coulomb friction the coast sticks and there is no linear axis: those
+rows carry ``df_error`` instead.
 
 Sweepable (names carry their units, as on the command line):
 - ``B_mm``: the position dead band;
@@ -21,7 +22,9 @@ Sweepable (names carry their units, as on the command line):
 - ``force_N``: the force demand;
 - ``friction_N``: Coulomb joint friction;
 - ``damping_Nsm``: muscle damping;
-- ``noise_mV``: sensor noise.
+- ``noise_mV``: sensor noise;
+- ``latency_ms``: how long after its sample each command reaches the valves (default 2,
+  the default graph's; 10 is a DAQ that writes at the next sample).
 """
 
 from __future__ import annotations
@@ -38,11 +41,12 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_pneumatics.plant_config import PlantConfig
+from tensegrity_tools.rig.limits import COMMAND_LATENCY, SAMPLE_PERIOD
 
 __all__ = ['SWEEPABLE', 'CaseBase', 'parse_sweep', 'run_sweep', 'write_sweep']
 
 #: Sweepable name -> what it sets (documented in the module).
-SWEEPABLE = ('B_mm', 'Bf_N', 'force_N', 'friction_N', 'damping_Nsm', 'noise_mV')
+SWEEPABLE = ('B_mm', 'Bf_N', 'force_N', 'friction_N', 'damping_Nsm', 'noise_mV', 'latency_ms')
 
 
 def parse_sweep(specs: Sequence[str]) -> dict[str, list[float]]:
@@ -86,6 +90,7 @@ class CaseBase:
     plant: PlantConfig = field(default_factory=PlantConfig)
     noise_voltage: float = 0.0
     seed: int = 0
+    command_latency: float = COMMAND_LATENCY
 
 
 def _case(args) -> dict:
@@ -96,7 +101,7 @@ def _case(args) -> dict:
     base = rest[0] if rest else CaseBase()
     sc = SCENARIOS[name]
     plant = base.plant
-    noise = base.noise_voltage
+    noise, latency = base.noise_voltage, base.command_latency
     for key, v in values.items():
         if key == 'B_mm':
             sc = replace(sc, tolerance=v * 1e-3)
@@ -108,11 +113,18 @@ def _case(args) -> dict:
             plant = replace(plant, friction_coulomb=v)
         elif key == 'damping_Nsm':
             plant = replace(plant, muscle_damping=v)
+        elif key == 'latency_ms':
+            latency = v * 1e-3
         else:
             noise = v * 1e-3
     try:
         m = run_scenario(
-            sc, duration, plant_config=plant, noise_voltage=noise, seed=base.seed
+            sc,
+            duration,
+            plant_config=plant,
+            noise_voltage=noise,
+            seed=base.seed,
+            command_latency=latency,
         ).metrics
     except ScenarioError as exc:
         return {**values, 'error': str(exc)}
@@ -124,7 +136,7 @@ def _case(args) -> dict:
         row[f'{dof}_lag_s'] = s['phase_lag_s']
     row['force_error_N'] = m['force_error_N']
     row['limit_cycle'] = m['limit_cycle']
-    return {**row, **_prediction(sc, plant)}
+    return {**row, **_prediction(sc, plant, latency)}
 
 
 #: Identified axes of this worker process, by (structure, DOF, force, plant settings):
@@ -132,9 +144,14 @@ def _case(args) -> dict:
 _AXES: dict = {}
 
 
-def _prediction(sc, plant_config) -> dict:
-    """The describing function's verdict for scenario ``sc`` on ``plant_config``."""
-    from tensegrity_control.analysis.axis_identification import identify_structure_axis
+def _prediction(sc, plant_config, latency: float) -> dict:
+    """The describing function's verdict for scenario ``sc`` on ``plant_config``, each
+    command ``latency`` [s] after its sample.
+    """
+    from tensegrity_control.analysis.axis_identification import (
+        identify_structure_axis,
+        loop_delay,
+    )
 
     if plant_config.friction_coulomb > 0:  # the coast sticks: no linear axis to identify
         return {'df_error': 'Coulomb friction: the axis of 4.4.1 is linear'}
@@ -146,7 +163,8 @@ def _prediction(sc, plant_config) -> dict:
     except ValueError as exc:
         return {'df_error': str(exc)}
     axis = _AXES[key]
-    thesis, delayed = axis.report(sc.tolerance), axis.report(sc.tolerance, axis.delay)
+    delay = loop_delay(SAMPLE_PERIOD, plant_config.pneumatics.valve.response_time, latency)
+    thesis, delayed = axis.report(sc.tolerance), axis.report(sc.tolerance, delay)
     return {
         'df_criterion': thesis.criterion,
         'df_min_B_mm': thesis.minimum_tolerance * 1e3,

@@ -69,7 +69,11 @@ DISPLACEMENT_SCALE, PRESSURE_SCALE = 1e-4, 2e3
 class Recording:
     """A run as arrays (SI): sample times, the sensors, the valve commands applied.
 
-    ``applied[k]`` is what the valves did from sample k to sample k + 1 (valve/state).
+    ``applied[k]`` is what the valves did from ``switch[k]`` [s] after sample k (when the
+    command answering it was written) to sample k + 1, and ``held[k]`` what they did from
+    sample k until then (valve/state: the sample's own write and the last). Without
+    ``switch`` every command acts from its sample; without ``held`` the valves hold the
+    previous sample's ``applied`` (closed before the first).
     """
 
     t: np.ndarray  # (n,) [s]
@@ -77,11 +81,24 @@ class Recording:
     displacement: np.ndarray  # (n, a) from mid-stroke, + = contraction [m]
     applied: np.ndarray  # (n, a) -1 / 0 / +1
     force: np.ndarray | None = None  # (n, a) [N] (muscle/forces), if recorded
+    switch: np.ndarray | None = None  # (n,) [s] after each sample
+    held: np.ndarray | None = None  # (n, a) -1 / 0 / +1
 
     def __post_init__(self):
         n, a = np.shape(self.pressure)
         if n < 2 or np.shape(self.displacement) != (n, a) or np.shape(self.applied) != (n, a):
             raise ValueError('a recording needs >= 2 samples of pressure, displacement, applied')
+        if self.switch is not None and np.shape(self.switch) != (n,):
+            shape = np.shape(self.switch)
+            raise ValueError(f'switch needs one time per sample ({n}), got {shape}')
+        if self.held is not None and np.shape(self.held) != (n, a):
+            raise ValueError(f'held needs ({n}, {a}) valve states, got {np.shape(self.held)}')
+
+    def valves_held(self) -> np.ndarray:
+        """``held``, or each sample's valves as the previous sample left them."""
+        if self.held is not None:
+            return np.asarray(self.held)
+        return np.vstack([np.zeros_like(self.applied[:1]), self.applied[:-1]])
 
 
 @dataclass
@@ -129,9 +146,11 @@ def replay(
     from_rest = _start_from(plant, rec, sensors)
     period = float(np.median(np.diff(rec.t)))
     out_p, out_d, out_f, out_t = (np.empty_like(rec.pressure, dtype=float) for _ in range(4))
+    held = rec.valves_held()
+    switch = np.zeros(len(rec.t)) if rec.switch is None else rec.switch
     for k in range(len(rec.t)):
         if k:
-            plant.advance(rec.applied[k - 1], period)
+            plant.advance_switching(held[k - 1], rec.applied[k - 1], switch[k - 1], period)
         if quantize:
             _, out_p[k], out_d[k], _ = sensors.measure(
                 plant.gauge_pressure(), plant.displacement()

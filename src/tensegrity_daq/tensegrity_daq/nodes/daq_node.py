@@ -17,7 +17,8 @@ closes a supply valve at the sample that shows it). Every write is published on
 (the pressure-rise plausibility count) count at the sample's write only. The two writers
 (the acquisition thread and the command callback) take one lock, and a command written on
 arrival is dropped from that path if a newer sample was read meanwhile (that sample's write
-has taken it).
+has taken it). Only the sample's own write beats the board's heartbeat line or hardware
+watchdog: a hung acquisition loop stops the dead-man even while commands still arrive.
 
 Commands answer samples: a command whose stamp is not one of the last ``command_window``
 sample stamps opens nothing (it is dropped and counted), so replayed, backlogged and
@@ -308,7 +309,7 @@ class DaqNode(Node):
             command_stamp, dropped = self.command_stamp, self.window.dropped
         state = self.interlocks.outputs(command, age, sample.pressure, sample.status, now, hold)
         try:
-            self.backend.write(state.supply, state.discharge)
+            self.backend.write(state.supply, state.discharge, beat=per_sample)
         except BackendError as exc:
             self._fault(f'valve write: {exc}')
             return

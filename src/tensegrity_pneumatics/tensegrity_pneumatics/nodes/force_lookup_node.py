@@ -3,6 +3,11 @@
 Subscribes ``muscle/sensors`` (MuscleSensors) and publishes ``muscle/forces``
 (MuscleForces) with the sensor sample's stamp: one output for every input. Invalid input
 is flagged in the output and on ``/diagnostics`` and never turned into a force.
+
+A lookup that falls behind (samples queued behind the one it handles) looks up the newest
+only; the older ones get NaN forces flagged ``FLAG_SUPERSEDED`` at once, which the
+controller answers with holds: the latency stays bounded on a machine too slow for the
+rate, instead of growing with a backlog.
 """
 
 from __future__ import annotations
@@ -11,13 +16,13 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
-from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, ForceEstimator
+from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, FLAG_SUPERSEDED, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_tools.fields import float64_field, uint8_field
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.rig.limits import MID_STROKE_LENGTH, MUSCLE_NOMINAL_LENGTH
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
-from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_queued
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 
 PARAMETERS = {
@@ -73,11 +78,18 @@ class ForceLookupNode(Node):
             depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL
         )
         self.publisher = loop_publisher(self, MuscleForces, 'muscle/forces', qos)
-        loop_subscription(self, MuscleSensors, 'muscle/sensors', self.sensors_callback, qos)
+        self.sensors_sub = loop_subscription(
+            self, MuscleSensors, 'muscle/sensors', self.sensors_callback, qos
+        )
         self.get_logger().info(f'{num} muscles, table {table_file or DEFAULT_TABLE_FILE}')
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
-        self.diagnostics.count('lookup', 'samples')
+        queued = take_queued(self.sensors_sub)
+        self.diagnostics.count('lookup', 'samples', 1 + len(queued))
+        if queued:  # fallen behind: the older samples get no lookup, the newest does
+            for old in [msg, *queued[:-1]]:
+                self._superseded(old)
+            msg = queued[-1]
         out = MuscleForces()
         out.header = msg.header
         a = self.estimator.num_muscles
@@ -105,6 +117,14 @@ class ForceLookupNode(Node):
             self.diagnostics.set('lookup', WARN, 'point outside the force table: clamped')
         else:
             self.diagnostics.set('lookup', OK, 'ok')
+
+    def _superseded(self, msg: MuscleSensors) -> None:
+        """One output per input still: NaN forces flagged superseded (the controller holds)."""
+        a = self.estimator.num_muscles
+        out = MuscleForces(force=[float('nan')] * a, flag=[FLAG_SUPERSEDED] * a)
+        out.header = msg.header
+        self.publisher.publish(out)
+        self.diagnostics.count('lookup', 'superseded_samples')
 
     def _report_invalid(self, text: str) -> None:
         self.diagnostics.count('lookup', 'invalid_samples')

@@ -21,6 +21,14 @@ Modes (parameter ``mode``):
   (3 s + two 3 s periods: 9.0 s, 901 samples): the run's length no longer depends on what
   else the graph does.
 
+The valves switch when the real rig's would: at each sample the command in force is
+written again against the new sensors, and the command that answers the sample is written
+when it reaches the valves, as the DAQ writes on arrival: in real time at its own arrival,
+in lockstep ``command_latency`` after the sample (default: the default graph's measured
+latency, :data:`tensegrity_tools.rig.limits.COMMAND_LATENCY`). Each write is published on
+``valve/state`` with its time (``write_time``, the plant's clock), so a bag holds every
+switch and the twin replays each at its time.
+
 As on the rig: a command is applied only if it answers one of the last ``command_window``
 samples; two publishers on ``valve/command`` hold every valve and name both
 (:mod:`tensegrity_tools.ros_commanders`, the DAQ's rule); and every sample passes the
@@ -60,7 +68,7 @@ from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.rig.command_window import DEFAULT_WINDOW, CommandWindow
 from tensegrity_tools.rig.interlocks import Interlocks
-from tensegrity_tools.rig.limits import SAMPLE_RATE
+from tensegrity_tools.rig.limits import COMMAND_LATENCY, SAMPLE_RATE
 from tensegrity_tools.rig.valve_command import parse_valve_command
 from tensegrity_tools.rig.valve_safety import ValveState
 from tensegrity_tools.ros_commanders import CommanderWatch
@@ -100,6 +108,14 @@ PARAMETERS = {
     'table_file': ParameterSpec('', "force table CSV ('' = the packaged one)", read_only=True),
     'sample_rate': ParameterSpec(SAMPLE_RATE, 'sample rate', 'Hz', read_only=True),
     'mode': ParameterSpec('realtime', 'realtime | lockstep', read_only=True),
+    'command_latency': ParameterSpec(
+        COMMAND_LATENCY,
+        'lockstep: a command reaches the valves this long after the sample it answers (the '
+        "default graph's, measured; realtime uses each command's own arrival)",
+        's',
+        (0.0, 1.0),
+        read_only=True,
+    ),
     **INTERLOCK_PARAMETERS,  # realtime: the watchdog in wall time; lockstep: in simulated time
     'noise_voltage': ParameterSpec(0.0, 'sensor noise, standard deviation', 'V', read_only=True),
     'seed': ParameterSpec(0, 'noise seed', read_only=True),
@@ -218,6 +234,12 @@ class PlantNode(Node):
         if self.clock_offset_ns and self.mode != 'realtime':
             raise ValueError('clock_offset needs mode realtime (lockstep has its own clock)')
         self.period = 1.0 / self.rate
+        self.command_latency = v['command_latency']
+        if self.command_latency > self.period:
+            raise ValueError(
+                f'command_latency must be at most the sample period ({self.period:g} s), got '
+                f'{self.command_latency:g}'
+            )
 
     @staticmethod
     def _build_plant(v: dict) -> Plant:
@@ -255,6 +277,9 @@ class PlantNode(Node):
         self.command: np.ndarray | None = None  # none yet: the watchdog holds
         self.command_time = -np.inf
         self.answered: int | None = None
+        self.sample_wall = 0.0  # when the newest sample went out (monotonic) [s]
+        self.held = ValveState.closed(n, 'start')  # its own write: the command in force
+        self.written_late: tuple[ValveState, float] | None = None  # its answer, and when
         self.command_stamp = Time().to_msg()
         self.last_stamp = Time().to_msg()
         self.pending: MuscleSensors | None = None
@@ -308,8 +333,14 @@ class PlantNode(Node):
             self.command_time = time.monotonic()
             self.command_stamp = msg.header.stamp
             self.answered = stamp
-        if self.mode == 'lockstep' and self.pending is not None and stamp == self.pending_stamp:
-            self.lockstep_callback()  # the answer: advance now, not at the next tick
+        if self.mode == 'lockstep':
+            if self.pending is not None and stamp == self.pending_stamp:
+                self.lockstep_callback()  # the answer: advance now, not at the next tick
+        elif stamp == time_ns(self.last_stamp) and self.written_late is None:
+            # the answer to the newest sample: written now, as the DAQ writes on arrival
+            offset = self.command_time - self.sample_wall
+            state = self._write(u, 0.0, self.command_time, per_sample=False, offset=offset)
+            self.written_late = (state, offset)
 
     def start_callback(
         self, request: Trigger.Request, response: Trigger.Response
@@ -341,15 +372,40 @@ class PlantNode(Node):
             return Time(nanoseconds=self.sim_ns).to_msg()
         return Time(nanoseconds=self.get_clock().now().nanoseconds + self.clock_offset_ns).to_msg()
 
-    def _applied(self, command: np.ndarray | None, age: float, now: float) -> ValveState:
-        """What the valves do with ``command`` (``age`` [s] old): the DAQ's interlocks, with
-        the last sample's pressures and channel status; a watchdog trip is reported once.
+    def _write(
+        self,
+        command: np.ndarray | None,
+        age: float,
+        now: float,
+        per_sample: bool,
+        offset: float = 0.0,
+    ) -> ValveState:
+        """The valves ``command`` (``age`` [s] old) gets through the DAQ's interlocks, with
+        the newest sample's pressures and channel status, written ``offset`` [s] after that
+        sample (``now`` [s] times the dwell) and published on valve/state; ``per_sample``:
+        the sample's own write, at which the plausibility check counts. A watchdog trip is
+        reported once.
         """
         hold = 'conflict' if self.commanders.conflict else ''
         state = self.interlocks.outputs(
             command, age, self.sample_pressure, self.sample_status, now, hold
         )
-        self.interlocks.written(state, self.sample_pressure)
+        if per_sample:
+            self.interlocks.written(state, self.sample_pressure)
+        self._report_watchdog(state, command)
+        with self.lock:
+            command_stamp = self.command_stamp
+        requested = np.zeros(self.plant.num_muscles, dtype=int) if command is None else command
+        written = Time(nanoseconds=time_ns(self.last_stamp) + int(round(offset * 1e9))).to_msg()
+        self.state_pub.publish(
+            valve_state_message(
+                self.last_stamp, _valves(state), requested, command_stamp, state.reasons,
+                self.window.dropped, written,
+            )
+        )  # fmt: skip
+        return state
+
+    def _report_watchdog(self, state: ValveState, command: np.ndarray | None) -> None:
         stale = 'watchdog' in state.reasons
         if stale and command is not None and command.any() and not self.tripped:
             self.tripped = True
@@ -362,7 +418,6 @@ class PlantNode(Node):
         elif self.tripped and not stale:
             self.tripped = False
             self.diagnostics.set('plant', OK, f'{self.mode}: commands again')
-        return state
 
     def _open_leak(self) -> None:
         if self.leak_after > 0 and self.plant.time >= self.leak_after and self.leak.any():
@@ -373,15 +428,19 @@ class PlantNode(Node):
             self.diagnostics.set('plant', WARN, text)
 
     def realtime_callback(self) -> None:
+        """The period that ends now (the newest sample's own write, then its answer from
+        its arrival on), then the next sample and its own write: the command in force,
+        checked against the new sensors.
+        """
         self._open_leak()
-        now = time.monotonic()
-        with self.lock:
-            command, command_stamp = self.command, self.command_stamp
-            age = now - self.command_time
-        state = self._applied(command, age, now)
-        self._advance(state, command, command_stamp)
+        self._advance_sample()
         now = self.get_clock().now().nanoseconds + self.clock_offset_ns
         self._publish_sample(Time(nanoseconds=now).to_msg())
+        self.sample_wall = time.monotonic()
+        with self.lock:
+            command, age = self.command, self.sample_wall - self.command_time
+        self.held = self._write(command, age, self.sample_wall, per_sample=True)
+        self.written_late = None
 
     def _publish_sample(self, stamp) -> MuscleSensors:
         msg = self._sample(stamp)
@@ -408,18 +467,12 @@ class PlantNode(Node):
         o.x, o.y, o.z, o.w = (float(v) for v in q)
         return msg
 
-    def _advance(self, state: ValveState, command: np.ndarray | None, command_stamp) -> None:
-        """One sample period with the valves of ``state``; then valve/state says what was
-        applied over it.
+    def _advance_sample(self) -> None:
+        """One sample period: the sample's own write until its answer was written (if it
+        was), then the answer.
         """
-        u = state.supply.astype(np.int8) - state.discharge.astype(np.int8)
-        self.plant.advance(u, self.period)
-        requested = np.zeros(self.plant.num_muscles, dtype=int) if command is None else command
-        self.state_pub.publish(
-            valve_state_message(
-                self.last_stamp, u, requested, command_stamp, state.reasons, self.window.dropped
-            )
-        )
+        late, switch = self.written_late or (self.held, 0.0)
+        self.plant.advance_switching(_valves(self.held), _valves(late), switch, self.period)
 
     def lockstep_callback(self) -> None:
         if self.stopped:
@@ -447,10 +500,13 @@ class PlantNode(Node):
             self.pending_wall, self.clock_repeats = time.monotonic(), 0
             self.pending_subscribers = self.sensor_pub.get_subscription_count()
             self.pending = self._publish_sample(Time(nanoseconds=self.sim_ns).to_msg())
+            with self.lock:
+                command = self.command
+            self.held = self._write(command, 0.0, self.sim_ns * 1e-9, per_sample=True)
             return
         with self.lock:
             answered = self.answered == self.pending_stamp
-            command, command_stamp = self.command, self.command_stamp
+            command = self.command
         if not answered:
             waited = time.monotonic() - self.pending_wall
             if waited > LOCKSTEP_CLOCK_REPUBLISH_S * (self.clock_repeats + 1):
@@ -463,9 +519,12 @@ class PlantNode(Node):
                 self.pending_wall, self.clock_repeats = time.monotonic(), 0
                 self.pending_subscribers = self.sensor_pub.get_subscription_count()
             return
-        state = self._applied(command, 0.0, self.sim_ns * 1e-9)  # the answer: fresh
+        late = self.command_latency  # the answer: fresh, written this long after the sample
+        state = self._write(command, 0.0, self.sim_ns * 1e-9 + late, per_sample=False, offset=late)
+        self.written_late = (state, late)
         self._open_leak()
-        self._advance(state, command, command_stamp)
+        self._advance_sample()
+        self.written_late = None
         if self.stop_ns and self.pending_stamp >= self.stop_ns:
             self._stop()
             return
@@ -515,6 +574,11 @@ class PlantNode(Node):
             for q in (a, b):
                 m.points.append(Point(x=float(p.X[q, 0]), y=float(p.X[q, 1]), z=float(p.X[q, 2])))
         self.marker_pub.publish(MarkerArray(markers=[m]))
+
+
+def _valves(state: ValveState) -> np.ndarray:
+    """-1 / 0 / +1 per muscle: what ``state`` opens."""
+    return state.supply.astype(np.int8) - state.discharge.astype(np.int8)
 
 
 def main(args=None) -> int:

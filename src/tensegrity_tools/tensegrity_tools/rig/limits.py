@@ -25,6 +25,7 @@ __all__ = [
     'SAMPLE_PERIOD',
     'SAMPLE_RATE',
     'COMMAND_WATCHDOG',
+    'COMMAND_LATENCY',
     'VALVE_MAX_FREQUENCY',
     'PLAUSIBLE_DISPLACEMENT',
     'STATUS_OK',
@@ -64,6 +65,12 @@ SAMPLE_PERIOD = 0.01
 SAMPLE_RATE = 1.0 / SAMPLE_PERIOD
 #: A valve command older than this holds every valve [s]: five samples.
 COMMAND_WATCHDOG = 5 * SAMPLE_PERIOD
+#: Sample -> valve write of the default graph [s], with the DAQ writing each command on
+#: arrival: the force lookup's and the controller's compute and two DDS hops (measured:
+#: ``bench/daq_write_timing.py``, fake board, 100 Hz, p50 2.1 ms, the write itself 0.02 ms).
+#: The plant in lockstep and the offline scenarios switch the valves this long after the
+#: sample they answer; the thesis's xPC target wrote in the sample it read, under 1 ms.
+COMMAND_LATENCY = 2.0e-3
 #: The valves' maximum switching frequency (SMC V114A / V124A, Table 5.2) [Hz].
 VALVE_MAX_FREQUENCY = 20.0
 
