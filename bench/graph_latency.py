@@ -70,11 +70,19 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
+def _process_name(argv: list[str]) -> str:
+    """A node's executable, or a relay's script and role."""
+    if Path(argv[0]).name.startswith('python'):
+        return f'{Path(argv[1]).stem} {argv[2]}'
+    return Path(argv[0]).name
+
+
 def busy_loop(cpu: int) -> subprocess.Popen:
-    """A process that keeps ``cpu`` busy (sharing it halves what a node pinned there gets)."""
+    """A process that keeps ``cpu`` busy (one halves what a node pinned there gets)."""
     return subprocess.Popen(
         ['taskset', '-c', str(cpu), sys.executable, '-c', 'while True: pass'],
         start_new_session=True,
+        stderr=subprocess.DEVNULL,
     )
 
 
@@ -99,7 +107,7 @@ def measure(
         prefix = ('taskset', '-c', str(cpu))
         os.sched_setaffinity(0, set(range(cpu)) or {cpu})
     procs = launch(argvs, prefix, env)
-    hog = busy_loop(cpu) if throttled else None
+    hogs = [busy_loop(cpu) for _ in range(args.throttle)] if throttled else []
     node = rclpy.create_node('latency_bench_' + ns.strip('/'))
     qos = QoSProfile(depth=100)
     sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
@@ -180,8 +188,8 @@ def measure(
     first_stamp = stream(int(args.seconds * args.rate))
     cpu1 = [cpu_seconds(p.pid) for p in procs]
     time.sleep(1.0)
-    if hog is not None:
-        stop([hog], timeout=2.0)
+    if hogs:
+        stop(hogs, timeout=2.0)
     executor.shutdown(timeout_sec=5.0)
     spinner.join(timeout=5.0)  # before the node goes away under it
     stop(procs)
@@ -190,8 +198,7 @@ def measure(
     samples = int(args.seconds * args.rate)
     return {
         'cpu_us_per_sample': {
-            ' '.join(map(str, a[:2])): (c1 - c0) / samples * 1e6
-            for a, c0, c1 in zip(argvs, cpu0, cpu1)
+            _process_name(a): (c1 - c0) / samples * 1e6 for a, c0, c1 in zip(argvs, cpu0, cpu1)
         },
         'stepped': float(np.mean(steps)) if steps else 0.0,
         'latency_ms': np.array(latency) * 1e3,
@@ -264,9 +271,11 @@ def main() -> int:
     )
     ap.add_argument(
         '--throttle',
-        action='store_true',
-        help="the graph's nodes pinned to the last CPU beside a busy loop (half a core), this "
-        'process on the others',
+        type=int,
+        default=0,
+        metavar='N',
+        help="the graph's nodes pinned to the last CPU beside N busy loops (1: half a core, "
+        '3: a quarter), this process on the others',
     )
     ap.add_argument('--inside-host', help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -289,6 +298,11 @@ def main() -> int:
         print(
             f'graph / baseline: p50 {np.median(g) / np.median(b):.2f}x, '
             f'p99 {np.percentile(g, 99) / np.percentile(b, 99):.2f}x'
+        )
+        relay = np.mean(list(base['cpu_us_per_sample'].values()))
+        print(
+            'CPU per sample against a bare relay (their mean): '
+            + ', '.join(f'{n} {us / relay:.2f}x' for n, us in graph['cpu_us_per_sample'].items())
         )
     if args.executor:
         other = 'single' if args.executor == 'events' else 'events'
