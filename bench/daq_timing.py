@@ -2,9 +2,9 @@
 
 Starts the ``daq`` node (fake board) as its own process at 100 Hz and 1 kHz; measures the
 sample stamps' period jitter and the receive-time jitter here, then publishes valve
-commands and reads the fake board's output log (CLOCK_MONOTONIC) to time each command's
-arrival at the digital outputs. The DAQ applies commands at its next sample, so that time
-includes up to one sample period by design.
+commands, each stamped with the newest sample (as a controller answers it), and reads the
+fake board's output log (CLOCK_MONOTONIC) to time each command's arrival at the digital
+outputs: the DAQ writes a command that answers its newest sample on arrival.
 
     python bench/daq_timing.py [--seconds S]
 """
@@ -59,9 +59,10 @@ def run(rate: float, seconds: float, repo: Path) -> None:
     )
     try:
         node = rclpy.create_node(f'daq_bench_{int(rate)}')
-        stamps, arrivals = [], []
+        stamps, arrivals, newest = [], [], []
 
         def on_sample(msg):
+            newest[:] = [msg.header.stamp]
             stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
             arrivals.append(time.monotonic())
 
@@ -83,8 +84,10 @@ def run(rate: float, seconds: float, repo: Path) -> None:
         sent = []
         for i in range(200):
             u = [1, 0, 0, 0] if i % 2 == 0 else [0, 1, 0, 0]
+            command = ValveCommand(command=u)
+            command.header.stamp = newest[0]
             sent.append((time.monotonic(), u))
-            pub.publish(ValveCommand(command=u))
+            pub.publish(command)
             time.sleep(0.02 + 0.003 * (i % 7))
         time.sleep(0.2)
         outputs = [json.loads(x) for x in log.read_text().splitlines()]

@@ -12,7 +12,7 @@ domain, sends a bend demand that alternates every 0.5 s (so the valves switch), 
   host, one clock) and sample -> valve write (``write_time`` minus the stamp), p50 / p99,
   and what the write adds (their p50 difference: the DAQ's receipt, interlocks, write).
 
-    python bench/daq_write_timing.py [--seconds 600] [--rate 100]
+    python bench/daq_write_timing.py [--seconds 600] [--baseline-seconds 60] [--rate 100]
 """
 
 from __future__ import annotations
@@ -104,6 +104,7 @@ def _p(x: np.ndarray, q: float) -> float:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=60.0)
+    ap.add_argument('--baseline-seconds', type=float, help='the baseline run (default: --seconds)')
     ap.add_argument('--rate', type=float, default=100.0)
     ap.add_argument('--domain', type=int, default=87)
     args = ap.parse_args()
@@ -113,7 +114,8 @@ def main() -> int:
     rclpy.init()
     try:
         for on_arrival in (True, False):
-            r = measure(args.seconds, args.rate, on_arrival, f'/dwt{int(on_arrival)}')
+            seconds = args.seconds if on_arrival else args.baseline_seconds or args.seconds
+            r = measure(seconds, args.rate, on_arrival, f'/dwt{int(on_arrival)}')
             label = 'on arrival' if on_arrival else 'at the next sample (baseline)'
             c, w = r['command_ms'], r['write_ms']
             share = 100.0 * r['in_sample'] / max(r['commands'], 1)

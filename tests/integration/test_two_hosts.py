@@ -137,12 +137,13 @@ def test_a_square_wave_across_the_link_with_the_hosts_clocks_apart(
         np.array([m.u for m in before]),
     )
     # The plant writes each answer at its arrival, as the DAQ does (offline with the default
-    # graph's 2 ms: 0.25 mm); here over three plateaus of a real-time run, where in the band
-    # (B = 0.4 mm per muscle: the bend may rest beyond 0.4 mm) each plateau ends varies with
-    # the link's timing: 0.35-0.47 mm in 3 runs, so the thesis's 0.4 mm is not a bound here.
+    # graph's 2 ms: 0.25 mm); here the mean over three plateaus of a real-time run, where in
+    # the band (B = 0.4 mm per muscle: the bend may rest beyond 0.4 mm) each plateau ends
+    # varies with the link's timing: 0.17-0.54 mm, median 0.33, in 30 cases (10 runs x 3
+    # offsets), 27 under the thesis's 0.4 mm. Asserted: tracked within 1.5 B.
     bend = metrics['steady_state_error_mm']['bend']
     print(f'clock offset {offset:+g} s: bend error {bend} mm')
-    assert bend < 0.5, metrics
+    assert bend < 0.6, metrics
     assert np.ptp(np.array([m.position_demand[0] for m in before])) > 0.015  # it moved
 
 

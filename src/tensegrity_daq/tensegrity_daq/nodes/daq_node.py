@@ -44,6 +44,7 @@ from rclpy.time import Time
 
 from tensegrity_daq.backend import BackendError
 from tensegrity_daq.backends import open_backend
+from tensegrity_daq.sample_clock import task_start
 from tensegrity_msgs.msg import MuscleSensors, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_msgs.srv import SetValves
@@ -254,8 +255,7 @@ class DaqNode(Node):
             if index is None:
                 stamp_ns = now_ns
             else:  # the sample's own time: the task start plus its index
-                if start_ns is None:
-                    start_ns = now_ns - index * period_ns
+                start_ns = task_start(start_ns, now_ns - index * period_ns, period_ns)
                 stamp_ns = start_ns + index * period_ns
             if queued > 0:
                 n = self.diagnostics.count('acquisition', 'overruns', queued)
