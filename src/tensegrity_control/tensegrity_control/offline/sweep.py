@@ -17,6 +17,7 @@ of both forms. With Coulomb friction the coast sticks and there is no linear axi
 rows carry ``df_error`` instead.
 
 Sweepable (names carry their units, as on the command line):
+
 - ``B_mm``: the position dead band;
 - ``Bf_N``: the force dead band;
 - ``force_N``: the force demand;
