@@ -26,8 +26,9 @@ Only the newest sample is answered: a pair that completes for a sample older tha
 already answered gets no command at all.
 
 Overload degrades to holds, not to a backlog: a node that finds samples queued behind the
-one it is handling answers every one but the newest with :meth:`Supervisor.supersede` (an
-all-hold, no control step, no change of the hold state) and steps the newest, so that its
+one it is handling, while that one is more than a period late (:meth:`Supervisor.behind`),
+answers every one but the newest with :meth:`Supervisor.supersede` (an all-hold, no
+control step, no change of the hold state) and steps the newest, so that its
 latency stays bounded on a machine too slow for the sample rate; the partner (sensors or
 forces) of a superseded sample, arriving later, is ignored.
 
@@ -365,6 +366,15 @@ class Supervisor:
             self.superseded_upto = stamp
         self.status.count('control', 'superseded_samples')
         return Command(stamp, self._zeros(), None, SUPERSEDED_REASON)
+
+    def behind(self, stamp: int, now: int) -> bool:
+        """Whether the sample ``stamp``, handled at ``now`` [ns], came more than a sample
+        period later than the best-delivered one (:class:`FeedbackAge`): the node has fallen
+        behind real time, and the samples queued behind this one are superseded. A replay
+        faster than real time is never behind (its stamps run ahead of the clock), so every
+        one of its samples is stepped.
+        """
+        return self.feedback_age.age(stamp, now) > self.settings.sample_period * 1e9
 
     def _was_superseded(self, stamp: int) -> bool:
         return self.superseded_upto is not None and stamp <= self.superseded_upto

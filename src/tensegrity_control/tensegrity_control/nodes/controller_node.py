@@ -221,7 +221,10 @@ class ControllerNode(Node):
         self.publish(self.supervisor.resume(self.get_clock().now().nanoseconds))
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
-        msg = self._newest(msg, self.sensors_sub)
+        for one in self._batch(msg, self.sensors_sub):
+            self._sensors(one)
+
+    def _sensors(self, msg: MuscleSensors) -> None:
         sample = SensorSample(
             time_ns(msg.header.stamp), msg.displacement, msg.pressure, msg.channel_status
         )
@@ -247,17 +250,21 @@ class ControllerNode(Node):
             force, flags = [float('nan')] * a, [FLAG_INVALID_INPUT] * a
         return ForceSample(sample.stamp, force, flags)
 
-    def _newest(self, msg, subscription):
-        """``msg``, or the newest of the samples queued behind it, the older ones answered
-        with holds at once (:meth:`Supervisor.supersede`): overload degrades to holds, not
-        to a backlog worked through sample by sample.
+    def _batch(self, msg, subscription) -> list:
+        """``msg`` and the samples queued behind it, to handle in order; but when ``msg`` is
+        more than a period late (:meth:`Supervisor.behind`) only the newest, the older ones
+        answered with holds at once (:meth:`Supervisor.supersede`): overload degrades to
+        holds, not to a backlog worked through sample by sample.
         """
         queued = take_queued(subscription)
         if not queued:
-            return msg
+            return [msg]
+        now = self.get_clock().now().nanoseconds
+        if not self.supervisor.behind(time_ns(msg.header.stamp), now):
+            return [msg, *queued]
         for old in [msg, *queued[:-1]]:
             self._supersede(time_ns(old.header.stamp))
-        return queued[-1]
+        return [queued[-1]]
 
     def _supersede(self, stamp: int) -> None:
         """A hold for sample ``stamp`` (a valve command, no controller/state: cheap)."""
@@ -266,7 +273,10 @@ class ControllerNode(Node):
             self.command_pub.publish(self._command(command))
 
     def forces_callback(self, msg: MuscleForces) -> None:
-        msg = self._newest(msg, self.forces_sub)
+        for one in self._batch(msg, self.forces_sub):
+            self._forces_message(one)
+
+    def _forces_message(self, msg: MuscleForces) -> None:
         if msg.flag and all(f & FLAG_SUPERSEDED for f in msg.flag):  # the lookup fell behind
             self._supersede(time_ns(msg.header.stamp))
             return
