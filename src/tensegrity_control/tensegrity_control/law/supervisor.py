@@ -26,7 +26,7 @@ Only the newest sample is answered: a pair that completes for a sample older tha
 already answered gets no command at all.
 
 Overload degrades to holds, not to a backlog: a node that finds samples queued behind the
-one it is handling, while that one is more than a period late (:meth:`Supervisor.behind`),
+one it is handling, while that one is older than the stale limit (:meth:`Supervisor.behind`),
 answers every one but the newest with :meth:`Supervisor.supersede` (an all-hold, no
 control step, no change of the hold state) and steps the newest, so that its
 latency stays bounded on a machine too slow for the sample rate; the partner (sensors or
@@ -368,13 +368,14 @@ class Supervisor:
         return Command(stamp, self._zeros(), None, SUPERSEDED_REASON)
 
     def behind(self, stamp: int, now: int) -> bool:
-        """Whether the sample ``stamp``, handled at ``now`` [ns], came more than a sample
-        period later than the best-delivered one (:class:`FeedbackAge`): the node has fallen
-        behind real time, and the samples queued behind this one are superseded. A replay
-        faster than real time is never behind (its stamps run ahead of the clock), so every
-        one of its samples is stepped.
+        """Whether the sample ``stamp``, handled at ``now`` [ns], came later than the stale
+        limit (``stale_samples`` periods) after the best-delivered one
+        (:class:`FeedbackAge`): the node has fallen behind so far that it would hold this
+        sample anyway, and the samples queued behind it are superseded in one batch. Below
+        the limit every queued sample is stepped in order (a replay faster than real time
+        too), so the latency stays within the stale limit either way.
         """
-        return self.feedback_age.age(stamp, now) > self.settings.sample_period * 1e9
+        return self.feedback_age.age(stamp, now) > self.settings.stale_ns
 
     def _was_superseded(self, stamp: int) -> bool:
         return self.superseded_upto is not None and stamp <= self.superseded_upto
