@@ -59,6 +59,18 @@ def _sample(i, pressure=(3e5,) * 4, displacement=(0.0,) * 4):
 
 
 @pytest.mark.parametrize('rate', [100.0, 1000.0])
+def _lookup_counts(diags, counter: str) -> list[int]:
+    """The force lookup's ``counter`` on /diagnostics, in the order received."""
+    return [
+        int(kv.value)
+        for d in diags
+        for st in d.status
+        if st.name.endswith(f'{NS}/force_lookup: lookup')
+        for kv in st.values
+        if kv.key == counter
+    ]
+
+
 def test_one_output_per_input_with_stamps(ros, lookup, rate):
     pub, got, diags = lookup
     n = 300 if rate == 100.0 else 1000
@@ -78,14 +90,7 @@ def test_one_output_per_input_with_stamps(ros, lookup, rate):
     assert list(got[-1].flag) == [0, 0, 0, 0]
     # and /diagnostics counts them (the probes of the fixture too)
     ros.spin_for(1.2)
-    counts = [
-        int(kv.value)
-        for d in diags
-        for st in d.status
-        if st.name.endswith(f'{NS}/force_lookup: lookup')
-        for kv in st.values
-        if kv.key == 'samples'
-    ]
+    counts = _lookup_counts(diags, 'samples')
     assert counts and counts[-1] >= n
 
 
@@ -143,12 +148,5 @@ def test_a_burst_is_looked_up_for_its_newest_sample_and_the_rest_superseded(ros,
     expected = default_table().lookup(3e5 + 199, 0.125).force
     assert got[-1].force[0] == pytest.approx(float(expected))
     ros.spin_for(1.2)
-    counts = [
-        int(kv.value)
-        for d in diags
-        for st in d.status
-        if st.name.endswith(f'{NS}/force_lookup: lookup')
-        for kv in st.values
-        if kv.key == 'superseded_samples'
-    ]
+    counts = _lookup_counts(diags, 'superseded_samples')
     assert counts and counts[-1] == len(superseded)
