@@ -58,7 +58,6 @@ def _sample(i, pressure=(3e5,) * 4, displacement=(0.0,) * 4):
     return msg
 
 
-@pytest.mark.parametrize('rate', [100.0, 1000.0])
 def _lookup_counts(diags, counter: str) -> list[int]:
     """The force lookup's ``counter`` on /diagnostics, in the order received."""
     return [
@@ -71,6 +70,7 @@ def _lookup_counts(diags, counter: str) -> list[int]:
     ]
 
 
+@pytest.mark.parametrize('rate', [100.0, 1000.0])
 def test_one_output_per_input_with_stamps(ros, lookup, rate):
     pub, got, diags = lookup
     n = 300 if rate == 100.0 else 1000
