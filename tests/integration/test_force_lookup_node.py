@@ -132,21 +132,49 @@ def test_invalid_input_flagged_never_a_force(ros, lookup):
     )
 
 
-def test_a_burst_is_looked_up_for_its_newest_sample_and_the_rest_superseded(ros, lookup):
-    """Samples that arrive faster than they are looked up (a burst after a stall, a PC
-    too slow for the rate): the ones queued behind the one being handled, but the newest,
-    come out at once as NaN forces flagged superseded (one output per input still); the
-    newest gets its forces, and /diagnostics counts the superseded ones."""
-    pub, got, diags = lookup
-    for i in range(200):  # published back to back: a queue forms behind the first
+def _paced(ros, pub, indices, rate=1000.0) -> None:
+    """Publish the samples ``indices`` at ``rate`` [Hz], as a DAQ does."""
+    start = time.monotonic()
+    for k, i in enumerate(indices):
         pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
-    ros.wait(lambda: len(got) >= 200, 20, '200 outputs')
-    assert [m.header.stamp.nanosec // 1_000_000 for m in got] == list(range(200))
+        while time.monotonic() < start + (k + 1) / rate:
+            ros.spin(0.0005)
+
+
+def test_a_backlog_after_a_stall_is_looked_up_for_its_newest_sample_the_rest_superseded(
+    ros, lookup
+):
+    """Samples released together after a stall of 200 ms (far past the stale limit, 3
+    periods): the ones queued behind the one being handled, but the newest, come out at
+    once as NaN forces flagged superseded (one output per input still); the newest gets
+    its forces, and /diagnostics counts the superseded ones."""
+    pub, got, diags = lookup
+    _paced(ros, pub, range(10))  # a live stream: the lookup learns its delivery
+    time.sleep(0.2)  # a stall: the samples of the next 200 ms arrive at once
+    for i in range(10, 210):
+        pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
+    ros.wait(lambda: len(got) >= 210, 20, '210 outputs')
+    assert [m.header.stamp.nanosec // 1_000_000 for m in got] == list(range(210))
     superseded = [m for m in got if all(f == MuscleForces.FLAG_SUPERSEDED for f in m.flag)]
     assert superseded and all(np.isnan(m.force).all() for m in superseded)
+    assert all(int(m.header.stamp.nanosec // 1_000_000) >= 10 for m in superseded)
     assert list(got[-1].flag) == [0, 0, 0, 0]  # the newest: looked up
-    expected = default_table().lookup(3e5 + 199, 0.125).force
+    expected = default_table().lookup(3e5 + 209, 0.125).force
     assert got[-1].force[0] == pytest.approx(float(expected))
     ros.spin_for(1.2)
     counts = _lookup_counts(diags, 'superseded_samples')
     assert counts and counts[-1] == len(superseded)
+
+
+def test_a_stream_faster_than_real_time_is_looked_up_sample_by_sample(ros, lookup):
+    """A bag replayed faster than it was recorded (1 ms stamps sent back to back) queues
+    samples, but none is late against the stream's own clock: every one is looked up."""
+    pub, got, _ = lookup
+    _paced(ros, pub, range(10))
+    for i in range(10, 210):
+        pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
+    ros.wait(lambda: len(got) >= 210, 20, '210 outputs')
+    assert [list(m.flag) for m in got] == [[0, 0, 0, 0]] * 210
+    table = default_table()
+    expected = [float(table.lookup(3e5 + i, 0.125).force) for i in range(210)]
+    assert [m.force[0] for m in got] == pytest.approx(expected)

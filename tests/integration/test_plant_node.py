@@ -195,8 +195,12 @@ def test_plant_and_force_lookup_started_from_root_find_their_default_files(ros, 
     graph.launch(['force_lookup', *common], name='lookup_root', cwd='/')
     forces = []
     ros.node.create_subscription(MuscleForces, f'{ns}/muscle/forces', forces.append, 100)
-    ros.wait(lambda: len(forces) >= 5, 30.0, 'forces computed from the plant started in /')
-    assert all(len(f.force) == 4 and all(x > 0 for x in f.force) for f in forces)
+
+    def looked_up():  # a start-up under load may supersede a backlog: those hold no forces
+        return [f for f in forces if not any(g & MuscleForces.FLAG_SUPERSEDED for g in f.flag)]
+
+    ros.wait(lambda: len(looked_up()) >= 5, 30.0, 'forces computed from the plant started in /')
+    assert all(len(f.force) == 4 and all(x > 0 for x in f.force) for f in looked_up())
 
 
 def test_plant_applies_only_commands_that_answer_its_recent_samples(ros, graph):

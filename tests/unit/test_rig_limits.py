@@ -42,6 +42,7 @@ BY_NAME = {
     'stroke',
     'nominal_length',
     'displacement_limits',
+    'stale_samples',
 }
 
 
@@ -116,6 +117,7 @@ SHIPPED = {
     'sample_period': limits.SAMPLE_PERIOD,
     'sample_rate': limits.SAMPLE_RATE,
     'watchdog_timeout': limits.COMMAND_WATCHDOG,
+    'stale_samples': limits.STALE_SAMPLES,
     'nominal_length': limits.MUSCLE_NOMINAL_LENGTH,
 }
 

@@ -270,7 +270,7 @@ def test_stamps_jumping_backwards_restart_the_stream(sup):
 
 
 def test_feedback_age_tracks_a_slow_clock_drift_and_still_flags_a_stall():
-    from tensegrity_control.law.feedback_age import MAX_CLOCK_DRIFT, FeedbackAge
+    from tensegrity_tools.feedback_age import MAX_CLOCK_DRIFT, FeedbackAge
 
     age, stale = FeedbackAge(), 30 * MS
     drift = 0.5 * MAX_CLOCK_DRIFT  # the sampling clock runs slow by 50 ppm

@@ -15,7 +15,7 @@ All valves hold (a :class:`Command` with ``u = 0`` and a reason):
 - when no sensor sample has arrived for ``stale_samples`` sample periods (stale feedback,
   which supersedes any other reason, so that it is always reported);
 - when a sample is older than ``stale_samples`` periods when its step would run: by its
-  stamp against the clock (:class:`~tensegrity_control.law.feedback_age.FeedbackAge`, which
+  stamp against the clock (:class:`~tensegrity_tools.feedback_age.FeedbackAge`, which
   needs no common clock with the sampling host) or against the newest stamp seen. A
   backlog released after a stall is answered with holds, never with commands;
 - for the first sample after the stamps jumped backwards (a restarted plant, a looped
@@ -46,12 +46,12 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tensegrity_control.law.feedback_age import FeedbackAge
 from tensegrity_control.law.multi_axis import ControllerConfig, ControlOutput, control_step
 from tensegrity_control.law.sample_pairing import SamplePairer
 from tensegrity_control.law.transforms import transforms_from_parameters
 from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
-from tensegrity_tools.rig.limits import SAMPLE_PERIOD, STATUS_OK
+from tensegrity_tools.feedback_age import FeedbackAge
+from tensegrity_tools.rig.limits import SAMPLE_PERIOD, STALE_SAMPLES, STATUS_OK
 from tensegrity_tools.status import ERROR, OK, WARN, StatusBoard
 
 __all__ = [
@@ -135,7 +135,7 @@ class SupervisorSettings:
 
     config: ControllerConfig = field(default_factory=ControllerConfig)
     sample_period: float = SAMPLE_PERIOD
-    stale_samples: int = 3
+    stale_samples: int = STALE_SAMPLES
     default_force_demand: float = 200.0
     demand_coverage: bool = False
 

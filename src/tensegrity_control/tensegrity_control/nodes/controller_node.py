@@ -53,6 +53,7 @@ from tensegrity_tools.rig.limits import (
     NODE_FAILURE_FORCE,
     PRESSURE_LIMIT,
     SAMPLE_PERIOD,
+    STALE_SAMPLES,
 )
 from tensegrity_tools.ros_delivery import wait_acknowledged
 from tensegrity_tools.ros_diagnostics import DiagnosticsReporter
@@ -139,7 +140,7 @@ PARAMETERS = {
     ),
     'sample_period': ParameterSpec(SAMPLE_PERIOD, 'sensor sample period', 's', (1e-4, 1.0)),
     'stale_samples': ParameterSpec(
-        3, 'hold when feedback is older than this many sample periods', '', (1, 1000)
+        STALE_SAMPLES, 'hold when feedback is older than this many sample periods', '', (1, 1000)
     ),
 }
 

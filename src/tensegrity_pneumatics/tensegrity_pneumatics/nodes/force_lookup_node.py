@@ -4,10 +4,13 @@ Subscribes ``muscle/sensors`` (MuscleSensors) and publishes ``muscle/forces``
 (MuscleForces) with the sensor sample's stamp: one output for every input. Invalid input
 is flagged in the output and on ``/diagnostics`` and never turned into a force.
 
-A lookup that falls behind (samples queued behind the one it handles) looks up the newest
-only; the older ones get NaN forces flagged ``FLAG_SUPERSEDED`` at once, which the
+A lookup that falls behind (samples queued behind the one it handles, which came more
+than ``stale_samples`` periods later than the best-delivered sample:
+:class:`~tensegrity_tools.feedback_age.FeedbackAge`, the controller's rule) looks up the
+newest only; the older ones get NaN forces flagged ``FLAG_SUPERSEDED`` at once, which the
 controller answers with holds: the latency stays bounded on a machine too slow for the
-rate, instead of growing with a backlog.
+rate, instead of growing with a backlog. Queued samples that are not that late (a bag
+replayed faster than real time) are looked up one by one.
 """
 
 from __future__ import annotations
@@ -18,9 +21,15 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, FLAG_SUPERSEDED, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
-from tensegrity_tools.fields import float64_field, uint8_field
+from tensegrity_tools.feedback_age import FeedbackAge
+from tensegrity_tools.fields import float64_field, time_ns, uint8_field
 from tensegrity_tools.node_main import run_node
-from tensegrity_tools.rig.limits import MID_STROKE_LENGTH, MUSCLE_NOMINAL_LENGTH
+from tensegrity_tools.rig.limits import (
+    MID_STROKE_LENGTH,
+    MUSCLE_NOMINAL_LENGTH,
+    SAMPLE_PERIOD,
+    STALE_SAMPLES,
+)
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_queued
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
@@ -45,6 +54,13 @@ PARAMETERS = {
     'displacement_range': ParameterSpec(
         [-0.0625, 0.0625], 'valid displacement: low, high', 'm', read_only=True
     ),
+    'sample_period': ParameterSpec(SAMPLE_PERIOD, 'sensor sample period', 's', (1e-4, 1.0)),
+    'stale_samples': ParameterSpec(
+        STALE_SAMPLES,
+        'supersede queued samples when the one handled is this many periods late',
+        '',
+        (1, 1000),
+    ),
 }
 
 
@@ -66,6 +82,8 @@ class ForceLookupNode(Node):
         if len(zero) != num:
             raise ValueError(f'zero_lengths has {len(zero)} entries for {num} muscles')
         self.estimator = ForceEstimator(table, zero, nominal, tuple(p_range), tuple(d_range))
+        self.stale_ns = int(v['stale_samples'] * v['sample_period'] * 1e9)
+        self.feedback_age = FeedbackAge()
         # Load (or compile) the lookup kernel before subscribing: 0.5 s from numba's cache,
         # seconds when it compiles. On the first sample instead, the controller would hold
         # for the missing forces of every sample meanwhile.
@@ -84,12 +102,27 @@ class ForceLookupNode(Node):
         self.get_logger().info(f'{num} muscles, table {table_file or DEFAULT_TABLE_FILE}')
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
+        for one in self._batch(msg):
+            self._look_up(one)
+
+    def _batch(self, msg: MuscleSensors) -> list[MuscleSensors]:
+        """``msg`` and the samples queued behind it, in order; only the newest when ``msg``
+        is more than the stale limit late (the older ones superseded at once).
+        """
         queued = take_queued(self.sensors_sub)
         self.diagnostics.count('lookup', 'samples', 1 + len(queued))
-        if queued:  # fallen behind: the older samples get no lookup, the newest does
-            for old in [msg, *queued[:-1]]:
-                self._superseded(old)
-            msg = queued[-1]
+        now = self.get_clock().now().nanoseconds
+        behind = self.feedback_age.age(time_ns(msg.header.stamp), now) > self.stale_ns
+        batch = [msg, *queued]
+        for one in batch:
+            self.feedback_age.observe(time_ns(one.header.stamp), now, self.stale_ns)
+        if not (queued and behind):
+            return batch
+        for old in batch[:-1]:
+            self._superseded(old)
+        return [queued[-1]]
+
+    def _look_up(self, msg: MuscleSensors) -> None:
         out = MuscleForces()
         out.header = msg.header
         a = self.estimator.num_muscles

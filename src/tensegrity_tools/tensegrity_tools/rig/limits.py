@@ -65,6 +65,9 @@ SAMPLE_PERIOD = 0.01
 SAMPLE_RATE = 1.0 / SAMPLE_PERIOD
 #: A valve command older than this holds every valve [s]: five samples.
 COMMAND_WATCHDOG = 5 * SAMPLE_PERIOD
+#: Feedback older than this many sample periods is stale: the controller holds on it, and a
+#: node that falls this far behind supersedes its queued samples (30 ms at 100 Hz).
+STALE_SAMPLES = 3
 #: Sample -> valve write of the default graph [s], with the DAQ writing each command on
 #: arrival: the force lookup's and the controller's compute and two DDS hops (measured:
 #: ``bench/daq_write_timing.py``, fake board, 100 Hz, p50 2.1 ms, the write itself 0.02 ms).
