@@ -70,3 +70,58 @@ def test_node_help_bad_ros_arguments_and_a_missing_file_are_one_line_each(ros_do
     text = missing.stdout + missing.stderr
     assert missing.returncode == 2 and 'refusing to start' in text and 'none.yaml' in text
     assert 'Traceback' not in text and 'FATAL' not in text
+
+
+STUCK = '''
+import sys
+import threading
+from rclpy.node import Node
+from tensegrity_tools.node_main import run_node
+STUCK = threading.Lock()
+STUCK.acquire()
+class Stuck(Node):
+    """Its main thread blocks for good: while built, or in a callback once running."""
+    def __init__(self):
+        super().__init__('stuck')
+        print('up', flush=True)
+        if sys.argv[1] == 'building':
+            STUCK.acquire()
+        self.create_timer(0.05, STUCK.acquire)
+sys.exit(run_node(Stuck))
+'''
+
+
+@pytest.mark.parametrize(('phase', 'code', 'within'), [('building', 0, 0.5), ('running', 1, 2.0)])
+def test_a_node_blocked_in_its_main_thread_still_stops_within_the_bound(
+    ros_domain, tmp_path, phase, code, within
+):
+    """The stop guard (node_signals): a main thread that never returns to the spin loop
+    cannot run the signal handler; the guard thread, woken by the signal itself, ends a
+    node being built at once (exit 0: nothing of it ran) and a running one after
+    STOP_DEADLINE_S (exit 1, with an error line: its cleanup could not run)."""
+    from tensegrity_tools.node_signals import STOP_DEADLINE_S
+
+    script = tmp_path / 'stuck.py'
+    script.write_text(STUCK)
+    proc = subprocess.Popen(
+        [sys.executable, str(script), phase],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stdout.readline().strip() == 'up'
+        time.sleep(0.3)  # running: the timer's callback has blocked by now
+        start = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=10)
+        took = time.monotonic() - start
+    finally:
+        proc.kill()
+        _, err = proc.communicate(timeout=10)
+    assert proc.returncode == code, err[-2000:]
+    assert took < within
+    if phase == 'running':
+        assert took >= STOP_DEADLINE_S  # the node's own stop was given its time
+        assert f'still running {STOP_DEADLINE_S} s after the stop signal' in err
+    assert 'Traceback' not in err
