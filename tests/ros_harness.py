@@ -146,6 +146,10 @@ def wait_until(
         spin(0.01)
 
 
+#: Fast DDS's choice of built-in transports (2.13 and later).
+TRANSPORTS_VARIABLE = 'FASTDDS_BUILTIN_TRANSPORTS'
+
+
 class RosSession:
     """An rclpy node in the test process, with helpers that spin it while waiting."""
 
@@ -153,9 +157,21 @@ class RosSession:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
-        rclpy.init(domain_id=domain_id)
-        self.rclpy = rclpy
-        self.node = rclpy.create_node('pytest_probe')
+        # The probe's own participant over UDP only (the nodes keep Fast DDS's defaults):
+        # a node SIGKILLed in the middle of a shared-memory send can leave that port's
+        # lock held, and a participant that sends to it then blocks for good, the test
+        # process with it (eProsima/Fast-DDS#6484); over UDP the probe cannot hang so.
+        saved = os.environ.get(TRANSPORTS_VARIABLE)
+        os.environ[TRANSPORTS_VARIABLE] = 'UDPv4'
+        try:
+            rclpy.init(domain_id=domain_id)
+            self.rclpy = rclpy
+            self.node = rclpy.create_node('pytest_probe')
+        finally:
+            if saved is None:
+                os.environ.pop(TRANSPORTS_VARIABLE)
+            else:
+                os.environ[TRANSPORTS_VARIABLE] = saved
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
 
