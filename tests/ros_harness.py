@@ -169,7 +169,7 @@ class RosSession:
             self.node = rclpy.create_node('pytest_probe')
         finally:
             if saved is None:
-                os.environ.pop(TRANSPORTS_VARIABLE)
+                os.environ.pop(TRANSPORTS_VARIABLE, None)
             else:
                 os.environ[TRANSPORTS_VARIABLE] = saved
         self.executor = SingleThreadedExecutor()
