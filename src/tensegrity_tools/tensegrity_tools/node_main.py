@@ -47,6 +47,7 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.task import Future
 from rclpy.signals import SignalHandlerOptions
 
 from tensegrity_tools.node_signals import StopFlag
@@ -156,9 +157,17 @@ def _spin(node) -> int:
     events = os.environ.get('TENSEGRITY_EXECUTOR', 'events') != 'single'
     executor = _events_executor() if events else SingleThreadedExecutor()
     executor.add_node(node)
+    # The EventsExecutor runs every event of a wake period in C++ (one call, not one per
+    # event): the future is never done, the timeout returns to this loop to read the flag.
+    never = Future()
+    spin = (
+        (lambda: executor.spin_until_future_complete(never, timeout_sec=_WAKE_PERIOD_S))
+        if events
+        else (lambda: executor.spin_once(timeout_sec=_WAKE_PERIOD_S))
+    )
     try:
         while not STOP and rclpy.ok():
-            executor.spin_once(timeout_sec=_WAKE_PERIOD_S)
+            spin()
     except ExternalShutdownException:
         return 0
     except Exception:  # noqa: BLE001 (any fault in a callback ends the node, reported)

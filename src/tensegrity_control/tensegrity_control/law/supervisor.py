@@ -39,6 +39,7 @@ Statuses ``control`` and ``demand`` (levels and counters of ``/diagnostics``) go
 from __future__ import annotations
 
 import bisect
+import math
 import re
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
@@ -433,15 +434,15 @@ class Supervisor:
         a = self.config.transforms.num_actuators
         if len(sensors.displacement) != a or len(forces.force) != a or len(sensors.pressure) != a:
             return f'feedback for {len(sensors.displacement)} muscles, expected {a}'
-        status = np.asarray(sensors.channel_status)
-        if (status != STATUS_OK).any():
-            return f'sensor channel(s) {np.flatnonzero(status != STATUS_OK).tolist()} faulty'
-        invalid = (np.asarray(forces.flag, dtype=np.uint8) & FLAG_INVALID_INPUT) != 0
-        if invalid.any() or not np.isfinite(np.asarray(forces.force, dtype=float)).all():
-            return f'force of muscle(s) {np.flatnonzero(invalid).tolist()} invalid'
-        finite = (
-            np.isfinite(np.asarray(sensors.displacement, dtype=float)).all()
-            and np.isfinite(np.asarray(sensors.pressure, dtype=float)).all()
+        # Plain Python over a few values: a tenth of numpy's cost for arrays this short.
+        faulty = [i for i, s in enumerate(sensors.channel_status) if s != STATUS_OK]
+        if faulty:
+            return f'sensor channel(s) {faulty} faulty'
+        invalid = [i for i, f in enumerate(forces.flag) if int(f) & FLAG_INVALID_INPUT]
+        if invalid or not all(map(math.isfinite, forces.force)):
+            return f'force of muscle(s) {invalid} invalid'
+        finite = all(map(math.isfinite, sensors.displacement)) and all(
+            map(math.isfinite, sensors.pressure)
         )
         return '' if finite else 'NaN in the sensor sample'
 

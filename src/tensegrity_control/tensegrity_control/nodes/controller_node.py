@@ -23,7 +23,6 @@ from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.time import Time
 
 from tensegrity_control.law.multi_axis import load_control_law
 from tensegrity_control.law.supervisor import (
@@ -159,6 +158,7 @@ class ControllerNode(Node):
         self.add_post_set_parameters_callback(self.apply_parameters)
 
         self.command_pub = loop_publisher(self, ValveCommand, 'valve/command', 100)
+        self._command_msg, self._state_msg = ValveCommand(), ControllerState()
         # depth 100 (1 s): a subscriber that falls behind briefly loses nothing
         self.state_pub = loop_publisher(self, ControllerState, 'controller/state', 100)
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
@@ -172,7 +172,7 @@ class ControllerNode(Node):
                 self, MuscleForces, 'muscle/forces', self.forces_callback, 100
             )
         self.state_every, self.steps = self.values['state_every'], 0
-        self.watchdog = self.create_timer(settings.sample_period, self.watchdog_callback)
+        self.watchdog = self._watchdog(settings)
         self.last_state_time = -float('inf')
         self.create_timer(
             HOLD_STATE_PERIOD / 5,
@@ -206,30 +206,35 @@ class ControllerNode(Node):
 
     def apply_parameters(self, params: list[Parameter]) -> None:
         """Post-set: apply an accepted change."""
-        old_period = self.values['sample_period']
+        old_limit = self.supervisor.settings.stale_ns
         self.values = self._merged(params)
         settings = settings_from_parameters(self.values)
         self.supervisor.configure(settings)
-        if settings.sample_period != old_period:  # the watchdog follows the sample period
+        if settings.stale_ns != old_limit:  # the watchdog follows the stale limit
             self.watchdog.cancel()
             self.destroy_timer(self.watchdog)
-            self.watchdog = self.create_timer(settings.sample_period, self.watchdog_callback)
+            self.watchdog = self._watchdog(settings)
         self.get_logger().info('parameters updated: ' + ', '.join(p.name for p in params))
 
     # --- callbacks ----------------------------------------------------------------------
     def demand_callback(self, msg: Demand) -> None:
         self.supervisor.on_demand(msg.position, msg.force, time_ns(msg.header.stamp))
-        self.publish(self.supervisor.resume(self.get_clock().now().nanoseconds))
+        self.publish(self.supervisor.resume(self._now()))
+
+    def _now(self) -> int:
+        """The node's clock [ns] (the sim clock with ``use_sim_time``)."""
+        return self.get_clock().now().nanoseconds
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
-        for one in self._batch(msg, self.sensors_sub):
-            self._sensors(one)
+        now = self._now()
+        for one in self._batch(msg, self.sensors_sub, now):
+            self._sensors(one, now)
 
-    def _sensors(self, msg: MuscleSensors) -> None:
+    def _sensors(self, msg: MuscleSensors, now: int) -> None:
         sample = SensorSample(
             time_ns(msg.header.stamp), msg.displacement, msg.pressure, msg.channel_status
         )
-        now = self.get_clock().now().nanoseconds
+        self.watchdog.reset()  # a sample arrived: the stale timer starts again
         self.publish(self.supervisor.on_sensors(sample, now))
         if self.estimator is not None:
             self.publish(self.supervisor.on_forces(self._forces(sample), now))
@@ -251,7 +256,7 @@ class ControllerNode(Node):
             force, flags = [float('nan')] * a, [FLAG_INVALID_INPUT] * a
         return ForceSample(sample.stamp, force, flags)
 
-    def _batch(self, msg, subscription) -> list:
+    def _batch(self, msg, subscription, now: int) -> list:
         """``msg`` and the samples queued behind it, to handle in order; but when ``msg`` is
         more than a period late (:meth:`Supervisor.behind`) only the newest, the older ones
         answered with holds at once (:meth:`Supervisor.supersede`): overload degrades to
@@ -260,7 +265,6 @@ class ControllerNode(Node):
         queued = take_queued(subscription)
         if not queued:
             return [msg]
-        now = self.get_clock().now().nanoseconds
         if not self.supervisor.behind(time_ns(msg.header.stamp), now):
             return [msg, *queued]
         for old in [msg, *queued[:-1]]:
@@ -274,18 +278,27 @@ class ControllerNode(Node):
             self.command_pub.publish(self._command(command))
 
     def forces_callback(self, msg: MuscleForces) -> None:
-        for one in self._batch(msg, self.forces_sub):
-            self._forces_message(one)
+        now = self._now()
+        for one in self._batch(msg, self.forces_sub, now):
+            self._forces_message(one, now)
 
-    def _forces_message(self, msg: MuscleForces) -> None:
+    def _forces_message(self, msg: MuscleForces, now: int) -> None:
         if msg.flag and all(f & FLAG_SUPERSEDED for f in msg.flag):  # the lookup fell behind
             self._supersede(time_ns(msg.header.stamp))
             return
         forces = ForceSample(time_ns(msg.header.stamp), msg.force, msg.flag)
-        self.publish(self.supervisor.on_forces(forces, self.get_clock().now().nanoseconds))
+        self.publish(self.supervisor.on_forces(forces, now))
+
+    def _watchdog(self, settings):
+        """The stale-feedback timer: half the stale limit, restarted by every sensor
+        sample, so it fires only once the samples stop (not at every sample: each wake-up
+        of a Python timer costs about as much as a message); a hold then comes between 1
+        and 1.5 stale limits after the last sample.
+        """
+        return self.create_timer(settings.stale_ns * 0.5e-9, self.watchdog_callback)
 
     def watchdog_callback(self) -> None:
-        self.publish(self.supervisor.on_tick(self.get_clock().now().nanoseconds))
+        self.publish(self.supervisor.on_tick(self._now()))
 
     # --- output -------------------------------------------------------------------------
     def _log(self, level: int, text: str) -> None:
@@ -293,9 +306,9 @@ class ControllerNode(Node):
         (logger.error if level >= ERROR else logger.warn if level >= WARN else logger.info)(text)
 
     def _command(self, command: Command) -> ValveCommand:
-        msg = ValveCommand()
-        if command.stamp is not None:
-            msg.header.stamp = Time(nanoseconds=command.stamp).to_msg()
+        """The command as a message: one message object, refilled (publishing copies it)."""
+        msg = self._command_msg
+        _set_stamp(msg.header.stamp, command.stamp)
         msg.command = int8_field(command.u)
         return msg
 
@@ -319,26 +332,16 @@ class ControllerNode(Node):
     def _publish_state(self, command: Command, cmd: ValveCommand | None = None) -> None:
         cmd = cmd or self._command(command)
         self.last_state_time = time.monotonic()
-        state = ControllerState()
-        state.header = cmd.header
+        state = self._state_msg  # one message object, refilled (publishing copies it)
+        _set_stamp(state.header.stamp, command.stamp)
         state.u = cmd.command
         state.holding = command.holding
         state.hold_reason = command.hold_reason
         out = command.output
-        if out is not None:
-            for name in (
-                'position_demand',
-                'force_demand',
-                'position_feedback',
-                'force_feedback',
-                'position_error',
-                'force_error',
-                'actuator_position_error',
-                'actuator_force_error',
-            ):
-                setattr(state, name, float64_field(getattr(out, name)))
-            state.uc = int8_field(out.uc)
-            state.ud = int8_field(out.ud)
+        for name in _STATE_VECTORS:
+            setattr(state, name, _NO_VALUES if out is None else float64_field(getattr(out, name)))
+        state.uc = _NO_COMMANDS if out is None else int8_field(out.uc)
+        state.ud = _NO_COMMANDS if out is None else int8_field(out.ud)
         self.state_pub.publish(state)
 
     def destroy_node(self) -> None:
@@ -352,6 +355,26 @@ class ControllerNode(Node):
             wait_acknowledged([self.command_pub], FINAL_HOLD_ACK_TIMEOUT)
         finally:
             super().destroy_node()
+
+
+#: The ControllerState fields filled from the step's output (empty on a hold).
+_STATE_VECTORS = (
+    'position_demand',
+    'force_demand',
+    'position_feedback',
+    'force_feedback',
+    'position_error',
+    'force_error',
+    'actuator_position_error',
+    'actuator_force_error',
+)
+_NO_VALUES = float64_field([])
+_NO_COMMANDS = int8_field([])
+
+
+def _set_stamp(stamp, nanoseconds: int | None) -> None:
+    """Set a header's ``builtin_interfaces/Time`` to ``nanoseconds`` (None: zero)."""
+    stamp.sec, stamp.nanosec = divmod(nanoseconds or 0, 1_000_000_000)
 
 
 def main(args=None) -> int:
