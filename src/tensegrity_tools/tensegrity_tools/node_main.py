@@ -21,7 +21,9 @@ the first line of :func:`run_node` (and, before it, from the console script's fi
    cleanup that hangs past it is logged and the process exits with code 1.
 
 The executor is rclpy's experimental ``EventsExecutor``, driven by a loop of
-``spin_once(timeout_sec=0.05)``: its ``spin()`` ignores signals in the Jazzy wheels.
+``spin_until_future_complete(never, timeout_sec=0.05)`` (every event of 50 ms handled in
+one C++ call: 0.86x the controller's CPU per sample of a ``spin_once`` per event,
+``bench/graph_latency.py``): its ``spin()`` ignores signals in the Jazzy wheels.
 ``TENSEGRITY_EXECUTOR=single`` selects rclpy's ``SingleThreadedExecutor`` instead.
 ``bench/graph_latency.py --executor events`` measures the two in the same run. At 1 kHz
 the EventsExecutor has p50 1.5 ms against 5.2 ms and leaves 25 samples of 10,000
@@ -47,8 +49,8 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.task import Future
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from tensegrity_tools.node_signals import StopFlag
 
