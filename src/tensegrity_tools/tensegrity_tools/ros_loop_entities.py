@@ -67,3 +67,19 @@ def take_queued(subscription: Subscription) -> list[Any]:
             if taken is None:
                 return queued
             queued.append(taken[0])
+
+
+def take_backlog(
+    subscription: Subscription, msg: Any, behind: Callable[[Any], bool]
+) -> tuple[list[Any], list[Any]]:
+    """``msg`` and the messages queued behind it (:func:`take_queued`), split into
+    ``(superseded, to_handle)``: all of them to handle, in order, unless ``behind(msg)``
+    (the node has fallen so far behind that it would hold ``msg`` anyway; asked only when
+    messages are queued); then only the newest, the older ones superseded.
+
+    The one rule of the controller and the force lookup, each with its own ``behind``.
+    """
+    queued = take_queued(subscription)
+    if not queued or not behind(msg):
+        return [], [msg, *queued]
+    return [msg, *queued[:-1]], [queued[-1]]

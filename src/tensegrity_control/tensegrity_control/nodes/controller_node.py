@@ -23,6 +23,7 @@ from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.timer import Timer
 
 from tensegrity_control.law.multi_axis import load_control_law
 from tensegrity_control.law.supervisor import (
@@ -31,6 +32,7 @@ from tensegrity_control.law.supervisor import (
     ForceSample,
     SensorSample,
     Supervisor,
+    SupervisorSettings,
     settings_from_parameters,
 )
 from tensegrity_control.law.transforms import rig_transforms
@@ -56,7 +58,7 @@ from tensegrity_tools.rig.limits import (
 )
 from tensegrity_tools.ros_delivery import wait_acknowledged
 from tensegrity_tools.ros_diagnostics import DiagnosticsReporter
-from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_queued
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_backlog
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 from tensegrity_tools.status import ERROR, WARN
 
@@ -258,18 +260,16 @@ class ControllerNode(Node):
 
     def _batch(self, msg, subscription, now: int) -> list:
         """``msg`` and the samples queued behind it, to handle in order; but when ``msg`` is
-        more than a period late (:meth:`Supervisor.behind`) only the newest, the older ones
-        answered with holds at once (:meth:`Supervisor.supersede`): overload degrades to
-        holds, not to a backlog worked through sample by sample.
+        more than the stale limit late (:meth:`Supervisor.behind`) only the newest, the
+        older ones answered with holds at once (:meth:`Supervisor.supersede`): overload
+        degrades to holds, not to a backlog worked through sample by sample.
         """
-        queued = take_queued(subscription)
-        if not queued:
-            return [msg]
-        if not self.supervisor.behind(time_ns(msg.header.stamp), now):
-            return [msg, *queued]
-        for old in [msg, *queued[:-1]]:
+        superseded, handled = take_backlog(
+            subscription, msg, lambda m: self.supervisor.behind(time_ns(m.header.stamp), now)
+        )
+        for old in superseded:
             self._supersede(time_ns(old.header.stamp))
-        return [queued[-1]]
+        return handled
 
     def _supersede(self, stamp: int) -> None:
         """A hold for sample ``stamp`` (a valve command, no controller/state: cheap)."""
@@ -289,7 +289,7 @@ class ControllerNode(Node):
         forces = ForceSample(time_ns(msg.header.stamp), msg.force, msg.flag)
         self.publish(self.supervisor.on_forces(forces, now))
 
-    def _watchdog(self, settings):
+    def _watchdog(self, settings: SupervisorSettings) -> Timer:
         """The stale-feedback timer: half the stale limit, restarted by every sensor
         sample, so it fires only once the samples stop (not at every sample: each wake-up
         of a Python timer costs about as much as a message); a hold then comes between 1

@@ -31,7 +31,7 @@ from tensegrity_tools.rig.limits import (
     STALE_SAMPLES,
 )
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
-from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_queued
+from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_backlog
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 
 PARAMETERS = {
@@ -109,18 +109,18 @@ class ForceLookupNode(Node):
         """``msg`` and the samples queued behind it, in order; only the newest when ``msg``
         is more than the stale limit late (the older ones superseded at once).
         """
-        queued = take_queued(self.sensors_sub)
-        self.diagnostics.count('lookup', 'samples', 1 + len(queued))
         now = self.get_clock().now().nanoseconds
-        behind = self.feedback_age.age(time_ns(msg.header.stamp), now) > self.stale_ns
-        batch = [msg, *queued]
-        for one in batch:
+        superseded, handled = take_backlog(
+            self.sensors_sub,
+            msg,
+            lambda m: self.feedback_age.age(time_ns(m.header.stamp), now) > self.stale_ns,
+        )
+        self.diagnostics.count('lookup', 'samples', len(superseded) + len(handled))
+        for one in superseded + handled:
             self.feedback_age.observe(time_ns(one.header.stamp), now, self.stale_ns)
-        if not (queued and behind):
-            return batch
-        for old in batch[:-1]:
+        for old in superseded:
             self._superseded(old)
-        return [queued[-1]]
+        return handled
 
     def _look_up(self, msg: MuscleSensors) -> None:
         out = MuscleForces()
