@@ -46,7 +46,13 @@ def _run(ros, mode, sim_time, graph, repo, samples):
         ros.wait(lambda: len(states) > 5, 30, 'controller states')
         demand.publish(Demand(position=[0.005, 0.0, 0.0], force=[200.0]))
         start = len(states)
-        ros.wait(lambda: len(states) > start + samples, 120, f'{samples} control steps')
+        # Answered steps, not states: under load some samples are held as stale, and the
+        # force ramp (about 1 N a step here) advances only on answered ones.
+        ros.wait(
+            lambda: sum(not s.holding for s in states[start:]) > samples,
+            120,
+            f'{samples} answered control steps',
+        )
         return sensors, states
     finally:
         for s in subs:
@@ -55,12 +61,13 @@ def _run(ros, mode, sim_time, graph, repo, samples):
 
 
 def test_realtime_closed_loop(ros, graph, repo):
-    sensors, states = _run(ros, 'realtime', 'false', graph, repo, 300)
+    sensors, states = _run(ros, 'realtime', 'false', graph, repo, 400)
     stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in sensors[-200:]])
     assert np.median(np.diff(stamps)) == pytest.approx(0.01, abs=0.001)  # 100 Hz
     last = [s for s in states if not s.holding][-1]
     assert last.position_feedback[0] == pytest.approx(0.005, abs=1.0e-3)  # moved to +5 mm bend
-    assert last.force_feedback[0] == pytest.approx(200.0, abs=15.0)
+    holds = sum(s.holding for s in states)
+    assert last.force_feedback[0] == pytest.approx(200.0, abs=15.0), f'{holds} held states'
 
 
 def _run_demand_first(ros, graph, repo, samples, ns):
