@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from bench_graph import REPO, host_only_domain, launch, stop
+from bench_graph import REPO, cpu_seconds, host_only_domain, launch, stop
 
 
 def graph_commands(args, ns: str) -> list[list[str]]:
@@ -62,12 +62,6 @@ def baseline_commands(args, ns: str) -> list[list[str]]:
     if args.fused:
         roles = ('echo',)  # one hop: sensors -> command
     return [[sys.executable, str(REPO / 'bench' / 'relay_node.py'), role, ns] for role in roles]
-
-
-def cpu_seconds(pid: int) -> float:
-    """CPU time (user + system) a process has used so far [s] (its own /proc counters)."""
-    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def _process_name(argv: list[str]) -> str:

@@ -18,12 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from bench_graph import host_only_domain, launch, stop
-
-
-def _cpu_seconds(pid: int) -> float:
-    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+from bench_graph import cpu_seconds, host_only_domain, launch, stop
 
 
 def _graph(mode: str, fused: bool = False) -> list[subprocess.Popen]:
@@ -53,9 +48,9 @@ def record(seconds: float, tmp: Path) -> Path:
         )
         procs.insert(0, rec)  # stopped first: it closes the bag
         time.sleep(2)
-        c0, t0 = _cpu_seconds(rec.pid), time.monotonic()
+        c0, t0 = cpu_seconds(rec.pid), time.monotonic()
         time.sleep(seconds)
-        c1, t1 = _cpu_seconds(rec.pid), time.monotonic()
+        c1, t1 = cpu_seconds(rec.pid), time.monotonic()
     finally:
         stop(procs)
     size = sum(f.stat().st_size for f in bag.glob('*.mcap'))
