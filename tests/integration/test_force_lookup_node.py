@@ -17,7 +17,13 @@ NS = '/lookup_test'
 
 @pytest.fixture
 def lookup(ros, graph):
-    graph.launch(['force_lookup', '--ros-args', '-r', f'__ns:={NS}'])
+    yield from _lookup(ros, graph)
+
+
+def _lookup(ros, graph, *params: str):
+    """The node started (with ``-p`` ``params``), a publisher, what it outputs, /diagnostics."""
+    args = [x for p in params for x in ('-p', p)]
+    graph.launch(['force_lookup', '--ros-args', '-r', f'__ns:={NS}', *args])
     qos = QoSProfile(depth=2000, history=HistoryPolicy.KEEP_ALL)
     pub = ros.node.create_publisher(MuscleSensors, f'{NS}/muscle/sensors', qos)
     got: list[MuscleForces] = []
@@ -164,6 +170,24 @@ def test_a_backlog_after_a_stall_is_looked_up_for_its_newest_sample_the_rest_sup
     ros.spin_for(1.2)
     counts = _lookup_counts(diags, 'superseded_samples')
     assert counts and counts[-1] == len(superseded)
+
+
+def test_the_stale_limit_is_the_nodes_parameters_a_longer_one_looks_up_the_whole_backlog(
+    ros, graph
+):
+    """The same 200 ms stall with ``stale_samples`` 50 of 10 ms (a 500 ms limit): no sample
+    of the backlog is late enough to be superseded, every one is looked up."""
+    gen = _lookup(ros, graph, 'stale_samples:=50', 'sample_period:=0.01')
+    pub, got, _ = next(gen)
+    try:
+        _paced(ros, pub, range(10))
+        time.sleep(0.2)
+        for i in range(10, 210):
+            pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
+        ros.wait(lambda: len(got) >= 210, 20, '210 outputs')
+        assert [list(m.flag) for m in got] == [[0, 0, 0, 0]] * 210
+    finally:
+        gen.close()
 
 
 def test_a_stream_faster_than_real_time_is_looked_up_sample_by_sample(ros, lookup):
