@@ -1,10 +1,90 @@
-"""Pictures of form-finding results: members coloured by force (thesis Figs. 3.6-3.9)."""
+"""Pictures of a structure: members coloured by force (thesis Figs. 3.6-3.9).
+
+:func:`plot_result` draws a form-finding result; :func:`plot_shape` draws any shape of a
+structure (node positions and member forces: a frame of a recorded run, say) into a 3-D
+axis, on a colour scale it is given, so that several frames share one scale.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-__all__ = ['plot_result']
+__all__ = ['plot_result', 'plot_shape', 'force_norm', 'colour_mappable', 'FORCE_LABEL']
+
+#: The colour bar's label.
+FORCE_LABEL = 'member force [N] (tension +)'
+#: Line width per member kind: struts thickest, then muscles, then cables.
+WIDTH = {'strut': 3.0, 'actuated': 2.2, 'cable': 1.3}
+CMAP = 'coolwarm'
+
+
+def force_norm(limit: float):
+    """The colour scale: blue compression, white zero, red tension, to ``limit`` [N]."""
+    from matplotlib import colors
+
+    limit = max(float(limit), 1e-9)
+    return colors.TwoSlopeNorm(vmin=-limit, vcenter=0.0, vmax=limit)
+
+
+def colour_mappable(norm):
+    """What a colour bar of member forces on ``norm`` draws (``fig.colorbar(...)``)."""
+    import matplotlib.pyplot as plt
+    from matplotlib import cm
+
+    return cm.ScalarMappable(norm=norm, cmap=plt.get_cmap(CMAP))
+
+
+def _colour_bar(fig, ax, norm) -> None:
+    fig.colorbar(colour_mappable(norm), ax=ax, shrink=0.6, label=FORCE_LABEL)
+
+
+def _draw_members(ax, kinds, pa, pb, forces, norm, slack=None, dims=(0, 1, 2)) -> None:
+    """Each member a line from ``pa`` to ``pb`` coloured by its force on ``norm``."""
+    import matplotlib.pyplot as plt
+
+    cmap = plt.get_cmap(CMAP)
+    for i, kind in enumerate(kinds):
+        style = ':' if slack is not None and slack[i] else '-'
+        ends = [[pa[i, d], pb[i, d]] for d in dims]
+        ax.plot(*ends, style, color=cmap(norm(forces[i])), lw=WIDTH.get(str(kind), 1.5))
+
+
+def plot_shape(
+    structure,
+    positions: ArrayLike,
+    forces: ArrayLike,
+    ax=None,
+    norm=None,
+    title: str | None = None,
+    colour_bar: bool = True,
+):
+    """Draw ``structure`` at node ``positions`` (n, 3) [m], members (pin-jointed, centre
+    to centre) coloured by ``forces`` [N] on ``norm`` (default: symmetric to the largest
+    ``|force|``), into the 3-D ``ax`` (default: a new figure's). Returns the axis.
+    """
+    import matplotlib.pyplot as plt
+
+    X = np.asarray(positions, dtype=float)
+    f = np.asarray(forces, dtype=float)
+    if X.shape != (structure.num_nodes, 3) or f.shape != (structure.num_members,):
+        raise ValueError(
+            f'expected positions ({structure.num_nodes}, 3) and {structure.num_members} '
+            f'forces, got {X.shape} and {f.shape}'
+        )
+    norm = norm or force_norm(np.max(np.abs(f)))
+    if ax is None:
+        ax = plt.figure(figsize=(7, 6)).add_subplot(projection='3d')
+    a, b = structure.connectivity.T
+    _draw_members(ax, structure.kinds, X[a], X[b], f, norm)
+    ax.scatter(*X.T, color='k', s=8)
+    ax.set(xlabel='x [m]', ylabel='y [m]', zlabel='z [m]')
+    ax.set_box_aspect(np.ptp(X, axis=0) + 1e-3)
+    if title:
+        ax.set_title(title)
+    if colour_bar:
+        _colour_bar(ax.figure, ax, norm)
+    return ax
 
 
 def plot_result(result, views: bool = True, title: str | None = None):
@@ -12,46 +92,30 @@ def plot_result(result, views: bool = True, title: str | None = None):
     and side orthogonal views (Figs. 3.7-3.9). Returns the matplotlib figure.
     """
     import matplotlib.pyplot as plt
-    from matplotlib import cm, colors
 
     s = result.structure
     a, b = s.connectivity.T
     pa = result.positions[a] + result.members.r_a
     pb = result.positions[b] + result.members.r_b
     f = result.forces
-    lim = max(float(np.max(np.abs(f))), 1e-9)
-    norm = colors.TwoSlopeNorm(vmin=-lim, vcenter=0.0, vmax=lim)
-    cmap = plt.get_cmap('coolwarm')
+    norm = force_norm(np.max(np.abs(f)))
+    kinds = np.where(s.compressive, 'strut', 'cable')
     fig = plt.figure(figsize=(12, 8) if views else (7, 6))
     ax = fig.add_subplot(2, 2, 1, projection='3d') if views else fig.add_subplot(projection='3d')
-    for i in range(s.num_members):
-        width = 3.0 if s.compressive[i] else 1.5
-        style = ':' if result.slack[i] else '-'
-        ax.plot(*np.c_[pa[i], pb[i]], style, color=cmap(norm(f[i])), lw=width)
+    _draw_members(ax, kinds, pa, pb, f, norm, slack=result.slack)
     ax.scatter(*result.positions.T, color='k', s=12)
     for k, lab in enumerate(s.node_labels):
         ax.text(*result.positions[k], lab, fontsize=7)
     ax.set(xlabel='x [m]', ylabel='y [m]', zlabel='z [m]')
     ax.set_box_aspect(np.ptp(result.positions, axis=0) + 1e-3)
     ax.set_title(title or s.name or 'equilibrium')
-    fig.colorbar(
-        cm.ScalarMappable(norm=norm, cmap=cmap),
-        ax=ax,
-        shrink=0.6,
-        label='member force [N] (tension +)',
-    )
+    _colour_bar(fig, ax, norm)
     if views:
         for pos, (i, j, name) in zip(
             (2, 3, 4), ((0, 1, 'top (x-y)'), (0, 2, 'front (x-z)'), (1, 2, 'side (y-z)'))
         ):
             axv = fig.add_subplot(2, 2, pos)
-            for m in range(s.num_members):
-                axv.plot(
-                    [pa[m, i], pb[m, i]],
-                    [pa[m, j], pb[m, j]],
-                    color=cmap(norm(f[m])),
-                    lw=3.0 if s.compressive[m] else 1.5,
-                )
+            _draw_members(axv, kinds, pa, pb, f, norm, dims=(i, j))
             axv.set_aspect('equal')
             axv.set_title(name)
             axv.set_xlabel('xyz'[i] + ' [m]')

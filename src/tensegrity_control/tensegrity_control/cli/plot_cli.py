@@ -1,5 +1,6 @@
-"""``tensegrity-plot BAG [--out DIR] [--title T] [--controller-config YAML]``: figures and
-metrics of a recorded run.
+"""``tensegrity-plot BAG [--out DIR] [--title T] [--controller-config YAML]
+[--shape T ...] [--animate FPS] [--structure FILE] [--force-scale N]``: figures and
+metrics of a recorded run, and the structure's shape during it.
 
 Reads ``/tensegrity/controller/state`` and ``/tensegrity/muscle/sensors`` (and
 ``muscle/forces``) from an MCAP bag and writes, like the thesis's figures
@@ -12,6 +13,15 @@ controller's parameter file) and the force demand; and
 per DOF the steady-state error (mean ``|error|`` over the last 20 % of every constant-demand
 segment), the force error, a limit-cycle verdict and, for sinusoidal demands, phase lag
 and amplitude ratio.
+
+``--shape T ...`` (times in s from the run's start) also writes ``shape.png``: the whole
+structure at those times, solved from the recorded pressures
+(:mod:`tensegrity_control.offline.shape_figures`), members coloured by force on one scale
+[N] (``--force-scale``, default the largest in the frames), each panel titled with the
+largest difference of the solved muscle lengths from the measured ones [mm];
+``--animate FPS`` a GIF of the whole run, ``shape.gif``, at FPS frames per second of run
+time. ``--structure`` names the structure (default ``rig.yaml``; a packaged name or a
+file). A bag of sensors alone (no controller) gives the shape figures only.
 """
 
 from __future__ import annotations
@@ -59,27 +69,55 @@ def main(argv: Sequence[str] | None = None) -> int:
         type=Path,
         help='controller parameter file: B and Bf for the titles (e.g. config/controller.yaml)',
     )
+    p.add_argument(
+        '--shape',
+        type=float,
+        nargs='+',
+        metavar='T',
+        help="also draw the structure's shape at these times [s from the run's start]",
+    )
+    p.add_argument(
+        '--animate',
+        type=float,
+        metavar='FPS',
+        help="also write the shape through the run as a GIF, FPS frames a second of run time",
+    )
+    p.add_argument('--structure', default='rig.yaml', help='the structure (default rig.yaml)')
+    p.add_argument('--force-scale', type=float, help="the shapes' colour scale, +- N")
     args = p.parse_args(argv)
     ns = args.namespace.rstrip('/')
     topics = [f'{ns}/controller/state', f'{ns}/muscle/sensors', f'{ns}/muscle/forces']
+    shapes = bool(args.shape or args.animate)
     try:
         report = BagInfo(args.bag)
-        if not any(True for _ in read_bag(args.bag, topics[:1], report)):
-            raise BagError(f'{args.bag}: no {topics[0]} messages')
+        needed = topics[1] if shapes else topics[0]
+        if not any(True for _ in read_bag(args.bag, [needed], report)):
+            raise BagError(f'{args.bag}: no {needed} messages')
         tolerances = _tolerances(args.controller_config)
     except (BagError, OSError, ValueError, AttributeError) as exc:
         print(f'tensegrity-plot: {exc}', file=sys.stderr)
         return 2
     data = decode_messages(args.bag, topics)
     states = [m for _, m in data[topics[0]] if not m.holding and len(m.position_demand)]
-    if len(states) < 10:
-        print('tensegrity-plot: fewer than 10 control steps in the bag', file=sys.stderr)
-        return 2
     sensors = [m for _, m in data[topics[1]]]
     forces = [m for _, m in data[topics[2]]]
-    t_abs = np.array([_stamp(m) for m in states])
-    t0 = min(t_abs[0], _stamp(sensors[0])) if sensors else t_abs[0]  # the run's start
-    t = t_abs - t0
+    starts = [_stamp(m) for m in (states[:1] + sensors[:1])]
+    t0 = min(starts) if starts else 0.0  # the run's start
+    out = args.out or args.bag.parent / f'{args.bag.name}_plots'
+    name = args.title or args.bag.resolve().name
+    if shapes:
+        try:
+            _shape_figures(args, sensors, t0, out, name)
+        except (ValueError, OSError) as exc:
+            print(f'tensegrity-plot: {exc}', file=sys.stderr)
+            return 2
+    if len(states) < 10:
+        if shapes:
+            print(f'no control steps: shape figures only, in {out}', file=sys.stderr)
+            return 0
+        print('tensegrity-plot: fewer than 10 control steps in the bag', file=sys.stderr)
+        return 2
+    t = np.array([_stamp(m) for m in states]) - t0
     demand = np.array([m.position_demand for m in states])
     feedback = np.array([m.position_feedback for m in states])
     force = np.array([m.force_feedback[0] for m in states])
@@ -87,7 +125,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     u = np.array([m.u for m in states])
     metrics = response_metrics(t, demand, feedback, force, force_demand, u)
     metrics['samples'] = len(states)
-    out = args.out or args.bag.parent / f'{args.bag.name}_plots'
     out.mkdir(parents=True, exist_ok=True)
     (out / 'metrics.json').write_text(json.dumps(metrics, indent=2))
     import matplotlib
@@ -97,7 +134,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from tensegrity_control.offline.run_figures import muscles_figure, response_figure, run_title
 
-    name = args.title or args.bag.resolve().name
     title = run_title(name, *tolerances, float(np.median(force_demand)))
     response_figure(t, demand, feedback, force, force_demand, title).savefig(
         out / 'response.png', dpi=100
@@ -115,6 +151,53 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(json.dumps(metrics, indent=2))
     print(f'plots and metrics in {out}', file=sys.stderr)
     return 0
+
+
+def _shape_figures(args, sensors, t0: float, out: Path, name: str) -> None:
+    """``shape.png`` at ``args.shape`` and ``shape.gif`` at ``args.animate`` frames a second."""
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    from tensegrity_control.offline.shape_figures import (
+        SensorRecord,
+        frame_times,
+        shape_figure,
+        shapes_at,
+        write_animation,
+    )
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+    from tensegrity_pneumatics.kinematics import ActuatedStatics
+    from tensegrity_pneumatics.shape import ShapeTracker
+
+    if not sensors:
+        raise ValueError('no sensor samples in the bag: no shape to solve')
+    structure = Structure.load(resolve_structure(args.structure))
+    tracker = ShapeTracker(ActuatedStatics.from_structure(structure))
+    record = SensorRecord(
+        [_stamp(m) - t0 for m in sensors],
+        [m.pressure for m in sensors],
+        [m.displacement for m in sensors],
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    if args.shape:
+        samples = shapes_at(tracker, record, args.shape)
+        fig = shape_figure(structure, samples, name, args.force_scale)
+        fig.savefig(out / 'shape.png', dpi=100)
+        plt.close(fig)
+        for s in samples:
+            print(
+                f't = {s.stamp:.3f} s: largest muscle length mismatch '
+                f'{s.largest_mismatch * 1e3:.3f} mm',
+                file=sys.stderr,
+            )
+    if args.animate:
+        tracker.reset()
+        samples = shapes_at(tracker, record, frame_times(record, args.animate))
+        gif = out / 'shape.gif'
+        write_animation(structure, samples, gif, args.animate, name, args.force_scale)
 
 
 if __name__ == '__main__':
