@@ -15,6 +15,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ControllerState.msg"
   "msg/ValveState.msg"
   "msg/PredictionError.msg"
+  "msg/StructureState.msg"
   "srv/FormFind.srv"
   "srv/SetValves.srv"
   "srv/Kinematics.srv"

@@ -29,6 +29,7 @@ setup(
             'plant = tensegrity_pneumatics.nodes:plant_main',
             'twin = tensegrity_pneumatics.nodes:leak_detector_main',  # the executable's name stays
             'kinematics = tensegrity_pneumatics.nodes:kinematics_main',
+            'shape = tensegrity_pneumatics.nodes:shape_main',
             'tensegrity-workspace = tensegrity_pneumatics.workspace_cli:main',
         ],
     },
