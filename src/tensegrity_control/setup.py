@@ -29,6 +29,7 @@ setup(
             'tensegrity-stability = tensegrity_control.cli.stability_cli:main',
             'tensegrity-demand = tensegrity_control.cli.demand_cli:main',
             'demand_generator = tensegrity_control.nodes:demand_generator_main',
+            'view = tensegrity_control.nodes:view_main',
             'tensegrity-stability-plots = tensegrity_control.cli.stability_plots_cli:main',
             'tensegrity-plot = tensegrity_control.cli.plot_cli:main',
             'tensegrity-twin = tensegrity_control.cli.twin_cli:main',

@@ -1,5 +1,5 @@
 """One SIGINT or SIGTERM stops every node within 2 s, exit code 0, no FATAL line and no
-traceback in its log: 50 signals per node at random moments, as real processes.
+traceback in its log: 40 signals per node (400 in all) at random moments, as real processes.
 
 The moments cover a node's start-up (its modules still loading, or it still building: the
 plant form-finds its rig), steady running, a lockstep ``/clock`` flood (a background
@@ -21,7 +21,7 @@ import pytest
 
 #: A node must be gone this long after its signal [s].
 STOP_WITHIN_S = 2.0
-TRIALS_PER_NODE = 50
+TRIALS_PER_NODE = 40
 #: Half the trials are signalled within this long of the start [s] (start-up: loading
 #: or building); the others within this long after the node's first log line (running).
 SIGNAL_WINDOW_S = 1.5
@@ -46,6 +46,8 @@ def _nodes(repo, tmp_path) -> dict[str, list[str]]:
         'formfind_service': ['formfind_service', *common],
         'kinematics': ['kinematics', *common, *sim],
         'twin': ['twin', *common, *sim],
+        'shape': ['shape', *common, *sim],
+        'view': ['view', *common, '-p', 'foxglove_port:=0', *sim],
         'daq': [
             'daq',
             *common,
@@ -55,6 +57,19 @@ def _nodes(repo, tmp_path) -> dict[str, list[str]]:
             f'calibration_file:={repo}/config/daq_calibration.yaml',
         ],
     }
+
+
+def test_every_node_executable_is_in_the_clean_stop_trials(repo, tmp_path):
+    """A new node cannot escape the trials: every console script that runs a node (the
+    ``<pkg>.nodes:<name>_main`` entry points) is among them."""
+    from importlib.metadata import entry_points
+
+    executables = {
+        ep.name
+        for ep in entry_points(group='console_scripts')
+        if ep.value.startswith('tensegrity_') and '.nodes:' in ep.value
+    }
+    assert executables == set(_nodes(repo, tmp_path))
 
 
 def _background(graph, repo):

@@ -33,7 +33,14 @@ def states(ros):
 def test_the_simulated_rigs_shape_at_rest_from_its_sensors(ros, graph, states):
     graph.launch(['plant', *COMMON, '-p', 'structure_file:=rig.yaml'], name='plant')
     graph.launch(['shape', *COMMON], name='shape')
-    ros.wait(lambda: len(states) > 75, 60, '75 shapes (3 s at 25 Hz)')
+    truth: list[StructureState] = []
+    sub = ros.node.create_subscription(
+        StructureState, f'{NS}/plant/structure_state', truth.append, 100
+    )
+    try:
+        ros.wait(lambda: len(states) > 75 and truth, 60, '75 shapes (3 s at 25 Hz)')
+    finally:
+        ros.node.destroy_subscription(sub)
     structure = Structure.load(resolve_structure('rig.yaml'))
     last = states[-1]
     n, m = structure.num_nodes, structure.num_members
@@ -43,14 +50,27 @@ def test_the_simulated_rigs_shape_at_rest_from_its_sensors(ros, graph, states):
     )
     assert sorted(set(last.member_kind)) == [0, 1, 2] and list(last.member_kind).count(2) == 4
     # One shape per 40 ms of sample stamps (every 4th of the plant's 100 Hz samples).
-    stamps = np.array([s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec for s in states])
+    stamps = np.array([_t(s) for s in states])
     assert np.median(np.diff(stamps[-40:])) == pytest.approx(0.04, abs=1e-4)
     # The valves held (no controller): the rig at rest, its solved lengths the sensed ones.
     assert np.abs(last.muscle_displacement_error).max() < AT_REST
     assert last.stable
+    # The plant's own structure (every 4th sample too) is the solved one, at rest.
+    plant = truth[-1]
+    assert np.median(np.diff([_t(m) for m in truth[-20:]])) == pytest.approx(0.04, abs=1e-4)
+    X, Xp = (np.asarray(m.node_positions).reshape(-1, 3) for m in (last, plant))
+    assert np.abs(X - Xp).max() < AT_REST
+    # The pressure's LSB (0.3 mV at 1 V/bar: 30 Pa) moves a muscle's force by about
+    # 0.06 N (2 mN/Pa): the members' forces agree within 0.5 N.
+    assert last.member_force == pytest.approx(plant.member_force, abs=0.5)  # [N]
+    assert np.isnan(plant.muscle_displacement_error).all()  # nothing measured
     # A view only: the node publishes nothing that can move a valve.
     topics = {name for name, _ in ros.node.get_publisher_names_and_types_by_node('shape', NS)}
     assert topics <= {f'{NS}/structure/state', '/diagnostics', '/rosout', '/parameter_events'}
+
+
+def _t(msg) -> float:
+    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 
 
 def _sample(stamp_ms: int, pressure, status=(0,) * 8) -> MuscleSensors:

@@ -9,3 +9,4 @@ from tensegrity_tools.node_signals import lazy_main
 
 controller_main = lazy_main('tensegrity_control.nodes.controller_node')
 demand_generator_main = lazy_main('tensegrity_control.nodes.demand_generator_node')
+view_main = lazy_main('tensegrity_control.nodes.view_node')

@@ -4,7 +4,10 @@ Subscribes ``valve/command`` and publishes ``muscle/sensors`` exactly as the DAQ
 (type, rate, units, stamps): the sensor voltages of Table 5.5 (1 V/bar, 0.04 V/mm),
 quantised to 16 bits over +-10 V, optional Gaussian noise with a seed, converted back with
 the DAQ's nominal calibration. Also ``plant/markers`` (visualization_msgs/MarkerArray of
-the nodes and members) for RViz.
+the nodes and members) for RViz, and ``plant/structure_state`` (StructureState: the
+simulated structure itself, every node and member force, at ``structure_state_rate`` of the
+samples, stamped as they are; the shape node's ``structure/state`` is the same solved from
+the sensors at rest, so the two side by side show what the statics leave out in motion).
 
 Modes (parameter ``mode``):
 
@@ -56,10 +59,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
-from tensegrity_msgs.msg import MuscleSensors, ValveCommand
+from tensegrity_msgs.msg import MuscleSensors, StructureState, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.kinematics import ActuatedStatics
+from tensegrity_pneumatics.nodes.structure_state import StructureStateBuilder
 from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.plant import Plant
 from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
@@ -154,6 +158,13 @@ PARAMETERS = {
         (-10.0, 10.0),
         read_only=True,
     ),
+    'structure_state_rate': ParameterSpec(
+        25.0,
+        'plant/structure_state messages per second of samples (0: none)',
+        'Hz',
+        (0.0, 1000.0),
+        read_only=True,
+    ),
     'leak_after': ParameterSpec(
         0.0,
         "the plant file's leak_areas open this long after the first sample (a fault that "
@@ -223,6 +234,9 @@ class PlantNode(Node):
         self.clock_offset_ns = int(round(v['clock_offset'] * 1e9))
         self.start_on_trigger = v['start_on_trigger']
         self.max_speed = v['max_speed']
+        rate = v['structure_state_rate']
+        # Every n-th sample (0: none): at most one a sample.
+        self.structure_every = max(1, round(self.rate / rate)) if rate > 0 else 0
         lockstep_only = {
             'stop_at': (self.stop_ns, 'a real-time run ends when stopped'),
             'start_on_trigger': (self.start_on_trigger, 'a real-time run runs at once'),
@@ -283,6 +297,7 @@ class PlantNode(Node):
         self.command_stamp = Time().to_msg()
         self.last_stamp = Time().to_msg()
         self.pending: MuscleSensors | None = None
+        self.samples_published = 0
         self.sim_ns = 0
         self.pending_wall, self.clock_repeats = 0.0, 0
         self.pending_subscribers = 0
@@ -297,6 +312,8 @@ class PlantNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, 'plant/markers', 1)
         self.statics = ActuatedStatics(self.plant)  # the top plate (kinematics' definition)
         self.pose_pub = loop_publisher(self, PoseStamped, 'plant/top_pose', 10)
+        self.structure_pub = loop_publisher(self, StructureState, 'plant/structure_state', 10)
+        self.structure_builder = StructureStateBuilder(self.plant.structure)
         self.command_sub = loop_subscription(
             self, ValveCommand, 'valve/command', self.command_callback, 100
         )
@@ -448,8 +465,29 @@ class PlantNode(Node):
             self.window.sampled(time_ns(stamp))
         self.sensor_pub.publish(msg)
         self.pose_pub.publish(self._top_pose(stamp))
+        self.samples_published += 1
+        if self.structure_every and self.samples_published % self.structure_every == 0:
+            self.structure_pub.publish(self._structure_state(stamp))
         self.last_stamp = stamp
         return msg
+
+    def _structure_state(self, stamp) -> StructureState:
+        """The simulated structure at this sample: its nodes, every member's force at its
+        lengths and pressures, its muscles (nothing measured: no displacement error).
+        """
+        p = self.plant
+        gauge = p.gauge_pressure()
+        _, _, tension, _, _ = p.model.members(p.X, gauge)
+        return self.structure_builder.build(
+            stamp,
+            p.X,
+            tension,
+            gauge,
+            tension[p.muscle_members],
+            p.displacement(),
+            np.full(p.num_muscles, np.nan),
+            True,  # not judged: a moving structure has no static stability verdict
+        )
 
     def _top_pose(self, stamp) -> PoseStamped:
         """The top plate at this sample: its nodes' centroid and its rotation from the

@@ -20,9 +20,10 @@ from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_msgs.msg import MuscleSensors, StructureState
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.kinematics import ActuatedStatics
+from tensegrity_pneumatics.nodes.structure_state import StructureStateBuilder
 from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.shape import ShapeSample, ShapeTracker
-from tensegrity_tools.fields import float64_field, time_ns
+from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
@@ -47,13 +48,6 @@ PARAMETERS = {
     ),
 }
 
-#: Member kinds of the structure file -> StructureState's KIND_* codes.
-KIND_CODES = {
-    'strut': StructureState.KIND_STRUT,
-    'cable': StructureState.KIND_CABLE,
-    'actuated': StructureState.KIND_MUSCLE,
-}
-
 
 class ShapeNode(Node):
     """Forward kinematics of the measured pressures, published as the structure's state."""
@@ -68,7 +62,7 @@ class ShapeNode(Node):
         else:
             config = PlantConfig(table=table)
         self.tracker = ShapeTracker(ActuatedStatics.from_structure(structure, config))
-        self.template = self._template(structure)
+        self.builder = StructureStateBuilder(structure)
         self.last_stamp: int | None = None  # of the last sample solved [ns]
         self.previous_stamp: int | None = None  # of the last sample received [ns]
         self.diagnostics = DiagnosticsReporter(self)
@@ -79,18 +73,6 @@ class ShapeNode(Node):
             f'{structure.num_nodes} nodes, {structure.num_members} members, '
             f"{self.tracker.num_muscles} muscles; shapes at {v['publish_rate']:g} Hz"
         )
-
-    def _template(self, structure: Structure) -> StructureState:
-        """The parts of every message that never change: labels, ends, kinds."""
-        a, b = structure.connectivity.T
-        m = StructureState()
-        m.header.frame_id = 'world'
-        labels = list(structure.node_labels)
-        m.node_labels = labels if labels else [str(i) for i in range(structure.num_nodes)]
-        m.member_start = [int(i) for i in a]
-        m.member_end = [int(i) for i in b]
-        m.member_kind = [KIND_CODES[str(k)] for k in structure.kinds]
-        return m
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
         stamp = time_ns(msg.header.stamp)
@@ -137,16 +119,16 @@ class ShapeNode(Node):
         return pressure, displacement
 
     def _message(self, msg: MuscleSensors, s: ShapeSample) -> StructureState:
-        out = self.template
-        out.header.stamp = msg.header.stamp
-        out.node_positions = float64_field(s.positions.ravel())
-        out.member_force = float64_field(s.member_forces)
-        out.muscle_pressure = float64_field(s.pressures)
-        out.muscle_force = float64_field(s.muscle_forces)
-        out.muscle_displacement = float64_field(s.displacement)
-        out.muscle_displacement_error = float64_field(s.mismatch)
-        out.stable = bool(s.stable)
-        return out
+        return self.builder.build(
+            msg.header.stamp,
+            s.positions,
+            s.member_forces,
+            s.pressures,
+            s.muscle_forces,
+            s.displacement,
+            s.mismatch,
+            s.stable,
+        )
 
     def _report(self, s: ShapeSample) -> None:
         limit = self.get_parameter('mismatch_limit').value

@@ -1,0 +1,263 @@
+"""``view``: the structure moving, live, in RViz and Foxglove: a view that commands nothing.
+
+Subscribes ``structure/state`` (the shape node's: from the rig, the plant or a bag) and
+``controller/state``. For each shape it publishes ``structure/markers``
+(visualization_msgs/MarkerArray: one line list per member kind, struts 12 mm, muscles 20
+mm, cables 3 mm thick, each member coloured by its force from blue, -``force_scale``,
+through white, 0, to red, +``force_scale`` N; the nodes as spheres), and, with
+``foxglove`` (true), serves a Foxglove WebSocket on ``foxglove_port`` (the foxglove-sdk
+server, on ``foxglove_host``) with the same scene on ``/structure/scene``
+(foxglove.SceneUpdate), the muscles' pressures, forces and solved-less-measured
+displacements on ``/structure/muscles`` and the controller's demands, feedbacks and hold
+on ``/controller/state`` (JSON, plottable).
+The server offers no client publishing, no services and no parameters; the node publishes
+no ROS topic but the markers and ``/diagnostics``: nothing in it can move a valve.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import Point
+from rclpy.node import Node
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from tensegrity_formfind.scene import SceneLines, scene_lines
+from tensegrity_msgs.msg import ControllerState, StructureState
+from tensegrity_tools.fields import time_ns
+from tensegrity_tools.node_main import run_node
+from tensegrity_tools.ros_diagnostics import ERROR, OK, DiagnosticsReporter
+from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
+
+PARAMETERS = {
+    'force_scale': ParameterSpec(
+        450.0, "the colour scale's end, +- (the controller's force limit)", 'N', (1.0, 1e5)
+    ),
+    'foxglove': ParameterSpec(True, 'serve the scene over a Foxglove WebSocket', read_only=True),
+    'foxglove_port': ParameterSpec(
+        8765, 'Foxglove WebSocket port (0: any free one, logged)', '', (0, 65535), read_only=True
+    ),
+    'foxglove_host': ParameterSpec(
+        '127.0.0.1', 'address the Foxglove server listens on', read_only=True
+    ),
+    'node_size': ParameterSpec(0.03, 'drawn diameter of a node', 'm', (1e-4, 1.0)),
+}
+
+NODE_COLOUR = (0.3, 0.3, 0.3, 1.0)
+#: The markers' topic (config/rviz/tensegrity.rviz shows it under /tensegrity).
+MARKERS_TOPIC = 'structure/markers'
+#: The Foxglove channels (config/foxglove/tensegrity_layout.json plots them).
+SCENE_CHANNEL, MUSCLES_CHANNEL, CONTROLLER_CHANNEL = (
+    '/structure/scene',
+    '/structure/muscles',
+    '/controller/state',
+)
+
+#: StructureState's KIND_* codes -> the structure file's member kinds.
+KIND_NAMES = {
+    StructureState.KIND_STRUT: 'strut',
+    StructureState.KIND_CABLE: 'cable',
+    StructureState.KIND_MUSCLE: 'actuated',
+}
+
+
+class ViewNode(Node):
+    """Markers and a Foxglove scene of every structure state."""
+
+    def __init__(self):
+        super().__init__('view')
+        v = declare_parameters(self, PARAMETERS)
+        self.diagnostics = DiagnosticsReporter(self)
+        self.diagnostics.set('view', OK, 'waiting for structure/state')
+        self.markers = self.create_publisher(MarkerArray, MARKERS_TOPIC, 10)
+        self.foxglove = None
+        where = 'no Foxglove server'
+        if v['foxglove']:
+            self.foxglove = FoxgloveScene(v['foxglove_host'], v['foxglove_port'])
+            where = f'Foxglove on ws://{v["foxglove_host"]}:{self.foxglove.port}'
+        self.create_subscription(StructureState, 'structure/state', self.state_callback, 10)
+        self.create_subscription(ControllerState, 'controller/state', self.controller_callback, 10)
+        self.get_logger().info(f'{where}; markers on {self.markers.topic_name}')
+
+    def state_callback(self, msg: StructureState) -> None:
+        try:
+            lines = self._lines(msg)
+        except ValueError as exc:
+            self.diagnostics.count('view', 'invalid_states')
+            self.diagnostics.set('view', ERROR, f'invalid structure/state: {exc}')
+            return
+        size = self.get_parameter('node_size').value
+        positions = np.asarray(msg.node_positions, dtype=float).reshape(-1, 3)
+        self.markers.publish(marker_array(msg.header, lines, positions, size))
+        if self.foxglove:
+            self.foxglove.log_shape(msg, lines, positions, size)
+        self.diagnostics.set('view', OK, 'ok')
+
+    def _lines(self, msg: StructureState) -> list[SceneLines]:
+        positions = np.asarray(msg.node_positions, dtype=float)
+        if positions.size % 3 or not np.all(np.isfinite(positions)):
+            raise ValueError(f'{positions.size} node coordinates: not finite triples')
+        unknown = set(msg.member_kind) - set(KIND_NAMES)
+        if unknown:
+            raise ValueError(f'unknown member kind code(s) {sorted(unknown)}')
+        return scene_lines(
+            positions.reshape(-1, 3),
+            msg.member_start,
+            msg.member_end,
+            [KIND_NAMES[k] for k in msg.member_kind],
+            np.nan_to_num(np.asarray(msg.member_force, dtype=float)),
+            self.get_parameter('force_scale').value,
+        )
+
+    def controller_callback(self, msg: ControllerState) -> None:
+        if self.foxglove:
+            self.foxglove.log_controller(msg)
+
+    def destroy_node(self) -> None:
+        if self.foxglove:
+            self.foxglove.stop()
+        super().destroy_node()
+
+
+def _json(values) -> list:
+    """Floats for JSON: NaN and infinities (not JSON) as null."""
+    return [float(x) if np.isfinite(x) else None for x in values]
+
+
+def muscles_record(msg: StructureState) -> dict:
+    """What ``/structure/muscles`` carries per shape (SI; JSON)."""
+    return {
+        'pressure_pa': _json(msg.muscle_pressure),
+        'force_n': _json(msg.muscle_force),
+        'displacement_m': _json(msg.muscle_displacement),
+        'displacement_error_m': _json(msg.muscle_displacement_error),
+        'stable': bool(msg.stable),
+    }
+
+
+def controller_record(msg: ControllerState) -> dict:
+    """What ``/controller/state`` carries per controller state (SI; JSON)."""
+    return {
+        'position_demand_m': _json(msg.position_demand),
+        'position_feedback_m': _json(msg.position_feedback),
+        'force_demand_n': _json(msg.force_demand),
+        'force_feedback_n': _json(msg.force_feedback),
+        'u': [int(x) for x in msg.u],
+        'holding': bool(msg.holding),
+        'hold_reason': msg.hold_reason,
+    }
+
+
+def _point(p) -> Point:
+    return Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+
+
+def _colour(c) -> ColorRGBA:
+    return ColorRGBA(r=float(c[0]), g=float(c[1]), b=float(c[2]), a=float(c[3]))
+
+
+def marker_array(header, lines: list[SceneLines], positions: np.ndarray, size: float):
+    """One LINE_LIST marker per member kind (ns = the kind), the nodes a SPHERE_LIST."""
+    out = MarkerArray()
+    for k, line in enumerate(lines):
+        m = Marker(type=Marker.LINE_LIST, action=Marker.ADD, ns=line.kind, id=k)
+        m.header = header
+        m.scale.x = line.thickness
+        m.pose.orientation.w = 1.0
+        m.points = [_point(p) for p in line.points]
+        m.colors = [_colour(c) for c in line.colours]
+        out.markers.append(m)
+    nodes = Marker(type=Marker.SPHERE_LIST, action=Marker.ADD, ns='nodes', id=len(lines))
+    nodes.header = header
+    nodes.scale.x = nodes.scale.y = nodes.scale.z = size
+    nodes.pose.orientation.w = 1.0
+    nodes.color = _colour(NODE_COLOUR)
+    nodes.points = [_point(p) for p in positions]
+    out.markers.append(nodes)
+    return out
+
+
+class FoxgloveScene:
+    """The Foxglove WebSocket server and its channels (foxglove-sdk)."""
+
+    def __init__(self, host: str, port: int):
+        import foxglove
+        from foxglove.channels import SceneUpdateChannel
+
+        # No capabilities: a client can neither publish, nor call services, nor set
+        # parameters through it.
+        try:
+            self.server = foxglove.start_server(
+                name='tensegrity', host=host, port=port, capabilities=[]
+            )
+        except Exception as exc:  # noqa: BLE001 (the SDK's own error types)
+            raise OSError(f'cannot serve Foxglove on {host}:{port}: {exc}') from exc
+        self.port = self.server.port
+        self.scene = SceneUpdateChannel(SCENE_CHANNEL)
+        self.muscles = foxglove.Channel(MUSCLES_CHANNEL, message_encoding='json')
+        self.controller = foxglove.Channel(CONTROLLER_CHANNEL, message_encoding='json')
+
+    def log_shape(self, msg: StructureState, lines, positions, size: float) -> None:
+        from foxglove.messages import (
+            Color,
+            LinePrimitive,
+            LinePrimitiveLineType,
+            Point3,
+            Pose,
+            Quaternion,
+            SceneEntity,
+            SceneUpdate,
+            SpherePrimitive,
+            Timestamp,
+            Vector3,
+        )
+
+        def colour(c) -> Color:
+            return Color(r=float(c[0]), g=float(c[1]), b=float(c[2]), a=float(c[3]))
+
+        stamp = time_ns(msg.header.stamp)
+        sec, nsec = divmod(stamp, 1_000_000_000)
+        primitives = [
+            LinePrimitive(
+                type=LinePrimitiveLineType.LineList,
+                thickness=line.thickness,
+                scale_invariant=False,
+                points=[Point3(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in line.points],
+                colors=[colour(c) for c in line.colours],
+            )
+            for line in lines
+        ]
+        spheres = [
+            SpherePrimitive(
+                pose=Pose(
+                    position=Vector3(x=float(p[0]), y=float(p[1]), z=float(p[2])),
+                    orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0),
+                ),
+                size=Vector3(x=size, y=size, z=size),
+                color=colour(NODE_COLOUR),
+            )
+            for p in positions
+        ]
+        entity = SceneEntity(
+            timestamp=Timestamp(sec=int(sec), nsec=int(nsec)),
+            frame_id=msg.header.frame_id or 'world',
+            id='structure',
+            lines=primitives,
+            spheres=spheres,
+        )
+        self.scene.log(SceneUpdate(entities=[entity]), log_time=stamp)
+        self.muscles.log(muscles_record(msg), log_time=stamp)
+
+    def log_controller(self, msg: ControllerState) -> None:
+        self.controller.log(controller_record(msg), log_time=time_ns(msg.header.stamp))
+
+    def stop(self) -> None:
+        self.server.stop()
+
+
+def main(args=None) -> int:
+    return run_node(ViewNode, args, PARAMETERS, __doc__)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,209 @@
+"""The view node as a real process, beside the simulated rig and the shape node: RViz
+markers coloured by force, a Foxglove WebSocket serving the scene (checked with a
+WebSocket client speaking Foxglove's protocol), and nothing that can command a valve."""
+
+from __future__ import annotations
+
+import json
+import re
+import struct
+import time
+
+import numpy as np
+import pytest
+import websocket
+from visualization_msgs.msg import MarkerArray
+
+from tensegrity_formfind.scene import force_colours
+from tensegrity_msgs.msg import StructureState
+
+NS = '/view_test'
+COMMON = ['--ros-args', '-r', f'__ns:={NS}']
+KINDS = {0: 'strut', 1: 'cable', 2: 'actuated'}
+
+
+@pytest.fixture
+def view(ros, graph):
+    graph.launch(['plant', *COMMON, '-p', 'structure_file:=rig.yaml'], name='plant')
+    graph.launch(['shape', *COMMON], name='shape')
+    proc = graph.launch(['view', *COMMON, '-p', 'foxglove_port:=0'], name='view')
+    markers: list[MarkerArray] = []
+    states: list[StructureState] = []
+    subs = [
+        ros.node.create_subscription(MarkerArray, f'{NS}/structure/markers', markers.append, 50),
+        ros.node.create_subscription(StructureState, f'{NS}/structure/state', states.append, 50),
+    ]
+    yield proc, markers, states
+    for s in subs:
+        ros.node.destroy_subscription(s)
+
+
+def _stamp(header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+def test_markers_draw_every_member_in_the_colour_of_its_force(ros, view):
+    _, markers, states = view
+    ros.wait(lambda: len(markers) > 10 and len(states) > 10, 60, 'markers and shapes')
+    shown = markers[-1]
+    state = next(s for s in states if _stamp(s.header) == _stamp(shown.markers[0].header))
+    colours = force_colours(state.member_force, 450.0)  # the default force_scale
+    kinds = np.array([KINDS[k] for k in state.member_kind])
+    X = np.asarray(state.node_positions).reshape(-1, 3)
+    by_ns = {m.ns: m for m in shown.markers}
+    assert set(by_ns) == {'strut', 'cable', 'actuated', 'nodes'}
+    for kind, marker in by_ns.items():
+        if kind == 'nodes':
+            assert len(marker.points) == X.shape[0]
+            continue
+        members = np.flatnonzero(kinds == kind)
+        assert len(marker.points) == len(marker.colors) == 2 * members.size
+        got = np.array([[c.r, c.g, c.b, c.a] for c in marker.colors])
+        assert got == pytest.approx(np.repeat(colours[members], 2, axis=0), abs=1e-6)
+        p = marker.points[0]
+        assert [p.x, p.y, p.z] == pytest.approx(X[state.member_start[members[0]]].tolist())
+    # A view only: the node publishes nothing that can move a valve.
+    topics = {name for name, _ in ros.node.get_publisher_names_and_types_by_node('view', NS)}
+    assert topics <= {f'{NS}/structure/markers', '/diagnostics', '/rosout', '/parameter_events'}
+
+
+def _foxglove_port(proc, timeout: float = 30.0) -> int:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        found = re.search(r'Foxglove on ws://127\.0\.0\.1:(\d+)', proc.log())
+        if found:
+            return int(found.group(1))
+        time.sleep(0.1)
+    raise AssertionError(f'no Foxglove port in the log: {proc.log()[-2000:]}')
+
+
+def test_the_foxglove_server_streams_the_scene_and_offers_nothing_to_command(ros, view):
+    proc, markers, _ = view
+    port = _foxglove_port(proc)
+    ros.wait(lambda: len(markers) > 2, 60, 'the first shapes')
+    ws = websocket.create_connection(
+        f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'], timeout=10
+    )
+    try:
+        info, channels = None, {}
+        deadline = time.monotonic() + 10
+        while (info is None or '/structure/scene' not in channels) and time.monotonic() < deadline:
+            msg = json.loads(ws.recv())
+            if msg['op'] == 'serverInfo':
+                info = msg
+            elif msg['op'] == 'advertise':
+                channels.update({c['topic']: c for c in msg['channels']})
+        assert info is not None and info.get('capabilities', []) == []
+        assert {'/structure/scene', '/structure/muscles', '/controller/state'} <= set(channels)
+        assert channels['/structure/scene']['schemaName'] == 'foxglove.SceneUpdate'
+        subscriptions = [
+            {'id': 7, 'channelId': channels['/structure/scene']['id']},
+            {'id': 8, 'channelId': channels['/structure/muscles']['id']},
+        ]
+        ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subscriptions}))
+        frames, muscles = 0, None
+        deadline = time.monotonic() + 10
+        while (frames < 3 or muscles is None) and time.monotonic() < deadline:
+            data = ws.recv()
+            if isinstance(data, bytes) and data[0] == 1:  # a message for a subscription
+                sub_id, _log_time = struct.unpack_from('<IQ', data, 1)
+                if sub_id == 7:
+                    assert len(data) > 13 + 100  # a scene with the members in it
+                    frames += 1
+                else:
+                    muscles = json.loads(data[13:])
+        assert frames == 3
+        assert len(muscles['pressure_pa']) == 4 and muscles['stable'] is True
+    finally:
+        ws.close()
+
+
+def test_a_foxglove_client_finds_every_node_and_colour_of_the_plants_own_structure(ros, graph):
+    """The view fed the plant's own structure (remapped): the scene decoded with Foxglove's
+    protobuf schemas has every node where the plant's message has it (1e-9 m: doubles end
+    to end) and every member in its colour on the documented scale."""
+    from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+
+    graph.launch(['plant', *COMMON, '-p', 'structure_file:=rig.yaml'], name='plant')
+    remap = ['-r', f'{NS}/structure/state:={NS}/plant/structure_state']
+    proc = graph.launch(['view', *COMMON, *remap, '-p', 'foxglove_port:=0'], name='view')
+    truth: dict[int, StructureState] = {}
+    sub = ros.node.create_subscription(
+        StructureState,
+        f'{NS}/plant/structure_state',
+        lambda m: truth.__setitem__(_stamp(m.header), m),
+        100,
+    )
+    try:
+        ros.wait(lambda: len(truth) > 5, 60, "the plant's structure")
+        ws = _connect(_foxglove_port(proc))
+        try:
+            channels = _advertised(ws, '/structure/scene')
+            ws.send(
+                json.dumps(
+                    {
+                        'op': 'subscribe',
+                        'subscriptions': [
+                            {'id': 1, 'channelId': channels['/structure/scene']['id']}
+                        ],
+                    }
+                )
+            )
+            scenes = [SceneUpdate.FromString(_payload(ws, 1)) for _ in range(5)]
+        finally:
+            ws.close()
+        ros.spin_for(0.3)  # the plant's messages of those stamps
+    finally:
+        ros.node.destroy_subscription(sub)
+    checked = 0
+    for scene in scenes:
+        entity = scene.entities[0]
+        stamp = entity.timestamp.seconds * 1_000_000_000 + entity.timestamp.nanos
+        plant = truth[stamp]
+        X = np.asarray(plant.node_positions).reshape(-1, 3)
+        shown = np.array(
+            [[s.pose.position.x, s.pose.position.y, s.pose.position.z] for s in entity.spheres]
+        )
+        assert np.abs(shown - X).max() < 1e-9
+        colours = force_colours(plant.member_force, 450.0)
+        kinds = np.array([KINDS[k] for k in plant.member_kind])
+        for line, kind in zip(entity.lines, ('strut', 'cable', 'actuated')):
+            members = np.flatnonzero(kinds == kind)
+            got = np.array([[c.r, c.g, c.b, c.a] for c in line.colors])
+            assert got == pytest.approx(np.repeat(colours[members], 2, axis=0), abs=1e-9)
+            ends = np.array([[p.x, p.y, p.z] for p in line.points])
+            assert np.abs(ends[0::2] - X[np.asarray(plant.member_start)[members]]).max() < 1e-9
+        checked += 1
+    assert checked == 5
+
+
+def _connect(port: int):
+    return websocket.create_connection(
+        f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'], timeout=10
+    )
+
+
+def _advertised(ws, topic: str) -> dict:
+    """Channels advertised until ``topic`` is among them (JSON ops of the protocol)."""
+    channels: dict = {}
+    deadline = time.monotonic() + 10
+    while topic not in channels:
+        assert time.monotonic() < deadline, f'{topic} never advertised: {list(channels)}'
+        msg = ws.recv()
+        if isinstance(msg, str):
+            op = json.loads(msg)
+            if op['op'] == 'advertise':
+                channels.update({c['topic']: c for c in op['channels']})
+    return channels
+
+
+def _payload(ws, subscription: int) -> bytes:
+    """The next message of ``subscription``: opcode 1, u32 id, u64 time, payload."""
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        data = ws.recv()
+        if isinstance(data, bytes) and data[0] == 1:
+            sub_id, _ = struct.unpack_from('<IQ', data, 1)
+            if sub_id == subscription:
+                return data[13:]
+    raise AssertionError(f'no message of subscription {subscription} within 10 s')
