@@ -11,6 +11,7 @@ from tensegrity_control.offline.shape_figures import (
     frame_times,
     shape_figure,
     shapes_at,
+    up_axis,
     write_animation,
 )
 from tensegrity_formfind.plotting import CMAP
@@ -111,8 +112,19 @@ def test_the_figure_draws_every_frame_on_one_force_scale(plant_at_rest, tracker,
 
     r = _record(plant_at_rest)
     samples = shapes_at(tracker, r, [0.2, 0.8])
-    fig = shape_figure(tracker.statics.structure, samples, 'two frames')
+    up = up_axis(tracker.statics.model.cfg.gravity)
+    assert up == 1  # the rig: gravity along -y
+    fig = shape_figure(tracker.statics.structure, samples, 'two frames', up=up)
     axes = [ax for ax in fig.axes if ax.name == '3d']
+    assert [axes[0].get_xlabel(), axes[0].get_ylabel(), axes[0].get_zlabel()] == [
+        'z [m]',
+        'x [m]',
+        'y [m]',
+    ]  # drawn upright, right-handed
+    line = axes[0].lines[0]  # the first member, its ends on (z, x, y)
+    a, b = tracker.statics.structure.connectivity[0]
+    X = samples[0].positions
+    assert list(line.get_data_3d()[2]) == pytest.approx([X[a, 1], X[b, 1]])
     members = tracker.statics.structure.num_members
     assert len(axes) == 2 and all(len(ax.lines) == members for ax in axes)
     # One scale for both: the largest |force| of either frame is the end of the scale.

@@ -10,12 +10,22 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['plot_result', 'plot_shape', 'force_norm', 'colour_mappable', 'FORCE_LABEL']
+__all__ = [
+    'plot_result',
+    'plot_shape',
+    'force_norm',
+    'colour_mappable',
+    'kind_legend',
+    'up_first_axes',
+    'FORCE_LABEL',
+]
 
 #: The colour bar's label.
 FORCE_LABEL = 'member force [N] (tension +)'
-#: Line width per member kind: struts thickest, then muscles, then cables.
-WIDTH = {'strut': 3.0, 'actuated': 2.2, 'cable': 1.3}
+#: Line width and style per member kind: struts thick, muscles thick and dashed, cables thin.
+WIDTH = {'strut': 3.0, 'actuated': 3.0, 'cable': 1.3}
+STYLE = {'strut': '-', 'actuated': (0, (3.0, 1.2)), 'cable': '-'}
+KIND_LABEL = {'strut': 'strut', 'cable': 'cable', 'actuated': 'muscle'}
 CMAP = 'coolwarm'
 
 
@@ -45,9 +55,29 @@ def _draw_members(ax, kinds, pa, pb, forces, norm, slack=None, dims=(0, 1, 2)) -
 
     cmap = plt.get_cmap(CMAP)
     for i, kind in enumerate(kinds):
-        style = ':' if slack is not None and slack[i] else '-'
+        kind = str(kind)
+        style = ':' if slack is not None and slack[i] else STYLE.get(kind, '-')
         ends = [[pa[i, d], pb[i, d]] for d in dims]
-        ax.plot(*ends, style, color=cmap(norm(forces[i])), lw=WIDTH.get(str(kind), 1.5))
+        ax.plot(*ends, linestyle=style, color=cmap(norm(forces[i])), lw=WIDTH.get(kind, 1.5))
+
+
+def up_first_axes(up: int) -> tuple[int, int, int]:
+    """The coordinates drawn as a 3-D plot's x, y and z so that ``up`` (0, 1, 2: the
+    structure's own up axis, against gravity) is drawn vertical, right-handed.
+    """
+    return ((up + 1) % 3, (up + 2) % 3, up)
+
+
+def kind_legend(ax, kinds) -> None:
+    """A legend of the member kinds present (their line styles, in black)."""
+    from matplotlib.lines import Line2D
+
+    present = [k for k in ('strut', 'actuated', 'cable') if k in {str(x) for x in kinds}]
+    handles = [
+        Line2D([], [], color='k', lw=WIDTH[k], linestyle=STYLE[k], label=KIND_LABEL[k])
+        for k in present
+    ]
+    ax.legend(handles=handles, loc='upper left', fontsize=7, frameon=False)
 
 
 def plot_shape(
@@ -58,10 +88,12 @@ def plot_shape(
     norm=None,
     title: str | None = None,
     colour_bar: bool = True,
+    up: int = 2,
 ):
     """Draw ``structure`` at node ``positions`` (n, 3) [m], members (pin-jointed, centre
     to centre) coloured by ``forces`` [N] on ``norm`` (default: symmetric to the largest
-    ``|force|``), into the 3-D ``ax`` (default: a new figure's). Returns the axis.
+    ``|force|``), into the 3-D ``ax`` (default: a new figure's), the coordinate ``up``
+    (0, 1, 2: x, y, z) drawn vertical. Returns the axis.
     """
     import matplotlib.pyplot as plt
 
@@ -76,10 +108,12 @@ def plot_shape(
     if ax is None:
         ax = plt.figure(figsize=(7, 6)).add_subplot(projection='3d')
     a, b = structure.connectivity.T
-    _draw_members(ax, structure.kinds, X[a], X[b], f, norm)
-    ax.scatter(*X.T, color='k', s=8)
-    ax.set(xlabel='x [m]', ylabel='y [m]', zlabel='z [m]')
-    ax.set_box_aspect(np.ptp(X, axis=0) + 1e-3)
+    dims = up_first_axes(up)
+    _draw_members(ax, structure.kinds, X[a], X[b], f, norm, dims=dims)
+    ax.scatter(*X[:, list(dims)].T, color='k', s=8)
+    names = ['xyz'[d] + ' [m]' for d in dims]
+    ax.set(xlabel=names[0], ylabel=names[1], zlabel=names[2])
+    ax.set_box_aspect(np.ptp(X[:, list(dims)], axis=0) + 1e-3)
     if title:
         ax.set_title(title)
     if colour_bar:

@@ -165,6 +165,7 @@ def _shape_figures(args, sensors, t0: float, out: Path, name: str) -> None:
         frame_times,
         shape_figure,
         shapes_at,
+        up_axis,
         write_animation,
     )
     from tensegrity_formfind.structure import Structure
@@ -175,7 +176,9 @@ def _shape_figures(args, sensors, t0: float, out: Path, name: str) -> None:
     if not sensors:
         raise ValueError('no sensor samples in the bag: no shape to solve')
     structure = Structure.load(resolve_structure(args.structure))
-    tracker = ShapeTracker(ActuatedStatics.from_structure(structure))
+    statics = ActuatedStatics.from_structure(structure)
+    tracker = ShapeTracker(statics)
+    up = up_axis(statics.model.cfg.gravity)
     record = SensorRecord(
         [_stamp(m) - t0 for m in sensors],
         [m.pressure for m in sensors],
@@ -184,7 +187,7 @@ def _shape_figures(args, sensors, t0: float, out: Path, name: str) -> None:
     out.mkdir(parents=True, exist_ok=True)
     if args.shape:
         samples = shapes_at(tracker, record, args.shape)
-        fig = shape_figure(structure, samples, name, args.force_scale)
+        fig = shape_figure(structure, samples, name, args.force_scale, up)
         fig.savefig(out / 'shape.png', dpi=100)
         plt.close(fig)
         for s in samples:
@@ -197,7 +200,7 @@ def _shape_figures(args, sensors, t0: float, out: Path, name: str) -> None:
         tracker.reset()
         samples = shapes_at(tracker, record, frame_times(record, args.animate))
         gif = out / 'shape.gif'
-        write_animation(structure, samples, gif, args.animate, name, args.force_scale)
+        write_animation(structure, samples, gif, args.animate, name, args.force_scale, up)
 
 
 if __name__ == '__main__':

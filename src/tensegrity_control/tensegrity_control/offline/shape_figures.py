@@ -20,10 +20,24 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_formfind.plotting import FORCE_LABEL, colour_mappable, force_norm, plot_shape
+from tensegrity_formfind.plotting import (
+    FORCE_LABEL,
+    colour_mappable,
+    force_norm,
+    kind_legend,
+    plot_shape,
+    up_first_axes,
+)
 from tensegrity_pneumatics.shape import ShapeSample, ShapeTracker
 
-__all__ = ['SensorRecord', 'shapes_at', 'frame_times', 'shape_figure', 'write_animation']
+__all__ = [
+    'SensorRecord',
+    'shapes_at',
+    'frame_times',
+    'up_axis',
+    'shape_figure',
+    'write_animation',
+]
 
 
 class SensorRecord:
@@ -86,8 +100,13 @@ def _panel_title(s: ShapeSample) -> str:
     worst = s.largest_mismatch
     title = f't = {s.stamp:.2f} s'
     if np.isfinite(worst):
-        title += f'\nmuscle length solved - measured: {worst * 1e3:.2f} mm at most'
+        title += f'\nsolved - measured length: {worst * 1e3:.3f} mm'
     return title
+
+
+def up_axis(gravity) -> int:
+    """The coordinate (0, 1, 2) most against ``gravity``: the structure's up axis."""
+    return int(np.argmax(np.abs(np.asarray(gravity, dtype=float))))
 
 
 def shape_figure(
@@ -95,23 +114,26 @@ def shape_figure(
     samples: Sequence[ShapeSample],
     title: str = '',
     force_scale: float | None = None,
+    up: int = 2,
 ):
-    """One 3-D panel per sample (at most 4 a row), one colour scale symmetric to
-    ``force_scale`` [N] (default: the largest ``|force|`` of all samples).
+    """One 3-D panel per sample (a square grid, at most 4 a row), one colour scale symmetric to
+    ``force_scale`` [N] (default: the largest ``|force|`` of all samples), the coordinate
+    ``up`` drawn vertical (:func:`up_axis` of the structure's gravity).
     """
     import matplotlib.pyplot as plt
 
     if not samples:
         raise ValueError('no shapes to draw')
     norm = force_norm(_limit(samples, force_scale))
-    cols = min(len(samples), 4)
+    cols = min(int(np.ceil(np.sqrt(len(samples)))), 4)
     rows = -(-len(samples) // cols)
     fig = plt.figure(figsize=(4.5 * cols + 1.5, 4.5 * rows))
     axes = []
     for k, s in enumerate(samples):
         ax = fig.add_subplot(rows, cols, k + 1, projection='3d')
-        plot_shape(structure, s.positions, s.member_forces, ax, norm, _panel_title(s), False)
+        plot_shape(structure, s.positions, s.member_forces, ax, norm, _panel_title(s), False, up)
         axes.append(ax)
+    kind_legend(axes[0], structure.kinds)
     fig.colorbar(colour_mappable(norm), ax=axes, shrink=0.6, label=FORCE_LABEL)
     if title:
         fig.suptitle(title)
@@ -125,8 +147,11 @@ def write_animation(
     fps: float,
     title: str = '',
     force_scale: float | None = None,
+    up: int = 2,
 ) -> Path:
-    """A GIF of ``samples`` at ``fps`` frames per second, on one colour scale [N]."""
+    """A GIF of ``samples`` at ``fps`` frames per second, on one colour scale [N], the
+    coordinate ``up`` drawn vertical.
+    """
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
@@ -135,13 +160,15 @@ def write_animation(
     norm = force_norm(_limit(samples, force_scale))
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection='3d')
-    every = np.concatenate([s.positions for s in samples])
+    dims = list(up_first_axes(up))
+    every = np.concatenate([s.positions for s in samples])[:, dims]
     lo, hi = every.min(axis=0), every.max(axis=0)
 
     def draw(k: int):
         ax.clear()
         s = samples[k]
-        plot_shape(structure, s.positions, s.member_forces, ax, norm, _panel_title(s), False)
+        plot_shape(structure, s.positions, s.member_forces, ax, norm, _panel_title(s), False, up)
+        kind_legend(ax, structure.kinds)
         ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]))
         ax.set_box_aspect(hi - lo + 1e-3)
         return []
