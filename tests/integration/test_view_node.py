@@ -177,6 +177,35 @@ def test_a_foxglove_client_finds_every_node_and_colour_of_the_plants_own_structu
     assert checked == 5
 
 
+def test_a_client_that_drops_its_connection_leaves_the_view_and_the_graph_running(ros, view):
+    """A client subscribes, then vanishes without a close frame (its socket shut): the
+    view keeps drawing, the plant keeps sampling, and a new client is served."""
+    import socket
+
+    proc, markers, states = view
+    port = _foxglove_port(proc)
+    ros.wait(lambda: len(markers) > 2 and len(states) > 2, 60, 'the first shapes')
+    ws = _connect(port)
+    channels = _advertised(ws, '/structure/scene')
+    scene = {'id': 3, 'channelId': channels['/structure/scene']['id']}
+    ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [scene]}))
+    _payload(ws, 3)
+    ws.sock.shutdown(socket.SHUT_RDWR)  # gone mid-stream, no goodbye
+    ws.sock.close()
+    before = (len(markers), len(states))
+    ros.spin_for(1.0)
+    assert len(markers) >= before[0] + 20 and len(states) >= before[1] + 20  # 25 Hz on
+    again = _connect(port)
+    try:
+        channels = _advertised(again, '/structure/scene')
+        scene['channelId'] = channels['/structure/scene']['id']
+        again.send(json.dumps({'op': 'subscribe', 'subscriptions': [scene]}))
+        assert len(_payload(again, 3)) > 100
+    finally:
+        again.close()
+    assert proc.popen.poll() is None and 'Traceback' not in proc.log()
+
+
 def _connect(port: int):
     return websocket.create_connection(
         f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'], timeout=10
