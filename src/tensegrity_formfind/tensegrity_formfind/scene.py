@@ -10,6 +10,7 @@ beyond it take the end colour), and a drawn thickness per kind [m].
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -22,16 +23,22 @@ __all__ = ['KIND_THICKNESS', 'SceneLines', 'force_colours', 'scene_lines']
 KIND_THICKNESS = {'strut': 0.012, 'cable': 0.003, 'actuated': 0.020}
 
 
-def force_colours(forces: ArrayLike, force_scale: float) -> np.ndarray:
-    """RGBA in [0, 1], (m, 4), of ``forces`` [N] on the scale +-``force_scale`` [N]."""
-    import matplotlib.pyplot as plt
+@lru_cache(maxsize=1)
+def _colour_map():
+    """The plots' colour map (looked up once: a view colours every shape with it)."""
+    import matplotlib
 
     from tensegrity_formfind.plotting import CMAP
 
+    return matplotlib.colormaps[CMAP]
+
+
+def force_colours(forces: ArrayLike, force_scale: float) -> np.ndarray:
+    """RGBA in [0, 1], (m, 4), of ``forces`` [N] on the scale +-``force_scale`` [N]."""
     if not force_scale > 0:
         raise ValueError(f'the force scale must be positive [N], got {force_scale}')
     f = np.asarray(forces, dtype=float)
-    return np.asarray(plt.get_cmap(CMAP)(np.clip(0.5 + 0.5 * f / force_scale, 0.0, 1.0)))
+    return np.asarray(_colour_map()(np.clip(0.5 + 0.5 * f / force_scale, 0.0, 1.0)))
 
 
 @dataclass(frozen=True)

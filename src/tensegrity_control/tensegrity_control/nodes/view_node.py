@@ -22,7 +22,7 @@ from rclpy.node import Node
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from tensegrity_formfind.scene import SceneLines, scene_lines
+from tensegrity_formfind.scene import SceneLines, force_colours, scene_lines
 from tensegrity_msgs.msg import ControllerState, StructureState
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
@@ -75,6 +75,7 @@ class ViewNode(Node):
         if v['foxglove']:
             self.foxglove = FoxgloveScene(v['foxglove_host'], v['foxglove_port'])
             where = f'Foxglove on ws://{v["foxglove_host"]}:{self.foxglove.port}'
+        force_colours([0.0], 1.0)  # load the colour map now, not in the first shape's time
         self.create_subscription(StructureState, 'structure/state', self.state_callback, 10)
         self.create_subscription(ControllerState, 'controller/state', self.controller_callback, 10)
         self.get_logger().info(f'{where}; markers on {self.markers.topic_name}')
@@ -182,6 +183,7 @@ class FoxgloveScene:
 
     def __init__(self, host: str, port: int):
         import foxglove
+        import foxglove.messages  # noqa: F401 (loaded now, not in the first shape's time)
         from foxglove.channels import SceneUpdateChannel
 
         # No capabilities: a client can neither publish, nor call services, nor set

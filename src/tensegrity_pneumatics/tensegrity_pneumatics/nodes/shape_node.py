@@ -62,6 +62,9 @@ class ShapeNode(Node):
         else:
             config = PlantConfig(table=table)
         self.tracker = ShapeTracker(ActuatedStatics.from_structure(structure, config))
+        # One solve now (the force table's compiled lookup loads), not in the first sample's.
+        self.tracker.solve(np.zeros(self.tracker.num_muscles))
+        self.tracker.reset()
         self.builder = StructureStateBuilder(structure)
         self.last_stamp: int | None = None  # of the last sample solved [ns]
         self.previous_stamp: int | None = None  # of the last sample received [ns]
