@@ -64,9 +64,15 @@ def test_the_simulated_rigs_shape_at_rest_from_its_sensors(ros, graph, states):
     # 0.06 N (2 mN/Pa): the members' forces agree within 0.5 N.
     assert last.member_force == pytest.approx(plant.member_force, abs=0.5)  # [N]
     assert np.isnan(plant.muscle_displacement_error).all()  # nothing measured
+    top = [_position(m.top_pose) for m in (last, plant)]
+    assert top[0] == pytest.approx(top[1], abs=AT_REST)  # the top plate where the plant has it
     # A view only: the node publishes nothing that can move a valve.
     topics = {name for name, _ in ros.node.get_publisher_names_and_types_by_node('shape', NS)}
     assert topics <= {f'{NS}/structure/state', '/diagnostics', '/rosout', '/parameter_events'}
+
+
+def _position(pose) -> list[float]:
+    return [pose.position.x, pose.position.y, pose.position.z]
 
 
 def _t(msg) -> float:

@@ -45,16 +45,27 @@ def _stamp(header) -> int:
 def test_markers_draw_every_member_in_the_colour_of_its_force(ros, view):
     _, markers, states = view
     ros.wait(lambda: len(markers) > 10 and len(states) > 10, 60, 'markers and shapes')
-    shown = markers[-1]
-    state = next(s for s in states if _stamp(s.header) == _stamp(shown.markers[0].header))
+    by_stamp = {_stamp(s.header): s for s in states}
+    shown = next(m for m in reversed(markers) if _stamp(m.markers[0].header) in by_stamp)
+    state = by_stamp[_stamp(shown.markers[0].header)]
     colours = force_colours(state.member_force, 450.0)  # the default force_scale
     kinds = np.array([KINDS[k] for k in state.member_kind])
     X = np.asarray(state.node_positions).reshape(-1, 3)
     by_ns = {m.ns: m for m in shown.markers}
-    assert set(by_ns) == {'strut', 'cable', 'actuated', 'nodes'}
+    assert set(by_ns) == {'strut', 'cable', 'actuated', 'nodes', 'top_plate'}
+    arrows = [m for m in shown.markers if m.ns == 'top_plate']
+    c = state.top_pose.position
+    assert len(arrows) == 3 and all(
+        [a.points[0].x, a.points[0].y, a.points[0].z] == pytest.approx([c.x, c.y, c.z])
+        for a in arrows
+    )
+    tips = np.array([[a.points[1].x, a.points[1].y, a.points[1].z] for a in arrows])
+    tips -= [c.x, c.y, c.z]
+    assert tips @ tips.T == pytest.approx(0.01 * np.eye(3), abs=1e-9)  # 0.1 m, orthogonal
     for kind, marker in by_ns.items():
-        if kind == 'nodes':
-            assert len(marker.points) == X.shape[0]
+        if kind in ('nodes', 'top_plate'):
+            if kind == 'nodes':
+                assert len(marker.points) == X.shape[0]
             continue
         members = np.flatnonzero(kinds == kind)
         assert len(marker.points) == len(marker.colors) == 2 * members.size
@@ -165,6 +176,11 @@ def test_a_foxglove_client_finds_every_node_and_colour_of_the_plants_own_structu
             [[s.pose.position.x, s.pose.position.y, s.pose.position.z] for s in entity.spheres]
         )
         assert np.abs(shown - X).max() < 1e-9
+        c = plant.top_pose.position
+        assert len(entity.arrows) == 3
+        for arrow in entity.arrows:
+            p = arrow.pose.position
+            assert [p.x, p.y, p.z] == pytest.approx([c.x, c.y, c.z], abs=1e-9)
         colours = force_colours(plant.member_force, 450.0)
         kinds = np.array([KINDS[k] for k in plant.member_kind])
         for line, kind in zip(entity.lines, ('strut', 'cable', 'actuated')):
@@ -193,8 +209,8 @@ def test_a_client_that_drops_its_connection_leaves_the_view_and_the_graph_runnin
     ws.sock.shutdown(socket.SHUT_RDWR)  # gone mid-stream, no goodbye
     ws.sock.close()
     before = (len(markers), len(states))
-    ros.spin_for(1.0)
-    assert len(markers) >= before[0] + 20 and len(states) >= before[1] + 20  # 25 Hz on
+    ros.spin_for(2.0)
+    assert len(markers) >= before[0] + 40 and len(states) >= before[1] + 40  # 25 Hz on
     again = _connect(port)
     try:
         channels = _advertised(again, '/structure/scene')

@@ -27,5 +27,9 @@ float64[] muscle_force
 float64[] muscle_displacement
 float64[] muscle_displacement_error
 
+# The top plate: its nodes' centroid [m] and its rotation from the neutral shape, as the
+# plant's plant/top_pose (tensegrity_pneumatics.kinematics.top_plate_pose).
+geometry_msgs/Pose top_pose
+
 # Positive definite tangent stiffness at this shape (a stable equilibrium, thesis 3.3).
 bool stable

@@ -44,6 +44,9 @@ PARAMETERS = {
 }
 
 NODE_COLOUR = (0.3, 0.3, 0.3, 1.0)
+#: The top plate's frame: x, y, z arrows [m long], red, green, blue.
+AXIS_LENGTH = 0.1
+AXIS_COLOURS = ((0.9, 0.1, 0.1, 1.0), (0.1, 0.8, 0.1, 1.0), (0.1, 0.2, 0.9, 1.0))
 #: The markers' topic (config/rviz/tensegrity.rviz shows it under /tensegrity).
 MARKERS_TOPIC = 'structure/markers'
 #: The Foxglove channels (config/foxglove/tensegrity_layout.json plots them).
@@ -89,7 +92,7 @@ class ViewNode(Node):
             return
         size = self.get_parameter('node_size').value
         positions = np.asarray(msg.node_positions, dtype=float).reshape(-1, 3)
-        self.markers.publish(marker_array(msg.header, lines, positions, size))
+        self.markers.publish(marker_array(msg.header, lines, positions, size, msg.top_pose))
         if self.foxglove:
             self.foxglove.log_shape(msg, lines, positions, size)
         self.diagnostics.set('view', OK, 'ok')
@@ -118,6 +121,17 @@ class ViewNode(Node):
         if self.foxglove:
             self.foxglove.stop()
         super().destroy_node()
+
+
+def plate_axes(pose) -> tuple[np.ndarray, np.ndarray]:
+    """The top plate's frame: its origin (3,) [m] and its x, y, z axes (3, 3), rows, from
+    a geometry_msgs/Pose.
+    """
+    from scipy.spatial.transform import Rotation
+
+    o = pose.orientation
+    origin = np.array([pose.position.x, pose.position.y, pose.position.z])
+    return origin, Rotation.from_quat([o.x, o.y, o.z, o.w]).as_matrix().T
 
 
 def _json(values) -> list:
@@ -149,6 +163,15 @@ def controller_record(msg: ControllerState) -> dict:
     }
 
 
+def _quaternion_x_to(axis: np.ndarray, quaternion):
+    """The rotation taking +x onto ``axis`` (Foxglove's arrows point along their +x)."""
+    from scipy.spatial.transform import Rotation
+
+    rot, _ = Rotation.align_vectors([axis], [[1.0, 0.0, 0.0]])
+    x, y, z, w = rot.as_quat()
+    return quaternion(x=float(x), y=float(y), z=float(z), w=float(w))
+
+
 def _point(p) -> Point:
     return Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
 
@@ -157,8 +180,10 @@ def _colour(c) -> ColorRGBA:
     return ColorRGBA(r=float(c[0]), g=float(c[1]), b=float(c[2]), a=float(c[3]))
 
 
-def marker_array(header, lines: list[SceneLines], positions: np.ndarray, size: float):
-    """One LINE_LIST marker per member kind (ns = the kind), the nodes a SPHERE_LIST."""
+def marker_array(header, lines: list[SceneLines], positions: np.ndarray, size: float, top_pose):
+    """One LINE_LIST marker per member kind (ns = the kind), the nodes a SPHERE_LIST, the
+    top plate's frame three ARROWs (ns ``top_plate``: x red, y green, z blue).
+    """
     out = MarkerArray()
     for k, line in enumerate(lines):
         m = Marker(type=Marker.LINE_LIST, action=Marker.ADD, ns=line.kind, id=k)
@@ -175,6 +200,15 @@ def marker_array(header, lines: list[SceneLines], positions: np.ndarray, size: f
     nodes.color = _colour(NODE_COLOUR)
     nodes.points = [_point(p) for p in positions]
     out.markers.append(nodes)
+    origin, axes = plate_axes(top_pose)
+    for k, (axis, colour) in enumerate(zip(axes, AXIS_COLOURS)):
+        arrow = Marker(type=Marker.ARROW, action=Marker.ADD, ns='top_plate', id=k)
+        arrow.header = header
+        arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.008, 0.016, 0.02  # shaft, head [m]
+        arrow.pose.orientation.w = 1.0
+        arrow.points = [_point(origin), _point(origin + AXIS_LENGTH * axis)]
+        arrow.color = _colour(colour)
+        out.markers.append(arrow)
     return out
 
 
@@ -201,6 +235,7 @@ class FoxgloveScene:
 
     def log_shape(self, msg: StructureState, lines, positions, size: float) -> None:
         from foxglove.messages import (
+            ArrowPrimitive,
             Color,
             LinePrimitive,
             LinePrimitiveLineType,
@@ -240,12 +275,28 @@ class FoxgloveScene:
             )
             for p in positions
         ]
+        origin, axes = plate_axes(msg.top_pose)
+        arrows = [
+            ArrowPrimitive(
+                pose=Pose(
+                    position=Vector3(x=float(origin[0]), y=float(origin[1]), z=float(origin[2])),
+                    orientation=_quaternion_x_to(axis, Quaternion),
+                ),
+                shaft_length=0.8 * AXIS_LENGTH,
+                shaft_diameter=0.008,
+                head_length=0.2 * AXIS_LENGTH,
+                head_diameter=0.016,
+                color=colour(c),
+            )
+            for axis, c in zip(axes, AXIS_COLOURS)
+        ]
         entity = SceneEntity(
             timestamp=Timestamp(sec=int(sec), nsec=int(nsec)),
             frame_id=msg.header.frame_id or 'world',
             id='structure',
             lines=primitives,
             spheres=spheres,
+            arrows=arrows,
         )
         self.scene.log(SceneUpdate(entities=[entity]), log_time=stamp)
         self.muscles.log(muscles_record(msg), log_time=stamp)

@@ -5,8 +5,8 @@ Subscribes ``valve/command`` and publishes ``muscle/sensors`` exactly as the DAQ
 quantised to 16 bits over +-10 V, optional Gaussian noise with a seed, converted back with
 the DAQ's nominal calibration. Also ``plant/markers`` (visualization_msgs/MarkerArray of
 the nodes and members) for RViz, and ``plant/structure_state`` (StructureState: the
-simulated structure itself, every node and member force, at ``structure_state_rate`` of the
-samples, stamped as they are; the shape node's ``structure/state`` is the same solved from
+simulated structure itself, every node and member force and the top plate's pose, at
+``structure_state_rate`` of the samples, stamped as they are; the shape node's ``structure/state`` is the same solved from
 the sensors at rest, so the two side by side show what the statics leave out in motion).
 
 Modes (parameter ``mode``):
@@ -53,7 +53,6 @@ from geometry_msgs.msg import Point, PoseStamped
 from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
-from scipy.spatial.transform import Rotation
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -63,7 +62,10 @@ from tensegrity_msgs.msg import MuscleSensors, StructureState, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.kinematics import ActuatedStatics
-from tensegrity_pneumatics.nodes.structure_state import StructureStateBuilder
+from tensegrity_pneumatics.nodes.structure_state import (
+    StructureStateBuilder,
+    top_plate_pose_message,
+)
 from tensegrity_pneumatics.parameters import load_parameters
 from tensegrity_pneumatics.plant import Plant
 from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
@@ -487,22 +489,14 @@ class PlantNode(Node):
             p.displacement(),
             np.full(p.num_muscles, np.nan),
             True,  # not judged: a moving structure has no static stability verdict
+            top_plate_pose_message(self.statics, p.X),
         )
 
     def _top_pose(self, stamp) -> PoseStamped:
-        """The top plate at this sample: its nodes' centroid and its rotation from the
-        neutral shape (:func:`tensegrity_pneumatics.kinematics.top_plate_pose`), frame
-        ``world``.
-        """
-        st = self.statics
-        pose = st.pose(self.plant.X)
-        centroid = st.neutral[st.top].mean(axis=0) + pose[:3]
+        """The top plate at this sample (:func:`top_plate_pose_message`), frame ``world``."""
         msg = PoseStamped()
         msg.header.stamp, msg.header.frame_id = stamp, 'world'
-        msg.pose.position = Point(x=float(centroid[0]), y=float(centroid[1]), z=float(centroid[2]))
-        q = Rotation.from_rotvec(pose[3:]).as_quat()  # x, y, z, w
-        o = msg.pose.orientation
-        o.x, o.y, o.z, o.w = (float(v) for v in q)
+        msg.pose = top_plate_pose_message(self.statics, self.plant.X)
         return msg
 
     def _advance_sample(self) -> None:

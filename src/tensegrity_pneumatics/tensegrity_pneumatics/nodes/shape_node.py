@@ -20,7 +20,10 @@ from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_msgs.msg import MuscleSensors, StructureState
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.kinematics import ActuatedStatics
-from tensegrity_pneumatics.nodes.structure_state import StructureStateBuilder
+from tensegrity_pneumatics.nodes.structure_state import (
+    StructureStateBuilder,
+    top_plate_pose_message,
+)
 from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.shape import ShapeSample, ShapeTracker
 from tensegrity_tools.fields import time_ns
@@ -131,6 +134,7 @@ class ShapeNode(Node):
             s.displacement,
             s.mismatch,
             s.stable,
+            top_plate_pose_message(self.tracker.statics, s.positions),
         )
 
     def _report(self, s: ShapeSample) -> None:

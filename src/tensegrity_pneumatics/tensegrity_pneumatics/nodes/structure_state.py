@@ -3,12 +3,29 @@
 from __future__ import annotations
 
 import numpy as np
+from geometry_msgs.msg import Point, Pose
+from scipy.spatial.transform import Rotation
 
 from tensegrity_formfind.structure import Structure
 from tensegrity_msgs.msg import StructureState
 from tensegrity_tools.fields import float64_field
 
-__all__ = ['KIND_CODES', 'StructureStateBuilder']
+__all__ = ['KIND_CODES', 'StructureStateBuilder', 'top_plate_pose_message']
+
+
+def top_plate_pose_message(statics, positions: np.ndarray) -> Pose:
+    """The top plate at node ``positions``: its nodes' centroid [m] and its rotation from
+    the neutral shape (``statics``: an ActuatedStatics, whose ``pose`` defines it).
+    """
+    pose = statics.pose(positions)
+    centroid = statics.neutral[statics.top].mean(axis=0) + pose[:3]
+    out = Pose()
+    out.position = Point(x=float(centroid[0]), y=float(centroid[1]), z=float(centroid[2]))
+    q = Rotation.from_rotvec(pose[3:]).as_quat()  # x, y, z, w
+    o = out.orientation
+    o.x, o.y, o.z, o.w = (float(v) for v in q)
+    return out
+
 
 #: Member kinds of the structure file -> StructureState's KIND_* codes.
 KIND_CODES = {
@@ -43,6 +60,7 @@ class StructureStateBuilder:
         displacement: np.ndarray,
         displacement_error: np.ndarray,
         stable: bool,
+        top_pose: Pose,
     ) -> StructureState:
         """The message at ``stamp`` (builtin_interfaces/Time); arrays as in StructureState."""
         m = self.msg
@@ -54,4 +72,5 @@ class StructureStateBuilder:
         m.muscle_displacement = float64_field(displacement)
         m.muscle_displacement_error = float64_field(displacement_error)
         m.stable = bool(stable)
+        m.top_pose = top_pose
         return m
