@@ -6,8 +6,9 @@ quantised to 16 bits over +-10 V, optional Gaussian noise with a seed, converted
 the DAQ's nominal calibration. Also ``plant/markers`` (visualization_msgs/MarkerArray of
 the nodes and members) for RViz, and ``plant/structure_state`` (StructureState: the
 simulated structure itself, every node and member force and the top plate's pose, at
-``structure_state_rate`` of the samples, stamped as they are; the shape node's ``structure/state`` is the same solved from
-the sensors at rest, so the two side by side show what the statics leave out in motion).
+``structure_state_rate`` of the samples, stamped as they are; the shape node's
+``structure/state`` is the same solved from the sensors at rest, so the two side by side
+show what the statics leave out in motion).
 
 Modes (parameter ``mode``):
 
