@@ -425,6 +425,7 @@ def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_samp
     states: list[ValveState] = []
     sub = ros.node.create_subscription(ValveState, f'{NS}/valve/state', states.append, 1000)
     answered: dict[int, list[int]] = {}
+    sent_at: dict[int, int] = {}  # sample stamp -> when its answer went out (system clock)
 
     def answer(msg: MuscleSensors) -> None:
         u = patterns[len(answered) % len(patterns)]
@@ -432,6 +433,7 @@ def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_samp
         cmd = ValveCommand(command=u)
         cmd.header.stamp = msg.header.stamp
         rig.commands.publish(cmd)
+        sent_at[_ns(msg.header.stamp)] = time.time_ns()
 
     hammer = ros.node.create_subscription(MuscleSensors, f'{NS}/muscle/sensors', answer, 100)
     try:
@@ -452,9 +454,17 @@ def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_samp
         if _ns(s.command_stamp) == k and k in answered
     }
     assert len(answered) > 1000  # 5 s at 250 Hz, the test process keeping up
-    # the rest arrived after the next sample was read (this process answers within 4 ms
-    # most of the time, not always): they are written at that sample, as before
-    assert len(on_arrival) >= 0.8 * len(answered)
+    # An answer sent 1 ms or more before the next sample's stamp reached the node before
+    # that sample was read: it must have been written on arrival. Later ones (this process
+    # answers within the 4 ms most of the time, not always, less so in a long suite) are
+    # written at the next sample, as before.
+    # From the first answer written on arrival: before it DDS may still be matching this
+    # process's command writer to the node's reader (those answers never reach it).
+    grid = [k for k in sorted(answered) if k >= min(on_arrival)]
+    in_time = [k for k, nxt in zip(grid, grid[1:]) if sent_at[k] < nxt - 1_000_000]
+    assert len(in_time) >= 50  # enough of them to judge (all but 2 % when unloaded)
+    written = [k for k in in_time if k in on_arrival]
+    assert len(written) >= 0.99 * len(in_time), (len(written), len(in_time))
     for k, s in on_arrival.items():
         assert list(s.applied) == answered[k] and list(s.requested) == answered[k]
         # written after its sample was read: not before that sample's own write, if it came

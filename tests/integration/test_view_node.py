@@ -16,6 +16,7 @@ from visualization_msgs.msg import MarkerArray
 
 from tensegrity_formfind.scene import force_colours
 from tensegrity_msgs.msg import StructureState
+from tensegrity_tools.rig.limits import FORCE_LIMIT
 
 NS = '/view_test'
 COMMON = ['--ros-args', '-r', f'__ns:={NS}']
@@ -48,7 +49,7 @@ def test_markers_draw_every_member_in_the_colour_of_its_force(ros, view):
     by_stamp = {_stamp(s.header): s for s in states}
     shown = next(m for m in reversed(markers) if _stamp(m.markers[0].header) in by_stamp)
     state = by_stamp[_stamp(shown.markers[0].header)]
-    colours = force_colours(state.member_force, 450.0)  # the default force_scale
+    colours = force_colours(state.member_force, FORCE_LIMIT)  # the default force_scale
     kinds = np.array([KINDS[k] for k in state.member_kind])
     X = np.asarray(state.node_positions).reshape(-1, 3)
     by_ns = {m.ns: m for m in shown.markers}
@@ -181,7 +182,7 @@ def test_a_foxglove_client_finds_every_node_and_colour_of_the_plants_own_structu
         for arrow in entity.arrows:
             p = arrow.pose.position
             assert [p.x, p.y, p.z] == pytest.approx([c.x, c.y, c.z], abs=1e-9)
-        colours = force_colours(plant.member_force, 450.0)
+        colours = force_colours(plant.member_force, FORCE_LIMIT)
         kinds = np.array([KINDS[k] for k in plant.member_kind])
         for line, kind in zip(entity.lines, ('strut', 'cable', 'actuated')):
             members = np.flatnonzero(kinds == kind)

@@ -58,7 +58,8 @@ from tensegrity_tools.node_signals import StopFlag
 _WAKE_PERIOD_S = 0.05
 #: Longest time the node's cleanup (destroy_node, rclpy's shutdown) may take [s]: it ends
 #: within the 2 s a stop may take with the wake-up period and the spin's exit to spare
-#: (measured under the 400-signal test: up to 1.6 s once in 400, while peers churn).
+#: (measured under the clean-stop test: up to 1.6 s once in 400 with 8 nodes starting a
+#: batch on 2 cores; 1.89 s once with 10, so the test now starts half of them a batch).
 CLEANUP_DEADLINE_S = 1.8
 
 #: Set by SIGINT / SIGTERM or :func:`request_exit`.

@@ -26,12 +26,13 @@ from tensegrity_formfind.scene import SceneLines, force_colours, scene_lines
 from tensegrity_msgs.msg import ControllerState, StructureState
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
+from tensegrity_tools.rig.limits import FORCE_LIMIT
 from tensegrity_tools.ros_diagnostics import ERROR, OK, DiagnosticsReporter
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 
 PARAMETERS = {
     'force_scale': ParameterSpec(
-        450.0, "the colour scale's end, +- (the controller's force limit)", 'N', (1.0, 1e5)
+        FORCE_LIMIT, "the colour scale's end, +- (the controller's force limit)", 'N', (1.0, 1e5)
     ),
     'foxglove': ParameterSpec(True, 'serve the scene over a Foxglove WebSocket', read_only=True),
     'foxglove_port': ParameterSpec(
