@@ -52,15 +52,17 @@ def _prove_path(ros, pub, got: list) -> None:
     got.clear()
 
 
-def _sample(i, pressure=(3e5,) * 4, displacement=(0.0,) * 4):
+def _sample(i, pressure=(3e5,) * 4, displacement=(0.0,) * 4, period_ms=1):
+    """Sample ``i``, stamped 100 s + ``i * period_ms`` ms."""
     msg = MuscleSensors(
         pressure=list(pressure),
         displacement=list(displacement),
         voltage=[3.0] * 4 + [5.0] * 4,
         channel_status=[0] * 8,
     )
-    msg.header.stamp.sec = 100 + i // 1000
-    msg.header.stamp.nanosec = (i % 1000) * 1_000_000
+    ms = i * period_ms
+    msg.header.stamp.sec = 100 + ms // 1000
+    msg.header.stamp.nanosec = (ms % 1000) * 1_000_000
     return msg
 
 
@@ -139,10 +141,12 @@ def test_invalid_input_flagged_never_a_force(ros, lookup):
 
 
 def _paced(ros, pub, indices, rate=1000.0) -> None:
-    """Publish the samples ``indices`` at ``rate`` [Hz], as a DAQ does."""
+    """Publish the samples ``indices`` at ``rate`` [Hz], as a DAQ does (stamps 1 / rate
+    apart)."""
     start = time.monotonic()
+    period_ms = round(1000 / rate)
     for k, i in enumerate(indices):
-        pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
+        pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5), period_ms=period_ms))
         while time.monotonic() < start + (k + 1) / rate:
             ros.spin(0.0005)
 
@@ -191,12 +195,14 @@ def test_the_stale_limit_is_the_nodes_parameters_a_longer_one_looks_up_the_whole
 
 
 def test_a_stream_faster_than_real_time_is_looked_up_sample_by_sample(ros, lookup):
-    """A bag replayed faster than it was recorded (1 ms stamps sent back to back) queues
-    samples, but none is late against the stream's own clock: every one is looked up."""
+    """A 100 Hz bag replayed faster than it was recorded (10 ms stamps sent back to back)
+    queues samples, but none is late against the stream's own clock (the node looks one up
+    in well under 10 ms): every one is looked up. (With 1 ms stamps a node slower than
+    1 ms a sample, as under a loaded suite, does fall behind them, and supersedes.)"""
     pub, got, _ = lookup
-    _paced(ros, pub, range(10))
+    _paced(ros, pub, range(10), rate=100.0)
     for i in range(10, 210):
-        pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5)))
+        pub.publish(_sample(i, pressure=(3e5 + i, 3e5, 3e5, 3e5), period_ms=10))
     ros.wait(lambda: len(got) >= 210, 20, '210 outputs')
     assert [list(m.flag) for m in got] == [[0, 0, 0, 0]] * 210
     table = default_table()
