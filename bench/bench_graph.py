@@ -50,6 +50,28 @@ def stop(procs: Sequence[subprocess.Popen], timeout: float = 10.0) -> None:
     stop_groups([(' '.join(map(str, p.args[:2])), p) for p in procs], signal.SIGINT, timeout)
 
 
+def square_wave_graph(ns: str, plant_args: Sequence[str] = ()) -> list[list[str]]:
+    """The live simulated graph's command lines under namespace ``ns``: the plant (real
+    time, ``config/plant.yaml``, then ``plant_args``), the force lookup, the controller
+    (``config/controller.yaml``) and a demand generator's 10 mm bend square wave, 3 s."""
+    ros = ['--ros-args', '-r', f'__ns:={ns}']
+    return [
+        ['plant', *ros, '--params-file', 'config/plant.yaml', *plant_args],
+        ['force_lookup', *ros],
+        ['controller', *ros, '--params-file', 'config/controller.yaml'],
+        [
+            'demand_generator',
+            *ros,
+            '-p',
+            "kinds:=['square', 'constant', 'constant']",
+            '-p',
+            'amplitudes:=[0.01, 0.0, 0.0]',
+            '-p',
+            'periods:=[3.0, 3.0, 3.0]',
+        ],
+    ]
+
+
 def cpu_seconds(pid: int) -> float:
     """CPU time (user + system) a process has used so far [s] (its own /proc counters)."""
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()

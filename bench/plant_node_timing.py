@@ -25,7 +25,15 @@ from collections import Counter
 from contextlib import ExitStack
 
 import numpy as np
-from bench_graph import cpu_quota, cpu_seconds, host_only_domain, launch, stop, throttled_periods
+from bench_graph import (
+    cpu_quota,
+    cpu_seconds,
+    host_only_domain,
+    launch,
+    square_wave_graph,
+    stop,
+    throttled_periods,
+)
 
 PERIOD = 0.01  # [s] the plant's sample period (config/plant.yaml)
 CONFINED = ('force_lookup', 'controller')
@@ -40,22 +48,7 @@ def _jitter(name: str, t: np.ndarray, period: float) -> None:
 
 
 def _commands() -> list[list[str]]:
-    ns = ['--ros-args', '-r', '__ns:=/timing']
-    return [
-        ['plant', *ns, '--params-file', 'config/plant.yaml'],
-        ['force_lookup', *ns],
-        ['controller', *ns, '--params-file', 'config/controller.yaml'],
-        [
-            'demand_generator',
-            *ns,
-            '-p',
-            "kinds:=['square', 'constant', 'constant']",
-            '-p',
-            'amplitudes:=[0.01, 0.0, 0.0]',
-            '-p',
-            'periods:=[3.0, 3.0, 3.0]',
-        ],
-    ]
+    return square_wave_graph('/timing')
 
 
 class Recording:

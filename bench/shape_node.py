@@ -21,7 +21,7 @@ import sys
 import time
 
 import numpy as np
-from bench_graph import cpu_seconds, host_only_domain, launch, stop
+from bench_graph import cpu_seconds, host_only_domain, launch, square_wave_graph, stop
 
 NS = '/shapebench'
 REST_SPEED = 1e-3  # [m/s] at rest: every node slower than this
@@ -30,23 +30,9 @@ REST_WINDOW = 20  # [samples] for this long (200 ms: a turning point is not rest
 
 
 def _commands() -> list[list[str]]:
-    ns = ['--ros-args', '-r', f'__ns:={NS}']
-    return [
-        ['plant', *ns, '--params-file', 'config/plant.yaml', '-p', 'structure_state_rate:=100.0'],
-        ['force_lookup', *ns],
-        ['controller', *ns, '--params-file', 'config/controller.yaml'],
-        [
-            'demand_generator',
-            *ns,
-            '-p',
-            "kinds:=['square', 'constant', 'constant']",
-            '-p',
-            'amplitudes:=[0.01, 0.0, 0.0]',
-            '-p',
-            'periods:=[3.0, 3.0, 3.0]',
-        ],
-        ['shape', *ns, '-p', 'publish_rate:=100.0'],
-    ]
+    graph = square_wave_graph(NS, ['-p', 'structure_state_rate:=100.0'])
+    ros = ['--ros-args', '-r', f'__ns:={NS}']
+    return [*graph, ['shape', *ros, '-p', 'publish_rate:=100.0']]
 
 
 def _stamp(m) -> int:

@@ -24,6 +24,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from tensegrity_formfind.scene import SceneLines, force_colours, scene_lines
 from tensegrity_msgs.msg import ControllerState, StructureState
+from tensegrity_pneumatics.nodes.structure_state import KIND_CODES
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.rig.limits import FORCE_LIMIT
@@ -58,11 +59,7 @@ SCENE_CHANNEL, MUSCLES_CHANNEL, CONTROLLER_CHANNEL = (
 )
 
 #: StructureState's KIND_* codes -> the structure file's member kinds.
-KIND_NAMES = {
-    StructureState.KIND_STRUT: 'strut',
-    StructureState.KIND_CABLE: 'cable',
-    StructureState.KIND_MUSCLE: 'actuated',
-}
+KIND_NAMES = {code: kind for kind, code in KIND_CODES.items()}
 
 
 class ViewNode(Node):
