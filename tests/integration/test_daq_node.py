@@ -437,7 +437,9 @@ def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_samp
 
     hammer = ros.node.create_subscription(MuscleSensors, f'{NS}/muscle/sensors', answer, 100)
     try:
-        ros.spin_for(5.0)
+        # 1,000 answers: 4 s at 250 Hz when this process keeps up; under a loaded suite it
+        # answers fewer a second (750 in 5 s once in CI), so it runs until it has them
+        ros.wait(lambda: len(answered) >= 1000, timeout=30.0, what='1,000 samples answered')
         ros.node.destroy_subscription(hammer)
         ros.spin_for(0.3)
     finally:
@@ -453,7 +455,6 @@ def test_commands_are_written_on_arrival_while_the_acquisition_writes_every_samp
         for s in ss
         if _ns(s.command_stamp) == k and k in answered
     }
-    assert len(answered) > 1000  # 5 s at 250 Hz, the test process keeping up
     # An answer sent 1 ms or more before the next sample's stamp reached the node before
     # that sample was read: it must have been written on arrival. Later ones (this process
     # answers within the 4 ms most of the time, not always, less so in a long suite) are
