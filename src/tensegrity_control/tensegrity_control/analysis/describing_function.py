@@ -17,6 +17,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
+from tensegrity_control.law.adaptive_dead_band import CRITERION_TARGET
+
 __all__ = [
     'describing_function',
     'describing_function_max',
@@ -33,8 +35,9 @@ __all__ = [
 ]
 
 #: Criterion value the recommended tolerance aims at. Limit cycles were found in
-#: simulation up to a criterion of 0.96 (equations.md), none below 0.8 on our grid.
-DEFAULT_CRITERION_TARGET = 0.7
+#: simulation up to a criterion of 0.96 (equations.md), none below 0.8 on our grid. (The
+#: adaptive dead band's widening aims at it too: defined with it, in the law layer.)
+DEFAULT_CRITERION_TARGET = CRITERION_TARGET
 #: Largest coast-to-tolerance ratio (see :func:`coast_distance`) the recommended
 #: tolerance allows. In 924 1 ms simulations (600 random, a 324-case grid), every loop
 #: that held a limit cycle with a delay-aware criterion below 0.7 had a coast ratio of

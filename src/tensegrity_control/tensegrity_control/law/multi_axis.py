@@ -118,6 +118,8 @@ class ControlOutput:
     u: np.ndarray  # valve command after the safety limits, a
     demand_clamped: bool  # the position demand was scaled into range
     supply_blocked: np.ndarray  # per muscle: supply refused (force or pressure limit)
+    position_tolerance: np.ndarray  # the band B of each position relay [m], a
+    force_tolerance: np.ndarray  # the band Bf of each force relay [N], a
 
     @property
     def supply(self) -> np.ndarray:
@@ -190,9 +192,10 @@ def _matvec(A, x, out):
 
 @numba.njit(cache=True)
 def _relay(x, tolerance, out):
-    # Eq. (4.2), G(x) with dead band +-tolerance (tensegrity_control.law.dead_band.relay).
+    # Eq. (4.2), G(x) with dead band +-tolerance[i] per channel
+    # (tensegrity_control.law.dead_band.relay).
     for i in range(x.size):
-        out[i] = 1 if x[i] > tolerance else (-1 if x[i] < -tolerance else 0)
+        out[i] = 1 if x[i] > tolerance[i] else (-1 if x[i] < -tolerance[i] else 0)
 
 
 @numba.njit(cache=True)
@@ -203,7 +206,8 @@ def control_law(
     """The arithmetic of :func:`control_step` (Fig. 4.18), compiled; outputs in place.
 
     ``dc = P da``, ``fd = Q fa``, ``e = dr - dc``, ``ef = fr - fd``, ``ea = C e``,
-    ``efa = D ef``, ``uc = G(ea)``, ``ud = Gf(efa)``, ``u = sign(uc + ud)``, then no supply
+    ``efa = D ef``, ``uc = G(ea)``, ``ud = Gf(efa)`` (bands ``B``, ``Bf``: one per actuator
+    channel), ``u = sign(uc + ud)``, then no supply
     where ``fa > force_limit`` (or, with ``use_pressure``, ``pa > pressure_limit``).
     No checks: :func:`control_step` validates; the offline compiled loop
     (:mod:`tensegrity_control.offline.compiled_loop`) shares this one law.
@@ -276,6 +280,7 @@ def control_step(
     displacement: ArrayLike,
     force: ArrayLike,
     pressure: ArrayLike | None = None,
+    tolerances: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> ControlOutput:
     """One step of the multi-axis dead-band controller.
 
@@ -294,6 +299,10 @@ def control_step(
         Actuator tensions f_a [N].
     pressure : array_like, shape (a,), optional
         Gauge pressures [Pa], for the pressure limit.
+    tolerances : (ndarray, ndarray), optional
+        The bands of the a position relays [m] and the a force relays [N], finite and >= 0
+        (an adaptive dead band's, :mod:`tensegrity_control.law.adaptive_dead_band`);
+        default the config's ``position_tolerance`` and ``force_tolerance`` for all.
 
     Returns
     -------
@@ -328,10 +337,23 @@ def control_step(
     ea, efa = np.empty(a), np.empty(a)
     uc, ud, u = np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.int8)
     blocked = np.empty(a, np.bool_)
-    # (The tolerances were checked by ControllerConfig, the inputs are finite.)
+    B, Bf = _tolerances(config, tolerances, a)
+    # (The inputs are finite.)
     control_law(
-        t.P, t.C, t.Q, t.D, dr, fr, da, fa, pa, pressure is not None,
-        config.position_tolerance, config.force_tolerance, config.force_limit,
-        config.pressure_limit, dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
+        t.P, t.C, t.Q, t.D, dr, fr, da, fa, pa, pressure is not None, B, Bf,
+        config.force_limit, config.pressure_limit, dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
     )  # fmt: skip
-    return ControlOutput(dr, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked)
+    return ControlOutput(dr, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked, B, Bf)
+
+
+def _tolerances(
+    config: ControllerConfig, tolerances: tuple[np.ndarray, np.ndarray] | None, a: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The per-channel bands: the given ones (checked) or the config's for all."""
+    if tolerances is None:
+        return np.full(a, config.position_tolerance), np.full(a, config.force_tolerance)
+    B = _checked('position tolerances', tolerances[0], a)
+    Bf = _checked('force tolerances', tolerances[1], a)
+    if (B < 0).any() or (Bf < 0).any():
+        raise ValueError('tolerances must be >= 0')
+    return B, Bf

@@ -47,6 +47,11 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tensegrity_control.law.adaptive_dead_band import (
+    AdaptiveDeadBands,
+    AdaptiveSettings,
+    BandChange,
+)
 from tensegrity_control.law.multi_axis import ControllerConfig, ControlOutput, control_step
 from tensegrity_control.law.sample_pairing import SamplePairer
 from tensegrity_control.law.transforms import transforms_from_parameters
@@ -132,6 +137,10 @@ class SupervisorSettings:
         Answer a sample only once a demand stamped at or after it has arrived (a lockstep
         graph whose demand generator sends ahead, ``lead``): the graph then waits for the
         demand, and every run applies each demand at the same sample.
+    adaptive : AdaptiveSettings or None
+        Adapt the dead bands (:mod:`tensegrity_control.law.adaptive_dead_band`), starting
+        from the config's ``position_tolerance`` and ``force_tolerance``; None (default):
+        the bands stay the config's.
     """
 
     config: ControllerConfig = field(default_factory=ControllerConfig)
@@ -139,6 +148,7 @@ class SupervisorSettings:
     stale_samples: int = STALE_SAMPLES
     default_force_demand: float = 200.0
     demand_coverage: bool = False
+    adaptive: AdaptiveSettings | None = None
 
     def __post_init__(self):
         if not (np.isfinite(self.sample_period) and self.sample_period > 0):
@@ -176,18 +186,32 @@ def settings_from_parameters(values: Mapping[str, object]) -> SupervisorSettings
         force_limit=float(values['force_limit']),
         pressure_limit=float(values['pressure_limit']),
     )
+    adaptive = None
+    if values.get('adaptive_dead_band', False):
+        adaptive = AdaptiveSettings(
+            low=float(values['adaptive_position_low']),
+            high=float(values['adaptive_position_high']),
+            force_low=float(values['adaptive_force_low']),
+            force_high=float(values['adaptive_force_high']),
+        )
     return SupervisorSettings(
         config,
         float(values['sample_period']),
         int(values['stale_samples']),
         float(values['default_force_demand']),
         bool(values.get('demand_coverage', False)),
+        adaptive,
     )
 
 
 def _cause(reason: str) -> str:
     """A hold reason without its numbers: what stays the same from sample to sample."""
     return re.sub(r'[-+]?\d[\d.e+-]*', '#', reason)
+
+
+def _same_transforms(a, b) -> bool:
+    """Whether two :class:`~tensegrity_control.law.transforms.Transforms` are equal."""
+    return all(np.array_equal(getattr(a, m), getattr(b, m)) for m in 'PCQD')
 
 
 def _no_log(level: int, text: str) -> None:
@@ -238,7 +262,17 @@ class Supervisor:
         self.demand_reach = -1  # the newest demand stamp received [ns]
         self.deferred: tuple[SensorSample, ForceSample] | None = None  # awaits its demand
         self.superseded_upto: int | None = None  # the newest stamp answered by supersede
+        self.bands = self._new_bands(settings)
         self.status.set('control', WARN, 'holding: no demand yet')
+
+    @staticmethod
+    def _new_bands(settings: SupervisorSettings) -> AdaptiveDeadBands | None:
+        """Fresh adaptive bands from the settings' (None when not adapting)."""
+        if settings.adaptive is None:
+            return None
+        c = settings.config
+        a = c.transforms.num_actuators
+        return AdaptiveDeadBands(a, c.position_tolerance, c.force_tolerance, settings.adaptive)
 
     @property
     def config(self) -> ControllerConfig:
@@ -247,11 +281,24 @@ class Supervisor:
 
     # --- settings and demands -------------------------------------------------------------
     def configure(self, settings: SupervisorSettings) -> None:
-        """Apply new settings; a demand of the old size is dropped (hold until a new one)."""
+        """Apply new settings; a demand of the old size is dropped (hold until a new one).
+
+        The adaptive bands start again from the new settings' when the bands, the
+        transforms (a new structure) or the adaptation's settings changed: a band set by
+        hand overrides the adapted one.
+        """
         old, new = self.config.transforms, settings.config.transforms
         if (old.num_actuators, old.num_dofs) != (new.num_actuators, new.num_dofs):
             self.demand = None
             self.hold_reason = 'no demand yet (a or d changed)'
+        before, after = self.settings, settings
+        if (
+            before.adaptive != after.adaptive
+            or before.config.position_tolerance != after.config.position_tolerance
+            or before.config.force_tolerance != after.config.force_tolerance
+            or not _same_transforms(old, new)
+        ):
+            self.bands = self._new_bands(settings)
         self.settings = settings
 
     def demand_problem(self, position: ArrayLike, force: ArrayLike) -> str:
@@ -476,6 +523,7 @@ class Supervisor:
             return self._hold(sensors.stamp, fault)
         if self.demand is None:
             return self._hold(sensors.stamp, 'no demand yet')
+        bands = self.bands
         out = control_step(
             self.config,
             self.demand[0],
@@ -483,7 +531,10 @@ class Supervisor:
             sensors.displacement,
             forces.force,
             sensors.pressure,
+            None if bands is None else (bands.position_tolerances, bands.force_tolerances),
         )
+        if bands is not None:
+            self._adapt(sensors.stamp, out)
         self.steps += 1
         if self.hold_reason:
             self._log(
@@ -501,6 +552,17 @@ class Supervisor:
             steps=self.steps,
         )
         return Command(sensors.stamp, out.u, out, '')
+
+    def _adapt(self, stamp: int, out: ControlOutput) -> list[BandChange]:
+        """Let the adaptive bands see this step; log their changes."""
+        t = self.config.transforms
+        changes = self.bands.observe(
+            stamp * 1e-9, out, t.C @ out.position_demand, t.D @ out.force_demand
+        )
+        for change in changes:
+            self.status.count('control', 'dead_band_changes')
+            self._log(WARN if change.cycle else OK, change.describe())
+        return changes
 
     def _hold(self, stamp: int | None, reason: str) -> Command:
         # One log line per cause, not per held sample (a loaded machine held 7,216 samples

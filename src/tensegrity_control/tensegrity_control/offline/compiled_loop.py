@@ -98,7 +98,8 @@ def run_compiled(
         tab.pressures, tab.contractions, tab.forces, estimator.zero_lengths,
         estimator.nominal_length, *estimator.pressure_range, *estimator.displacement_range,
         # control
-        t.P, t.C, t.Q, t.D, dr, fr, config.position_tolerance, config.force_tolerance,
+        t.P, t.C, t.Q, t.D, dr, fr, np.full(a, config.position_tolerance),
+        np.full(a, config.force_tolerance),
         config.force_limit, config.pressure_limit,
         # log
         log.feedback, log.force, log.pressure, log.muscle_force, log.displacement, log.u,

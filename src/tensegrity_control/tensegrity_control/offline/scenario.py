@@ -24,6 +24,7 @@ import numpy as np
 from tensegrity_control.analysis.response_metrics import response_metrics
 from tensegrity_control.demand.pose_demand import PoseDemand
 from tensegrity_control.demand.waveforms import waveform
+from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings, BandChange
 from tensegrity_control.law.multi_axis import ControllerConfig, workspace_feedback
 from tensegrity_control.law.supervisor import (
     ForceSample,
@@ -148,6 +149,11 @@ class ScenarioResult:
     metrics: dict = field(default_factory=dict)
     final_positions: np.ndarray | None = None  # (n_nodes, 3) the plant's nodes at the end [m]
     command_latency: float = 0.0  # [s] each command reached the valves after its sample
+    # The bands in force per sample and channel (an adaptive run's change; else constant)
+    position_tolerance: np.ndarray | None = None  # (n, a) [m]
+    force_tolerance: np.ndarray | None = None  # (n, a) [N]
+    band_changes: list[BandChange] = field(default_factory=list)  # an adaptive run's
+    adaptive: bool = False  # the bands adapted (AdaptiveSettings given)
 
     def plot(self, out: str | Path) -> list[Path]:
         """Write ``<name>_response.png`` and ``<name>_muscles.png`` into the folder ``out``
@@ -200,6 +206,7 @@ def run_scenario(
     transforms: Transforms | None = None,
     compiled: bool = True,
     command_latency: float = COMMAND_LATENCY,
+    adaptive: AdaptiveSettings | None = None,
 ) -> ScenarioResult:
     """Run one scenario offline and compute its metrics.
 
@@ -212,7 +219,8 @@ def run_scenario(
     ``command_latency`` [s] is how long after its sample each command reaches the valves
     (the previous valves hold until then), as the graph's DAQ writes on arrival; 0 is the
     loop without latency, ``SAMPLE_PERIOD`` the one-sample delay of a DAQ that writes at
-    the next sample.
+    the next sample. ``adaptive`` adapts the dead bands from the scenario's
+    (:mod:`tensegrity_control.law.adaptive_dead_band`; the supervised loop runs it).
 
     With ``compiled`` (default) a run without a dropout goes through the compiled loop
     (:mod:`tensegrity_control.offline.compiled_loop`: the same kernels, 10-20 times faster), and
@@ -231,7 +239,8 @@ def run_scenario(
         transforms=transforms or rig_transforms(),
     )
     r = None
-    if compiled and sensor_dropout is None and not _demand_problem(cfg, demand, sc.force):
+    fast = compiled and sensor_dropout is None and adaptive is None
+    if fast and not _demand_problem(cfg, demand, sc.force):
         plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
         log, stop = run_compiled(
             plant,
@@ -250,11 +259,16 @@ def run_scenario(
             )  # fmt: skip
     if r is None:
         plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
+        settings = SupervisorSettings(cfg, sample_period=SAMPLE_PERIOD, adaptive=adaptive)
         r = _supervised(
-            sc, t, demand, cfg, plant, sensors, estimator, sensor_dropout, command_latency
+            sc, t, demand, settings, plant, sensors, estimator, sensor_dropout, command_latency
         )
+    if r.position_tolerance is None:
+        r.position_tolerance = np.full(r.u.shape, sc.tolerance)
+        r.force_tolerance = np.full(r.u.shape, sc.force_tolerance)
     r.final_positions = plant.X.copy()
     r.command_latency = command_latency
+    r.adaptive = adaptive is not None
     r.metrics = metrics(r)
     return r
 
@@ -290,7 +304,7 @@ def _supervised(
     sc: Scenario,
     t: np.ndarray,
     demand: np.ndarray,
-    cfg: ControllerConfig,
+    settings: SupervisorSettings,
     plant: Plant,
     sensors: SensorModel,
     estimator: ForceEstimator,
@@ -299,8 +313,9 @@ def _supervised(
 ) -> ScenarioResult:
     """The loop through the controller node's Supervisor, one sample at a time."""
     n, a = t.size, plant.num_muscles
-    supervisor = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE_PERIOD))
-    transforms = cfg.transforms
+    supervisor = Supervisor(settings)
+    transforms = settings.config.transforms
+    bands = np.empty((n, a)), np.empty((n, a))
     fb = np.zeros((n, transforms.num_dofs))
     force = np.zeros(n)
     pressure = np.zeros((n, a))
@@ -331,12 +346,24 @@ def _supervised(
         for command in commands:
             if command is not None:
                 u, u_time, holds[i] = command.u, t[i], command.hold_reason
+        bands[0][i], bands[1][i] = _bands_in_force(supervisor)
         applied = u if t[i] - u_time <= COMMAND_WATCHDOG else np.zeros(a, dtype=np.int8)
         dc, fd = workspace_feedback(transforms, d, f)  # as the law computes them
         fb[i], force[i], pressure[i], mforce[i], disp[i], u_log[i] = dc, fd[0], p, f, d, applied
         plant.advance_switching(held, applied, command_latency, SAMPLE_PERIOD)
         held = applied
-    return ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
+    r = ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
+    r.position_tolerance, r.force_tolerance = bands
+    r.band_changes = list(supervisor.bands.changes) if supervisor.bands is not None else []
+    return r
+
+
+def _bands_in_force(supervisor: Supervisor) -> tuple[np.ndarray | float, np.ndarray | float]:
+    """The position and force bands the supervisor's next step uses (per channel)."""
+    if supervisor.bands is not None:
+        return supervisor.bands.position_tolerances, supervisor.bands.force_tolerances
+    c = supervisor.config
+    return c.position_tolerance, c.force_tolerance
 
 
 def metrics(r: ScenarioResult) -> dict:
@@ -362,6 +389,13 @@ def metrics(r: ScenarioResult) -> dict:
             fit_after=sc.delay + (sine_periods[0] if sine_periods else 0.0),
         )
     )
+    if r.adaptive:
+        out['adaptive'] = {
+            'final_tolerance_mm': (r.position_tolerance[-1] * 1e3).round(4).tolist(),
+            'final_force_tolerance_N': r.force_tolerance[-1].round(3).tolist(),
+            'widenings': sum(c.cycle is not None for c in r.band_changes),
+            'narrowings': sum(c.cycle is None for c in r.band_changes),
+        }
     return out
 
 
