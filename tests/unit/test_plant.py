@@ -334,3 +334,49 @@ def test_a_switch_within_the_sample_is_the_two_spans_one_after_the_other(rig):
     assert not np.array_equal(split, at_once)  # the 2 ms of held valves are seen
     with pytest.raises(ValueError, match='commands must be'):
         Plant(rig).advance_switching([2, 0, 0, 0], command, 0.002, 0.01)
+
+
+@pytest.mark.parametrize(
+    'name, value',
+    [('friction_coulomb', 20.0), ('supply_area', 0.26e-6), ('muscle_damping', 300.0)],
+)
+def test_a_change_mid_run_is_the_plant_built_with_it(rig, name, value):
+    """Plant.change: from the next step, the plant moves as one built with the value
+    (same process, same kernels: to round-off)."""
+    from dataclasses import replace
+
+    cfg = PlantConfig()
+    built = (
+        replace(
+            cfg,
+            pneumatics=replace(
+                cfg.pneumatics, valve=replace(cfg.pneumatics.valve, supply_area=value)
+            ),
+        )
+        if name == 'supply_area'
+        else replace(cfg, **{name: value})
+    )
+    changed, reference = Plant(rig, cfg), Plant(rig, built)
+    changed.change(**{name: value})
+    for u in ([1, 1, -1, -1], [0, 0, 0, 0], [-1, 1, 1, -1]):
+        changed.advance(u, 0.3)
+        reference.advance(u, 0.3)
+    np.testing.assert_allclose(changed.X, reference.X, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(changed.pressure, reference.pressure, rtol=1e-12)
+
+
+def test_a_change_of_anything_else_is_refused(rig):
+    p = Plant(rig)
+    with pytest.raises(ValueError, match='cannot change'):
+        p.change(node_mass_scale=2.0)
+    with pytest.raises(ValueError, match='finite'):
+        p.change(friction_coulomb=-1.0)
+
+
+def test_node_mass_scale_scales_the_nodes_own_masses_only(rig):
+    from tensegrity_pneumatics.rig_model import mass_matrix
+
+    one, two = mass_matrix(rig, PlantConfig()), mass_matrix(rig, PlantConfig(node_mass_scale=2.0))
+    np.testing.assert_allclose(two - one, np.diag(rig.masses), rtol=1e-12)
+    with pytest.raises(ValueError, match='node_mass_scale'):
+        mass_matrix(rig, PlantConfig(node_mass_scale=0.0))

@@ -302,6 +302,22 @@ def _advance(
     return pu
 
 
+#: The names of :attr:`Plant.prm`'s entries, in order (the compiled integrator's ``prm``).
+PRM_NAMES = (
+    'atmospheric_pressure', 'supply_pressure', 'temperature', 'gas_constant',
+    'heat_capacity_ratio', 'discharge_coefficient', 'mass_flow_parameter',
+    'mass_flow_ratio', 'critical_pressure_ratio', 'supply_area', 'discharge_area',
+    'response_time', 'volume_slope', 'volume_intercept', 'nominal_length',
+    'supply_line_enabled', 'supply_line_area', 'supply_line_length', 'supply_line_loss',
+    'muscle_damping', 'friction_coulomb', 'friction_viscous', 'friction_velocity',
+)  # fmt: skip
+#: What :meth:`Plant.change` may set mid-run, and its place in :attr:`Plant.prm`.
+CHANGEABLE = {
+    n: PRM_NAMES.index(n)
+    for n in ('supply_area', 'discharge_area', 'muscle_damping', 'friction_coulomb')
+}
+
+
 class Plant:
     """The rig simulation. ``advance(commands, duration)`` runs the held valve commands."""
 
@@ -371,6 +387,8 @@ class Plant:
                 cfg.friction_velocity,
             ]
         )
+        if self.prm.size != len(self.PRM_NAMES):  # (a new entry must be named too)
+            raise RuntimeError('Plant.PRM_NAMES does not name every model parameter')
         self.table = cfg.table
         self.fitting = model.fitting
         self.reset()
@@ -379,6 +397,28 @@ class Plant:
     def neutral(self) -> np.ndarray:
         """The neutral equilibrium's node positions (n, 3) [m] (a copy)."""
         return self.model.neutral
+
+    #: The names of :attr:`prm`'s entries, in order (the compiled integrator's ``prm``).
+    PRM_NAMES = PRM_NAMES
+    #: What :meth:`change` may set mid-run, and its place in :attr:`prm`.
+    CHANGEABLE = CHANGEABLE
+
+    def change(self, **values: float) -> None:
+        """Change the rig mid-run (a fault, a new load: studies of the controller's
+        adaptation): any of :attr:`CHANGEABLE`, SI units, from the next step on.
+
+        Raises
+        ------
+        ValueError
+            For another name, or a negative or non-finite value.
+        """
+        for name, value in values.items():
+            if name not in self.CHANGEABLE:
+                raise ValueError(f'cannot change {name!r}: choose from {sorted(self.CHANGEABLE)}')
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f'{name} must be finite and >= 0, got {value!r}')
+        for name, value in values.items():
+            self.prm[self.CHANGEABLE[name]] = float(value)
 
     def reset(self) -> None:
         """Neutral equilibrium, at rest, all muscles at the initial pressure."""

@@ -39,6 +39,7 @@ class PlantConfig:
     cable_density: float = 1000.0  # [kg/m^3] 3 mm square section (Table 6.3)
     cable_side: float = 0.003
     muscle_mass: float = MUSCLE_MASS
+    node_mass_scale: float = 1.0  # the structure's node masses times this (studies)
     initial_pressure: float = 3.0e5  # [Pa abs] all muscles at 3 bar abs (6.6.1)
     muscle_zero_length: float = MID_STROKE_LENGTH  # mid-stroke [m]
     # Per muscle: how much longer than muscle_zero_length it really is at the neutral shape
@@ -62,6 +63,7 @@ PLANT_FILE_KEYS = (
     'muscle_length_offsets',
     'member_damping_ratio',
     'initial_pressure',
+    'node_mass_scale',
 )
 
 

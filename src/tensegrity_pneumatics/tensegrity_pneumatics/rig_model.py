@@ -23,9 +23,12 @@ __all__ = ['RigModel', 'mass_matrix']
 
 def mass_matrix(s: Structure, cfg: PlantConfig) -> np.ndarray:
     """Node masses with each member's consistent mass ``m/6 [[2, 1], [1, 2]]`` (n x n, per
-    axis) [kg]: struts and cables from their density and section, muscles ``muscle_mass``.
+    axis) [kg]: struts and cables from their density and section, muscles ``muscle_mass``,
+    the nodes' own masses times ``node_mass_scale``.
     """
-    M = np.diag(s.masses.astype(float).copy())
+    if not (np.isfinite(cfg.node_mass_scale) and cfg.node_mass_scale > 0):
+        raise ValueError(f'node_mass_scale must be finite and > 0, got {cfg.node_mass_scale!r}')
+    M = np.diag(s.masses.astype(float) * cfg.node_mass_scale)
     a, b = s.connectivity.T
     L = np.linalg.norm(s.positions[b] - s.positions[a], axis=1)
     for i in range(s.num_members):

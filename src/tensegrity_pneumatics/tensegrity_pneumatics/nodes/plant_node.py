@@ -176,6 +176,17 @@ PARAMETERS = {
         (0.0, 1.0e6),
         read_only=True,
     ),
+    'friction_step_time': ParameterSpec(
+        0.0,
+        'friction_coulomb steps to friction_step_value at this simulated time (0: never): a '
+        'rig that changes mid-run, for the adaptive dead band',
+        's',
+        (0.0, 1.0e6),
+        read_only=True,
+    ),
+    'friction_step_value': ParameterSpec(
+        0.0, 'the joint friction from friction_step_time on', 'N', (0.0, 200.0), read_only=True
+    ),
     'stop_at': ParameterSpec(
         0.0,
         'lockstep: the last sample is the one at this simulated time (0: run on)',
@@ -204,6 +215,7 @@ class PlantNode(Node):
         self.plant = self._build_plant(v)
         self.leak = self.plant.leak.copy()  # the fault, opened at leak_after
         self.leak_after = v['leak_after']
+        self.friction_step = (v['friction_step_time'], v['friction_step_value'])
         if self.leak_after > 0:
             self.plant.leak[:] = 0.0
         # Load (or compile) the integrator now, not in the first sample period.
@@ -439,6 +451,15 @@ class PlantNode(Node):
             self.tripped = False
             self.diagnostics.set('plant', OK, f'{self.mode}: commands again')
 
+    def _step_friction(self) -> None:
+        at, value = self.friction_step
+        if 0 < at <= self.plant.time:
+            self.friction_step = (0.0, value)
+            self.plant.change(friction_coulomb=value)
+            text = f'rig changed: joint friction {value:g} N from {self.plant.time:.2f} s'
+            self.get_logger().warn(text)
+            self.diagnostics.set('plant', WARN, text)
+
     def _open_leak(self) -> None:
         if self.leak_after > 0 and self.plant.time >= self.leak_after and self.leak.any():
             self.plant.leak[:] = self.leak
@@ -453,6 +474,7 @@ class PlantNode(Node):
         checked against the new sensors.
         """
         self._open_leak()
+        self._step_friction()
         self._advance_sample()
         now = self.get_clock().now().nanoseconds + self.clock_offset_ns
         self._publish_sample(Time(nanoseconds=now).to_msg())
@@ -556,6 +578,7 @@ class PlantNode(Node):
         state = self._write(command, 0.0, self.sim_ns * 1e-9 + late, per_sample=False, offset=late)
         self.written_late = (state, late)
         self._open_leak()
+        self._step_friction()
         self._advance_sample()
         self.written_late = None
         if self.stop_ns and self.pending_stamp >= self.stop_ns:
