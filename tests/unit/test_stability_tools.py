@@ -55,8 +55,13 @@ def test_stability_cli_identifies_the_rigs_bend_axis(capsys):
     assert report['delay'] == pytest.approx(0.017)
     assert report['minimum_tolerance'] == pytest.approx(0.62e-3, rel=0.03)
     assert report['criterion'] == pytest.approx(report['minimum_tolerance'] / 4e-4)
+    # the adaptive dead band starts at the recommended B (0.89 mm here), within its bounds
+    adaptive = report['adaptive_start']
+    assert adaptive['low'] < report['recommended_tolerance'] < adaptive['high']
+    assert adaptive['start'] == report['recommended_tolerance']
     assert stability_cli.main([*argv, '--delay', '0']) == 0  # the thesis's form
-    assert 'bend at 200 N' in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert 'bend at 200 N' in out and 'adaptive dead band starts' in out
 
 
 def test_stability_cli_wants_one_system_not_both(capsys):

@@ -1,10 +1,14 @@
 """``tensegrity-scenario``: a closed-loop scenario offline, or a sweep of one.
 
 ``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]
-[--friction N] [--latency MS] [--params FILE]
-[--sweep NAME=START:STOP:STEP ... [--workers N] [--out DIR]]``.
+[--friction N] [--latency MS] [--params FILE] [--adaptive]
+[--sweep NAME=START:STOP:STEP ... [--workers N] [--out DIR]]
+[--adaptive-study N [--workers N] [--out DIR]]``.
 The scenarios and their metrics: :mod:`tensegrity_control.offline.scenario`; the sweep:
-:mod:`tensegrity_control.offline.sweep`.
+:mod:`tensegrity_control.offline.sweep`; ``--adaptive`` adapts the dead bands from the
+scenario's (:mod:`tensegrity_control.law.adaptive_dead_band`); ``--adaptive-study N`` runs
+the scenario's demand on N drawn plants, adaptive against fixed bands
+(:mod:`tensegrity_control.offline.adaptive_study`).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Sequence
 
+from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings
 from tensegrity_control.offline import scenario
 from tensegrity_control.offline.scenario import SCENARIOS, ScenarioError, run_scenario
 from tensegrity_control.offline.sweep import CaseBase, parse_sweep, run_sweep, write_sweep
@@ -71,8 +76,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         'B_mm, Bf_N, force_N, friction_N, damping_Nsm, noise_mV, latency_ms); writes '
         'sweep.csv/json/png',
     )
+    p.add_argument(
+        '--adaptive',
+        action='store_true',
+        help='adapt the dead bands from the scenario\'s (widen on a limit cycle, narrow once '
+        'settled); with --sweep, every case',
+    )
+    p.add_argument(
+        '--adaptive-study',
+        type=int,
+        metavar='N',
+        help='N drawn plants (seeded by --seed), each with fixed bands 0.2-0.8 mm and '
+        'adaptive; writes adaptive_study.csv/json/png',
+    )
     p.add_argument('--workers', type=int, help='sweep processes (default: every core)')
-    p.add_argument('--out', type=Path, help='sweep output folder (default: sweep)')
+    p.add_argument('--out', type=Path, help='sweep output folder (default: sweep; adaptive_study)')
     args = p.parse_args(argv)
     if args.noise < 0:
         p.error('--noise must be >= 0')
@@ -86,6 +104,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(str(exc))
     if args.friction:
         config = replace(config, friction_coulomb=args.friction)
+    if args.adaptive_study is not None:
+        return _adaptive_study(p, args)
     if args.sweep:
         return _sweep(p, args, config)
     for option in ('workers', 'out'):
@@ -99,6 +119,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             noise_voltage=args.noise,
             seed=args.seed,
             command_latency=args.latency * 1e-3,
+            adaptive=AdaptiveSettings() if args.adaptive else None,
         )
     except ScenarioError as exc:
         print(f'tensegrity-scenario: {exc}', file=sys.stderr)
@@ -128,12 +149,37 @@ def _sweep(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:
     for option in ('plots', 'json'):
         if getattr(args, option):
             p.error(f'--{option} does not apply to --sweep (it writes sweep.csv, .json, .png)')
-    base = CaseBase(config, args.noise, args.seed, args.latency * 1e-3)
+    base = CaseBase(config, args.noise, args.seed, args.latency * 1e-3, args.adaptive)
     rows = run_sweep(args.name, grid, args.duration, args.workers, base=base)
     paths = write_sweep(rows, args.out or Path('sweep'), grid)
     failed = [r for r in rows if 'error' in r]
     print(f'{len(rows)} cases, {len(failed)} failed; ' + ', '.join(map(str, paths)))
     return 1 if failed else 0
+
+
+def _adaptive_study(p: argparse.ArgumentParser, args) -> int:
+    """``--adaptive-study N``: the plants are drawn, so the plant options do not apply."""
+    from tensegrity_control.offline.adaptive_study import (
+        draw_cases,
+        run_study,
+        study_summary,
+        write_study,
+    )
+
+    for option in ('sweep', 'params', 'plots', 'json', 'duration', 'adaptive'):
+        if getattr(args, option):
+            p.error(f'--{option} does not apply to --adaptive-study')
+    if args.noise or args.friction:
+        p.error('--noise and --friction do not apply to --adaptive-study (it draws them)')
+    try:
+        cases = draw_cases(args.adaptive_study, args.seed)
+    except ValueError as exc:
+        p.error(str(exc))
+    rows = run_study(cases, args.workers, args.seed, scenario_name=args.name)
+    paths = write_study(rows, args.out or Path('adaptive_study'))
+    print(json.dumps(study_summary(rows), indent=1))
+    print(', '.join(map(str, paths)))
+    return 0
 
 
 if __name__ == '__main__':

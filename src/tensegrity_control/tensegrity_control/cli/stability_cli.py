@@ -8,6 +8,10 @@ time, half a sample plus the valves' lag)::
     tensegrity-stability --mass 12 --stiffness 1e3 --damping 50 --speed 0.014 --tolerance 1e-3
     tensegrity-stability --mass 12 --stiffness 1e3 --damping 50 --speed 0.014 --json
     tensegrity-stability --structure rig.yaml --dof bend --force 200 --tolerance 4e-4
+
+Beside the criterion it reports where the controller's adaptive dead band
+(``adaptive_dead_band: true``) would start: the recommended B within the adaptation's
+bounds (:class:`~tensegrity_control.law.adaptive_dead_band.AdaptiveSettings`).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from tensegrity_control.analysis.describing_function import (
     stability_report,
 )
 from tensegrity_control.analysis.response_metrics import DOF_NAMES
+from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -59,7 +64,14 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _adaptive_start(r) -> dict:
+    """Where the adaptive dead band starts for this system, and its bounds [m]."""
+    s = AdaptiveSettings()
+    return {'start': s.position_start(r.recommended_tolerance), 'low': s.low, 'high': s.high}
+
+
 def _text(r) -> str:
+    adaptive = _adaptive_start(r)
     lines = [
         f'w_lc                       {r.limit_cycle_frequency:.4g} rad/s',
         f'|D(j w_lc)|                {r.linear_gain_at_wlc:.4g} s',
@@ -67,6 +79,9 @@ def _text(r) -> str:
         f'coast distance             {r.coast_distance * 1e3:.4g} mm',
         f'recommended B              {r.recommended_tolerance * 1e3:.4g} mm '
         f'(criterion {r.target:g}, coast ratio <= {COAST_RATIO_LIMIT:g})',
+        f'adaptive dead band starts  {adaptive["start"] * 1e3:.4g} mm (the recommended B within '
+        f'[{adaptive["low"] * 1e3:g}, {adaptive["high"] * 1e3:g}] mm: set position_tolerance '
+        'to it with adaptive_dead_band: true)',
     ]
     if r.tolerance is not None:
         verdict = 'stable' if r.stable else 'limit cycle possible'
@@ -110,7 +125,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'tensegrity-stability: {exc}', file=sys.stderr)
         return 2
     if args.json:
-        print(json.dumps({**report.as_dict(), **({'axis': axis} if axis else {})}, indent=2))
+        extra = {'adaptive_start': _adaptive_start(report), **({'axis': axis} if axis else {})}
+        print(json.dumps({**report.as_dict(), **extra}, indent=2))
         return 0
     if axis:
         print(

@@ -85,17 +85,20 @@ def parse_sweep(specs: Sequence[str]) -> dict[str, list[float]]:
 class CaseBase:
     """What every case of a sweep starts from (the scenario CLI's other options): the
     plant (``--params``, ``--friction``), the sensor noise [V] (``--noise``) and its seed.
-    A swept parameter overrides its part of it.
+    A swept parameter overrides its part of it; ``adaptive`` (``--adaptive``) adapts the
+    bands of every case from its B and Bf.
     """
 
     plant: PlantConfig = field(default_factory=PlantConfig)
     noise_voltage: float = 0.0
     seed: int = 0
     command_latency: float = COMMAND_LATENCY
+    adaptive: bool = False  # every case with the adaptive dead bands (from its B)
 
 
 def _case(args) -> dict:
     """One case (in a worker process): the scenario with these values, its metrics."""
+    from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings
     from tensegrity_control.offline.scenario import SCENARIOS, ScenarioError, run_scenario
 
     name, values, duration, *rest = args
@@ -126,6 +129,7 @@ def _case(args) -> dict:
             noise_voltage=noise,
             seed=base.seed,
             command_latency=latency,
+            adaptive=AdaptiveSettings() if base.adaptive else None,
         ).metrics
     except ScenarioError as exc:
         return {**values, 'error': str(exc)}
@@ -137,6 +141,9 @@ def _case(args) -> dict:
         row[f'{dof}_lag_s'] = s['phase_lag_s']
     row['force_error_N'] = m['force_error_N']
     row['limit_cycle'] = m['limit_cycle']
+    if 'adaptive' in m:
+        row['final_B_mm'] = max(m['adaptive']['final_tolerance_mm'])
+        row['widenings'] = m['adaptive']['widenings']
     return {**row, **_prediction(sc, plant, latency)}
 
 
