@@ -89,7 +89,9 @@ def test_messages_decode_from_the_schemas_in_the_file(tmp_path):
         )
     expected = ControllerState.get_fields_and_field_types()
     assert [name for name, _ in fields] == list(expected)
-    assert fields[-4][1][1][0][1][0] == 'int8' and fields[-1][1][1][0] == 'string'
+    by_name = dict(fields)
+    assert by_name['u'][1][0][1][0] == 'int8' and by_name['hold_reason'][1][0] == 'string'
+    assert by_name['position_tolerance'][1][0][1][0] == 'float64'
     ((_, raw),) = raw_by_topic['/t/state']
     state = deserialize_message(raw, ControllerState)
     assert (

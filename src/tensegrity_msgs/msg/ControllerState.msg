@@ -15,5 +15,8 @@ float64[] actuator_force_error     # D (f_r - f_d) [N], a
 int8[] uc                    # dead band G of the actuator position errors, a (-1, 0, +1)
 int8[] ud                    # dead band Gf of the actuator force errors, a (-1, 0, +1)
 int8[] u                     # sign(uc + ud) after the safety limits: the valve command, a
+float64[] position_tolerance # the dead band B of each position relay in force [m], a
+float64[] force_tolerance    # the dead band Bf of each force relay in force [N], a
+                             # (fixed: the parameters; adaptive_dead_band: as adapted)
 bool holding                 # true when every valve is held for safety (see hold_reason)
 string hold_reason           # empty when not holding

@@ -12,7 +12,11 @@ controller's parameter file) and the force demand; and
 ``metrics.json`` (:mod:`tensegrity_control.analysis.response_metrics`, as ``tensegrity-scenario``):
 per DOF the steady-state error (mean ``|error|`` over the last 20 % of every constant-demand
 segment), the force error, a limit-cycle verdict and, for sinusoidal demands, phase lag
-and amplitude ratio.
+and amplitude ratio. A run whose controller/state carries the bands in force (every run
+since the adaptive dead band) also gets ``dead_band.png``
+(:func:`~tensegrity_control.offline.run_figures.dead_band_figure`: each relay's input
+against ``+-B(t)``) and ``dead_band`` in the metrics (the first and last bands, the changes);
+without ``--controller-config`` the titles take B and Bf from there.
 
 ``--shape T ...`` (times in s from the run's start) also writes ``shape.png``: the whole
 structure at those times, solved from the recorded pressures
@@ -125,6 +129,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     u = np.array([m.u for m in states])
     metrics = response_metrics(t, demand, feedback, force, force_demand, u)
     metrics['samples'] = len(states)
+    bands = _bands(states)
+    if bands is not None:
+        metrics['dead_band'] = _band_metrics(*bands)
+        if tolerances == (None, None):
+            tolerances = (float(bands[0][0].max()), float(bands[1][0].max()))
     out.mkdir(parents=True, exist_ok=True)
     (out / 'metrics.json').write_text(json.dumps(metrics, indent=2))
     import matplotlib
@@ -132,12 +141,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    from tensegrity_control.offline.run_figures import muscles_figure, response_figure, run_title
+    from tensegrity_control.offline.run_figures import (
+        dead_band_figure,
+        muscles_figure,
+        response_figure,
+        run_title,
+    )
 
     title = run_title(name, *tolerances, float(np.median(force_demand)))
     response_figure(t, demand, feedback, force, force_demand, title).savefig(
         out / 'response.png', dpi=100
     )
+    if bands is not None:
+        dead_band_figure(
+            t,
+            np.array([m.actuator_position_error for m in states]),
+            bands[0],
+            np.array([m.actuator_force_error for m in states]),
+            bands[1],
+            title,
+        ).savefig(out / 'dead_band.png', dpi=100)
     if sensors and forces:
         muscles_figure(
             np.array([_stamp(m) for m in sensors]) - t0,
@@ -151,6 +174,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(json.dumps(metrics, indent=2))
     print(f'plots and metrics in {out}', file=sys.stderr)
     return 0
+
+
+def _bands(states) -> tuple[np.ndarray, np.ndarray] | None:
+    """The bands in force per step (n, a) [m], [N], if every state carries them."""
+    if not all(len(m.position_tolerance) and len(m.force_tolerance) for m in states):
+        return None  # (a bag recorded before the field existed)
+    B = np.array([m.position_tolerance for m in states])
+    Bf = np.array([m.force_tolerance for m in states])
+    return B, Bf
+
+
+def _band_metrics(B: np.ndarray, Bf: np.ndarray) -> dict:
+    """The first and last bands [mm], [N] and how often any changed."""
+    return {
+        'first_mm': (B[0] * 1e3).round(4).tolist(),
+        'last_mm': (B[-1] * 1e3).round(4).tolist(),
+        'first_force_N': Bf[0].round(3).tolist(),
+        'last_force_N': Bf[-1].round(3).tolist(),
+        'changes': int(np.count_nonzero(np.any(np.diff(np.hstack([B, Bf]), axis=0) != 0, axis=1))),
+    }
 
 
 def _shape_figures(args, sensors, t0: float, out: Path, name: str) -> None:

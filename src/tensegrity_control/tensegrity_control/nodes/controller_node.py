@@ -25,6 +25,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.timer import Timer
 
+from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings
 from tensegrity_control.law.multi_axis import load_control_law
 from tensegrity_control.law.supervisor import (
     FORCE_DEMAND_MIN,
@@ -78,6 +79,29 @@ PARAMETERS = {
     ),
     'force_tolerance': ParameterSpec(
         3.0, 'dead band Bf of the force loops, actuator space (> 0)', 'N', (0.1, 100.0)
+    ),
+    'adaptive_dead_band': ParameterSpec(
+        False,
+        'adapt each relay\'s dead band from position_tolerance / force_tolerance: widen it '
+        'when a limit cycle is detected, narrow it once settled (law/adaptive_dead_band.py)',
+    ),
+    'adaptive_position_low': ParameterSpec(
+        AdaptiveSettings.low,
+        'adaptive: the narrowest position dead band (the sensors\' noise: README)',
+        'm',
+        (1e-5, MAX_DISPLACEMENT),
+    ),
+    'adaptive_position_high': ParameterSpec(
+        AdaptiveSettings.high,
+        'adaptive: the widest position dead band',
+        'm',
+        (1e-5, MAX_DISPLACEMENT),
+    ),
+    'adaptive_force_low': ParameterSpec(
+        AdaptiveSettings.force_low, 'adaptive: the narrowest force dead band', 'N', (0.1, 100.0)
+    ),
+    'adaptive_force_high': ParameterSpec(
+        AdaptiveSettings.force_high, 'adaptive: the widest force dead band', 'N', (0.1, 100.0)
     ),
     'num_actuators': ParameterSpec(4, 'number of muscles a', '', (2, 64)),
     'num_dofs': ParameterSpec(3, 'number of position DOFs d (1 <= d < a)', '', (1, 63)),
@@ -185,6 +209,7 @@ class ControllerNode(Node):
         self.get_logger().info(
             f'a={cfg.transforms.num_actuators}, d={cfg.transforms.num_dofs}, '
             f'B={cfg.position_tolerance:g} m, Bf={cfg.force_tolerance:g} N'
+            + (' (adaptive: each relay adapts from these)' if settings.adaptive else '')
         )
 
     # --- parameters -------------------------------------------------------------------
@@ -367,6 +392,8 @@ _STATE_VECTORS = (
     'force_error',
     'actuator_position_error',
     'actuator_force_error',
+    'position_tolerance',
+    'force_tolerance',
 )
 _NO_VALUES = float64_field([])
 _NO_COMMANDS = int8_field([])

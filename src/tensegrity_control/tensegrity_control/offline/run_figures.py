@@ -7,7 +7,9 @@ bags (``tensegrity-plot``), on one time base (the sample stamps):
   muscle force against its demand [N];
 - :func:`muscles_figure`: per muscle (a legend entry each) its force [N], gauge pressure
   [bar] and displacement [mm] measured, as the thesis does, as the contraction from the
-  290 mm nominal length (mid-stroke is 36.25 mm).
+  290 mm nominal length (mid-stroke is 36.25 mm);
+- :func:`dead_band_figure`: each relay's input (``C e`` [mm], ``D e_f`` [N]) against its
+  band ``+-B(t)``, ``+-Bf(t)`` (an adaptive dead band's changes over the run).
 
 Both take SI arrays and show mm and bar (the axis labels say so); the title carries the
 run's name and its tolerances (B, Bf) and force demand.
@@ -22,7 +24,13 @@ import numpy as np
 from tensegrity_control.analysis.response_metrics import DOF_NAMES
 from tensegrity_tools.rig.limits import MID_STROKE_LENGTH, MUSCLE_NOMINAL_LENGTH
 
-__all__ = ['run_title', 'response_figure', 'muscles_figure', 'CONTRACTION_AT_MID_STROKE']
+__all__ = [
+    'run_title',
+    'response_figure',
+    'muscles_figure',
+    'dead_band_figure',
+    'CONTRACTION_AT_MID_STROKE',
+]
 
 #: The contraction from the nominal 290 mm at mid-stroke (displacement 0) [m].
 CONTRACTION_AT_MID_STROKE = MUSCLE_NOMINAL_LENGTH - MID_STROKE_LENGTH
@@ -106,6 +114,42 @@ def muscles_figure(
         axis.grid(alpha=0.3)
     ax[0].legend(loc='upper right', ncol=min(a, 4))
     ax[2].set_xlabel('time [s]')
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def dead_band_figure(
+    t: np.ndarray,
+    position_error: np.ndarray,
+    position_tolerance: np.ndarray,
+    force_error: np.ndarray,
+    force_tolerance: np.ndarray,
+    title: str,
+):
+    """Per relay channel: its input against its band, position [mm] above, force [N] below.
+
+    ``position_error`` and ``force_error`` are ``C e`` [m] and ``D e_f`` [N], (n, a);
+    the tolerances B [m] and Bf [N] in force at each sample, (n, a).
+    """
+    import matplotlib.pyplot as plt
+
+    a = position_error.shape[1]
+    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for axis, x, band, scale, label in (
+        (ax[0], position_error, position_tolerance, 1e3, 'C e [mm]'),
+        (ax[1], force_error, force_tolerance, 1.0, 'D e_f [N]'),
+    ):
+        for i in range(a):
+            (line,) = axis.plot(t, x[:, i] * scale, lw=0.7, label=f'channel {i}')
+            colour = line.get_color()
+            axis.plot(t, band[:, i] * scale, color=colour, lw=1.6, ls='--')
+            axis.plot(t, -band[:, i] * scale, color=colour, lw=1.6, ls='--')
+        axis.set_ylabel(label)
+        axis.grid(alpha=0.3)
+    ax[0].legend(loc='upper right', ncol=min(a, 4), fontsize=8)
+    ax[0].set_title('relay inputs (thin) and their dead bands +-B, +-Bf (dashed)', fontsize=9)
+    ax[1].set_xlabel('time [s]')
     fig.suptitle(title)
     fig.tight_layout()
     return fig
