@@ -7,7 +7,9 @@ on the last 12 s (:mod:`tensegrity_control.offline.adaptive_study`). Prints, per
 controller, the cases that end in a limit cycle and the mean steady-state error; for the
 adaptive one, the cases within 0.05 mm of the oracle (the best fixed B that does not cycle
 there) and the most changes of one band within one settle; the CPU time per simulated
-sample of an adaptive run against a fixed one (the same process: the adaptation's cost).
+sample of an adaptive run against a fixed one, and of one Supervisor step (what the
+controller node runs a sample) with and without the adaptation (the same process: its
+cost).
 Writes ``adaptive_study.{csv,json,png}`` into ``--out``.
 
     python bench/adaptive_dead_band.py [--cases 120] [--seed 0] [--out adaptive_study]
@@ -34,6 +36,36 @@ def _cost_ratio() -> tuple[float, float]:
         t0 = time.process_time()
         r = run_scenario(sc, compiled=False, adaptive=adaptive)
         out.append((time.process_time() - t0) / r.t.size)
+    return out[0], out[1]
+
+
+def _step_cost(n: int = 20000) -> tuple[float, float]:
+    """Median seconds of one Supervisor step (sensors then forces), fixed and adaptive."""
+    import numpy as np
+
+    from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings
+    from tensegrity_control.law.supervisor import (
+        ForceSample,
+        SensorSample,
+        Supervisor,
+        SupervisorSettings,
+    )
+
+    rng = np.random.default_rng(0)
+    disp = rng.uniform(-0.5e-3, 0.5e-3, (n, 4)).tolist()
+    force = rng.uniform(195.0, 205.0, (n, 4)).tolist()
+    out = []
+    for adaptive in (None, AdaptiveSettings()):
+        sup = Supervisor(SupervisorSettings(adaptive=adaptive))
+        sup.on_demand([0.0, 0.0, 0.0], [200.0])
+        times = np.empty(n)
+        for i in range(n):
+            stamp = i * 10_000_000
+            t0 = time.perf_counter()
+            sup.on_sensors(SensorSample(stamp, disp[i], [2e5] * 4, [0] * 8), stamp)
+            sup.on_forces(ForceSample(stamp, force[i], [0] * 4), stamp)
+            times[i] = time.perf_counter() - t0
+        out.append(float(np.median(times[100:])))
     return out[0], out[1]
 
 

@@ -81,11 +81,14 @@ def _cycling(B=1e-3, m=12.0):
 
 def test_a_simulated_limit_cycle_is_measured_at_its_frequency_and_amplitude():
     """A band that may not widen (high = B) keeps measuring the cycle: its estimate of the
-    settled cycle is the simulation's own (its relay reversals, the error's swing)."""
+    settled cycle is the simulation's own (its relay reversals, the error's swing); that it
+    cannot widen is reported once, not at every cycle."""
     B = 1e-3
     sim, t, e = _cycling(B)
     band = _band(B, high=B)
-    assert not _feed(band, t, e)
+    (report,) = _feed(band, t, e)
+    assert report.old == report.new == B and 'upper bound' in report.reason
+    assert band.tolerance == B
     settled = sim.t > 10.0
     assert band.last_cycle.frequency == pytest.approx(
         sim.limit_cycle(settle_fraction=0.5).frequency, rel=0.05

@@ -34,8 +34,11 @@ the force relay Gf of each of the a actuator channels, where the dead bands act 
    places it from the cycle itself.
 
 Every change is bounded to ``[low, high]``, at most one per ``min_interval`` seconds per
-relay, and comes with its reason (:class:`BandChange`). The supervision's holds and the
-force, pressure and stroke limits are not touched: a held sample is not seen here.
+relay, and comes with its reason (:class:`BandChange`); a cycle found at ``high`` is
+reported once (a change from ``high`` to ``high``, its reason saying so) until the band
+moves again: widening has reached its end, and the rig's cycle is for its operator. The
+supervision's holds and the force, pressure and stroke limits are not touched: a held
+sample is not seen here.
 """
 
 from __future__ import annotations
@@ -230,6 +233,7 @@ class RelayBand:
     _quiet_since: float | None = None
     _last_change: float = -math.inf
     _moved: bool = False  # the relay acted since the band last narrowed
+    _at_high_reported: bool = False  # a cycle at the upper bound was reported
 
     def __post_init__(self):
         self.tolerance = min(
@@ -242,19 +246,21 @@ class RelayBand:
         if r == 0:
             if self._quiet_since is None:
                 self._quiet_since = t
-        else:
-            self._quiet_since = None
-            self._moved = True
-            if self._last_sign and r != self._last_sign:
-                self._reversal(t, demand)
-            self._last_sign = r
-        cycle = self._cycle()
-        if cycle is not None:
-            self.last_cycle = cycle
-            if t - self._last_change >= self.settings.min_interval:
-                return self._widen(t, cycle)
+            return self._maybe_narrow(t)
+        self._quiet_since = None
+        self._moved = True
+        reversed_ = self._last_sign != 0 and r != self._last_sign
+        self._last_sign = r
+        if not reversed_:
             return None
-        return self._maybe_narrow(t)
+        self._reversal(t, demand)
+        cycle = self._cycle()  # (judged at each reversal: the newest ones, never stale)
+        if cycle is None:
+            return None
+        self.last_cycle = cycle
+        if t - self._last_change < self.settings.min_interval:
+            return None  # rate-limited: the next reversal judges again
+        return self._widen(t, cycle)
 
     def _reversal(self, t: float, demand: float) -> None:
         self._reversals.append((t, self._peak, demand))
@@ -291,9 +297,18 @@ class RelayBand:
             f'limit cycle at {cycle.frequency / (2 * math.pi):.2f} Hz, amplitude '
             f'{_show(cycle.amplitude, self.loop)}: describing-function rule (4.13)'
         )
-        change = self._change(t, min(wanted, self.high), reason, cycle)
         self._reversals.clear()
-        return change
+        if self.tolerance >= self.high:  # nowhere to go: say so once, until it changes
+            if self._at_high_reported:
+                return None
+            self._at_high_reported = True
+            self._last_change = t
+            return BandChange(
+                t, self.loop, self.channel, self.tolerance, self.tolerance,
+                f'{reason}, but the band is at its upper bound: it cannot widen',
+                cycle,
+            )  # fmt: skip
+        return self._change(t, min(wanted, self.high), reason, cycle)
 
     def _maybe_narrow(self, t: float) -> BandChange | None:
         quiet = (
@@ -317,6 +332,7 @@ class RelayBand:
             return None
         self.tolerance = new
         self._last_change = t
+        self._at_high_reported = False
         return BandChange(t, self.loop, self.channel, old, new, reason, cycle)
 
 
