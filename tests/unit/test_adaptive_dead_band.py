@@ -290,3 +290,22 @@ def test_the_cycle_found_on_the_simulated_rig_is_the_describing_function_s():
     axis = identify_structure_axis('rig.yaml', 0, 200.0)
     predicted = axis.report(None, axis.delay).limit_cycle_frequency
     assert first.frequency == pytest.approx(predicted, rel=0.1)  # 49.6 against 52.8 rad/s
+
+
+def test_the_controller_s_parameters_switch_it_on_and_bad_bounds_are_refused():
+    from tensegrity_control.law.supervisor import settings_from_parameters
+    from tensegrity_control.nodes.controller_node import PARAMETERS
+
+    values = {name: spec.default for name, spec in PARAMETERS.items()}
+    assert settings_from_parameters(values).adaptive is None  # off by default
+    values['adaptive_dead_band'] = True
+    on = settings_from_parameters(values).adaptive
+    assert (on.low, on.high, on.force_low, on.force_high) == (
+        values['adaptive_position_low'],
+        values['adaptive_position_high'],
+        values['adaptive_force_low'],
+        values['adaptive_force_high'],
+    )
+    values['adaptive_position_low'] = 3e-3  # above the high bound: the node refuses it
+    with pytest.raises(ValueError, match='low <= high'):
+        settings_from_parameters(values)
