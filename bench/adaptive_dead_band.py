@@ -13,6 +13,7 @@ cost).
 Writes ``adaptive_study.{csv,json,png}`` into ``--out``.
 
     python bench/adaptive_dead_band.py [--cases 120] [--seed 0] [--out adaptive_study]
+        [--workers N] [--scheduler local|tcp://HOST:PORT] [--no-cost]
 """
 
 from __future__ import annotations
@@ -82,11 +83,18 @@ def main() -> None:
     ap.add_argument('--seed', type=int, default=0)
     ap.add_argument('--workers', type=int, default=None)
     ap.add_argument('--out', type=Path, default=Path('adaptive_study'))
+    ap.add_argument('--scheduler', help="Dask: 'local' or a scheduler's address")
+    ap.add_argument('--no-cost', action='store_true', help='leave out the CPU cost figures')
     args = ap.parse_args()
     t0 = time.monotonic()
-    rows = run_study(draw_cases(args.cases, args.seed), args.workers, args.seed)
+    cases = draw_cases(args.cases, args.seed)
+    rows = run_study(cases, args.workers, args.seed, scheduler=args.scheduler)
+    wall = time.monotonic() - t0
     paths = write_study(rows, args.out)
     print(json.dumps(study_summary(rows), indent=1))
+    print(f'{len(rows)} cases in {wall:.0f} s; wrote {", ".join(map(str, paths))}')
+    if args.no_cost:
+        return
     fixed, adaptive = _cost_ratio()
     print(
         f'CPU per simulated sample (supervised loop): fixed {fixed * 1e3:.3f} ms, adaptive '

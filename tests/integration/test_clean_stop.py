@@ -22,9 +22,12 @@ import pytest
 #: A node must be gone this long after its signal [s].
 STOP_WITHIN_S = 2.0
 TRIALS_PER_NODE = 30
-#: Half the trials are signalled within this long of the start [s] (start-up: loading
-#: or building); the others within this long after the node's first log line (running).
+#: The trials are signalled within this long of the start [s] (start-up: loading or
+#: building, or running if the node is up by then) or of the node's being up (running).
 SIGNAL_WINDOW_S = 1.5
+#: Early in the start-up [s]: sooner than any node executable is up (importing a node
+#: module and rclpy.init take 0.18 s here with every file cached).
+EARLY_S = 0.15
 
 NS = '/stress'
 
@@ -100,18 +103,24 @@ def _in_graph(ros) -> set[str]:
     return {name for name, ns in ros.node.get_node_names_and_namespaces() if ns == NS}
 
 
+def _moment(rng) -> tuple[bool, float, int]:
+    """When to signal a node: (once it runs, seconds after the start or after it is up,
+    the signal). A third of the trials early in the start-up (within EARLY_S, before any
+    node can be up: Python and rclpy alone take longer), a third anywhere in the first
+    SIGNAL_WINDOW_S (start-up or running, as it comes), a third while running; so every
+    node meets both phases whatever its start-up time."""
+    sig = rng.choice([signal.SIGINT, signal.SIGTERM])
+    kind = rng.randrange(3)
+    if kind == 0:
+        return False, rng.uniform(0.0, EARLY_S), sig
+    return kind == 2, rng.uniform(0.0, SIGNAL_WINDOW_S), sig
+
+
 def _trial_batch(ros, graph, nodes, rng, batch) -> list[dict]:
     """Start one of each node, signal each once at a random moment, time its exit."""
     procs = {name: graph.launch(argv, name=f'{name}_{batch}') for name, argv in nodes.items()}
     start = time.monotonic()
-    plan = {  # (when running, seconds after the start or after the first log line, signal)
-        name: (
-            rng.random() < 0.5,
-            rng.uniform(0.0, SIGNAL_WINDOW_S),
-            rng.choice([signal.SIGINT, signal.SIGTERM]),
-        )
-        for name in procs
-    }
+    plan = {name: _moment(rng) for name in procs}
     up: dict[str, float] = {}
     results, sent = {}, {}
     steady = float('inf')  # when every node of the batch is up (or already signalled)

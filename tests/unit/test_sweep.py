@@ -82,7 +82,8 @@ def test_every_option_applies_to_every_case_of_a_sweep_or_is_refused(tmp_path, c
         (['--noise', '0.001', '--sweep', 'noise_mV=0,1'], 'contradict'),
         (['--friction', '5', '--sweep', 'friction_N=0,1'], 'contradict'),
         (['--plots', str(tmp_path), '--sweep', 'B_mm=0.4'], 'does not apply'),
-        (['--workers', '2'], 'applies to --sweep only'),
+        (['--workers', '2'], 'applies to --sweep and --adaptive-study only'),
+        (['--scheduler', 'local'], 'applies to --sweep and --adaptive-study only'),
     ):
         with pytest.raises(SystemExit) as exc:
             scenario_main(['square10-b04', *bad])

@@ -2,8 +2,8 @@
 
 ``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]
 [--friction N] [--latency MS] [--params FILE] [--adaptive]
-[--sweep NAME=START:STOP:STEP ... [--workers N] [--out DIR]]
-[--adaptive-study N [--workers N] [--out DIR]]``.
+[--sweep NAME=START:STOP:STEP ... [--workers N] [--scheduler ADDRESS] [--out DIR]]
+[--adaptive-study N [--workers N] [--scheduler ADDRESS] [--out DIR]]``.
 The scenarios and their metrics: :mod:`tensegrity_control.offline.scenario`; the sweep:
 :mod:`tensegrity_control.offline.sweep`; ``--adaptive`` adapts the dead bands from the
 scenario's (:mod:`tensegrity_control.law.adaptive_dead_band`); ``--adaptive-study N`` runs
@@ -90,6 +90,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         'adaptive; writes adaptive_study.csv/json/png',
     )
     p.add_argument('--workers', type=int, help='sweep processes (default: every core)')
+    p.add_argument(
+        '--scheduler',
+        metavar='ADDRESS',
+        help="--sweep, --adaptive-study on Dask: 'local' (a LocalCluster of --workers), "
+        'tcp://HOST:PORT or a scheduler file (an existing cluster); default: a local '
+        'process pool',
+    )
     p.add_argument('--out', type=Path, help='sweep output folder (default: sweep; adaptive_study)')
     args = p.parse_args(argv)
     if args.noise < 0:
@@ -108,9 +115,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _adaptive_study(p, args)
     if args.sweep:
         return _sweep(p, args, config)
-    for option in ('workers', 'out'):
+    for option in ('workers', 'out', 'scheduler'):
         if getattr(args, option) is not None:
-            p.error(f'--{option} applies to --sweep only')
+            p.error(f'--{option} applies to --sweep and --adaptive-study only')
     try:
         r = run_scenario(
             SCENARIOS[args.name],
@@ -150,7 +157,13 @@ def _sweep(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:
         if getattr(args, option):
             p.error(f'--{option} does not apply to --sweep (it writes sweep.csv, .json, .png)')
     base = CaseBase(config, args.noise, args.seed, args.latency * 1e-3, args.adaptive)
-    rows = run_sweep(args.name, grid, args.duration, args.workers, base=base)
+    try:
+        rows = run_sweep(
+            args.name, grid, args.duration, args.workers, base=base, scheduler=args.scheduler
+        )
+    except (ValueError, OSError) as exc:  # a bad --workers or --scheduler, no cluster
+        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
+        return 2
     paths = write_sweep(rows, args.out or Path('sweep'), grid)
     failed = [r for r in rows if 'error' in r]
     print(f'{len(rows)} cases, {len(failed)} failed; ' + ', '.join(map(str, paths)))
@@ -175,7 +188,13 @@ def _adaptive_study(p: argparse.ArgumentParser, args) -> int:
         cases = draw_cases(args.adaptive_study, args.seed)
     except ValueError as exc:
         p.error(str(exc))
-    rows = run_study(cases, args.workers, args.seed, scenario_name=args.name)
+    try:
+        rows = run_study(
+            cases, args.workers, args.seed, scenario_name=args.name, scheduler=args.scheduler
+        )
+    except (ValueError, OSError) as exc:
+        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
+        return 2
     paths = write_study(rows, args.out or Path('adaptive_study'))
     print(json.dumps(study_summary(rows), indent=1))
     print(', '.join(map(str, paths)))

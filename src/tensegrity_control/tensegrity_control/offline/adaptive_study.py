@@ -39,8 +39,6 @@ from __future__ import annotations
 
 import csv
 import json
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -48,6 +46,7 @@ import numpy as np
 
 from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings
 from tensegrity_pneumatics.plant_config import PlantConfig
+from tensegrity_tools.case_runner import Progress, run_cases
 
 __all__ = [
     'adaptive_start',
@@ -207,11 +206,13 @@ def run_study(
     cases: list[PlantCase],
     workers: int | None = None,
     seed: int = 0,
-    progress: bool = True,
+    progress: bool | Progress = True,
     scenario_name: str = 'square10-b04',
+    scheduler: str | None = None,
 ) -> list[dict]:
-    """Every case with every fixed band and adaptive, on ``workers`` processes, the
-    demand of scenario ``scenario_name``: one row per case (:func:`summarise`).
+    """Every case with every fixed band and adaptive, the demand of scenario
+    ``scenario_name``, on ``workers`` local processes or a Dask cluster (``scheduler``,
+    :func:`tensegrity_tools.case_runner.run_cases`): one row per case (:func:`summarise`).
     """
     from tensegrity_control.offline.scenario import SCENARIOS
 
@@ -219,14 +220,7 @@ def run_study(
     jobs = [
         (c, b, seed + c.index, start, scenario_name) for c in cases for b in (*FIXED_BANDS, None)
     ]
-    context = multiprocessing.get_context('spawn')  # (the caller may have threads)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        runs = pool.map(_run, jobs, chunksize=1)
-        if progress:
-            from tqdm import tqdm
-
-            runs = tqdm(runs, total=len(jobs), desc='adaptive study', unit='run')
-        runs = list(runs)
+    runs = run_cases(_run, jobs, workers, scheduler, progress, desc='adaptive study')
     return [summarise(c, [r for r in runs if r['case'] == c.index]) for c in cases]
 
 

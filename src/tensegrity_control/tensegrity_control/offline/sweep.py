@@ -1,7 +1,9 @@
 """Parameter sweeps of a scenario on every core: a table and a figure.
 
 ``tensegrity-scenario NAME --sweep B_mm=0.1:0.6:0.1 force_N=100:200:50`` runs the grid
-(every combination) in a process pool with a progress bar (tqdm). It writes
+(every combination) in a process pool with a progress bar (tqdm), or on a Dask cluster
+(``--scheduler local`` or ``--scheduler tcp://HOST:PORT``:
+:mod:`tensegrity_tools.case_runner`). It writes
 ``sweep.csv`` and ``sweep.json`` (one row per case: the parameters and the metrics) and
 ``sweep.png`` (the steady-state bend error against the first parameter, one line per value
 of the second, limit cycles marked).
@@ -33,8 +35,6 @@ from __future__ import annotations
 import csv
 import itertools
 import json
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
@@ -42,6 +42,7 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_pneumatics.plant_config import PlantConfig
+from tensegrity_tools.case_runner import Progress, run_cases
 from tensegrity_tools.rig.limits import COMMAND_LATENCY, SAMPLE_PERIOD
 
 __all__ = ['SWEEPABLE', 'CaseBase', 'parse_sweep', 'run_sweep', 'write_sweep']
@@ -186,24 +187,19 @@ def run_sweep(
     grid: dict[str, list[float]],
     duration: float | None = None,
     workers: int | None = None,
-    progress: bool = True,
+    progress: bool | Progress = True,
     base: CaseBase | None = None,
+    scheduler: str | None = None,
 ) -> list[dict]:
-    """Every combination of ``grid`` for scenario ``name``, on ``workers`` processes, each
-    case from ``base`` (default: the nominal plant, no noise) with its swept values.
+    """Every combination of ``grid`` for scenario ``name``, each case from ``base``
+    (default: the nominal plant, no noise) with its swept values, on ``workers`` local
+    processes or a Dask cluster (``scheduler``: ``'local'`` or an address;
+    :func:`tensegrity_tools.case_runner.run_cases`).
     """
     keys = list(grid)
     cases = [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
     jobs = [(name, c, duration, base or CaseBase()) for c in cases]
-    # spawn, not fork: the caller may have threads (rclpy, numba), which fork can deadlock
-    context = multiprocessing.get_context('spawn')
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        results = pool.map(_case, jobs, chunksize=1)
-        if progress:
-            from tqdm import tqdm
-
-            results = tqdm(results, total=len(jobs), desc=f'{name} sweep', unit='case')
-        return list(results)
+    return run_cases(_case, jobs, workers, scheduler, progress, desc=f'{name} sweep')
 
 
 def write_sweep(rows: list[dict], out: Path, grid: dict[str, list[float]]) -> list[Path]:
