@@ -146,4 +146,20 @@ if [[ "$(cat "$KERNEL_STAMP" 2>/dev/null)" != "$KERNEL_HASH" ]]; then
 fi
 log "numba kernels: $( (source "$ROOT/scripts/env.sh" >/dev/null && \
     python -m tensegrity_control.offline.precompile ) 2>&1 | tail -1)"
+
+# --- 4. Foxglove's own client, for the view node's test ---------------------------------------
+# tests/foxglove_client: @foxglove/ws-protocol, pinned by its package-lock.json (npm ci).
+CLIENT="$ROOT/tests/foxglove_client"
+CLIENT_STAMP="$CLIENT/node_modules/.tensegrity-lock"
+CLIENT_HASH="$(sha256sum "$CLIENT/package-lock.json" | cut -c1-16)"
+if [[ "$(cat "$CLIENT_STAMP" 2>/dev/null)" == "$CLIENT_HASH" ]]; then
+    log "Foxglove's client up to date"
+elif command -v npm >/dev/null 2>&1; then
+    log "installing Foxglove's client (npm ci in tests/foxglove_client)"
+    (cd "$CLIENT" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) \
+        || die "npm ci failed in tests/foxglove_client"
+    echo "$CLIENT_HASH" > "$CLIENT_STAMP"
+else
+    log "no npm: tests/integration/test_view_node.py's Foxglove client test will fail (Node.js 20 and npm)"
+fi
 log "done. In a new shell: source scripts/env.sh"

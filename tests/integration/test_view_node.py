@@ -253,3 +253,50 @@ def _payload(ws, subscription: int) -> bytes:
             if sub_id == subscription:
                 return data[13:]
     raise AssertionError(f'no message of subscription {subscription} within 10 s')
+
+
+def test_foxglove_s_own_client_library_reads_the_scene(ros, view, repo):
+    """@foxglove/ws-protocol (Foxglove's TypeScript client, as the app connects; Node.js,
+    tests/foxglove_client, installed by scripts/setup.sh): it gets the server's info (no
+    capability: nothing to command), the channels with their schemas, five messages of the
+    scene and of the muscles, and a scene that Foxglove's protobuf schema decodes into the
+    structure's members."""
+    import base64
+    import shutil
+    import subprocess
+
+    from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+
+    client = repo / 'tests' / 'foxglove_client'
+    node = shutil.which('node')
+    assert node and (client / 'node_modules' / '@foxglove' / 'ws-protocol').is_dir(), (
+        "Foxglove's client is not installed: scripts/setup.sh installs it (needs Node.js, npm)"
+    )
+    proc, markers, states = view
+    port = _foxglove_port(proc)
+    ros.wait(lambda: len(markers) > 2, 60, 'the first shapes')
+    out = subprocess.run(
+        [node, str(client / 'check_server.mjs'), str(port), '5', '20']
+        + ['/structure/scene', '/structure/muscles'],
+        capture_output=True,
+        text=True,
+        timeout=40,
+        cwd=client,
+    )
+    assert out.returncode == 0, (out.stdout[-2000:], out.stderr[-2000:])
+    report = json.loads(out.stdout)
+    assert report['serverInfo']['capabilities'] == []
+    channels = report['channels']
+    assert channels['/structure/scene'] == {
+        'encoding': 'protobuf',
+        'schemaName': 'foxglove.SceneUpdate',
+        'schemaEncoding': 'protobuf',
+    }
+    assert channels['/structure/muscles']['encoding'] == 'json'
+    assert report['counts']['/structure/scene'] >= 5
+    scene = SceneUpdate.FromString(base64.b64decode(report['first']['/structure/scene']))
+    lines = [line for entity in scene.entities for line in entity.lines]
+    members = len(states[-1].member_kind)
+    assert sum(len(line.points) for line in lines) == 2 * members  # every member drawn
+    muscles = json.loads(base64.b64decode(report['first']['/structure/muscles']))
+    assert len(muscles['pressure_pa']) == 4
