@@ -274,7 +274,8 @@ def test_foxglove_s_own_client_library_reads_the_scene(ros, view, repo):
     )
     proc, markers, states = view
     port = _foxglove_port(proc)
-    ros.wait(lambda: len(markers) > 2, 60, 'the first shapes')
+    # (the shapes themselves too: this test's subscriptions match the nodes one by one)
+    ros.wait(lambda: len(markers) > 2 and len(states) > 0, 60, 'the first shapes')
     out = subprocess.run(
         [node, str(client / 'check_server.mjs'), str(port), '5', '20']
         + ['/structure/scene', '/structure/muscles'],
