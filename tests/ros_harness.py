@@ -135,6 +135,18 @@ class Graph:
         ]
 
 
+def wait_recording(recorder: NodeProcess, namespace: str, topics, timeout: float = 60.0) -> None:
+    """Until ``recorder`` (tensegrity-bag record) records every one of ``topics`` under
+    ``namespace``: a lockstep run is over in seconds, and a topic taken late is missing."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    for topic in topics:
+        while f'recording {namespace}/{topic} ' not in recorder.log():
+            assert time.monotonic() < deadline, f'the recorder never took {topic}'
+            time.sleep(0.1)
+
+
 def wait_until(
     condition: Callable[[], bool], timeout: float, spin: Callable[[float], None], what: str
 ) -> None:

@@ -11,6 +11,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from ros_harness import wait_recording
 from std_srvs.srv import Trigger
 
 from tensegrity_control.analysis.relay_simulation import _reversals, detect_limit_cycle
@@ -19,16 +20,6 @@ NS = '/adaptive'
 FRICTION_STEP = 7.0  # [s] simulated: the joints' friction steps from 0 to 20 N
 STOP_AT = 16.0  # [s] simulated
 CYCLE_REVERSALS = 4  # of one relay, within one demand level: two periods of a cycle
-
-
-def _wait_recording(recorder, topics) -> None:
-    import time
-
-    deadline = time.monotonic() + 60
-    for topic in topics:
-        while f'recording {NS}/{topic} ' not in recorder.log():
-            assert time.monotonic() < deadline, f'the recorder never took {topic}'
-            time.sleep(0.1)
 
 
 def _run(ros, graph, repo, tmp_path, plant_args, controller_args, demand_args):
@@ -54,7 +45,7 @@ def _run(ros, graph, repo, tmp_path, plant_args, controller_args, demand_args):
         ['demand_generator', *common, '-p', 'use_sim_time:=true', '-p', 'lead:=0.1'] + demand_args,
         name='demand',
     )
-    _wait_recording(rec, ('muscle/sensors', 'controller/state', 'valve/command'))
+    wait_recording(rec, NS, ('muscle/sensors', 'controller/state', 'valve/command'))
     start = ros.node.create_client(Trigger, f'{NS}/plant/start')
     try:
         ros.wait(start.service_is_ready, 30, 'plant/start')

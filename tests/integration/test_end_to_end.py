@@ -10,6 +10,7 @@ import time
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from ros_harness import wait_recording
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
@@ -40,7 +41,7 @@ def _launch_lockstep(graph, repo, demand_args, recorder=None):
         name='demand_generator',
     )
     if recorder is not None:
-        _wait_recording(recorder, ('muscle/forces', 'valve/command', 'demand'))
+        wait_recording(recorder, NS, ('muscle/forces', 'valve/command', 'demand'))
     # The first sample once the force lookup, the controller and the recorder subscribe.
     graph.launch(
         [
@@ -57,15 +58,6 @@ def _launch_lockstep(graph, repo, demand_args, recorder=None):
         ],
         name='plant',
     )
-
-
-def _wait_recording(recorder, topics) -> None:
-    """Until the recorder records every one of ``topics`` (under the namespace)."""
-    deadline = time.monotonic() + 60
-    for topic in topics:
-        while f'recording {NS}/{topic} ' not in recorder.log():
-            assert time.monotonic() < deadline, f'the recorder never took {topic}'
-            time.sleep(0.1)
 
 
 def _demo(repo, runs):
@@ -349,7 +341,7 @@ def test_a_twin_fitted_to_a_recorded_run_finds_the_perturbed_plant(ros, graph, r
     )
     # The run takes about a second: it starts once the recorder takes what the twin reads,
     # and is over when the plant says so (a /clock subscriber could match after its end).
-    _wait_recording(rec, ('muscle/sensors', 'valve/state', 'valve/command', 'muscle/forces'))
+    wait_recording(rec, NS, ('muscle/sensors', 'valve/state', 'valve/command', 'muscle/forces'))
     start = ros.node.create_client(Trigger, f'{NS}/plant/start')
     ros.wait(start.service_is_ready, 30, 'plant/start')
     started = start.call_async(Trigger.Request())
