@@ -38,7 +38,9 @@ def test_the_simulated_rigs_shape_at_rest_from_its_sensors(ros, graph, states):
         StructureState, f'{NS}/plant/structure_state', truth.append, 100
     )
     try:
-        ros.wait(lambda: len(states) > 75 and truth, 60, '75 shapes (3 s at 25 Hz)')
+        ros.wait(
+            lambda: len(states) > 75 and len(truth) > 20, 60, '75 shapes and 21 of the plant\'s'
+        )
     finally:
         ros.node.destroy_subscription(sub)
     structure = Structure.load(resolve_structure('rig.yaml'))
