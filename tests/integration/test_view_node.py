@@ -301,3 +301,83 @@ def test_foxglove_s_own_client_library_reads_the_scene(ros, view, repo):
     assert sum(len(line.points) for line in lines) == 2 * members  # every member drawn
     muscles = json.loads(base64.b64decode(report['first']['/structure/muscles']))
     assert len(muscles['pressure_pa']) == 4
+
+
+def test_the_ghost_is_the_shape_the_demands_hold_and_the_rig_comes_to_it(ros, graph, repo):
+    """A bend demand to the real controller on the plant: the view draws the demands'
+    target (markers ns ``target``) as the equilibrium that meets them, computed again here
+    (to 1e-7 m: two solves from different starts). The plant settles onto it within the
+    dead band's reach; and the same solve at the controller's *feedback* is the plant's
+    shape (the statics are the plant's model at rest)."""
+    from tensegrity_control.law.transforms import rig_transforms
+    from tensegrity_msgs.msg import ControllerState, Demand
+    from tensegrity_pneumatics.kinematics import ActuatedStatics
+
+    ns = f'{NS}_ghost'
+    common = ['--ros-args', '-r', f'__ns:={ns}']
+    graph.launch(['plant', *common, '-p', 'structure_file:=rig.yaml'], name='plant')
+    graph.launch(
+        ['controller', *common, '--params-file', f'{repo}/config/controller.yaml']
+        + ['-p', 'force_lookup:=true'],
+        name='controller',
+    )
+    graph.launch(['view', *common, '-p', 'foxglove:=false'], name='view')
+    markers: list[MarkerArray] = []
+    truth: list[StructureState] = []
+    controller: list[ControllerState] = []
+    subs = [
+        ros.node.create_subscription(MarkerArray, f'{ns}/structure/markers', markers.append, 10),
+        ros.node.create_subscription(
+            StructureState, f'{ns}/plant/structure_state', truth.append, 10
+        ),
+        ros.node.create_subscription(
+            ControllerState, f'{ns}/controller/state', controller.append, 10
+        ),
+    ]
+    pub = ros.node.create_publisher(StructureState, f'{ns}/structure/state', 10)
+    demand = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
+    position, force = [0.008, 0.0, 0.0], [200.0]
+    try:
+        ros.wait(lambda: demand.get_subscription_count() > 0, 30, 'the controller')
+        demand.publish(Demand(position=position, force=force))
+        ros.spin_for(6.0)  # the bend and its settle (about 2 s)
+        # The plant's own shape, fed to the view as the shape node would.
+        ros.wait(lambda: truth, 10, "the plant's structure")
+        settled, held = truth[-1], controller[-1]
+        markers.clear()
+        ros.send_until(
+            lambda: pub.publish(settled),
+            lambda: any(_ns_markers(m, 'target') for m in markers),
+            20,
+            'markers with the ghost',
+        )
+    finally:
+        for s in subs:
+            ros.node.destroy_subscription(s)
+        ros.node.destroy_publisher(pub)
+        ros.node.destroy_publisher(demand)
+    shown = next(m for m in markers if _ns_markers(m, 'target'))
+    ghost = np.array([[p.x, p.y, p.z] for p in _ns_markers(shown, 'target')[0].points])
+    statics = ActuatedStatics.from_files('rig.yaml')
+    t = rig_transforms()
+    expected = statics.holding(t.P, t.Q, position, force)
+    assert expected.reachable
+    X = expected.equilibrium.positions
+    assert ghost == pytest.approx(X[statics.model.conn].reshape(-1, 3), abs=1e-7)
+    plant = np.asarray(settled.node_positions).reshape(-1, 3)
+    moved = np.abs(X - statics.neutral).max()
+    assert moved > 0.01  # the ghost moved: the demand is a bend
+    # Within the dead band: each muscle within B = 0.4 mm of its demand, and a node moves
+    # about 3.7 mm a muscle's mm on the rig (14.7 mm for this bend's 4 mm a muscle).
+    assert np.abs(plant - X).max() < 0.4e-3 * 3.7  # 0.3-1.3 mm measured
+    at_feedback = statics.holding(t.P, t.Q, held.position_feedback, held.force_feedback)
+    assert not held.holding and at_feedback.reachable
+    # The feedback is the sensors' (one ADC step 7.6 um a muscle: half of it x 3.7 is
+    # 14 um at a node): 0.07-2.8 um measured.
+    assert np.abs(plant - at_feedback.equilibrium.positions).max() < 3e-5
+    arrows = _ns_markers(shown, 'target_plate')
+    assert len(arrows) == 3 and all(a.color.a == pytest.approx(0.4) for a in arrows)
+
+
+def _ns_markers(array: MarkerArray, ns: str) -> list:
+    return [m for m in array.markers if m.ns == ns]

@@ -183,6 +183,54 @@ def test_bad_requests_are_refused(statics):
         pose_from_user_units([10, 0, 0])
 
 
+def test_the_shape_a_controllers_demands_hold_is_the_one_they_came_from(statics):
+    """FK at 20 random pressures -> the demands P d, Q f of the rig's and the kinematic
+    transforms -> :meth:`holding` from the operating point finds that equilibrium again:
+    a square problem, solved to the least squares' 1e-12 (nodes to 1e-9 m)."""
+    rng = np.random.default_rng(5)
+    for transforms in (rig_transforms(), kinematic_transforms(statics)[0]):
+        P, Q = transforms.P, transforms.Q
+        for _ in range(10):
+            eq = statics.forward(rng.uniform(2.5e5, 5e5, 4))
+            r = statics.holding(P, Q, P @ eq.displacement, Q @ eq.muscle_forces)
+            assert r.reachable, r.message
+            np.testing.assert_allclose(r.pressures, eq.pressures, rtol=1e-6)
+            assert np.abs(r.equilibrium.positions - eq.positions).max() < 1e-9
+
+
+def test_the_demands_of_a_pose_hold_that_pose(statics):
+    """A second route: a pose's demands by inverse kinematics (:func:`pose_demand`),
+    then the shape those demands hold has the requested pose (the IK's 1e-5 m)."""
+    t = rig_transforms()
+    for requested, eq in reachable_poses(statics, 5, seed=3):
+        demand = pose_demand(statics, requested, eq.muscle_forces.mean(), t)
+        r = statics.holding(t.P, t.Q, demand.position, demand.force)
+        assert r.reachable, r.message
+        got = r.equilibrium.pose
+        assert np.abs(got[[0, 2]] - requested[[0, 2]]).max() < 1e-5
+        assert abs(got[4] - requested[4]) < 1e-4
+
+
+def test_demands_past_the_stroke_hold_the_nearest_shape_within_the_limits(statics):
+    t = rig_transforms()
+    r = statics.holding(t.P, t.Q, [0.06, 0.0, 0.0], [200.0])  # 60 mm of bend: 2 x stroke
+    assert not r.reachable and 'nearest' in r.message
+    assert statics.within_limits(r.equilibrium)
+    # Bent as far as the pressure limit allows (two muscles at 6 bar, within their stroke).
+    assert r.pressures.max() == pytest.approx(statics.pressure_limit, abs=1.0)
+    assert 0.03 < r.error[0] + 0.06 < 0.06
+
+
+def test_bad_demands_are_refused(statics):
+    t = rig_transforms()
+    with pytest.raises(ValueError, match='do not fit 4 muscles'):
+        statics.holding(t.P[:, :3], t.Q[:, :3], [0.0] * 3, [200.0])
+    with pytest.raises(ValueError, match='3 position and 1 force'):
+        statics.holding(t.P, t.Q, [0.0] * 2, [200.0])
+    with pytest.raises(ValueError, match='finite'):
+        statics.holding(t.P, t.Q, [0.0, NAN, 0.0], [200.0])
+
+
 def _closed_loop_errors(statics, transforms, n, seed, at_rest=True):
     errors = []
     for requested, eq in reachable_poses(statics, n, seed):

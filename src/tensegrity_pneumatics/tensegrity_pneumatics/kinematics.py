@@ -26,6 +26,10 @@ gravity on the node masses; the supports fixed.
   (:func:`scipy.optimize.least_squares` with that Jacobian), within the muscles' stroke
   and force limit; it says whether the pose is reachable and, if not, gives the nearest
   reachable one.
+- **The shape a controller's demands hold** (:meth:`ActuatedStatics.holding`): the
+  equilibrium where ``P d`` and ``Q f`` (thesis eqs. 4.16, 4.17) equal a multi-axis
+  controller's position and force demands, by the same least squares: what its demands ask
+  the structure to become.
 
 The pose of the top plate is six numbers (SI): the displacement of the top nodes'
 centroid from the neutral shape [m] and the rotation that best maps the neutral top
@@ -73,6 +77,9 @@ FORCE_LIMIT_WEIGHT = 1.0
 FORCE_ERROR_WEIGHT = 1e-5
 #: The mean force counts as met within this [N].
 FORCE_TOLERANCE_N = 0.01
+#: The demands' residual scales in :meth:`ActuatedStatics.holding`: 1 mm weighs like 1 N.
+DEMAND_POSITION_SCALE = 1e-3
+DEMAND_FORCE_SCALE = 1.0
 #: Newton's stopping test: the out-of-balance force, relative to the largest member force.
 FORCE_TOLERANCE = 1e-10
 MAX_ITERATIONS = 60
@@ -220,6 +227,31 @@ class ActuatedStatics:
         the dynamics' mass and eigen-analysis; ``kwargs`` as for the constructor.
         """
         return cls(RigModel(structure, config), **kwargs)
+
+    @classmethod
+    def from_files(
+        cls, structure_file: str, plant_file: str = '', table_file: str = '', **kwargs
+    ) -> 'ActuatedStatics':
+        """The statics of a node's ``structure_file`` (a path or a packaged structure),
+        ``plant_file`` ('' = Tables 6.2, 6.3) and ``table_file`` ('' = the packaged force
+        table): the parameters of the plant, shape and view nodes.
+
+        Raises
+        ------
+        ValueError, OSError
+            A file that is missing or not valid (the message says which).
+        """
+        from tensegrity_formfind.structure_library import resolve_structure
+        from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
+        from tensegrity_pneumatics.plant_config import plant_config_from_file
+
+        structure = Structure.load(resolve_structure(structure_file))
+        table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
+        if plant_file:
+            config = plant_config_from_file(plant_file, table=table)
+        else:
+            config = PlantConfig(table=table)
+        return cls.from_structure(structure, config, **kwargs)
 
     # --- set-up ---------------------------------------------------------------------------
     def _top_nodes(self, top) -> np.ndarray:
@@ -497,6 +529,120 @@ class ActuatedStatics:
                 message = 'unreachable: the pose is an unstable equilibrium'
         within = within and eq.stable
         return InverseResult(eq.pressures.copy(), eq, want, error, within and inside, message)
+
+    # --- the shape a controller's demands hold ---------------------------------------------
+    def holding(
+        self,
+        P: ArrayLike,
+        Q: ArrayLike,
+        position: ArrayLike,
+        force: ArrayLike,
+        start: StaticEquilibrium | None = None,
+        position_tolerance: float = 1e-6,
+        force_tolerance: float = FORCE_TOLERANCE_N,
+    ) -> InverseResult:
+        """The equilibrium a controller holding its demands brings the structure to.
+
+        A multi-axis controller (thesis Fig. 4.18) holds ``P d = position`` (eq. 4.16: the
+        workspace displacements of the muscle displacements ``d``) and ``Q f = force``
+        (eq. 4.17: the virtual forces of the muscle forces ``f``): with d position rows and
+        a - d force rows, a conditions on the a pressures. This is the shape its demands
+        ask for (the view's ghost), before any dead band.
+
+        Parameters
+        ----------
+        P, Q : array_like, shapes (d, a), (a - d, a)
+            The controller's transforms.
+        position : array_like, shape (d,)
+            The workspace position demand [m].
+        force : array_like, shape (a - d,)
+            The virtual force demand [N].
+        start : StaticEquilibrium, optional
+            Where to start (the last demand's shape); default: every muscle at
+            :data:`OPERATING_PRESSURE`.
+        position_tolerance, force_tolerance : float
+            Reached: every demand met within these [m], [N].
+
+        Returns
+        -------
+        InverseResult
+            ``requested`` and ``error`` hold the position demands then the force demands;
+            reachable as for :meth:`inverse` (met, within the limits, stable), otherwise
+            the nearest equilibrium within the limits.
+
+        Raises
+        ------
+        ValueError
+            Transforms for another number of muscles, demands of the wrong size or not
+            finite.
+        """
+        from scipy.optimize import least_squares
+
+        a = self.muscle_members.size
+        P, Q, want = self._demand_problem(P, Q, position, force)
+        d = P.shape[0]
+        scale = np.r_[np.full(d, DEMAND_POSITION_SCALE), np.full(a - d, DEMAND_FORCE_SCALE)]
+        state = {'eq': start or self.forward(np.full(a, OPERATING_PRESSURE))}
+
+        def solve(p):
+            if not np.array_equal(p, state['eq'].pressures):
+                state['eq'] = self.forward(p, start=state['eq'])
+            return state['eq']
+
+        def achieved(eq):
+            return np.r_[P @ eq.displacement, Q @ eq.muscle_forces]
+
+        def residual(p):
+            try:
+                eq = solve(p)
+            except ValueError:  # no equilibrium there (a muscle slack): a step too far
+                return np.full(a + 3 * a, 1e3)
+            return np.r_[(achieved(eq) - want) / scale, self._violations(eq)]
+
+        def jac(p):
+            eq = solve(p)
+            _, dL_dp = self._sensitivities(eq)
+            df_dp = self._force_slopes(eq, dL_dp)
+            rows = np.vstack([-P @ dL_dp, Q @ df_dp])  # displacement = zero length - L
+            return np.vstack([rows / scale[:, None], self._violation_slopes(eq, df_dp, dL_dp)])
+
+        lower, upper = np.full(a, MIN_PRESSURE), np.full(a, self.pressure_limit)
+        p0 = np.clip(state['eq'].pressures, lower + 1.0, upper - 1.0)
+        fit = least_squares(
+            residual, p0, jac=jac, bounds=(lower, upper), x_scale=np.full(a, 1e5),
+            xtol=1e-12, ftol=1e-12, gtol=1e-12,
+        )  # fmt: skip
+        eq = solve(fit.x)
+        error = achieved(eq) - want
+        tol = np.r_[np.full(d, position_tolerance), np.full(a - d, force_tolerance)]
+        met, inside = bool(np.all(np.abs(error) <= tol)), self.within_limits(eq)
+        reachable = met and inside and eq.stable
+        if reachable:
+            message = 'reachable'
+        elif met and inside:
+            message = 'unreachable: the demands hold an unstable equilibrium'
+        else:
+            message = 'unreachable: the nearest equilibrium within the limits is returned'
+        return InverseResult(eq.pressures.copy(), eq, want, error, reachable, message)
+
+    def _demand_problem(self, P, Q, position, force):
+        """The transforms and the stacked demands, checked (see :meth:`holding`)."""
+        a = self.muscle_members.size
+        P, Q = np.atleast_2d(np.asarray(P, float)), np.atleast_2d(np.asarray(Q, float))
+        if P.shape[1] != a or Q.shape != (a - P.shape[0], a):
+            raise ValueError(
+                f'transforms P {P.shape}, Q {Q.shape} do not fit {a} muscles '
+                f'(need (d, {a}) and ({a} - d, {a}))'
+            )
+        want = np.r_[np.ravel(np.asarray(position, float)), np.ravel(np.asarray(force, float))]
+        if want.size != a:
+            raise ValueError(
+                f'{P.shape[0]} position and {a - P.shape[0]} force demands expected, '
+                f'got {np.size(position)} and {np.size(force)}'
+            )
+        if not np.all(np.isfinite(want)) or not np.all(np.isfinite(np.r_[P.ravel(), Q.ravel()])):
+            raise ValueError(f'demands and transforms must be finite, got demands {want.tolist()}')
+        return P, Q, want
 
     def within_limits(self, eq: StaticEquilibrium, margin: float = 1e-6) -> bool:
         """Whether no limit is exceeded (:meth:`limits_exceeded` is empty)."""

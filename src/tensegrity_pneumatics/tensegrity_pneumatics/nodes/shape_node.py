@@ -15,16 +15,12 @@ from __future__ import annotations
 import numpy as np
 from rclpy.node import Node
 
-from tensegrity_formfind.structure import Structure
-from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_msgs.msg import MuscleSensors, StructureState
-from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.kinematics import ActuatedStatics
 from tensegrity_pneumatics.nodes.structure_state import (
     StructureStateBuilder,
     top_plate_pose_message,
 )
-from tensegrity_pneumatics.plant_config import PlantConfig, plant_config_from_file
 from tensegrity_pneumatics.shape import ShapeSample, ShapeTracker
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
@@ -58,13 +54,9 @@ class ShapeNode(Node):
     def __init__(self):
         super().__init__('shape')
         v = declare_parameters(self, PARAMETERS)
-        structure = Structure.load(resolve_structure(v['structure_file']))
-        table = ForceTable.from_csv(v['table_file'] or DEFAULT_TABLE_FILE)
-        if v['plant_file']:
-            config = plant_config_from_file(v['plant_file'], table=table)
-        else:
-            config = PlantConfig(table=table)
-        self.tracker = ShapeTracker(ActuatedStatics.from_structure(structure, config))
+        statics = ActuatedStatics.from_files(v['structure_file'], v['plant_file'], v['table_file'])
+        structure = statics.structure
+        self.tracker = ShapeTracker(statics)
         # One solve now (the force table's compiled lookup loads), not in the first sample's.
         self.tracker.solve(np.zeros(self.tracker.num_muscles))
         self.tracker.reset()
