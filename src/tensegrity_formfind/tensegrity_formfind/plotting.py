@@ -17,6 +17,7 @@ __all__ = [
     'colour_mappable',
     'kind_legend',
     'up_first_axes',
+    'view_planes',
     'FORCE_LABEL',
 ]
 
@@ -46,7 +47,8 @@ def colour_mappable(norm):
 
 
 def _colour_bar(fig, ax, norm) -> None:
-    fig.colorbar(colour_mappable(norm), ax=ax, shrink=0.6, label=FORCE_LABEL)
+    """The force colour bar, well clear of a 3-D axis's labels (pad 0.12)."""
+    fig.colorbar(colour_mappable(norm), ax=ax, shrink=0.6, pad=0.12, label=FORCE_LABEL)
 
 
 def _draw_members(ax, kinds, pa, pb, forces, norm, slack=None, dims=(0, 1, 2)) -> None:
@@ -59,6 +61,15 @@ def _draw_members(ax, kinds, pa, pb, forces, norm, slack=None, dims=(0, 1, 2)) -
         style = ':' if slack is not None and slack[i] else STYLE.get(kind, '-')
         ends = [[pa[i, d], pb[i, d]] for d in dims]
         ax.plot(*ends, linestyle=style, color=cmap(norm(forces[i])), lw=WIDTH.get(kind, 1.5))
+
+
+def _few_ticks(ax, n: int = 4) -> None:
+    """At most ``n`` ticks an axis (a small structure's 3-D ticks otherwise overlap)."""
+    from matplotlib.ticker import MaxNLocator
+
+    axes = [ax.xaxis, ax.yaxis] + ([ax.zaxis] if hasattr(ax, 'zaxis') else [])
+    for axis in axes:
+        axis.set_major_locator(MaxNLocator(n))
 
 
 def up_first_axes(up: int) -> tuple[int, int, int]:
@@ -114,6 +125,7 @@ def plot_shape(
     names = ['xyz'[d] + ' [m]' for d in dims]
     ax.set(xlabel=names[0], ylabel=names[1], zlabel=names[2])
     ax.set_box_aspect(np.ptp(X[:, list(dims)], axis=0) + 1e-3)
+    _few_ticks(ax)
     if title:
         ax.set_title(title)
     if colour_bar:
@@ -121,9 +133,29 @@ def plot_shape(
     return ax
 
 
+def view_planes(up: int) -> list[tuple[int, int, str]]:
+    """The three orthogonal views of a structure whose up axis is ``up`` (0, 1, 2), named
+    for it: the plan from above and two elevations, each as (horizontal, vertical, title).
+
+    Examples
+    --------
+    >>> [name for _, _, name in view_planes(1)]  # a y-up structure (the rig)
+    ['plan, from above (z-x)', 'elevation (z-y)', 'elevation (x-y)']
+    """
+    h1, h2, _ = up_first_axes(up)
+    n = 'xyz'
+    return [
+        (h1, h2, f'plan, from above ({n[h1]}-{n[h2]})'),
+        (h1, up, f'elevation ({n[h1]}-{n[up]})'),
+        (h2, up, f'elevation ({n[h2]}-{n[up]})'),
+    ]
+
+
 def plot_result(result, views: bool = True, title: str | None = None):
-    """A 3-D view with members coloured by force [N] and, with ``views``, the top, front
-    and side orthogonal views (Figs. 3.7-3.9). Returns the matplotlib figure.
+    """A 3-D view with members coloured by force [N] and, with ``views``, the plan and two
+    elevations (Figs. 3.7-3.9), each with the structure's own up axis
+    (:meth:`~tensegrity_formfind.structure.Structure.up_axis`) vertical; struts thick,
+    muscles dashed, cables thin, slack cables dotted. Returns the matplotlib figure.
     """
     import matplotlib.pyplot as plt
 
@@ -133,24 +165,29 @@ def plot_result(result, views: bool = True, title: str | None = None):
     pb = result.positions[b] + result.members.r_b
     f = result.forces
     norm = force_norm(np.max(np.abs(f)))
-    kinds = np.where(s.compressive, 'strut', 'cable')
-    fig = plt.figure(figsize=(12, 8) if views else (7, 6))
+    kinds = np.where(s.compressive, 'strut', np.where(s.kinds == 'actuated', 'actuated', 'cable'))
+    up = s.up_axis()
+    dims = up_first_axes(up)
+    fig = plt.figure(figsize=(12, 9) if views else (7, 6))
     ax = fig.add_subplot(2, 2, 1, projection='3d') if views else fig.add_subplot(projection='3d')
-    _draw_members(ax, kinds, pa, pb, f, norm, slack=result.slack)
-    ax.scatter(*result.positions.T, color='k', s=12)
+    _draw_members(ax, kinds, pa, pb, f, norm, slack=result.slack, dims=dims)
+    X = result.positions[:, list(dims)]
+    ax.scatter(*X.T, color='k', s=12)
     for k, lab in enumerate(s.node_labels):
-        ax.text(*result.positions[k], lab, fontsize=7)
-    ax.set(xlabel='x [m]', ylabel='y [m]', zlabel='z [m]')
-    ax.set_box_aspect(np.ptp(result.positions, axis=0) + 1e-3)
+        ax.text(*X[k], lab, fontsize=7)
+    names = ['xyz'[d] + ' [m]' for d in dims]
+    ax.set(xlabel=names[0], ylabel=names[1], zlabel=names[2])
+    ax.set_box_aspect(np.ptp(X, axis=0) + 1e-3)
+    _few_ticks(ax)
     ax.set_title(title or s.name or 'equilibrium')
+    kind_legend(ax, kinds)
     _colour_bar(fig, ax, norm)
     if views:
-        for pos, (i, j, name) in zip(
-            (2, 3, 4), ((0, 1, 'top (x-y)'), (0, 2, 'front (x-z)'), (1, 2, 'side (y-z)'))
-        ):
+        for pos, (i, j, name) in zip((2, 3, 4), view_planes(up)):
             axv = fig.add_subplot(2, 2, pos)
-            _draw_members(axv, kinds, pa, pb, f, norm, dims=(i, j))
+            _draw_members(axv, kinds, pa, pb, f, norm, slack=result.slack, dims=(i, j))
             axv.set_aspect('equal')
+            _few_ticks(axv, 6)
             axv.set_title(name)
             axv.set_xlabel('xyz'[i] + ' [m]')
             axv.set_ylabel('xyz'[j] + ' [m]')

@@ -131,6 +131,26 @@ class Structure:
         """True when any node has a fixed degree of freedom."""
         return bool(self.fixed.any())
 
+    def up_axis(self) -> int:
+        """The structure's own up axis (0, 1, 2: x, y, z): the coordinate along which its
+        nodes stand farthest from its supports (it stands on them; the rig: y). A
+        structure without supports, or one held all round, is drawn z up.
+
+        Examples
+        --------
+        >>> from tensegrity_formfind.structure_library import resolve_structure
+        >>> Structure.load(resolve_structure('rig.yaml')).up_axis()
+        1
+        """
+        held = self.fixed.any(axis=1)
+        if not held.any() or held.all():
+            return 2
+        rise = self.positions.mean(axis=0) - self.positions[held].mean(axis=0)
+        span = np.ptp(self.positions, axis=0)
+        if np.abs(rise).max() < 0.1 * span.max():
+            return 2  # supports all round (a ring, a cable net): no side is the bottom
+        return int(np.argmax(np.abs(rise)))
+
     def node_index(self, label: str) -> int:
         """Index of the node called ``label`` (ValueError if there is none)."""
         try:
