@@ -6,6 +6,7 @@ import csv
 import json
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from tensegrity_control.cli.scenario_cli import main as scenario_main
@@ -88,3 +89,47 @@ def test_every_option_applies_to_every_case_of_a_sweep_or_is_refused(tmp_path, c
         with pytest.raises(SystemExit) as exc:
             scenario_main(['square10-b04', *bad])
         assert exc.value.code == 2 and match in capsys.readouterr().err, bad
+
+
+def test_the_sweep_figure_reads_in_words_and_no_mark_hides_another():
+    """Labels in words and units; each series its own marker, offset sideways so that
+    equal values stay apart; the cycle marks over the points; legends off the data."""
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    from tensegrity_control.offline.sweep import sweep_figure
+
+    grid = {'B_mm': [0.2, 0.4], 'force_N': [150.0, 200.0, 250.0]}
+    rows = [
+        {'B_mm': b, 'force_N': f, 'bend_error_mm': 0.3, 'limit_cycle': b < 0.3,
+         'df_criterion_delayed': 1.2 if b < 0.3 else 0.5, 'df_min_B_mm': 0.13,
+         'df_min_B_delayed_mm': 0.6}
+        for b in grid['B_mm'] for f in grid['force_N']
+    ]  # fmt: skip
+    fig = sweep_figure(rows, grid)
+    try:
+        ax = fig.axes[0]
+        assert ax.get_xlabel() == 'position dead band B [mm]'
+        assert ax.get_ylabel() == 'steady-state bend error [mm]'
+        series = [line for line in ax.get_lines() if line.get_linestyle() == '-']
+        assert [line.get_label() for line in series] == [
+            'force demand = 150 N',
+            'force demand = 200 N',
+            'force demand = 250 N',
+        ]
+        assert len({line.get_marker() for line in series}) == 3
+        # The same error at the same B: the series' points apart by 8 % of the B step.
+        firsts = sorted(line.get_xdata()[0] for line in series)
+        assert np.diff(firsts) == pytest.approx([0.016, 0.016])
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        legends = [a for a in ax.get_children() if isinstance(a, matplotlib.legend.Legend)]
+        assert len(legends) == 2  # the series', and what the marks mean
+        for legend in legends:
+            assert not legend.get_window_extent(renderer).overlaps(ax.get_window_extent(renderer))
+        cycles = [line for line in ax.get_lines() if line.get_marker() == 'x']
+        assert len(cycles) == 3 and all(line.get_zorder() > 2 for line in cycles)
+    finally:
+        plt.close(fig)

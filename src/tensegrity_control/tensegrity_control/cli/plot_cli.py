@@ -58,6 +58,26 @@ def _tolerances(path: Path | None) -> tuple[float | None, float | None]:
     return params.get('position_tolerance'), params.get('force_tolerance')
 
 
+#: Bag folder names that say nothing of the run: its folder names it instead.
+GENERIC_BAG_NAMES = ('bag', 'bags', 'recording', 'rosbag')
+
+
+def run_name(bag: Path) -> str:
+    """The run's name for the figures' titles: the bag's folder, or, for a folder called
+    only ``bag`` (``scripts/demo.sh`` writes ``<run>/bag``), the run folder it is in.
+
+    Examples
+    --------
+    >>> run_name(Path('runs/demo_square10/bag')), run_name(Path('runs/friction_step'))
+    ('demo_square10', 'friction_step')
+    """
+    path = Path(bag).resolve()
+    name = path.stem if path.suffix == '.mcap' else path.name
+    if name.lower() in GENERIC_BAG_NAMES and path.parent.name:
+        return path.parent.name
+    return name
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog='tensegrity-plot',
@@ -108,7 +128,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     starts = [_stamp(m) for m in (states[:1] + sensors[:1])]
     t0 = min(starts) if starts else 0.0  # the run's start
     out = args.out or args.bag.parent / f'{args.bag.name}_plots'
-    name = args.title or args.bag.resolve().name
+    name = args.title or run_name(args.bag)
     if shapes:
         try:
             _shape_figures(args, sensors, t0, out, name)

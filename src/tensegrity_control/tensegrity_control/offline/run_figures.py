@@ -11,8 +11,10 @@ bags (``tensegrity-plot``), on one time base (the sample stamps):
 - :func:`dead_band_figure`: each relay's input (``C e`` [mm], ``D e_f`` [N]) against its
   band ``+-B(t)``, ``+-Bf(t)`` (an adaptive dead band's changes over the run).
 
-Both take SI arrays and show mm and bar (the axis labels say so); the title carries the
-run's name and its tolerances (B, Bf) and force demand.
+They take SI arrays and show mm and bar (the axis labels say so); the title carries the
+run's name and its tolerances (B, Bf) and force demand; legends sit to the right of the
+data; a position panel spans at least :data:`MIN_POSITION_SPAN_MM`, so a DOF that never
+moved is a flat line, not its noise blown up.
 """
 
 from __future__ import annotations
@@ -34,6 +36,22 @@ __all__ = [
 
 #: The contraction from the nominal 290 mm at mid-stroke (displacement 0) [m].
 CONTRACTION_AT_MID_STROKE = MUSCLE_NOMINAL_LENGTH - MID_STROKE_LENGTH
+#: A position panel spans at least this [mm]: a DOF that never moved is drawn as a flat
+#: line at its true size (its ADC noise, microns), not auto-scaled into apparent motion.
+MIN_POSITION_SPAN_MM = 2.0
+
+
+def _legend_outside(ax, **kwargs) -> None:
+    """A legend to the right of ``ax``, off the data."""
+    ax.legend(loc='upper left', bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kwargs)
+
+
+def _at_least(ax, span: float) -> None:
+    """Widen ``ax``'s y range to ``span`` about its middle when its data span less."""
+    low, high = ax.get_ylim()
+    if high - low < span:
+        mid = 0.5 * (low + high)
+        ax.set_ylim(mid - 0.5 * span, mid + 0.5 * span)
 
 
 def run_title(
@@ -65,18 +83,19 @@ def response_figure(
     import matplotlib.pyplot as plt
 
     d = min(3, demand.shape[1])
-    fig, ax = plt.subplots(d + 1, 1, figsize=(8, 2.5 * (d + 1)), sharex=True)
+    fig, ax = plt.subplots(d + 1, 1, figsize=(9.5, 2.5 * (d + 1)), sharex=True)
     for k in range(d):
         ax[k].plot(t, demand[:, k] * 1e3, 'k--', label='demand')
         ax[k].plot(t, feedback[:, k] * 1e3, label='response')
         ax[k].set_ylabel(f'{DOF_NAMES[k]} [mm]')
         ax[k].grid(alpha=0.3)
-    ax[0].legend(loc='upper right')
+        _at_least(ax[k], MIN_POSITION_SPAN_MM)
+    _legend_outside(ax[0])
     ax[d].plot(t, force, label='mean force')
     ax[d].plot(t, np.broadcast_to(force_demand, t.shape), 'k--', label='demand')
     ax[d].set(ylabel='mean force [N]', xlabel='time [s]')
     ax[d].grid(alpha=0.3)
-    ax[d].legend(loc='upper right')
+    _legend_outside(ax[d])
     fig.suptitle(title)
     fig.tight_layout()
     return fig
@@ -101,7 +120,7 @@ def muscles_figure(
     a = pressure.shape[1]
     labels = list(labels or (f'muscle {i}' for i in range(a)))
     styles = ['-', '--', '-.', ':']
-    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    fig, ax = plt.subplots(3, 1, figsize=(9.5, 8), sharex=True)
     series = (
         (t if t_force is None else t_force, muscle_force, 'muscle force [N]'),
         (t, pressure / 1e5, 'pressure [bar gauge]'),
@@ -112,7 +131,7 @@ def muscles_figure(
             axis.plot(tt, y[:, i], ls=styles[i % len(styles)], label=labels[i])
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
-    ax[0].legend(loc='upper right', ncol=min(a, 4))
+    _legend_outside(ax[0])
     ax[2].set_xlabel('time [s]')
     fig.suptitle(title)
     fig.tight_layout()
@@ -135,7 +154,7 @@ def dead_band_figure(
     import matplotlib.pyplot as plt
 
     a = position_error.shape[1]
-    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    fig, ax = plt.subplots(2, 1, figsize=(9.5, 6), sharex=True)
     for axis, x, band, scale, label in (
         (ax[0], position_error, position_tolerance, 1e3, 'C e [mm]'),
         (ax[1], force_error, force_tolerance, 1.0, 'D e_f [N]'),
@@ -147,7 +166,7 @@ def dead_band_figure(
             axis.plot(t, -band[:, i] * scale, color=colour, lw=1.6, ls='--')
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
-    ax[0].legend(loc='upper right', ncol=min(a, 4), fontsize=8)
+    _legend_outside(ax[0], fontsize=8)
     ax[0].set_title('relay inputs (thin) and their dead bands +-B, +-Bf (dashed)', fontsize=9)
     ax[1].set_xlabel('time [s]')
     fig.suptitle(title)

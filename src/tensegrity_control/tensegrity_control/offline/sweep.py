@@ -45,7 +45,16 @@ from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_tools.case_runner import Progress, run_cases
 from tensegrity_tools.rig.limits import COMMAND_LATENCY, SAMPLE_PERIOD
 
-__all__ = ['SWEEPABLE', 'CaseBase', 'parse_sweep', 'run_sweep', 'write_sweep']
+__all__ = [
+    'SWEEPABLE',
+    'CaseBase',
+    'parse_sweep',
+    'run_sweep',
+    'write_sweep',
+    'sweep_figure',
+    'parameter_label',
+    'metric_label',
+]
 
 #: Sweepable name -> what it sets (documented in the module).
 SWEEPABLE = ('B_mm', 'Bf_N', 'force_N', 'friction_N', 'damping_Nsm', 'noise_mV', 'latency_ms')
@@ -211,54 +220,123 @@ def write_sweep(rows: list[dict], out: Path, grid: dict[str, list[float]]) -> li
         w.writeheader()
         w.writerows(rows)
     (out / 'sweep.json').write_text(json.dumps(rows, indent=1))
-    _figure(rows, grid, out / 'sweep.png')
-    return [out / 'sweep.csv', out / 'sweep.json', out / 'sweep.png']
-
-
-def _figure(rows: list[dict], grid: dict[str, list[float]], path: Path) -> None:
     import matplotlib
 
     matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig = sweep_figure(rows, grid)
+    fig.savefig(out / 'sweep.png', dpi=100)
+    plt.close(fig)
+    return [out / 'sweep.csv', out / 'sweep.json', out / 'sweep.png']
+
+
+#: Axis labels, in words and units, of the sweepable parameters.
+PARAMETER_LABELS = {
+    'B_mm': ('position dead band B', 'mm'),
+    'Bf_N': ('force dead band Bf', 'N'),
+    'force_N': ('force demand', 'N'),
+    'friction_N': ('Coulomb joint friction', 'N'),
+    'damping_Nsm': ('muscle damping', 'N s/m'),
+    'noise_mV': ('sensor noise', 'mV'),
+    'latency_ms': ('command latency', 'ms'),
+}
+#: Marker shapes of the series, in turn.
+SERIES_MARKERS = ('o', 's', '^', 'D', 'v', 'P')
+
+
+def parameter_label(key: str) -> str:
+    """``'B_mm'`` -> ``'position dead band B [mm]'`` (an unknown key as it is)."""
+    words, unit = PARAMETER_LABELS.get(key, (key, ''))
+    return f'{words} [{unit}]' if unit else words
+
+
+def metric_label(metric: str) -> str:
+    """``'bend_error_mm'`` -> ``'steady-state bend error [mm]'``, ``'force_error_N'`` ->
+    ``'steady-state force error [N]'``, ``'bend_ratio'`` -> ``'bend amplitude ratio'``.
+    """
+    for suffix, unit in (('_error_mm', 'mm'), ('_error_N', 'N')):
+        if metric.endswith(suffix):
+            return f'steady-state {metric[: -len(suffix)]} error [{unit}]'
+    if metric.endswith('_ratio'):
+        return f'{metric[: -len("_ratio")]} amplitude ratio'
+    return metric
+
+
+def sweep_figure(rows: list[dict], grid: dict[str, list[float]]):
+    """The sweep's metric against its first parameter, a series per value of the second:
+    each series its own marker and a small sideways offset (so that equal values do not
+    hide each other), a simulated limit cycle an x over the point, the describing
+    function's predicted cycle a ring round it; legends to the right of the data.
+    Returns the matplotlib figure.
+    """
     import matplotlib.pyplot as plt
 
     keys = list(grid)
     x_key, series_key = keys[0], (keys[1] if len(keys) > 1 else None)
     metric = next((k for k in rows[0] if k.endswith('_error_mm')), None) if rows else None
     metric = metric or next((k for k in rows[0] if k.endswith('_ratio')), 'force_error_N')
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for value in grid[series_key] if series_key else [None]:
+    values = grid[series_key] if series_key else [None]
+    xs_all = np.asarray(grid[x_key], dtype=float)
+    step = np.min(np.diff(np.unique(xs_all))) if np.unique(xs_all).size > 1 else 1.0
+    fig, ax = plt.subplots(figsize=(10, 4.8))
+    for k, value in enumerate(values):
         sel = [r for r in rows if series_key is None or r[series_key] == value]
         sel = [r for r in sel if metric in r]
-        xs, ys = [r[x_key] for r in sel], [r[metric] for r in sel]
-        label = f'{series_key} = {value:g}' if series_key else None
-        (line,) = ax.plot(xs, ys, 'o-', label=label)
+        dodge = 0.08 * step * (k - 0.5 * (len(values) - 1))
+        xs, ys = [r[x_key] + dodge for r in sel], [r[metric] for r in sel]
+        label = _series_label(series_key, value) if series_key else metric_label(metric)
+        marker = SERIES_MARKERS[k % len(SERIES_MARKERS)]
+        (line,) = ax.plot(xs, ys, marker=marker, ms=5, label=label)
         colour = line.get_color()
-        cyc = [(r[x_key], r[metric]) for r in sel if r.get('limit_cycle')]
+        cyc = [(r[x_key] + dodge, r[metric]) for r in sel if r.get('limit_cycle')]
         if cyc:
-            ax.plot(*zip(*cyc), 'x', color=colour, ms=10, mew=2)
-        predicted = [(r[x_key], r[metric]) for r in sel if r.get('df_criterion_delayed', 0) >= 1]
+            ax.plot(*zip(*cyc), 'x', color=colour, ms=10, mew=1.8, zorder=4)
+        predicted = [
+            (r[x_key] + dodge, r[metric]) for r in sel if r.get('df_criterion_delayed', 0) >= 1
+        ]
         if predicted:
-            ax.plot(*zip(*predicted), 'o', mfc='none', color=colour, ms=13, lw=0.8)
+            ax.plot(*zip(*predicted), 'o', mfc='none', color=colour, ms=14, mew=1.0, zorder=3)
         if x_key == 'B_mm' and sel and 'df_min_B_mm' in sel[0]:
             ax.axvline(sel[0]['df_min_B_mm'], color=colour, ls=':', lw=1)
             ax.axvline(sel[0]['df_min_B_delayed_mm'], color=colour, ls='--', lw=1)
-    _prediction_legend(ax, x_key == 'B_mm')
     ax.set(
-        xlabel=x_key,
-        ylabel=metric,
-        title=f'{metric}: x simulated limit cycle, o describing function (4.13) predicts one',
+        xlabel=parameter_label(x_key),
+        ylabel=metric_label(metric),
+        title=f'{_words(metric_label(metric))} against the {_words(parameter_label(x_key))}',
     )
-    if series_key:
-        ax.legend(fontsize=8, loc='upper left')
+    series = ax.legend(loc='upper left', bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8)
+    ax.add_artist(series)
+    _prediction_legend(ax, x_key == 'B_mm')
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    return fig
+
+
+def _words(label: str) -> str:
+    """A label without its ``[unit]``."""
+    return label.split(' [')[0]
+
+
+def _series_label(key: str, value: float) -> str:
+    words, unit = PARAMETER_LABELS.get(key, (key, ''))
+    return f'{words} = {value:g} {unit}'.rstrip()
 
 
 def _prediction_legend(ax, lines: bool) -> None:
-    """A caption for the prediction's marks (the series legend stays the plot's own)."""
-    text = 'o: criterion with the dead time >= 1'
+    """What the marks mean, in a second legend below the series' (both off the data)."""
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D([], [], ls='none', marker='x', color='k', ms=8, mew=1.8,
+               label='limit cycle (simulated)'),
+        Line2D([], [], ls='none', marker='o', mfc='none', color='k', ms=12,
+               label='limit cycle predicted:\ncriterion (4.13) with the dead time >= 1'),
+    ]  # fmt: skip
     if lines:
-        text += '\nsmallest stable B: .... thesis form (4.13), - - with the dead time'
-    ax.text(0.99, 0.02, text, transform=ax.transAxes, ha='right', va='bottom', fontsize=8)
+        handles += [
+            Line2D([], [], ls=':', color='k', label='smallest stable B, thesis form (4.13)'),
+            Line2D([], [], ls='--', color='k', label='smallest stable B, with the dead time'),
+        ]
+    ax.legend(handles=handles, loc='lower left', bbox_to_anchor=(1.01, 0.0), borderaxespad=0.0,
+              fontsize=8)  # fmt: skip
