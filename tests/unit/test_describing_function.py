@@ -6,6 +6,7 @@ from tensegrity_control.analysis.describing_function import (
     coast_distance,
     describing_function,
     describing_function_max,
+    limit_cycle_amplitude,
     limit_cycle_frequency,
     linear_part,
     minimum_tolerance,
@@ -108,3 +109,66 @@ def test_report_and_validation():
         stability_criterion(-1.0, tolerance=1e-3, **TABLE_4_2)
     with pytest.raises(ValueError, match='tolerance'):
         describing_function(1.0, 0.0)
+
+
+@pytest.mark.parametrize('mass', [12.0, 15.0, 20.0])
+def test_the_predicted_limit_cycle_is_the_one_the_relay_loop_settles_into(mass):
+    """Table 4.2, B = 1 mm: the harmonic balance's larger root against the simplified
+    system of 4.4.1 simulated (the cycle after a 10 mm step, 12-20 s): amplitude within
+    2 % and frequency within 1 % (0.7 % and 0.3 % measured); the balance itself exact."""
+    from functools import partial
+
+    from tensegrity_control.analysis.relay_simulation import simulate_simplified
+    from tensegrity_control.demand.waveforms import square
+
+    B = 1e-3
+    M = limit_cycle_amplitude(mass, tolerance=B, **TABLE_4_2)
+    w = limit_cycle_frequency(mass, TABLE_4_2['stiffness'], TABLE_4_2['damping'])
+    D = abs(linear_part(w, mass, TABLE_4_2['stiffness'], TABLE_4_2['damping']))
+    assert TABLE_4_2['speed'] * describing_function(M, B) * D == pytest.approx(1.0, abs=1e-12)
+    assert M > np.sqrt(2) * B  # the stable root: past the peak of N(M)
+    r = simulate_simplified(
+        mass, tolerance=B, demand=partial(square, amplitude=0.01, period=40.0), duration=20.0,
+        **TABLE_4_2,
+    )  # fmt: skip
+    sel = r.t > 12.0
+    e = (r.demand - r.y)[sel]
+    assert 0.5 * (e.max() - e.min()) == pytest.approx(M, rel=0.02)
+    crossings = r.t[sel][np.flatnonzero(np.diff(np.sign(e - e.mean())) != 0)]
+    assert 2 * np.pi / (2 * np.mean(np.diff(crossings))) == pytest.approx(w, rel=0.01)
+
+
+def test_no_limit_cycle_is_predicted_where_the_criterion_holds():
+    assert np.isnan(limit_cycle_amplitude(6.0, tolerance=1e-3, **TABLE_4_2))
+
+
+@pytest.mark.parametrize('mass, cycles', [(12.0, True), (6.0, False)])
+def test_the_nyquist_figure_has_units_and_marks_the_intersection(mass, cycles):
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    from tensegrity_control.analysis.stability_plots import plot_nyquist
+
+    fig = plot_nyquist(mass, 1e-3)
+    try:
+        ax = fig.axes[0]
+        assert (ax.get_xlabel(), ax.get_ylabel()) == ('Re [s]', 'Im [s]')
+        marks = [line for line in ax.get_lines() if 'intersection' in line.get_label()]
+        texts = ' '.join(t.get_text() for t in ax.texts)
+        if cycles:
+            (mark,) = marks
+            w = limit_cycle_frequency(mass, TABLE_4_2['stiffness'], TABLE_4_2['damping'])
+            D = linear_part(w, mass, TABLE_4_2['stiffness'], TABLE_4_2['damping'])
+            assert mark.get_xdata()[0] == pytest.approx(D.real) and abs(D.imag) < 1e-12
+            import re
+
+            shown = re.search(r'w_lc = ([\d.]+) rad/s, M = ([\d.]+) mm', texts)
+            assert float(shown[1]) == pytest.approx(w, rel=5e-3)  # 3 digits shown
+            M = limit_cycle_amplitude(mass, tolerance=1e-3, **TABLE_4_2)
+            assert float(shown[2]) * 1e-3 == pytest.approx(M, rel=5e-3)
+        else:
+            assert not marks and 'no limit cycle' in texts
+    finally:
+        plt.close(fig)

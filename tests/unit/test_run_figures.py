@@ -13,14 +13,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tensegrity_control.cli.plot_cli import run_name  # noqa: E402
 from tensegrity_control.offline.run_figures import (  # noqa: E402
     MIN_POSITION_SPAN_MM,
     dead_band_figure,
     muscles_figure,
     response_figure,
     run_title,
+    twin_figure,
 )
+from tensegrity_tools.bag import run_name  # noqa: E402
 
 T = np.arange(0, 6, 0.01)
 
@@ -79,3 +80,36 @@ def test_the_title_names_the_run(response):
     assert run_name(Path('runs/demo_square10/bag')) == 'demo_square10'
     assert run_name(Path('runs/friction_step')) == 'friction_step'
     assert run_name(Path('runs/x/bag/bag_0.mcap')) == 'bag_0'
+
+
+def test_the_twin_figure_shows_both_traces_of_every_muscle_and_their_forces():
+    from types import SimpleNamespace
+
+    n, a = T.size, 4
+    ones = np.ones((n, a))
+    recorded = SimpleNamespace(displacement=1e-3 * ones, pressure=3e5 * ones, force=200 * ones)
+    twin = SimpleNamespace(displacement=1e-3 * ones, pressure=3e5 * ones, force=201 * ones)
+    fig = twin_figure(T, recorded, twin, 'twin of demo_square10')
+    try:
+        axes = np.array(fig.axes).reshape(3, a)
+        assert [ax.get_ylabel() for ax in axes[:, 0]] == [
+            'displacement [mm]',
+            'pressure [bar gauge]',
+            'force [N]',
+        ]
+        for ax in axes.ravel():
+            rec, model = ax.get_lines()
+            # The recording under the twin, wider: where they agree both are seen.
+            assert rec.get_linewidth() > 2 * model.get_linewidth()
+            assert rec.get_zorder() <= model.get_zorder()
+        assert axes[2, 0].get_lines()[1].get_ydata()[0] == pytest.approx(201.0)
+    finally:
+        plt.close(fig)
+    recorded.force = None  # a bag without muscle/forces: the twin's forces alone, said so
+    fig = twin_figure(T, recorded, twin, 'twin')
+    try:
+        axes = np.array(fig.axes).reshape(3, a)
+        assert all(len(ax.get_lines()) == 1 for ax in axes[2])
+        assert fig.legends[0].get_title().get_text() == 'no recorded forces in the bag'
+    finally:
+        plt.close(fig)

@@ -48,6 +48,7 @@ __all__ = [
     'leads_with_stamp',
     'leading_stamp',
     'BagError',
+    'run_name',
 ]
 
 SEPARATOR = '=' * 80
@@ -535,3 +536,23 @@ def decode_messages(path: str | Path, topics: list[str]) -> dict[str, list[tuple
             raise BagError(f'{f}: not a readable MCAP file ({exc})') from exc
         print(f'{path}: stopped reading: {exc}', file=sys.stderr)
     return out
+
+
+#: Bag folder names that say nothing of the run: its folder names it instead.
+GENERIC_BAG_NAMES = ('bag', 'bags', 'recording', 'rosbag')
+
+
+def run_name(bag: Path) -> str:
+    """The run's name for the figures' titles: the bag's folder, or, for a folder called
+    only ``bag`` (``scripts/demo.sh`` writes ``<run>/bag``), the run folder it is in.
+
+    Examples
+    --------
+    >>> run_name(Path('runs/demo_square10/bag')), run_name(Path('runs/friction_step'))
+    ('demo_square10', 'friction_step')
+    """
+    path = Path(bag).resolve()
+    name = path.stem if path.suffix == '.mcap' else path.name
+    if name.lower() in GENERIC_BAG_NAMES and path.parent.name:
+        return path.parent.name
+    return name

@@ -24,6 +24,7 @@ __all__ = [
     'describing_function_max',
     'linear_part',
     'limit_cycle_frequency',
+    'limit_cycle_amplitude',
     'stability_criterion',
     'minimum_tolerance',
     'recommended_tolerance',
@@ -194,6 +195,38 @@ def minimum_tolerance(
     return float(
         2.0 * _positive('speed', speed) * abs(linear_part(w, mass, stiffness, damping)) / np.pi
     )
+
+
+def limit_cycle_amplitude(
+    mass: float,
+    stiffness: float,
+    damping: float,
+    speed: float,
+    tolerance: float,
+    delay: float = 0.0,
+) -> float:
+    """Amplitude M of the limit cycle the describing function predicts [m]; NaN if none.
+
+    Where ``D(j w)`` crosses the negative real axis (at ``w_lc``, eq. 4.12) the harmonic
+    balance ``v N(M) |D(j w_lc)| = 1`` (Fig. 4.17: the intersection with ``-1 / (v N(M))``)
+    has two roots when criterion (4.13) exceeds 1. With ``g = 1 / (v |D|)`` and (4.7),
+    ``(pi g / 4)^2 M^4 - M^2 + B^2 = 0``; the larger root is the stable cycle (a larger
+    amplitude lowers N, the loop's gain), the smaller the unstable one.
+
+    Examples
+    --------
+    >>> round(limit_cycle_amplitude(12, 1e3, 50, 0.014, 1e-3) * 1e3, 2)  # Table 4.2, 12 kg
+    3.22
+    >>> limit_cycle_amplitude(6, 1e3, 50, 0.014, 1e-3)  # criterion 0.62: no cycle
+    nan
+    """
+    B = _positive('tolerance', tolerance)
+    if stability_criterion(mass, stiffness, damping, speed, B, delay) <= 1.0:
+        return float('nan')
+    w = limit_cycle_frequency(mass, stiffness, damping, delay)
+    gain = 1.0 / (_positive('speed', speed) * abs(linear_part(w, mass, stiffness, damping)))
+    a = (np.pi * gain / 4.0) ** 2
+    return float(np.sqrt((1.0 + np.sqrt(1.0 - 4.0 * a * B**2)) / (2.0 * a)))
 
 
 def coast_distance(mass: float, stiffness: float, damping: float, speed: float) -> float:

@@ -14,7 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from tensegrity_control.analysis.describing_function import describing_function, linear_part
+from tensegrity_control.analysis.describing_function import (
+    describing_function,
+    limit_cycle_amplitude,
+    limit_cycle_frequency,
+    linear_part,
+    stability_criterion,
+)
 from tensegrity_control.analysis.relay_simulation import (
     RelayResponse,
     simulate_antagonistic,
@@ -63,24 +69,57 @@ def plot_describing_function(tolerances=(1e-3, 1.2e-3)):
 
 
 def plot_nyquist(mass: float, tolerance: float):
-    """Figure: D(jw) against -1/N(M) for one mass and dead band (thesis 4.4)."""
+    """Figure: D(jw) against -1/(v N(M)) for one mass and dead band (thesis Fig. 4.17).
+
+    Both in seconds (D is base velocity [m/s] to position [m]; v N(M) is in 1/s). Where
+    they meet, the predicted limit cycle is marked with its frequency and amplitude
+    (:func:`~tensegrity_control.analysis.describing_function.limit_cycle_amplitude`);
+    where they do not, the criterion (4.13) is shown instead.
+    """
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    k, c, v = TABLE_4_2['stiffness'], TABLE_4_2['damping'], TABLE_4_2['speed']
+    fig, ax = plt.subplots(figsize=(7, 5))
     w = np.logspace(0.3, 2, 600)
-    D = linear_part(w, mass, TABLE_4_2['stiffness'], TABLE_4_2['damping'])
-    ax.plot(D.real, D.imag, label='D(j w)')
+    D = linear_part(w, mass, k, c)
+    ax.plot(D.real, D.imag, label='D(j w), w = 2 to 100 rad/s')
+    i = np.searchsorted(w, 5.0)
+    ax.annotate('w increasing', xy=(D.real[i + 8], D.imag[i + 8]), xytext=(D.real[i], D.imag[i]),
+                arrowprops=dict(arrowstyle='->', color='C0'), color='C0', fontsize=8,
+                ha='right')  # fmt: skip
     M = np.linspace(1.001 * tolerance, 10e-3, 500)
-    inv = -1.0 / (TABLE_4_2['speed'] * describing_function(M, tolerance))
-    ax.plot(inv, np.zeros_like(inv), 'r', lw=3, label='-1 / (v N(M))')
+    inv = -1.0 / (v * describing_function(M, tolerance))
+    ax.plot(inv, np.zeros_like(inv), 'r', lw=3, alpha=0.6, label='-1 / (v N(M)), M > B')
+    tip = -np.pi * tolerance / (2 * v)  # -1 / (v N_max), at M = sqrt(2) B
+    ax.plot([tip], [0.0], 'r|', ms=14, mew=2)
+    amplitude = limit_cycle_amplitude(mass, k, c, v, tolerance)
+    w_lc = limit_cycle_frequency(mass, k, c)
+    criterion = stability_criterion(mass, k, c, v, tolerance)
+    if np.isfinite(amplitude):
+        at = linear_part(w_lc, mass, k, c).real
+        ax.plot([at], [0.0], 'ko', ms=8, mfc='none', mew=2, zorder=5,
+                label='intersection: the predicted limit cycle')  # fmt: skip
+        text = (f'w_lc = {w_lc:.3g} rad/s, M = {amplitude * 1e3:.3g} mm\n'
+                f'criterion (4.13) = {criterion:.3g} > 1')  # fmt: skip
+        ax.annotate(text, xy=(at, 0.0), xytext=(-0.58, -0.1), fontsize=9,
+                    arrowprops=dict(arrowstyle='->', lw=0.8))  # fmt: skip
+    else:
+        text = f'no intersection: no limit cycle\ncriterion (4.13) = {criterion:.3g} < 1'
+        ax.text(0.03, 0.06, text, transform=ax.transAxes, fontsize=9)
     ax.set(
-        xlabel='Re',
-        ylabel='Im',
+        xlabel='Re [s]',
+        ylabel='Im [s]',
         xlim=(-0.6, 0.05),
         ylim=(-0.4, 0.1),
-        title=f'm = {mass:g} kg, B = {tolerance * 1e3:g} mm',
+        title=f'm = {mass:g} kg, B = {tolerance * 1e3:g} mm, k = {k:g} N/m, c = {c:g} N s/m, '
+        f'v = {v * 1e3:g} mm/s',
     )
-    ax.legend()
+    ax.title.set_fontsize(10)
+    ax.axhline(0.0, color='k', lw=0.5)
+    ax.axvline(0.0, color='k', lw=0.5)
+    ax.grid(alpha=0.3)
+    ax.legend(loc='upper left', fontsize=8)
+    fig.tight_layout()
     return fig
 
 

@@ -39,7 +39,7 @@ from typing import Sequence
 import numpy as np
 
 from tensegrity_control.analysis.response_metrics import response_metrics
-from tensegrity_tools.bag import BagError, BagInfo, decode_messages, read_bag
+from tensegrity_tools.bag import BagError, BagInfo, decode_messages, read_bag, run_name
 from tensegrity_tools.fields import time_ns
 
 
@@ -56,26 +56,6 @@ def _tolerances(path: Path | None) -> tuple[float | None, float | None]:
     params = next(iter((yaml.safe_load(path.read_text()) or {}).values()), {})
     params = params.get('ros__parameters', {}) if isinstance(params, dict) else {}
     return params.get('position_tolerance'), params.get('force_tolerance')
-
-
-#: Bag folder names that say nothing of the run: its folder names it instead.
-GENERIC_BAG_NAMES = ('bag', 'bags', 'recording', 'rosbag')
-
-
-def run_name(bag: Path) -> str:
-    """The run's name for the figures' titles: the bag's folder, or, for a folder called
-    only ``bag`` (``scripts/demo.sh`` writes ``<run>/bag``), the run folder it is in.
-
-    Examples
-    --------
-    >>> run_name(Path('runs/demo_square10/bag')), run_name(Path('runs/friction_step'))
-    ('demo_square10', 'friction_step')
-    """
-    path = Path(bag).resolve()
-    name = path.stem if path.suffix == '.mcap' else path.name
-    if name.lower() in GENERIC_BAG_NAMES and path.parent.name:
-        return path.parent.name
-    return name
 
 
 def main(argv: Sequence[str] | None = None) -> int:

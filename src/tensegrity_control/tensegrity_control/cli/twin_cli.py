@@ -31,7 +31,7 @@ from tensegrity_control.offline.twin import (
     prediction_errors,
     replay,
 )
-from tensegrity_tools.bag import BagError, decode_messages
+from tensegrity_tools.bag import BagError, decode_messages, run_name
 from tensegrity_tools.fields import time_ns
 
 
@@ -69,17 +69,9 @@ def _figure(rec: Recording, pred, path: Path, title: str) -> None:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for i in range(rec.pressure.shape[1]):
-        (line,) = ax[0].plot(rec.t, rec.displacement[:, i] * 1e3, label=f'muscle {i}')
-        ax[0].plot(rec.t, pred.displacement[:, i] * 1e3, '--', color=line.get_color())
-        ax[1].plot(rec.t, rec.pressure[:, i] / 1e5, color=line.get_color())
-        ax[1].plot(rec.t, pred.pressure[:, i] / 1e5, '--', color=line.get_color())
-    ax[0].set_ylabel('displacement [mm]')
-    ax[1].set(ylabel='pressure [bar gauge]', xlabel='time [s]')
-    ax[0].legend(title='recorded (solid), twin (dashed)', fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
+    from tensegrity_control.offline.run_figures import twin_figure
+
+    fig = twin_figure(rec.t, rec, pred, title)
     fig.savefig(path, dpi=100)
     plt.close(fig)
 
@@ -143,7 +135,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         write_parameters(result, out / 'fitted.yaml')
         report['fit']['parameters_file'] = str(out / 'fitted.yaml')
-    _figure(rec, prediction, out / 'twin.png', f'twin of {args.bag.name}')
+    _figure(rec, prediction, out / 'twin.png', f'twin of {run_name(args.bag)}')
     print(json.dumps(report, indent=2, default=float))
     return 0
 

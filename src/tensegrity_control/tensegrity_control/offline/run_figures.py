@@ -8,6 +8,9 @@ bags (``tensegrity-plot``), on one time base (the sample stamps):
 - :func:`muscles_figure`: per muscle (a legend entry each) its force [N], gauge pressure
   [bar] and displacement [mm] measured, as the thesis does, as the contraction from the
   290 mm nominal length (mid-stroke is 36.25 mm);
+- :func:`twin_figure`: a recording against its twin's replay, one column per muscle:
+  displacement [mm], pressure [bar] and force [N], the recording thick and grey, the twin
+  thin and coloured over it (both visible where they agree);
 - :func:`dead_band_figure`: each relay's input (``C e`` [mm], ``D e_f`` [N]) against its
   band ``+-B(t)``, ``+-Bf(t)`` (an adaptive dead band's changes over the run).
 
@@ -31,6 +34,7 @@ __all__ = [
     'response_figure',
     'muscles_figure',
     'dead_band_figure',
+    'twin_figure',
     'CONTRACTION_AT_MID_STROKE',
 ]
 
@@ -171,4 +175,52 @@ def dead_band_figure(
     ax[1].set_xlabel('time [s]')
     fig.suptitle(title)
     fig.tight_layout()
+    return fig
+
+
+#: The recording's trace in :func:`twin_figure`: thick, grey, under the twin's.
+RECORDED_STYLE = {'color': '0.55', 'lw': 2.6, 'alpha': 0.8}
+
+
+def twin_figure(t: np.ndarray, recorded, twin, title: str):
+    """A recording against its twin's replay, one column per muscle (a second row of
+    columns past six): displacement [mm], gauge pressure [bar], force [N].
+
+    ``recorded`` and ``twin`` have ``displacement`` [m], ``pressure`` [Pa] and ``force``
+    [N] arrays (n, a) (:class:`~tensegrity_control.offline.twin.Recording` and
+    ``Prediction``); a recording without forces (no ``muscle/forces`` in the bag) shows
+    the twin's alone, and says so.
+    """
+    import matplotlib.pyplot as plt
+
+    a = twin.pressure.shape[1]
+    fig, ax = plt.subplots(3, a, figsize=(3.2 * a + 1.5, 7.5), sharex=True, squeeze=False)
+    rows = (
+        ('displacement', 1e3, 'displacement [mm]'),
+        ('pressure', 1e-5, 'pressure [bar gauge]'),
+        ('force', 1.0, 'force [N]'),
+    )
+    for r, (name, scale, label) in enumerate(rows):
+        rec, model = getattr(recorded, name), getattr(twin, name)
+        for i in range(a):
+            axis = ax[r, i]
+            if rec is not None:
+                axis.plot(t, rec[:, i] * scale, label='recorded', **RECORDED_STYLE)
+            axis.plot(t, model[:, i] * scale, color=f'C{i}', lw=1.0, label='twin')
+            axis.grid(alpha=0.3)
+            if r == 0:
+                axis.set_title(f'muscle {i}')
+        ax[r, 0].set_ylabel(label)
+    for axis in ax[-1]:
+        axis.set_xlabel('time [s]')
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D([], [], label='recorded', **RECORDED_STYLE),
+        Line2D([], [], color='k', lw=1.0, label="twin (the muscle's colour)"),
+    ]
+    note = None if recorded.force is not None else 'no recorded forces in the bag'
+    fig.legend(handles=handles, loc='upper right', fontsize=8, title=note, title_fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout(rect=(0, 0, 0.92, 1))
     return fig
