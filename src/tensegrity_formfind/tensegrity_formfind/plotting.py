@@ -187,7 +187,6 @@ def plot_result(result, views: bool = True, title: str | None = None):
             axv = fig.add_subplot(2, 2, pos)
             _draw_members(axv, kinds, pa, pb, f, norm, slack=result.slack, dims=(i, j))
             axv.set_aspect('equal')
-            _few_ticks(axv, 6)
             axv.set_title(name)
             axv.set_xlabel('xyz'[i] + ' [m]')
             axv.set_ylabel('xyz'[j] + ' [m]')
