@@ -9,6 +9,7 @@ matplotlib.use('Agg')
 
 import pytest  # noqa: E402
 
+from tensegrity_formfind.actuation import Actuation  # noqa: E402
 from tensegrity_formfind.solver import form_find  # noqa: E402
 from tensegrity_formfind.structure import Structure  # noqa: E402
 from tensegrity_formfind.structure_library import resolve_structure  # noqa: E402
@@ -29,8 +30,12 @@ def test_the_up_axis_is_the_one_the_structure_stands_on(name, up):
 def test_a_structure_turned_on_its_side_stands_on_its_new_axis():
     s = _load('rig.yaml')
     turned = s.positions[:, [1, 2, 0]]  # y -> x: the rig lying along x
-    s2 = Structure(**{**s.__dict__, 'positions': turned})
-    assert s2.up_axis() == 0
+    s2 = Structure(**{**s.__dict__, 'positions': turned, 'actuation': Actuation()})
+    assert s2.up_axis() == 0  # derived from the supports, as without a gravity key
+    assert s2.gravity_vector().tolist() == [-9.81, 0.0, 0.0]
+    # The file's gravity, where it gives one, is the up axis.
+    stated = Structure(**{**s.__dict__, 'actuation': Actuation(gravity=(0.0, 0.0, -9.81))})
+    assert stated.up_axis() == 2
 
 
 @pytest.fixture(scope='module')

@@ -112,7 +112,7 @@ def test_the_figure_draws_every_frame_on_one_force_scale(plant_at_rest, tracker,
 
     r = _record(plant_at_rest)
     samples = shapes_at(tracker, r, [0.2, 0.8])
-    up = up_axis(tracker.statics.model.cfg.gravity)
+    up = up_axis(tracker.statics.model.gravity)
     assert up == 1  # the rig: gravity along -y
     fig = shape_figure(tracker.statics.structure, samples, 'two frames', up=up)
     axes = [ax for ax in fig.axes if ax.name == '3d']

@@ -23,6 +23,12 @@ File format (SI units; angles in radians)::
     loads:                          # optional external loads
       - {node: B2, force: [0, 0, -10.0], moment: [0, 0, 0]}   # [N], [N m]
 
+    # driving it, each optional (:mod:`tensegrity_formfind.actuation`):
+    gravity: [0, -9.81, 0]          # [m/s^2]; default: towards the supports
+    top: [A2, B2, C2]               # the top plate's nodes; default: the highest free ones
+    control: {coordinates: [x, z, ry]}   # what a controller holds (or P, Q); default: the
+                                         # coordinates the muscles move best
+
 A strut must be in compression and a cable (or actuated member) in tension at
 equilibrium; a cable shorter than its rest length is slack (no force) and flagged.
 ``Structure.load`` raises ``ValueError`` naming the field and the reason for an unknown
@@ -41,6 +47,12 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import yaml
 
+from tensegrity_formfind.actuation import (
+    STANDARD_GRAVITY,
+    Actuation,
+    ControlSpec,
+    actuation_from_dict,
+)
 from tensegrity_tools.parameter_files import load_yaml
 
 __all__ = ['Structure', 'MEMBER_KINDS', 'DOF_NAMES']
@@ -109,6 +121,8 @@ class Structure:
     name: str = ''
     description: str = ''
     extra: dict = field(default_factory=dict)
+    #: What the file says about driving it (gravity, top plate, controlled coordinates).
+    actuation: Actuation = field(default_factory=Actuation)
 
     # --- sizes -----------------------------------------------------------------------
     @property
@@ -142,6 +156,8 @@ class Structure:
         >>> Structure.load(resolve_structure('rig.yaml')).up_axis()
         1
         """
+        if self.actuation.gravity is not None:
+            return int(np.argmax(np.abs(self.actuation.gravity)))
         held = self.fixed.any(axis=1)
         if not held.any() or held.all():
             return 2
@@ -150,6 +166,28 @@ class Structure:
         if np.abs(rise).max() < 0.1 * span.max():
             return 2  # supports all round (a ring, a cable net): no side is the bottom
         return int(np.argmax(np.abs(rise)))
+
+    def gravity_vector(self) -> np.ndarray:
+        """Gravity [m/s^2]: the file's ``gravity``, or 9.81 towards the supports along
+        :meth:`up_axis` (-z without supports).
+
+        Examples
+        --------
+        >>> from tensegrity_formfind.structure_library import resolve_structure
+        >>> Structure.load(resolve_structure('rig.yaml')).gravity_vector().tolist()
+        [0.0, -9.81, 0.0]
+        """
+        if self.actuation.gravity is not None:
+            return np.array(self.actuation.gravity, dtype=float)
+        up = self.up_axis()
+        held = self.fixed.any(axis=1)
+        sign = 1.0
+        if held.any() and not held.all():
+            rise = self.positions.mean(axis=0)[up] - self.positions[held].mean(axis=0)[up]
+            sign = 1.0 if rise >= 0 else -1.0  # a structure hanging from its supports
+        g = np.zeros(3)
+        g[up] = -sign * STANDARD_GRAVITY
+        return g
 
     def node_index(self, label: str) -> int:
         """Index of the node called ``label`` (ValueError if there is none)."""
@@ -199,8 +237,12 @@ class Structure:
         keep = np.array([lab not in set(labels) for lab in self.member_labels])
         for lab in labels:
             self.member_index(lab)
+        actuation = self.actuation
+        if (self.kinds[~keep] == 'actuated').any():  # its P and Q name the muscles
+            actuation = replace(actuation, control=ControlSpec())
         return replace(
             self,
+            actuation=actuation,
             member_labels=[m for m, k in zip(self.member_labels, keep) if k],
             connectivity=self.connectivity[keep],
             kinds=self.kinds[keep],
@@ -232,6 +274,7 @@ class Structure:
     def from_dict(cls, data: Mapping[str, Any]) -> 'Structure':
         """Build and validate a structure from the file format's mapping."""
         known = {'name', 'description', 'nodes', 'members', 'supports', 'loads', 'notes'}
+        known |= {'gravity', 'top', 'control'}
         unknown = set(data) - known
         if unknown:
             raise ValueError(f'structure: unknown key(s) {sorted(unknown)}')
@@ -348,6 +391,7 @@ class Structure:
             np.array(masses),
             name=str(data.get('name', '')),
             description=str(data.get('description', '')),
+            actuation=actuation_from_dict(data, labels, kinds.count('actuated')),
         )
         s._check_connected()
         s._check_geometry()
@@ -453,4 +497,5 @@ class Structure:
         ]
         if loads:
             out['loads'] = loads
+        out.update(self.actuation.to_dict())
         return out

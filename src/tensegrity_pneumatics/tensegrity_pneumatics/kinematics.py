@@ -168,8 +168,8 @@ class ActuatedStatics:
         The actuated structure (a plant's own :attr:`~Plant.model`); build one with
         :meth:`from_structure` where no dynamics are needed.
     top : sequence of str or int, optional
-        The top plate's nodes (labels or indices); default: the free nodes farthest
-        against gravity (the rig's A2, B2, C2).
+        The top plate's nodes (labels or indices); default: the structure file's ``top``,
+        else the free nodes farthest against gravity (the rig's A2, B2, C2).
     stroke : float
         Largest muscle displacement either way from mid-stroke [m] (Table 5.4: 36.25 mm).
     force_limit : float
@@ -256,10 +256,11 @@ class ActuatedStatics:
     # --- set-up ---------------------------------------------------------------------------
     def _top_nodes(self, top) -> np.ndarray:
         s = self.structure
+        top = top if top is not None else (s.actuation.top or None)  # the file's ``top``
         if top is not None:
             idx = np.array([s.node_index(t) if isinstance(t, str) else int(t) for t in top])
         else:
-            up = -np.asarray(self.model.cfg.gravity, dtype=float)
+            up = -self.model.gravity
             up /= np.linalg.norm(up)
             height = self.neutral @ up
             span = height.max() - height.min()

@@ -11,8 +11,9 @@ node joints' friction lumped along each muscle's travel, Coulomb ``F_c tanh(L'/v
 (regularised over ``v_s``, 2 mm/s, so that the explicit integrator stays stable) plus
 viscous ``c_f L'`` -- the thesis's own explanation of the rig being slower than its
 simulation (7.2.2, 7.7). Supports: the structure file's (the rig's base
-layer is fixed); gravity along ``gravity`` (default -y: the rig stands on its base, its
-long axis upwards).
+layer is fixed); gravity along ``gravity`` (default: the structure's,
+:meth:`~tensegrity_formfind.structure.Structure.gravity_vector`: its file's, else towards
+the supports it stands on; the rig's -y, its long axis upwards).
 
 Pneumatics per muscle (thesis 6.2): valve mass flow (6.11)-(6.13) through the supply or
 discharge orifice, each valve opening with a first-order lag, mass continuity (6.1),

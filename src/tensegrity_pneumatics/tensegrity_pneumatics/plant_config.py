@@ -28,7 +28,8 @@ class PlantConfig:
     """Settings of the simulated rig (SI)."""
 
     dt: float = 2e-4  # integration step [s]
-    gravity: tuple[float, float, float] = (0.0, -9.81, 0.0)
+    # [m/s^2]; None: the structure's (its file's gravity, or 9.81 towards its supports)
+    gravity: tuple[float, float, float] | None = None
     member_damping_ratio: float = 0.02  # of each strut/cable's axial mode
     muscle_damping: float = 150.0  # [N s/m] along each muscle (Table 6.3)
     friction_coulomb: float = 0.0  # [N] joint friction along each muscle's travel (off)

@@ -79,7 +79,11 @@ class RigModel:
         self.free = np.flatnonzero(~self.fixed)
         self.mass_matrix = mass_matrix(s, cfg)
         self.node_mass = np.diag(self.mass_matrix)
-        self.g_force = np.outer(self.node_mass, np.asarray(cfg.gravity, dtype=float))
+        #: Gravity [m/s^2]: the config's, else the structure's (Structure.gravity_vector).
+        self.gravity = np.asarray(
+            cfg.gravity if cfg.gravity is not None else s.gravity_vector(), dtype=float
+        )
+        self.g_force = np.outer(self.node_mass, self.gravity)
         self.conn = s.connectivity.astype(np.int64)
         self.kind = np.where(s.kinds == 'strut', 0, np.where(s.kinds == 'cable', 1, 2)).astype(
             np.int64
@@ -91,6 +95,22 @@ class RigModel:
         self.nominal_length = cfg.pneumatics.muscle.nominal_length
         self._neutral = eq.positions.copy()
         self.fitting = self.fittings(eq.positions)
+        self._check_fittings()
+
+    def _check_fittings(self) -> None:
+        """A muscle member shorter than the muscle itself cannot hold one (ValueError)."""
+        short = np.flatnonzero(self.fitting < 0)
+        if short.size:
+            s, m = self.structure, self.muscle_members[short]
+            lengths = self.fitting[short] + self.cfg.muscle_zero_length
+            names = ', '.join(
+                f'{s.member_labels[i]} ({length * 1e3:.1f} mm)' for i, length in zip(m, lengths)
+            )
+            raise ValueError(
+                f'muscle member(s) {names} between their joints, shorter than the muscle '
+                f'at mid-stroke ({self.cfg.muscle_zero_length * 1e3:.2f} mm) without its '
+                'fittings: lengthen the member or set muscle_zero_length'
+            )
 
     @property
     def neutral(self) -> np.ndarray:

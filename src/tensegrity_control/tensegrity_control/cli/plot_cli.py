@@ -221,7 +221,7 @@ def _shape_figures(args, sensors, t0: float, out: Path, name: str) -> None:
     structure = Structure.load(resolve_structure(args.structure))
     statics = ActuatedStatics.from_structure(structure)
     tracker = ShapeTracker(statics)
-    up = up_axis(statics.model.cfg.gravity)
+    up = up_axis(statics.model.gravity)
     record = SensorRecord(
         [_stamp(m) - t0 for m in sensors],
         [m.pressure for m in sensors],

@@ -242,3 +242,12 @@ supports:
   dofs: all
 - node: C0
   dofs: all
+# Driving it (tensegrity_formfind.actuation): gravity along -y (the rig stands on its base),
+# the top plate, and the thesis's transforms (eqs. 4.15-4.17: pair-mean differences of the
+# muscles' displacements for bend, shear and twist; the mean force); C = P^T, D = 4 Q^T.
+gravity: [0.0, -9.81, 0.0]
+top: [A3, B3, C3]
+control:
+  names: [bend, shear, twist]
+  P: [[0.5, 0.5, -0.5, -0.5], [0.5, -0.5, -0.5, 0.5], [0.5, -0.5, 0.5, -0.5]]
+  Q: [[0.25, 0.25, 0.25, 0.25]]
