@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tensegrity_control.analysis.response_metrics import DOF_NAMES
 from tensegrity_control.law.multi_axis import ControllerConfig
 from tensegrity_control.offline.compiled_loop import run_compiled
 from tensegrity_control.offline.scenario import SCENARIOS, _demand, _loop_parts, run_scenario
@@ -61,7 +62,13 @@ def test_a_sample_the_supervisor_would_hold_stops_the_compiled_loop():
     plant, sensors, estimator = _loop_parts(sc, cfg_plant.dt, cfg_plant, 0.0, 0)
     cfg = ControllerConfig(position_tolerance=sc.tolerance)
     log, stop = run_compiled(
-        plant, sensors, estimator, cfg, _demand(sc, t), np.array([sc.force]), SAMPLE_PERIOD
+        plant,
+        sensors,
+        estimator,
+        cfg,
+        _demand(sc, t, DOF_NAMES),
+        np.array([sc.force]),
+        SAMPLE_PERIOD,
     )
     assert 0 < stop < t.size
     assert np.all(np.abs(log.displacement[:stop]) < 0.0625)

@@ -362,3 +362,24 @@ def test_a_superseded_sample_is_held_once_and_its_late_partner_ignored(sup):
     cmd = step(sup, 2)
     assert not cmd.holding and cmd.stamp == 2 * PERIOD
     assert sup.status.counter('control', 'superseded_samples') == 1
+
+
+def test_several_force_coordinates_take_one_mean_force_and_check_the_muscles_it_asks_for():
+    """a = 5, d = 2 (three force coordinates: the mean and P's null space beyond it): one
+    force entry is the mean force, the others 0; a full vector is checked by the muscle
+    forces it asks for (Q^+ f), each within the pre-load and the force limit."""
+    from tensegrity_control.analysis.kinematic_transforms import force_coordinates
+    from tensegrity_control.law.transforms import Transforms
+
+    P = np.array([[0.5, 0.5, -0.5, -0.5, 0.0], [0.5, -0.5, 0.0, 0.0, 0.0]])
+    Q = force_coordinates(P)
+    t = Transforms(P, np.linalg.pinv(P), Q, np.linalg.pinv(Q))
+    s = Supervisor(SupervisorSettings(ControllerConfig(transforms=t)))
+    assert s.on_demand([0.0, 0.0], [200.0]) == ''
+    assert s.demand[1] == pytest.approx([200.0, 0.0, 0.0])
+    assert np.linalg.pinv(Q) @ s.demand[1] == pytest.approx(np.full(5, 200.0))
+    # 100 N of one null-space coordinate: some muscle asked for less than the pre-load.
+    problem = s.on_demand([0.0, 0.0], [30.0, 100.0, 0.0])
+    assert 'muscle forces' in problem and 'outside [20, 450] N' in problem
+    assert s.demand[1] == pytest.approx([200.0, 0.0, 0.0])  # the last valid one kept
+    assert 'expected 3 (or one, or none)' in s.demand_problem([0.0, 0.0], [200.0, 0.0])

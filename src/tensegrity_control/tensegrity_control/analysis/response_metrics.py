@@ -19,15 +19,22 @@ Units: SI in, the dictionary in mm (errors), N and s (its keys say so).
 
 from __future__ import annotations
 
+from typing import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 from tensegrity_control.analysis.relay_simulation import detect_limit_cycle
 
-__all__ = ['response_metrics', 'steady_state_windows', 'fit_sine', 'DOF_NAMES']
+__all__ = ['response_metrics', 'steady_state_windows', 'fit_sine', 'dof_names', 'DOF_NAMES']
 
 #: Names of the rig's three workspace DOFs (thesis 5.3), in the order of P's rows.
 DOF_NAMES = ('bend', 'shear', 'twist')
+
+
+def dof_names(d: int) -> tuple[str, ...]:
+    """Default names of d workspace DOFs: the rig's for up to three, ``dof0``... beyond."""
+    return DOF_NAMES[:d] if d <= 3 else tuple(f'dof{k}' for k in range(d))
 
 
 def _demand_changes(demand: np.ndarray) -> np.ndarray:
@@ -75,6 +82,7 @@ def response_metrics(
     fit_after: float = 0.0,
     window_fraction: float = 0.2,
     settle_fraction: float = 0.6,
+    names: Sequence[str] | None = None,
 ) -> dict:
     """Metrics of one run (see the module docstring).
 
@@ -92,6 +100,9 @@ def response_metrics(
         Period of a sine demand [s]; by default, from the demand's spectrum.
     fit_after : float
         Sines: fit only after this time [s] (skip the start-up transient).
+    names : sequence of str, optional
+        The DOFs' names (the structure's coordinates, :func:`dof_names`); default: the
+        rig's bend, shear, twist for up to three, ``dof0``... beyond.
 
     Returns
     -------
@@ -105,11 +116,9 @@ def response_metrics(
     feedback = np.asarray(feedback, dtype=float).reshape(len(t), -1)
     force = np.asarray(force, dtype=float)
     force_demand = np.broadcast_to(np.asarray(force_demand, dtype=float), force.shape)
-    names = (
-        DOF_NAMES[: demand.shape[1]]
-        if demand.shape[1] <= 3
-        else tuple(f'dof{k}' for k in range(demand.shape[1]))
-    )
+    names = tuple(names) if names is not None else dof_names(demand.shape[1])
+    if len(names) != demand.shape[1]:
+        raise ValueError(f'{len(names)} names for {demand.shape[1]} DOFs')
     if _is_piecewise_constant(demand):
         windows = steady_state_windows(demand, window_fraction) or [slice(0, len(t))]
         err = np.concatenate([np.abs(feedback[w] - demand[w]) for w in windows])

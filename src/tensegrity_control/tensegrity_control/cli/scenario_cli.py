@@ -1,7 +1,7 @@
 """``tensegrity-scenario``: a closed-loop scenario offline, or a sweep of one.
 
 ``tensegrity-scenario NAME [--json] [--plots DIR] [--duration S] [--noise V] [--seed N]
-[--friction N] [--latency MS] [--params FILE] [--adaptive]
+[--friction N] [--latency MS] [--params FILE] [--structure FILE] [--adaptive]
 [--sweep NAME=START:STOP:STEP ... [--workers N] [--scheduler ADDRESS] [--out DIR]]
 [--adaptive-study N [--workers N] [--scheduler ADDRESS] [--out DIR]]``.
 The scenarios and their metrics: :mod:`tensegrity_control.offline.scenario`; the sweep:
@@ -69,6 +69,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         help='plant parameter file (tensegrity-twin --fit writes one)',
     )
     p.add_argument(
+        '--structure',
+        metavar='FILE',
+        help="run the scenario on this structure (a path or a packaged name) with its "
+        "controller: the transforms its file states or those derived from it (the "
+        "scenario's first wave on its first coordinate, and so on); default: the scenario's",
+    )
+    p.add_argument(
         '--sweep',
         nargs='+',
         metavar='NAME=START:STOP:STEP',
@@ -118,9 +125,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     for option in ('workers', 'out', 'scheduler'):
         if getattr(args, option) is not None:
             p.error(f'--{option} applies to --sweep and --adaptive-study only')
+    sc = SCENARIOS[args.name]
+    if args.structure:
+        sc = replace(sc, structure=args.structure)
     try:
         r = run_scenario(
-            SCENARIOS[args.name],
+            sc,
             args.duration,
             plant_config=config,
             noise_voltage=args.noise,
@@ -131,6 +141,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ScenarioError as exc:
         print(f'tensegrity-scenario: {exc}', file=sys.stderr)
         return 1
+    except (ValueError, OSError) as exc:  # the structure, its controller, the demand
+        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
+        return 2
     if args.plots:
         r.plot(args.plots)
     print(
@@ -156,7 +169,9 @@ def _sweep(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:
     for option in ('plots', 'json'):
         if getattr(args, option):
             p.error(f'--{option} does not apply to --sweep (it writes sweep.csv, .json, .png)')
-    base = CaseBase(config, args.noise, args.seed, args.latency * 1e-3, args.adaptive)
+    base = CaseBase(
+        config, args.noise, args.seed, args.latency * 1e-3, args.adaptive, args.structure
+    )
     try:
         rows = run_sweep(
             args.name, grid, args.duration, args.workers, base=base, scheduler=args.scheduler
@@ -179,7 +194,7 @@ def _adaptive_study(p: argparse.ArgumentParser, args) -> int:
         write_study,
     )
 
-    for option in ('sweep', 'params', 'plots', 'json', 'duration', 'adaptive'):
+    for option in ('sweep', 'params', 'plots', 'json', 'duration', 'adaptive', 'structure'):
         if getattr(args, option):
             p.error(f'--{option} does not apply to --adaptive-study')
     if args.noise or args.friction:

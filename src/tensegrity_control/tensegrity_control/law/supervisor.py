@@ -305,20 +305,36 @@ class Supervisor:
         """Why a demand is invalid ('' if it is valid); ``force`` empty = the default."""
         t = self.config.transforms
         position = np.asarray(position, dtype=float)
-        force = np.asarray(force, dtype=float)
+        force = self._full_force(force)
         if position.size != t.num_dofs:
             return f'position has {position.size} entries, expected {t.num_dofs}'
         if force.size not in (0, t.num_forces):
-            return f'force has {force.size} entries, expected {t.num_forces} (or none)'
+            return f'force has {force.size} entries, expected {t.num_forces} (or one, or none)'
         if not (np.all(np.isfinite(position)) and np.all(np.isfinite(force))):
             return 'NaN or infinite entries'
         limit = self.config.force_limit
-        if force.size and not np.all((force >= FORCE_DEMAND_MIN) & (force <= limit)):
+        # The muscle forces the demand asks for (least norm, Q^+ f; the rig's mean force:
+        # each muscle the demand itself): each between the pre-load and the limit.
+        muscles = np.linalg.pinv(t.Q) @ force if force.size else force
+        if force.size and not np.all(
+            (muscles >= FORCE_DEMAND_MIN - 1e-9) & (muscles <= limit + 1e-9)
+        ):
+            asks = (
+                '' if t.num_forces == 1 else f' (muscle forces {np.round(muscles, 1).tolist()} N)'
+            )
             return (
-                f'force demand {force.tolist()} N outside [{FORCE_DEMAND_MIN:g}, {limit:g}] N '
-                '(the pre-load that keeps the cables taut, the force limit)'
+                f'force demand {force.tolist()} N{asks} outside [{FORCE_DEMAND_MIN:g}, '
+                f'{limit:g}] N (the pre-load that keeps the cables taut, the force limit)'
             )
         return ''
+
+    def _full_force(self, force: ArrayLike) -> np.ndarray:
+        """One force entry for several force coordinates: the mean force, the others 0
+        (:meth:`~tensegrity_control.law.transforms.Transforms.force_demand`).
+        """
+        force = np.asarray(force, dtype=float).ravel()
+        t = self.config.transforms
+        return t.force_demand(force[0]) if force.size == 1 and t.num_forces > 1 else force
 
     def on_demand(self, position: ArrayLike, force: ArrayLike, stamp: int = 0) -> str:
         """Take a demand (position [m], force [N]; no force entries = the default).
@@ -340,9 +356,9 @@ class Supervisor:
                 ERROR, f'demand rejected ({problem}); keeping the last valid one [{n} rejected]'
             )
             return problem
-        force = np.asarray(force, dtype=float)
+        force = self._full_force(force)
         if force.size == 0:
-            force = np.full(self.config.transforms.num_forces, self.settings.default_force_demand)
+            force = self.config.transforms.force_demand(self.settings.default_force_demand)
         demand = (np.asarray(position, dtype=float), force)
         self.demand_reach = max(self.demand_reach, stamp)
         newest = self.last_sensor_stamp if self.last_sensor_stamp is not None else 0

@@ -107,6 +107,15 @@ class Transforms:
         """Number of virtual force DOFs, a - d."""
         return self.Q.shape[0]
 
+    def force_demand(self, mean: float) -> np.ndarray:
+        """Virtual force demands for a mean muscle force ``mean`` [N]: ``mean`` on the first
+        force coordinate (the mean force, eq. 4.17), 0 on any others (P's null space beyond
+        it: no differential force).
+        """
+        out = np.zeros(self.num_forces)
+        out[0] = mean
+        return out
+
     def actuator_displacements(self, position: ArrayLike) -> np.ndarray:
         """Least-norm actuator displacements giving workspace ``position``: ``P^+ position``."""
         return self._P_pinv @ np.asarray(position, dtype=float)

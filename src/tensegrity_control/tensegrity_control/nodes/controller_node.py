@@ -103,6 +103,13 @@ PARAMETERS = {
     'adaptive_force_high': ParameterSpec(
         AdaptiveSettings.force_high, 'adaptive: the widest force dead band', 'N', (0.1, 100.0)
     ),
+    'structure_file': ParameterSpec(
+        '',
+        "derive num_actuators, num_dofs, P, C, Q, D from this structure (a path or a "
+        "packaged name): the control its file states, or the coordinates its muscles move "
+        "best; '' = the parameters below",
+        read_only=True,
+    ),
     'num_actuators': ParameterSpec(4, 'number of muscles a', '', (2, 64)),
     'num_dofs': ParameterSpec(3, 'number of position DOFs d (1 <= d < a)', '', (1, 63)),
     'P': ParameterSpec(
@@ -136,7 +143,8 @@ PARAMETERS = {
     ),
     'default_force_demand': ParameterSpec(
         200.0,
-        'force demand used when a Demand has no force entries',
+        'mean force demand used when a Demand has no force entries (any further force '
+        'coordinates at 0)',
         'N',
         (FORCE_DEMAND_MIN, FORCE_LIMIT_MAX),
     ),
@@ -176,6 +184,8 @@ class ControllerNode(Node):
     def __init__(self):
         super().__init__('controller')
         self.values = declare_parameters(self, PARAMETERS)
+        if self.values['structure_file']:
+            self._take_structure_transforms()  # ValueError, OSError: refuse to start
         settings = settings_from_parameters(self.values)  # ValueError: refuse to start
         self.diagnostics = DiagnosticsReporter(self)
         self.supervisor = Supervisor(settings, self.diagnostics, self._log)
@@ -213,6 +223,27 @@ class ControllerNode(Node):
         )
 
     # --- parameters -------------------------------------------------------------------
+    def _take_structure_transforms(self) -> None:
+        """Set a, d, P, C, Q, D from ``structure_file`` (so that ``ros2 param get`` shows
+        the transforms in force).
+        """
+        from tensegrity_control.analysis.kinematic_transforms import structure_transforms
+        from tensegrity_pneumatics.kinematics import ActuatedStatics
+
+        name = self.values['structure_file']
+        statics = ActuatedStatics.from_files(name, '', self.values['table_file'])
+        t, names = structure_transforms(statics)
+        derived = {
+            'num_actuators': t.num_actuators,
+            'num_dofs': t.num_dofs,
+            **{m: getattr(t, m).ravel().tolist() for m in 'PCQD'},
+        }
+        self.set_parameters([Parameter(k, value=v) for k, v in derived.items()])
+        self.values.update(derived)
+        self.get_logger().info(
+            f'transforms of {name}: {t.num_actuators} muscles, coordinates {", ".join(names)}'
+        )
+
     def _merged(self, params: list[Parameter]) -> dict[str, Any]:
         values = dict(self.values)
         values.update({p.name: p.value for p in params if p.name in values})

@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.analysis.response_metrics import DOF_NAMES
+from tensegrity_control.analysis.response_metrics import dof_names
 from tensegrity_tools.rig.limits import MID_STROKE_LENGTH, MUSCLE_NOMINAL_LENGTH
 
 __all__ = [
@@ -82,16 +82,20 @@ def response_figure(
     force: np.ndarray,
     force_demand: np.ndarray | float,
     title: str,
+    names: Sequence[str] | None = None,
 ):
-    """Demand and response per DOF, mean force and its demand, against time [s]."""
+    """Demand and response per DOF (``names``: the structure's coordinates; default the
+    rig's), mean force and its demand, against time [s].
+    """
     import matplotlib.pyplot as plt
 
-    d = min(3, demand.shape[1])
-    fig, ax = plt.subplots(d + 1, 1, figsize=(9.5, 2.5 * (d + 1)), sharex=True)
+    d = demand.shape[1]
+    names = list(names) if names is not None else list(dof_names(d))
+    fig, ax = plt.subplots(d + 1, 1, figsize=(9.5, 2.2 * (d + 1) + 0.5), sharex=True)
     for k in range(d):
         ax[k].plot(t, demand[:, k] * 1e3, 'k--', label='demand')
         ax[k].plot(t, feedback[:, k] * 1e3, label='response')
-        ax[k].set_ylabel(f'{DOF_NAMES[k]} [mm]')
+        ax[k].set_ylabel(f'{names[k]} [mm]')
         ax[k].grid(alpha=0.3)
         _at_least(ax[k], MIN_POSITION_SPAN_MM)
     _legend_outside(ax[0])

@@ -32,7 +32,7 @@ from tensegrity_control.law.supervisor import (
     Supervisor,
     SupervisorSettings,
 )
-from tensegrity_control.law.transforms import Transforms, rig_transforms
+from tensegrity_control.law.transforms import Transforms
 from tensegrity_control.offline.compiled_loop import run_compiled
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
@@ -138,8 +138,8 @@ class ScenarioResult:
 
     scenario: Scenario
     t: np.ndarray
-    demand: np.ndarray  # (n, 3) [m]
-    feedback: np.ndarray  # (n, 3) [m]
+    demand: np.ndarray  # (n, d) [m]
+    feedback: np.ndarray  # (n, d) [m]
     force: np.ndarray  # (n,) mean muscle force [N]
     pressure: np.ndarray  # (n, a) gauge [Pa]
     muscle_force: np.ndarray  # (n, a) [N]
@@ -154,6 +154,8 @@ class ScenarioResult:
     force_tolerance: np.ndarray | None = None  # (n, a) [N]
     band_changes: list[BandChange] = field(default_factory=list)  # an adaptive run's
     adaptive: bool = False  # the bands adapted (AdaptiveSettings given)
+    dof_names: tuple[str, ...] = ()  # the controlled coordinates (the structure's)
+    transforms: Transforms | None = None  # the controller's P, C, Q, D
 
     def plot(self, out: str | Path) -> list[Path]:
         """Write ``<name>_response.png`` and ``<name>_muscles.png`` into the folder ``out``
@@ -173,11 +175,14 @@ class ScenarioResult:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         sc = self.scenario
-        title = run_title(sc.name, sc.tolerance, sc.force_tolerance, sc.force)
+        name = sc.name if sc.structure == Scenario.structure else f'{sc.name} on {sc.structure}'
+        title = run_title(name, sc.tolerance, sc.force_tolerance, sc.force)
         paths = [out / f'{sc.name}_response.png', out / f'{sc.name}_muscles.png']
-        response_figure(self.t, self.demand, self.feedback, self.force, sc.force, title).savefig(
-            paths[0], dpi=100
+        names = self.dof_names or None
+        fig = response_figure(
+            self.t, self.demand, self.feedback, self.force, sc.force, title, names
         )
+        fig.savefig(paths[0], dpi=100)
         muscles_figure(self.t, self.muscle_force, self.pressure, self.displacement, title).savefig(
             paths[1], dpi=100
         )
@@ -185,14 +190,40 @@ class ScenarioResult:
         return paths
 
 
-def _demand(sc: Scenario, t: np.ndarray) -> np.ndarray:
+def _demand(sc: Scenario, t: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
+    """The scenario's waves on the controller's ``names`` DOFs: the scenario's first wave
+    on the first DOF, and so on; DOFs beyond its waves held at 0.
+
+    Raises
+    ------
+    ValueError
+        If the scenario moves a DOF the structure's controller does not have.
+    """
+    waves = list(sc.waves)
+    extra = [k for k, (kind, amp, _) in enumerate(waves[len(names) :], len(names)) if amp]
+    if extra:
+        raise ValueError(
+            f'{sc.name} moves DOF {extra[0]} ({sc.waves[extra[0]][0]} of '
+            f'{sc.waves[extra[0]][1] * 1e3:g} mm) but the controller of {sc.structure} holds '
+            f'{len(names)} coordinates ({", ".join(names)}): choose a scenario on those'
+        )
+    waves = waves[: len(names)] + [('constant', 0.0, 1.0)] * (len(names) - len(waves))
     cols = []
-    for kind, amp, period in sc.waves:
+    for kind, amp, period in waves:
         if kind == 'constant':
             cols.append(np.zeros_like(t))
         else:
             cols.append(waveform(kind, t, amplitude=amp, period=period, delay=sc.delay))
     return np.stack(cols, axis=1)
+
+
+def controller_of(plant: Plant) -> tuple[Transforms, tuple[str, ...]]:
+    """The transforms and DOF names a structure's controller runs (its file's ``control``,
+    or derived: :func:`~tensegrity_control.analysis.kinematic_transforms.structure_transforms`).
+    """
+    from tensegrity_control.analysis.kinematic_transforms import structure_transforms
+
+    return structure_transforms(ActuatedStatics(plant))
 
 
 def run_scenario(
@@ -232,23 +263,28 @@ def run_scenario(
     T = duration or sc.duration
     n = int(round(T / SAMPLE_PERIOD))
     t = np.arange(n) * SAMPLE_PERIOD
-    demand = _demand(sc, t)
+    plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
+    if transforms is None:
+        transforms, names = controller_of(plant)
+    else:
+        names = _names_for(transforms, plant)
+    demand = _demand(sc, t, names)
+    forces = transforms.force_demand(sc.force)
     cfg = ControllerConfig(
         position_tolerance=sc.tolerance,
         force_tolerance=sc.force_tolerance,
-        transforms=transforms or rig_transforms(),
+        transforms=transforms,
     )
     r = None
     fast = compiled and sensor_dropout is None and adaptive is None
-    if fast and not _demand_problem(cfg, demand, sc.force):
-        plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
+    if fast and not _demand_problem(cfg, demand, forces):
         log, stop = run_compiled(
             plant,
             sensors,
             estimator,
             cfg,
             demand,
-            np.array([sc.force]),
+            forces,
             SAMPLE_PERIOD,
             command_latency,
         )
@@ -261,23 +297,36 @@ def run_scenario(
         plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
         settings = SupervisorSettings(cfg, sample_period=SAMPLE_PERIOD, adaptive=adaptive)
         r = _supervised(
-            sc, t, demand, settings, plant, sensors, estimator, sensor_dropout, command_latency
-        )
+            sc, t, demand, forces, settings, plant, sensors, estimator, sensor_dropout,
+            command_latency,
+        )  # fmt: skip
     if r.position_tolerance is None:
         r.position_tolerance = np.full(r.u.shape, sc.tolerance)
         r.force_tolerance = np.full(r.u.shape, sc.force_tolerance)
     r.final_positions = plant.X.copy()
     r.command_latency = command_latency
     r.adaptive = adaptive is not None
+    r.dof_names, r.transforms = names, transforms
     r.metrics = metrics(r)
     return r
 
 
-def _demand_problem(cfg: ControllerConfig, demand: np.ndarray, force: float) -> str:
+def _names_for(transforms: Transforms, plant: Plant) -> tuple[str, ...]:
+    """DOF names for caller-given transforms: the structure's, if the same number."""
+    spec = plant.model.structure.actuation.control
+    names = spec.names or spec.coordinates
+    if len(names) == transforms.num_dofs:
+        return tuple(names)
+    from tensegrity_control.analysis.response_metrics import dof_names
+
+    return dof_names(transforms.num_dofs)
+
+
+def _demand_problem(cfg: ControllerConfig, demand: np.ndarray, forces: np.ndarray) -> str:
     """The supervisor's objection to any of the run's demands ('' if none)."""
     check = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE_PERIOD)).demand_problem
     for row in np.unique(demand, axis=0):
-        problem = check(row, [force])
+        problem = check(row, forces)
         if problem:
             return problem
     return ''
@@ -304,6 +353,7 @@ def _supervised(
     sc: Scenario,
     t: np.ndarray,
     demand: np.ndarray,
+    forces: np.ndarray,
     settings: SupervisorSettings,
     plant: Plant,
     sensors: SensorModel,
@@ -335,7 +385,7 @@ def _supervised(
                 f'sensors\' range ({"; ".join(problems)})'
             )
         if i == 0 or (demand[i] != demand[i - 1]).any():  # a new demand, as a node gets one
-            supervisor.on_demand(demand[i], [sc.force])
+            supervisor.on_demand(demand[i], forces)
         delivered = sensor_dropout is None or not (sensor_dropout[0] <= t[i] < sensor_dropout[1])
         commands = [supervisor.on_tick(now)]
         if delivered:
@@ -387,6 +437,7 @@ def metrics(r: ScenarioResult) -> dict:
             r.u,
             period=sine_periods[0] if sine_periods else None,
             fit_after=sc.delay + (sine_periods[0] if sine_periods else 0.0),
+            names=r.dof_names or None,
         )
     )
     if r.adaptive:

@@ -104,6 +104,7 @@ class CaseBase:
     seed: int = 0
     command_latency: float = COMMAND_LATENCY
     adaptive: bool = False  # every case with the adaptive dead bands (from its B)
+    structure: str | None = None  # every case on this structure (--structure)
 
 
 def _case(args) -> dict:
@@ -114,6 +115,8 @@ def _case(args) -> dict:
     name, values, duration, *rest = args
     base = rest[0] if rest else CaseBase()
     sc = SCENARIOS[name]
+    if base.structure:
+        sc = replace(sc, structure=base.structure)
     plant = base.plant
     noise, latency = base.noise_voltage, base.command_latency
     for key, v in values.items():
