@@ -5,9 +5,12 @@
 # Used by launch_sim.sh and launch_rig.sh; a graph file lists "executable params-file" lines.
 #
 #   scripts/launch_graph.sh GRAPH_FILE [--run-dir DIR] [--namespace NS] [--domain ID] [--stop-on-exit]
-#                           [--list]
+#                           [--structure FILE] [--list]
 #
-# --list prints the command line of every node and starts nothing.
+# --list prints the command line of every node and starts nothing. --structure FILE (a
+# path or a packaged structure) runs the graph on that structure: every node that takes a
+# structure_file gets it (the plant, the force lookup, the controller, which derives its
+# transforms from it, the kinematics, shape and view nodes).
 # A node that exits on its own is reported with its exit code (2: refused its
 # configuration, 3: the DAQ's acquisition failed, 137: SIGKILL); with --stop-on-exit (the
 # rig's graph) the whole graph is then stopped, since a graph without its DAQ or controller
@@ -21,25 +24,35 @@ case "${1:-}" in
 esac
 GRAPH="$1"
 shift
-RUN_DIR="" NS="/tensegrity" STOP_ON_EXIT=0 LIST=0
+RUN_DIR="" NS="/tensegrity" STOP_ON_EXIT=0 LIST=0 STRUCTURE=""
+# The nodes that take a structure_file parameter.
+STRUCTURE_NODES=" plant force_lookup controller kinematics shape view "
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --run-dir) RUN_DIR="$2"; shift 2 ;;
         --namespace) NS="$2"; shift 2 ;;
         --domain) export ROS_DOMAIN_ID="$2"; shift 2 ;;
         --stop-on-exit) STOP_ON_EXIT=1; shift ;;
+        --structure) STRUCTURE="$2"; shift 2 ;;
         --list) LIST=1; shift ;;
         -h|--help) usage; exit 0 ;;
         *) echo "launch_graph.sh: unknown option $1 (--help for the usage)" >&2; exit 2 ;;
     esac
 done
 [[ -f "$GRAPH" ]] || { echo "no graph file $GRAPH" >&2; exit 2; }
+if [[ -n "$STRUCTURE" && -f "$STRUCTURE" ]]; then
+    STRUCTURE="$(cd "$(dirname "$STRUCTURE")" && pwd)/$(basename "$STRUCTURE")"  # nodes run in the repo
+fi
+structure_args() {  # the structure_file argument for node $1, if it takes one
+    [[ -n "$STRUCTURE" && "$STRUCTURE_NODES" == *" $1 "* ]] && echo "-p structure_file:=$STRUCTURE"
+}
 if [[ $LIST == 1 ]]; then
     while read -r exe params rest; do
         [[ -z "$exe" || "$exe" == \#* ]] && continue
         line="$exe --ros-args -r __ns:=$NS"
         [[ -n "${params:-}" && "$params" != "-" ]] && line+=" --params-file $ROOT/$params"
-        echo "$line${rest:+ $rest}"
+        extra="$(structure_args "$exe")"
+        echo "$line${rest:+ $rest}${extra:+ $extra}"
     done < "$GRAPH"
     echo "# discovery: ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST} ROS_STATIC_PEERS=${ROS_STATIC_PEERS:-}"
     exit 0
@@ -69,6 +82,8 @@ while read -r exe params rest; do
     [[ -n "${params:-}" && "$params" != "-" ]] && args+=(--params-file "$ROOT/$params")
     # shellcheck disable=SC2206
     [[ -n "${rest:-}" ]] && args+=($rest)
+    # shellcheck disable=SC2207
+    args+=($(structure_args "$exe"))
     proc_start "$exe" "$RUN_DIR/$exe.log" "$exe" "${args[@]}"
     echo "[launch] $exe (pid $(proc_pid "$exe")) -> $RUN_DIR/$exe.log"
 done < "$GRAPH"

@@ -208,3 +208,30 @@ def test_a_stream_faster_than_real_time_is_looked_up_sample_by_sample(ros, looku
     table = default_table()
     expected = [float(table.lookup(3e5 + i, 0.125).force) for i in range(210)]
     assert [m.force[0] for m in got] == pytest.approx(expected)
+
+
+def test_a_structure_file_sets_the_muscle_count_over_the_config_file(ros, graph, repo):
+    """structure_file:=prism3_muscles.yaml over config/force_lookup.yaml (num_muscles 4,
+    zero_lengths []): three muscles, mid-stroke; a sample of three is looked up."""
+    ns = f'{NS}_structure'
+    proc = graph.launch(
+        ['force_lookup', '--ros-args', '-r', f'__ns:={ns}', '--params-file']
+        + [f'{repo}/config/force_lookup.yaml', '-p', 'structure_file:=prism3_muscles.yaml'],
+        name='force_lookup_structure',
+    )
+    qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL)
+    pub = ros.node.create_publisher(MuscleSensors, f'{ns}/muscle/sensors', qos)
+    got: list[MuscleForces] = []
+    sub = ros.node.create_subscription(MuscleForces, f'{ns}/muscle/forces', got.append, qos)
+    try:
+        sample = _sample(1, pressure=(3e5,) * 3, displacement=(0.0,) * 3)
+        sample.voltage, sample.channel_status = [3.0] * 3 + [5.0] * 3, [0] * 6
+        ros.send_until(lambda: pub.publish(sample), lambda: bool(got), 20, 'an answer')
+    finally:
+        ros.node.destroy_publisher(pub)
+        ros.node.destroy_subscription(sub)
+    assert '3 muscles' in proc.log()
+    force = got[0].force
+    assert len(force) == 3 and np.isfinite(force).all()
+    expected = float(default_table().lookup(3e5, 0.125).force)  # mid-stroke: 12.5 %
+    assert force == pytest.approx([expected] * 3, rel=1e-9)

@@ -88,3 +88,18 @@ def test_every_script_answers_help_with_its_usage(script):
     )
     assert out.returncode == 0 and out.stdout.strip(), out.stderr
     assert 'unknown option' not in out.stdout + out.stderr
+
+
+def test_a_structure_goes_to_every_node_that_takes_one():
+    out = subprocess.run(
+        ['bash', str(REPO / 'scripts' / 'launch_sim.sh'), '--structure', 'prism3_muscles.yaml']
+        + ['--list'],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert out.returncode == 0, out.stderr
+    lines = dict(line.split(' ', 1) for line in out.stdout.splitlines() if line[0] != '#')
+    for node in ('plant', 'force_lookup', 'controller', 'kinematics'):
+        assert lines[node].endswith('-p structure_file:=prism3_muscles.yaml'), lines[node]
+    assert 'structure_file' not in lines['formfind_service']  # it takes its structure per request

@@ -38,6 +38,12 @@ PARAMETERS = {
     'table_file': ParameterSpec(
         '', 'force table CSV (empty: the packaged DMSP-20-290 table)', read_only=True
     ),
+    'structure_file': ParameterSpec(
+        '',
+        "take num_muscles from this structure's actuated members (a path or a packaged "
+        "name; '' = num_muscles)",
+        read_only=True,
+    ),
     'num_muscles': ParameterSpec(4, 'number of muscles', read_only=True),
     'zero_lengths': ParameterSpec(
         [],
@@ -64,6 +70,18 @@ PARAMETERS = {
 }
 
 
+def muscle_count(structure_file: str) -> int:
+    """The number of actuated members (muscles) of a structure file (ValueError, OSError)."""
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+
+    structure = Structure.load(resolve_structure(structure_file))
+    num = int((structure.kinds == 'actuated').sum())
+    if num == 0:
+        raise ValueError(f'{structure_file} has no actuated members (muscles)')
+    return num
+
+
 class ForceLookupNode(Node):
     """Force lookup table as a node."""
 
@@ -77,10 +95,14 @@ class ForceLookupNode(Node):
             v['nominal_length'],
         )
         p_range, d_range = v['pressure_range'], v['displacement_range']
-        zero = list(zero) or [MID_STROKE_LENGTH] * num
+        if v['structure_file']:
+            num = muscle_count(v['structure_file'])
+        zero = list(zero or []) or [MID_STROKE_LENGTH] * num  # [] in a YAML file: None
         table = ForceTable.from_csv(table_file or DEFAULT_TABLE_FILE)
         if len(zero) != num:
-            raise ValueError(f'zero_lengths has {len(zero)} entries for {num} muscles')
+            raise ValueError(
+                f'zero_lengths has {len(zero)} entries for {num} muscles: give {num} or none'
+            )
         self.estimator = ForceEstimator(table, zero, nominal, tuple(p_range), tuple(d_range))
         self.stale_ns = int(v['stale_samples'] * v['sample_period'] * 1e9)
         self.feedback_age = FeedbackAge()
