@@ -69,3 +69,18 @@ def test_stability_cli_wants_one_system_not_both(capsys):
     assert 'do not give them too' in capsys.readouterr().err
     assert stability_cli.main(['--mass', '12']) == 2
     assert 'or --structure' in capsys.readouterr().err
+
+
+def test_stability_cli_identifies_a_structures_own_coordinate(capsys):
+    """The prism's rx (its derived coordinates rx, ry): the axis identified with the
+    transforms its controller runs; it is symmetric, so rx and ry agree (within 1 %)."""
+    reports = {}
+    for dof in ('rx', 'ry'):
+        argv = ['--structure', 'prism3_muscles.yaml', '--dof', dof, '--json']
+        assert stability_cli.main(argv) == 0
+        reports[dof] = json.loads(capsys.readouterr().out)
+    assert reports['rx']['axis']['dof'] == 'rx'
+    for key in ('natural_frequency', 'speed'):
+        assert reports['rx']['axis'][key] == pytest.approx(reports['ry']['axis'][key], rel=0.01)
+    assert stability_cli.main(['--structure', 'prism3_muscles.yaml', '--dof', 'bend']) == 2
+    assert "no coordinate 'bend'; its coordinates: rx, ry" in capsys.readouterr().err

@@ -164,9 +164,29 @@ def identify_axis(
 
 
 def identify_structure_axis(
-    structure: str, dof: int, force: float, plant_config: PlantConfig | None = None
+    structure: str, dof: int | str, force: float, plant_config: PlantConfig | None = None
 ) -> AxisModel:
-    """:func:`identify_axis` on a fresh plant of ``structure`` (a path or a packaged name)."""
-    return identify_axis(
-        Plant(Structure.load(resolve_structure(structure)), plant_config), dof, force
-    )
+    """:func:`identify_axis` on a fresh plant of ``structure`` (a path or a packaged name),
+    with the transforms its controller runs (its file's ``control``, or derived:
+    :func:`~tensegrity_control.analysis.kinematic_transforms.structure_transforms`);
+    ``dof`` an index or one of their coordinates' names.
+
+    Raises
+    ------
+    ValueError
+        An unknown DOF name (the message lists the structure's), or an axis that cannot
+        be identified.
+    """
+    from tensegrity_control.analysis.kinematic_transforms import structure_transforms
+    from tensegrity_pneumatics.kinematics import ActuatedStatics
+
+    plant = Plant(Structure.load(resolve_structure(structure)), plant_config)
+    transforms, names = structure_transforms(ActuatedStatics(plant))
+    if isinstance(dof, str):
+        if dof not in names:
+            known = ', '.join(names)
+            raise ValueError(f'{structure} has no coordinate {dof!r}; its coordinates: {known}')
+        dof = names.index(dof)
+    if not 0 <= dof < transforms.num_dofs:
+        raise ValueError(f'DOF {dof}: {structure} has {transforms.num_dofs} ({", ".join(names)})')
+    return identify_axis(plant, dof, force, transforms)

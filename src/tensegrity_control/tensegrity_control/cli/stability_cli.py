@@ -26,7 +26,6 @@ from tensegrity_control.analysis.describing_function import (
     DEFAULT_CRITERION_TARGET,
     stability_report,
 )
-from tensegrity_control.analysis.response_metrics import DOF_NAMES
 from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings
 
 
@@ -43,7 +42,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         '--structure', help='identify the system on this structure\'s simulated rig instead'
     )
-    p.add_argument('--dof', choices=DOF_NAMES, default='bend', help='with --structure')
+    p.add_argument(
+        '--dof',
+        help="with --structure: the coordinate to identify, one of its controller's (the "
+        "rig's bend, shear, twist; a structure's own, as its file states or as derived); "
+        'default its first',
+    )
     p.add_argument(
         '--force', type=float, default=200.0, help='mean muscle tension [N], with --structure'
     )
@@ -105,10 +109,10 @@ def _system(args) -> tuple[tuple[float, float, float, float], float, dict | None
         raise ValueError('--structure identifies m, k, c and v: do not give them too')
     from tensegrity_control.analysis.axis_identification import identify_structure_axis
 
-    axis = identify_structure_axis(args.structure, DOF_NAMES.index(args.dof), args.force)
+    axis = identify_structure_axis(args.structure, args.dof or 0, args.force)
     delay = axis.delay if args.delay is None else args.delay
     identified = {
-        'dof': args.dof,
+        'dof': args.dof or axis.dof,
         'force': axis.force,
         'natural_frequency': axis.natural_frequency,
     }
