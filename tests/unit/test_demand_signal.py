@@ -37,3 +37,21 @@ def test_bad_waves():
         DofWave('triangle')
     with pytest.raises(ValueError, match='period'):
         DofWave('sine', 0.01, 0.0)
+
+
+def test_a_structures_own_coordinates_name_the_demand(capsys):
+    from tensegrity_control.cli.demand_cli import main
+
+    prism = ['--structure', 'prism3_muscles.yaml', '--dry-run']
+    assert main(['constant', '--set', 'ry=-2.5', *prism]) == 0
+    assert capsys.readouterr().out.strip() == 'demand: position [0.0, -2.5] mm, force [200.0] N'
+    assert main(['step', '--dof', 'ry', '--amplitude', '4', *prism]) == 0
+    assert 'position [0.0, 4.0] mm' in capsys.readouterr().out
+    assert main(['mixed', '--amplitude', '3', *prism]) == 0  # one amplitude for each
+    assert 'position [3.0, 3.0] mm' in capsys.readouterr().out
+    assert main(['constant', '--bend', '10', *prism]) == 2
+    assert 'no coordinate bend: the controller has rx, ry' in capsys.readouterr().err
+    assert main(['square', '--dof', 'twist', *prism]) == 2
+    assert '--dof twist: the controller has rx, ry' in capsys.readouterr().err
+    assert main(['constant', '--set', 'rx5', *prism]) == 2
+    assert 'expected NAME=MM' in capsys.readouterr().err

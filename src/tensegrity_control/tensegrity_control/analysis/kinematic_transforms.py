@@ -29,6 +29,7 @@ __all__ = [
     'force_coordinates',
     'automatic_coordinates',
     'structure_transforms',
+    'controller_names',
 ]
 
 #: The rig's default coordinates: the plate's lateral displacements and its twist about
@@ -148,6 +149,25 @@ def automatic_coordinates(statics: ActuatedStatics, pressure: float = OPERATING_
             break
         chosen.append(best)
     return tuple(POSE_NAMES[r] for r in sorted(chosen))
+
+
+def controller_names(structure_file: str) -> tuple[str, ...]:
+    """The coordinates' names of the controller of a structure file (a path or a packaged
+    name): those its ``control`` states, without solving anything; else derived
+    (:func:`structure_transforms`).
+    """
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+
+    structure = Structure.load(resolve_structure(structure_file))
+    spec = structure.actuation.control
+    if spec.names:
+        return spec.names
+    if spec.coordinates:
+        return spec.coordinates
+    if spec.P is not None:
+        return tuple(f'dof{i}' for i in range(spec.P.shape[0]))
+    return structure_transforms(ActuatedStatics.from_structure(structure))[1]
 
 
 def structure_transforms(statics: ActuatedStatics) -> tuple[Transforms, tuple[str, ...]]:

@@ -94,24 +94,62 @@ def pose_signal(args, node=None) -> tuple[DemandSignal, str]:
     return DemandSignal(waves, tuple(float(f) for f in demand.force)), report
 
 
+def coordinate_names(args) -> tuple[str, ...]:
+    """The coordinates of the controller of ``--structure`` (the rig's bend, shear, twist;
+    a structure's own: its file's ``control``, or derived).
+    """
+    structure = getattr(args, 'structure', 'rig.yaml') or 'rig.yaml'
+    if structure == 'rig.yaml':
+        return DOFS
+    from tensegrity_control.analysis.kinematic_transforms import controller_names
+
+    return controller_names(structure)
+
+
+def _constant_values(args, names: tuple[str, ...]) -> dict[str, float]:
+    """``--bend/--shear/--twist`` and ``--set NAME=MM`` as {name: mm}."""
+    values = {k: getattr(args, k, 0.0) for k in DOFS if getattr(args, k, 0.0)}
+    for item in getattr(args, 'set', None) or []:
+        name, sep, mm = item.partition('=')
+        try:
+            values[name] = float(mm)
+        except ValueError:
+            sep = ''
+        if not sep:
+            raise ValueError(f'--set {item}: expected NAME=MM (e.g. --set {names[0]}=5)')
+    unknown = [k for k in values if k not in names]
+    if unknown:
+        raise ValueError(
+            f'no coordinate {", ".join(unknown)}: the controller has {", ".join(names)}'
+        )
+    return values
+
+
 def build_signal(args) -> DemandSignal:
     """The demand the arguments describe (ValueError for a contradictory set)."""
-    constant = {k: getattr(args, k) for k in DOFS if getattr(args, k)}
+    names = coordinate_names(args)
+    constant = _constant_values(args, names)
     if constant and args.kind != 'constant':
         raise ValueError(
             f'--{"/--".join(constant)} set a constant demand; a {args.kind} takes '
-            f'--dof and --amplitude (e.g. {args.kind} --dof bend --amplitude 2)'
+            f'--dof and --amplitude (e.g. {args.kind} --dof {names[0]} --amplitude 2)'
         )
+    d = len(names)
     if args.kind == 'constant':
-        waves = [DofWave('constant', offset=v * MM) for v in (args.bend, args.shear, args.twist)]
+        waves = [DofWave('constant', offset=constant.get(n, 0.0) * MM) for n in names]
     elif args.kind == 'mixed':
-        amps = args.amplitude if len(args.amplitude) == 3 else args.amplitude * 3
+        amps = args.amplitude if len(args.amplitude) == d else args.amplitude * d
+        if len(amps) != d:
+            raise ValueError(f'--amplitude: one value, or one per coordinate ({d})')
         waves = [
             DofWave(args.wave, a * MM, args.period, args.offset * MM, args.delay) for a in amps
         ]
     else:
-        waves = [DofWave('constant')] * 3
-        waves[DOFS.index(args.dof)] = DofWave(
+        dof = getattr(args, 'dof', None) or names[0]
+        if dof not in names:
+            raise ValueError(f'--dof {dof}: the controller has {", ".join(names)}')
+        waves = [DofWave('constant')] * d
+        waves[names.index(dof)] = DofWave(
             args.kind, args.amplitude[0] * MM, args.period, args.offset * MM, args.delay
         )
     return DemandSignal(tuple(waves), tuple(args.force))
@@ -124,10 +162,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument('kind', choices=['constant', 'step', 'square', 'sine', 'ramp', 'mixed'])
-    p.add_argument('--dof', choices=DOFS, default='bend')
+    p.add_argument(
+        '--dof',
+        help="the coordinate a wave moves: the rig's bend (default), shear, twist; a "
+        "structure's own with --structure",
+    )
     p.add_argument('--bend', type=float, default=0.0, help='[mm] (constant)')
     p.add_argument('--shear', type=float, default=0.0, help='[mm] (constant)')
     p.add_argument('--twist', type=float, default=0.0, help='[mm] (constant)')
+    p.add_argument(
+        '--set',
+        nargs='+',
+        metavar='NAME=MM',
+        help="constant demands by coordinate name (any structure's: --set rx=5 ry=-2) [mm]",
+    )
     p.add_argument('--amplitude', type=float, nargs='+', default=[10.0], help='[mm]')
     p.add_argument('--period', type=float, default=3.0, help='[s]')
     p.add_argument('--offset', type=float, default=0.0, help='[mm]')
@@ -147,7 +195,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         help='top-plate pose from neutral [mm, deg] (nan: free), by inverse kinematics; '
         'with 4 muscles up to 3 coordinates and --force (the mean muscle force)',
     )
-    p.add_argument('--structure', default='rig.yaml', help='for --pose (default rig.yaml)')
+    p.add_argument(
+        '--structure',
+        default='rig.yaml',
+        help="the structure commanded: its controller's coordinates name --dof and --set, "
+        'and --pose is solved on it (default rig.yaml)',
+    )
     p.add_argument('--nearest', action='store_true', help='--pose: send the nearest reachable')
     p.add_argument('--dry-run', action='store_true', help='print the demand, send nothing')
     p.add_argument('--topic', default='/tensegrity/demand')
