@@ -100,3 +100,35 @@ def test_the_cli_refuses_bad_arguments(tmp_path, capsys):
     assert main(['rig.yaml', '--levels', '1', '--out', str(tmp_path / 'w.csv')]) == 2
     assert 'levels must be >= 2' in capsys.readouterr().err
     assert main(['no_such_structure.yaml', '--out', str(tmp_path / 'w.csv')]) == 2
+
+
+def test_many_muscles_sample_the_pressures_instead_of_a_grid_of_levels_to_the_a():
+    twelve = ActuatedStatics.from_structure(
+        Structure.load(resolve_structure('rig_three_cell_12_muscles.yaml'))
+    )
+    with pytest.raises(ValueError, match=r'1\.38e\+10 points .* draw samples'):
+        map_workspace(twelve, levels=7)
+    w = map_workspace(twelve, samples=40, seed=3)
+    again = map_workspace(twelve, samples=40, seed=3)
+    assert w.tried == 40 and 0 < len(w.poses) <= 40
+    np.testing.assert_array_equal(w.pressures, again.pressures)  # seeded: the same draws
+    for k in (0, len(w.poses) - 1):  # each mapped pose is its pressures' equilibrium
+        eq = twelve.forward(w.pressures[k])
+        assert np.abs(eq.pose - w.poses[k]).max() < 1e-9
+
+
+def test_the_figure_is_drawn_across_a_z_up_structures_own_axis(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from tensegrity_pneumatics.workspace_cli import plot_workspace
+
+    prism = ActuatedStatics.from_structure(
+        Structure.load(resolve_structure('prism3_muscles.yaml'))
+    )
+    fig = plot_workspace(map_workspace(prism, levels=3), 'prism', prism.structure.up_axis())
+    try:
+        lateral, x_twist, _ = [a for a in fig.axes if a.get_label() != '<colorbar>']
+        assert (lateral.get_xlabel(), lateral.get_ylabel()) == ('x [mm]', 'y [mm]')
+        assert x_twist.get_ylabel() == 'twist about z [deg]'
+    finally:
+        plt.close(fig)

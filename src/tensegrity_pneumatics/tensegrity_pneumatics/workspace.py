@@ -56,22 +56,46 @@ def plate_stiffness(statics: ActuatedStatics, eq: StaticEquilibrium) -> np.ndarr
     return 1.0 / np.diag(compliance)
 
 
+#: The largest full grid :func:`map_workspace` walks (levels^a points); beyond it, sample.
+MAX_GRID_POINTS = 200_000
+
+
 def map_workspace(
-    statics: ActuatedStatics, levels: int = 7, low: float = 1e5, progress=None
+    statics: ActuatedStatics,
+    levels: int = 7,
+    low: float = 1e5,
+    progress=None,
+    samples: int | None = None,
+    seed: int = 0,
 ) -> WorkspaceMap:
     """Map the reachable poses on a ``levels``-per-muscle grid of pressures in
-    [``low``, ``statics.pressure_limit``] [Pa gauge]; ``progress`` (e.g. ``tqdm``) wraps
-    the grid's iterator.
+    [``low``, ``statics.pressure_limit``] [Pa gauge], or, with ``samples``, at that many
+    uniformly drawn pressure sets (seeded by ``seed``; the way for many muscles: a grid has
+    levels^a points); ``progress`` (e.g. ``tqdm``) wraps the points' iterator.
+
+    Raises
+    ------
+    ValueError
+        Bad levels or pressures, or a grid of more than :data:`MAX_GRID_POINTS` points
+        (the message gives its size and says to sample instead).
     """
     if levels < 2:
         raise ValueError(f'levels must be >= 2, got {levels}')
     if not 0 <= low < statics.pressure_limit:
         raise ValueError(f'low must be in [0, {statics.pressure_limit:g}) Pa, got {low}')
+    if samples is not None and samples < 1:
+        raise ValueError(f'samples must be >= 1, got {samples}')
     a = statics.muscle_members.size
-    grid = np.linspace(low, statics.pressure_limit, levels)
-    points = itertools.product(grid, repeat=a)
+    if samples is None and levels**a > MAX_GRID_POINTS:
+        raise ValueError(
+            f'a grid of {levels} pressures for each of {a} muscles is {levels**a:.3g} points '
+            f'(more than {MAX_GRID_POINTS:,}): give fewer levels or draw samples '
+            '(tensegrity-workspace --samples N)'
+        )
+    total = levels**a if samples is None else samples
+    points = _points(statics, a, levels, low, samples, seed)
     if progress is not None:
-        points = progress(points, total=levels**a)
+        points = progress(points, total=total)
     rows, failed, previous = [], 0, None
     for p in points:
         try:
@@ -93,4 +117,15 @@ def map_workspace(
     if not rows:
         raise ValueError('no grid point is within the limits: widen the pressures')
     cols = [np.array(c) for c in zip(*rows)]
-    return WorkspaceMap(*cols, tried=levels**a, failed=failed)
+    return WorkspaceMap(*cols, tried=total, failed=failed)
+
+
+def _points(statics, a: int, levels: int, low: float, samples: int | None, seed: int):
+    """The pressure sets to solve: the grid, or ``samples`` drawn ones in lexicographic
+    order (neighbours close: each solve starts from the last).
+    """
+    if samples is None:
+        grid = np.linspace(low, statics.pressure_limit, levels)
+        return itertools.product(grid, repeat=a)
+    drawn = np.random.default_rng(seed).uniform(low, statics.pressure_limit, (samples, a))
+    return iter(drawn[np.lexsort(drawn.T[::-1])])

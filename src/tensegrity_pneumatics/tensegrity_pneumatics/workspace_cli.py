@@ -1,8 +1,9 @@
 """``tensegrity-workspace STRUCTURE``: map the top plate's reachable poses.
 
 Writes a CSV (one reachable pose per row; mm, degrees, bar, N and N/mm, as its header
-says) and, with ``--plot``, a figure of the reachable region in the lateral (x, z) and
-twist (about y) directions; prints the extents. SI inside
+says) and, with ``--plot``, a figure of the reachable region in the two lateral directions
+and the twist about the structure's up axis (the rig's x, z and y); prints the extents.
+``--samples N`` draws N pressure sets instead of the levels^a grid (for many muscles). SI inside
 (:mod:`tensegrity_pneumatics.workspace`); the units shown are converted at this edge.
 """
 
@@ -52,27 +53,31 @@ def write_csv(w: WorkspaceMap, path: Path) -> None:
             out.writerow([f'{v:.6g}' for v in row])
 
 
-def plot_workspace(w: WorkspaceMap, title: str):
-    """Figure: the reachable top-plate poses, lateral x-z and each against the twist."""
+def plot_workspace(w: WorkspaceMap, title: str, up: int = 1):
+    """Figure: the reachable top-plate poses in the two lateral directions (across the
+    structure's ``up`` axis, 0-2: the rig's y) and each against the twist about ``up``.
+    """
     import matplotlib
 
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    x, z = w.poses[:, 0] * MM, w.poses[:, 2] * MM
-    twist = np.degrees(w.poses[:, 4])
-    lateral = np.hypot(*w.stiffness[:, [0, 2]].T) / MM / np.sqrt(2)
+    h1, h2 = sorted(k for k in range(3) if k != up)
+    n1, n2, axis = 'xyz'[h1], 'xyz'[h2], 'xyz'[up]
+    x, z = w.poses[:, h1] * MM, w.poses[:, h2] * MM
+    twist = np.degrees(w.poses[:, 3 + up])
+    lateral = np.hypot(*w.stiffness[:, [h1, h2]].T) / MM / np.sqrt(2)
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.4))
     sc = axes[0].scatter(x, z, c=twist, s=4, cmap='coolwarm')
-    fig.colorbar(sc, ax=axes[0], label='twist about y [deg]')
-    axes[0].set(xlabel='x [mm]', ylabel='z [mm]', title='lateral (colour: twist)')
+    fig.colorbar(sc, ax=axes[0], label=f'twist about {axis} [deg]')
+    axes[0].set(xlabel=f'{n1} [mm]', ylabel=f'{n2} [mm]', title='lateral (colour: twist)')
     axes[0].set_aspect('equal')
-    for ax, coord, name in ((axes[1], x, 'x [mm]'), (axes[2], z, 'z [mm]')):
+    for ax, coord, name in ((axes[1], x, f'{n1} [mm]'), (axes[2], z, f'{n2} [mm]')):
         sc = ax.scatter(coord, twist, c=lateral, s=4, cmap='viridis')
-        ax.set(xlabel=name, ylabel='twist about y [deg]')
+        ax.set(xlabel=name, ylabel=f'twist about {axis} [deg]')
     fig.colorbar(sc, ax=axes[2], label='lateral plate stiffness [N/mm]')
-    axes[1].set_title('lateral x and twist (colour: stiffness)')
-    axes[2].set_title('lateral z and twist')
+    axes[1].set_title(f'lateral {n1} and twist (colour: stiffness)')
+    axes[2].set_title(f'lateral {n2} and twist')
     fig.suptitle(title)
     fig.tight_layout()
     return fig
@@ -87,6 +92,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('structure', help='structure file (e.g. rig.yaml; packaged ones by name)')
     p.add_argument('--levels', type=int, default=7, help='pressures per muscle (default 7)')
     p.add_argument('--low', type=float, default=1.0, help='lowest gauge pressure [bar] (1)')
+    p.add_argument(
+        '--samples',
+        type=int,
+        help='draw this many pressure sets instead of the grid (many muscles: the grid has '
+        'levels^a points)',
+    )
+    p.add_argument('--seed', type=int, default=0, help='of --samples (default 0)')
     p.add_argument('--out', type=Path, default=Path('workspace.csv'), help='the CSV written')
     p.add_argument('--plot', type=Path, help='also write this figure (PNG)')
     p.add_argument('--json', action='store_true', help='print the summary as JSON')
@@ -101,14 +113,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         structure = Structure.load(resolve_structure(args.structure))
         statics = ActuatedStatics.from_structure(structure)
         start = time.perf_counter()
-        w = map_workspace(statics, args.levels, args.low / BAR, progress=_progress())
+        w = map_workspace(
+            statics,
+            args.levels,
+            args.low / BAR,
+            progress=_progress(),
+            samples=args.samples,
+            seed=args.seed,
+        )
     except (OSError, ValueError) as exc:
         print(f'tensegrity-workspace: {exc}', file=sys.stderr)
         return 2
     seconds = time.perf_counter() - start
     write_csv(w, args.out)
     if args.plot:
-        fig = plot_workspace(w, f'{structure.name}: {len(w.poses)} reachable poses')
+        title = f'{structure.name}: {len(w.poses)} reachable poses'
+        fig = plot_workspace(w, title, structure.up_axis())
         fig.savefig(args.plot, dpi=120)
     summary = {
         'structure': structure.name,
@@ -127,7 +147,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        print(f'{summary["reachable"]} of {w.tried} grid points reachable ({seconds:.1f} s)')
+        tried = 'samples' if args.samples else 'grid points'
+        print(f'{summary["reachable"]} of {w.tried} {tried} reachable ({seconds:.1f} s)')
         for name, (lo, hi) in summary['extents'].items():
             print(f'  {name:7s} {lo:9.2f} .. {hi:9.2f}')
         print(f'wrote {args.out}' + (f' and {args.plot}' if args.plot else ''))
