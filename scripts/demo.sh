@@ -5,9 +5,11 @@
 # everything, and leave a run folder with the bag, the plots and the metrics.
 #
 #   scripts/demo.sh [--realtime] [--scenario square10|sine10|shear10|twist10] [--rig]
-#                   [--runs DIR]
+#                   [--runs DIR] [--structure FILE]
 #
 # --realtime paces the plant by the wall clock (default: lockstep, deterministic).
+# --structure FILE runs the simulated graph on that structure (a path or a packaged name),
+# the scenario's wave on its controller's first (shear10: second, twist10: third) coordinate.
 # --rig runs the real rig's graph instead of the simulator (needs the NI board).
 # --runs DIR puts the run folder under DIR (default: runs/ in the repository).
 # Every process it starts is stopped when it ends (SIGTERM, then SIGKILL after 3 s with a
@@ -15,7 +17,7 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'; }
-MODE=lockstep SCENARIO=square10 GRAPH=sim RUNS=
+MODE=lockstep SCENARIO=square10 GRAPH=sim RUNS= STRUCTURE=rig.yaml
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --realtime) MODE=realtime; shift ;;
@@ -23,20 +25,41 @@ while [[ $# -gt 0 ]]; do
         --scenario) SCENARIO="$2"; shift 2 ;;
         --rig) GRAPH=rig; MODE=realtime; shift ;;
         --runs) RUNS="$(realpath -m "$2")"; shift 2 ;;
+        --structure) STRUCTURE="$2"; [[ -f "$2" ]] && STRUCTURE="$(realpath "$2")"; shift 2 ;;
         -h|--help) usage; exit 0 ;;
         *) echo "demo.sh: unknown option $1 (--help for the usage)" >&2; exit 2 ;;
     esac
 done
 case "$SCENARIO" in
-    square10) KINDS="['square', 'constant', 'constant']"; AMPS="[0.01, 0.0, 0.0]" ;;
-    sine10) KINDS="['sine', 'constant', 'constant']"; AMPS="[0.01, 0.0, 0.0]" ;;
-    shear10) KINDS="['constant', 'square', 'constant']"; AMPS="[0.0, 0.01, 0.0]" ;;
-    twist10) KINDS="['constant', 'constant', 'square']"; AMPS="[0.0, 0.0, 0.01]" ;;
+    square10) WAVE=square DOF=0 ;;
+    sine10) WAVE=sine DOF=0 ;;
+    shear10) WAVE=square DOF=1 ;;
+    twist10) WAVE=square DOF=2 ;;
     *) echo "unknown scenario $SCENARIO" >&2; exit 2 ;;
 esac
+[[ $GRAPH == rig && $STRUCTURE != rig.yaml ]] && { echo "demo.sh: --structure is for the simulated graph" >&2; exit 2; }
 bash "$ROOT/scripts/setup.sh"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/env.sh"
+# The demand generator's waves, one per coordinate of the structure's controller.
+WAVES="$(python3 - "$STRUCTURE" "$WAVE" "$DOF" <<'PY'
+import sys
+from tensegrity_control.analysis.kinematic_transforms import controller_names
+structure, wave, dof = sys.argv[1], sys.argv[2], int(sys.argv[3])
+try:
+    d = len(controller_names(structure))
+except (ValueError, OSError) as exc:
+    sys.exit(f'demo.sh: {exc}')
+if dof >= d:
+    sys.exit(f'demo.sh: {structure} has {d} coordinates: no coordinate {dof} for this scenario')
+kinds = ['constant'] * d
+kinds[dof] = wave
+amps = [0.0] * d
+amps[dof] = 0.01
+print(f'{kinds}|{amps}|{[3.0] * d}|{[0.0] * d}')
+PY
+)" || exit 2
+IFS='|' read -r KINDS AMPS PERIODS OFFSETS <<< "$WAVES"
 cd "$ROOT"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$((10 + RANDOM % 80))}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
@@ -67,11 +90,14 @@ echo "[demo] $SCENARIO on the $GRAPH graph ($MODE), domain $ROS_DOMAIN_ID; run f
 # shellcheck disable=SC1091
 source "$ROOT/scripts/lib/processes.sh"
 proc_start recorder "$RUN_DIR/recorder.log" tensegrity-bag record "${RECORD_ARGS[@]}" -o "$RUN_DIR/bag"
-proc_start launch "$RUN_DIR/launch.log" bash scripts/launch_graph.sh "$GRAPH_FILE" --run-dir "$RUN_DIR/logs"
+STRUCTURE_ARGS=()
+[[ $STRUCTURE != rig.yaml ]] && STRUCTURE_ARGS=(--structure "$STRUCTURE")
+proc_start launch "$RUN_DIR/launch.log" bash scripts/launch_graph.sh "$GRAPH_FILE" --run-dir "$RUN_DIR/logs" \
+    "${STRUCTURE_ARGS[@]}"
 proc_start demand_generator "$RUN_DIR/demand.log" demand_generator --ros-args -r __ns:=/tensegrity \
     -p use_sim_time:=$SIM_TIME -p "kinds:=$KINDS" \
-    -p "amplitudes:=$AMPS" -p 'periods:=[3.0, 3.0, 3.0]' -p 'delays:=[3.0, 3.0, 3.0]' \
-    -p 'force:=[200.0]' -p "lead:=$LEAD"
+    -p "amplitudes:=$AMPS" -p "periods:=$PERIODS" -p "delays:=$PERIODS" \
+    -p "offsets:=$OFFSETS" -p 'force:=[200.0]' -p "lead:=$LEAD"
 cleanup() {
     # the demand first, then the graph (launch_graph.sh stops its nodes, within 3 s each),
     # the recorder last: it keeps what the others sent until they stopped
@@ -111,11 +137,11 @@ else
     sleep "$(python3 -c "print($RUN_END + 5.0)")"  # start-up, then the run in wall time
 fi
 tensegrity-topic call /tensegrity/form_find tensegrity_msgs/srv/FormFind \
-    "{structure_path: rig.yaml}" > "$RUN_DIR/form_find.yaml" || true
+    "{structure_path: $STRUCTURE}" > "$RUN_DIR/form_find.yaml" || true
 cleanup
 trap - EXIT
 tensegrity-bag info "$RUN_DIR/bag" > "$RUN_DIR/bag_info.txt"
 tensegrity-plot "$RUN_DIR/bag" --out "$RUN_DIR/plots" --title "$SCENARIO ($MODE)" \
-    --controller-config config/controller.yaml > "$RUN_DIR/metrics.json"
+    --controller-config config/controller.yaml --structure "$STRUCTURE" > "$RUN_DIR/metrics.json"
 sed 's/^/[demo]   /' "$RUN_DIR/metrics.json"
 echo "[demo] done: bag $RUN_DIR/bag, plots and metrics in $RUN_DIR/plots"

@@ -60,9 +60,9 @@ def _launch_lockstep(graph, repo, demand_args, recorder=None):
     )
 
 
-def _demo(repo, runs):
+def _demo(repo, runs, *options: str):
     out = subprocess.run(
-        ['bash', f'{repo}/scripts/demo.sh', '--runs', str(runs)],
+        ['bash', f'{repo}/scripts/demo.sh', '--runs', str(runs), *options],
         capture_output=True,
         text=True,
         timeout=600,
@@ -70,6 +70,27 @@ def _demo(repo, runs):
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     (run,) = runs.iterdir()
     return run
+
+
+@pytest.mark.slow
+def test_the_demo_on_a_structure_of_its_own_is_its_offline_scenario(repo, tmp_path):
+    """scripts/demo.sh --structure prism3_muscles.yaml: the whole lockstep graph (plant,
+    force lookup, controller with the prism's derived rx, ry) runs the same sample-by-sample
+    loop as the offline scenario, so their metrics agree (to the metrics' 4 decimals)."""
+    from dataclasses import replace
+
+    from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
+
+    run = _demo(repo, tmp_path / 'runs', '--structure', 'prism3_muscles.yaml')
+    graph = json.loads((run / 'plots' / 'metrics.json').read_text())
+    sc = replace(SCENARIOS['square10-b04'], structure='prism3_muscles.yaml')
+    offline = run_scenario(sc, duration=9.0).metrics
+    assert sorted(graph['steady_state_error_mm']) == ['rx', 'ry']
+    assert graph['steady_state_error_mm'] == pytest.approx(
+        offline['steady_state_error_mm'], abs=2e-4
+    )
+    assert graph['force_error_N'] == pytest.approx(offline['force_error_N'], abs=0.01)
+    assert graph['limit_cycle'] is False and graph['samples'] == 901
 
 
 def _sensor_log_and_stamps(bag):

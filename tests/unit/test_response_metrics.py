@@ -67,4 +67,4 @@ def test_a_last_segment_cut_short_by_the_end_of_the_run_is_left_out():
     feedback = demand.copy()
     feedback[300:] = 1.0  # still at the old demand: 1 m "error" in the cut segment
     m = response_metrics(t, demand, feedback, np.full(t.size, 200.0), 200.0, np.zeros((t.size, 4)))
-    assert m['steady_state_error_mm'] == {'bend': 0.0}
+    assert m['steady_state_error_mm'] == {'dof0': 0.0}  # one DOF: not the rig's three

@@ -33,8 +33,8 @@ DOF_NAMES = ('bend', 'shear', 'twist')
 
 
 def dof_names(d: int) -> tuple[str, ...]:
-    """Default names of d workspace DOFs: the rig's for up to three, ``dof0``... beyond."""
-    return DOF_NAMES[:d] if d <= 3 else tuple(f'dof{k}' for k in range(d))
+    """Default names of d workspace DOFs: the rig's three, else ``dof0``, ``dof1``..."""
+    return DOF_NAMES if d == len(DOF_NAMES) else tuple(f'dof{k}' for k in range(d))
 
 
 def _demand_changes(demand: np.ndarray) -> np.ndarray:
@@ -101,8 +101,8 @@ def response_metrics(
     fit_after : float
         Sines: fit only after this time [s] (skip the start-up transient).
     names : sequence of str, optional
-        The DOFs' names (the structure's coordinates, :func:`dof_names`); default: the
-        rig's bend, shear, twist for up to three, ``dof0``... beyond.
+        The DOFs' names (the structure's coordinates); default :func:`dof_names`: the
+        rig's bend, shear, twist for three, ``dof0``... otherwise.
 
     Returns
     -------

@@ -86,7 +86,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar='FPS',
         help="also write the shape through the run as a GIF, FPS frames a second of run time",
     )
-    p.add_argument('--structure', default='rig.yaml', help='the structure (default rig.yaml)')
+    p.add_argument(
+        '--structure',
+        default='rig.yaml',
+        help="the structure (default rig.yaml): its shapes, and its controller's coordinate names",
+    )
     p.add_argument('--force-scale', type=float, help="the shapes' colour scale, +- N")
     args = p.parse_args(argv)
     ns = args.namespace.rstrip('/')
@@ -127,7 +131,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     force = np.array([m.force_feedback[0] for m in states])
     force_demand = np.array([m.force_demand[0] for m in states])
     u = np.array([m.u for m in states])
-    metrics = response_metrics(t, demand, feedback, force, force_demand, u)
+    names = _coordinate_names(args.structure, demand.shape[1])
+    metrics = response_metrics(t, demand, feedback, force, force_demand, u, names=names)
     metrics['samples'] = len(states)
     bands = _bands(states)
     if bands is not None:
@@ -149,7 +154,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
 
     title = run_title(name, *tolerances, float(np.median(force_demand)))
-    response_figure(t, demand, feedback, force, force_demand, title).savefig(
+    response_figure(t, demand, feedback, force, force_demand, title, names).savefig(
         out / 'response.png', dpi=100
     )
     if bands is not None:
@@ -174,6 +179,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(json.dumps(metrics, indent=2))
     print(f'plots and metrics in {out}', file=sys.stderr)
     return 0
+
+
+def _coordinate_names(structure: str, d: int) -> tuple[str, ...]:
+    """The run's DOF names: its structure's controller's, if it has d (else dof0...)."""
+    from tensegrity_control.analysis.kinematic_transforms import controller_names
+    from tensegrity_control.analysis.response_metrics import dof_names
+
+    try:
+        names = controller_names(structure)
+    except (ValueError, OSError):
+        return dof_names(d)
+    return names if len(names) == d else dof_names(d)
 
 
 def _bands(states) -> tuple[np.ndarray, np.ndarray] | None:
