@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tensegrity_msgs.msg import ControllerState, Demand
+from tensegrity_msgs.msg import ControllerState
 
 #: Each structure with its dead band [m] and the time its muscles take to the 200 N
 #: prestress [s]: the rig's 0.4 mm (config/controller.yaml) for the prism; 1 mm for the
@@ -37,21 +37,27 @@ def test_a_structure_of_its_own_closes_the_loop_in_the_lockstep_graph(
     sub = ros.node.create_subscription(
         ControllerState, f'{ns}/controller/state', states.append, 1000
     )
-    pub = ros.node.create_publisher(Demand, f'{ns}/demand', 10)
     try:
         ros.wait_for_subscriber(f'{ns}/demand', 30)
         demand = np.zeros(d)
         demand[0] = 0.005  # 5 mm on the first coordinate, the rest held at 0
-        pub.publish(Demand(position=demand.tolist(), force=[200.0]))  # reliable, matched
+        # The demand CLI on the structure's own coordinates (it waits for the
+        # controller to acknowledge the message: DDS matches each end on its own).
+        cli = graph.launch(
+            ['tensegrity-demand', 'constant', '--structure', structure, '--set']
+            + [f'{names[0]}=5', '--force', '200', '--once', '--topic', f'{ns}/demand'],
+            name='demand_cli',
+        )
+        assert cli.popen.wait(timeout=60) == 0, cli.log()
         graph.launch(
             ['plant', *common, '-p', 'mode:=lockstep', '-p', 'start_subscribers:=1']
             + ['-p', f'structure_file:={structure}', '-p', f'stop_at:={settle + 5.0}'],
             name='plant',
         )
-        ros.wait(lambda: states and states[-1].header.stamp.sec >= 7, 120, 'the run to 7 s')
+        end = settle + 4.0
+        ros.wait(lambda: states and _t(states[-1]) >= end, 120, f'the run to {end:g} s')
     finally:
         ros.node.destroy_subscription(sub)
-        ros.node.destroy_publisher(pub)
     log = controller.log()
     a = transforms.num_actuators
     assert f'transforms of {structure}: {a} muscles, coordinates {", ".join(names)}' in log
