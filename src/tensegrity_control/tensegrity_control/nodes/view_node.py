@@ -30,8 +30,9 @@ from rclpy.node import Node
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from tensegrity_control.analysis.kinematic_transforms import structure_transforms
 from tensegrity_control.demand.demand_shape import DemandShape, DemandTarget
-from tensegrity_control.law.transforms import rig_transforms, transforms_from_files
+from tensegrity_control.law.transforms import transforms_from_files
 from tensegrity_formfind.scene import SceneLines, force_colours, scene_lines
 from tensegrity_msgs.msg import ControllerState, StructureState
 from tensegrity_pneumatics.kinematics import ActuatedStatics
@@ -69,7 +70,8 @@ PARAMETERS = {
     'controller_config': ParameterSpec(
         [],
         "ghost: the controller's parameter files, in its --params-file order, for its "
-        "transforms ([]: its defaults, the rig's P and Q)",
+        "transforms ([]: the structure's own, as a controller with structure_file derives "
+        "them; the rig's files state the thesis's P and Q)",
         read_only=True,
     ),
 }
@@ -192,7 +194,9 @@ def demand_shape(values: dict) -> DemandShape:
     )
     files = values['controller_config']
     files = [f for f in ([files] if isinstance(files, str) else files) if f]
-    transforms = transforms_from_files(files) if files else rig_transforms()
+    # Without the controller's files: the structure's own (its file's control, or derived;
+    # the rig's files state the thesis's, the controller node's defaults).
+    transforms = transforms_from_files(files) if files else structure_transforms(statics)[0]
     shape = DemandShape(statics, transforms)
     shape.update(np.zeros(transforms.num_dofs), np.full(transforms.num_forces, 200.0))
     shape.target = None  # solved once now (scipy loaded), not in the first demand's time
