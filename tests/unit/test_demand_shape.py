@@ -45,3 +45,16 @@ def test_bad_demands_keep_the_last_target_and_wrong_transforms_are_refused(stati
     three = Transforms(P, P.T, np.ones((2, 3)) / 3, np.ones((3, 2)))
     with pytest.raises(ValueError, match='3 actuators'):
         DemandShape(statics, three)
+
+
+def test_the_views_ghost_takes_a_structures_own_transforms():
+    """The view node's solver, from its parameters: without the controller's files, the
+    structure's own transforms (the prism's 3 muscles, rx and ry; the rig's, the thesis's)."""
+    from tensegrity_control.nodes.view_node import PARAMETERS, demand_shape
+
+    defaults = {name: spec.default for name, spec in PARAMETERS.items()}
+    prism = demand_shape({**defaults, 'structure_file': 'prism3_muscles.yaml'})
+    assert (prism.transforms.num_actuators, prism.transforms.num_dofs) == (3, 2)
+    assert prism.update([0.003, 0.0], [200.0]).reachable
+    rig = demand_shape(defaults)
+    assert rig.transforms.P == pytest.approx(rig_transforms().P)
