@@ -455,8 +455,6 @@ class ActuatedStatics:
         Jacobian; the stroke and force limits enter as steep penalties that vanish inside
         them.
         """
-        from scipy.optimize import least_squares  # here: 0.35 s of import the plant node skips
-
         want = np.asarray(requested, dtype=float)
         if want.shape != (6,):
             raise ValueError(f'a pose has 6 coordinates {POSE_NAMES}, got shape {want.shape}')
@@ -469,26 +467,15 @@ class ActuatedStatics:
             raise ValueError(f'mean_force must be in (0, {self.force_limit:g}] N')
         a = self.muscle_members.size
         w = np.asarray(weights, dtype=float)[mask]
-        state = {'eq': start or self.forward(np.full(a, OPERATING_PRESSURE))}
 
-        def solve(p):
-            if not np.array_equal(p, state['eq'].pressures):
-                state['eq'] = self.forward(p, start=state['eq'])
-            return state['eq']
-
-        def residual(p):
-            try:
-                eq = solve(p)
-            except ValueError:  # no equilibrium there (a muscle slack): a step too far
-                return np.full(mask.sum() + (mean_force is not None) + 3 * a, 1e3)
+        def residual(eq):
             parts = [w * (eq.pose[mask] - want[mask])]
             if mean_force is not None:
                 parts.append([FORCE_ERROR_WEIGHT * (eq.muscle_forces.mean() - mean_force)])
             parts.append(self._violations(eq))
             return np.concatenate(parts)
 
-        def jac(p):
-            eq = solve(p)
+        def jac(eq):
             dx_dp, dL_dp = self._sensitivities(eq)  # one solve with K for all the rows
             J_p = self.pose_derivative(eq.positions) @ dx_dp
             df_dp = self._force_slopes(eq, dL_dp)
@@ -498,20 +485,48 @@ class ActuatedStatics:
             rows.append(self._violation_slopes(eq, df_dp, dL_dp))
             return np.vstack(rows)
 
+        size = mask.sum() + (mean_force is not None) + 3 * a
+        eq = self._fit_pressures(residual, jac, size, start)
+        return self._verdict(eq, want, mask, mean_force, position_tolerance, angle_tolerance)
+
+    def _fit_pressures(self, residual, jacobian, size: int, start) -> StaticEquilibrium:
+        """The equilibrium at the gauge pressures in [:data:`MIN_PRESSURE`,
+        ``pressure_limit``] that minimise ``residual(eq)`` (``size`` entries; its
+        Jacobian ``jacobian(eq)`` with respect to the pressures): bounded least squares
+        (:func:`scipy.optimize.least_squares`, 'trf'), each forward solve warm-started from
+        the last, from ``start`` (default: every muscle at :data:`OPERATING_PRESSURE`).
+        Where a step finds no equilibrium (a muscle slack) the residual is large.
+        """
+        from scipy.optimize import least_squares  # here: 0.35 s of import the plant node skips
+
+        a = self.muscle_members.size
+        state = {'eq': start or self.forward(np.full(a, OPERATING_PRESSURE))}
+
+        def solve(p):
+            if not np.array_equal(p, state['eq'].pressures):
+                state['eq'] = self.forward(p, start=state['eq'])
+            return state['eq']
+
+        def residual_at(p):
+            try:
+                eq = solve(p)
+            except ValueError:  # no equilibrium there (a muscle slack): a step too far
+                return np.full(size, 1e3)
+            return residual(eq)
+
         lower, upper = np.full(a, MIN_PRESSURE), np.full(a, self.pressure_limit)
         p0 = np.clip(state['eq'].pressures, lower + 1.0, upper - 1.0)
         fit = least_squares(
-            residual,
+            residual_at,
             p0,
-            jac=jac,
+            jac=lambda p: jacobian(solve(p)),
             bounds=(lower, upper),
             x_scale=np.full(a, 1e5),
             xtol=1e-12,
             ftol=1e-12,
             gtol=1e-12,
         )
-        eq = solve(fit.x)
-        return self._verdict(eq, want, mask, mean_force, position_tolerance, angle_tolerance)
+        return solve(fit.x)
 
     def _verdict(self, eq, want, mask, mean_force, position_tolerance, angle_tolerance):
         error = np.where(mask, eq.pose - np.where(mask, want, 0.0), 0.0)
@@ -577,43 +592,24 @@ class ActuatedStatics:
             Transforms for another number of muscles, demands of the wrong size or not
             finite.
         """
-        from scipy.optimize import least_squares
-
         a = self.muscle_members.size
         P, Q, want = self._demand_problem(P, Q, position, force)
         d = P.shape[0]
         scale = np.r_[np.full(d, DEMAND_POSITION_SCALE), np.full(a - d, DEMAND_FORCE_SCALE)]
-        state = {'eq': start or self.forward(np.full(a, OPERATING_PRESSURE))}
-
-        def solve(p):
-            if not np.array_equal(p, state['eq'].pressures):
-                state['eq'] = self.forward(p, start=state['eq'])
-            return state['eq']
 
         def achieved(eq):
             return np.r_[P @ eq.displacement, Q @ eq.muscle_forces]
 
-        def residual(p):
-            try:
-                eq = solve(p)
-            except ValueError:  # no equilibrium there (a muscle slack): a step too far
-                return np.full(a + 3 * a, 1e3)
+        def residual(eq):
             return np.r_[(achieved(eq) - want) / scale, self._violations(eq)]
 
-        def jac(p):
-            eq = solve(p)
+        def jac(eq):
             _, dL_dp = self._sensitivities(eq)
             df_dp = self._force_slopes(eq, dL_dp)
             rows = np.vstack([-P @ dL_dp, Q @ df_dp])  # displacement = zero length - L
             return np.vstack([rows / scale[:, None], self._violation_slopes(eq, df_dp, dL_dp)])
 
-        lower, upper = np.full(a, MIN_PRESSURE), np.full(a, self.pressure_limit)
-        p0 = np.clip(state['eq'].pressures, lower + 1.0, upper - 1.0)
-        fit = least_squares(
-            residual, p0, jac=jac, bounds=(lower, upper), x_scale=np.full(a, 1e5),
-            xtol=1e-12, ftol=1e-12, gtol=1e-12,
-        )  # fmt: skip
-        eq = solve(fit.x)
+        eq = self._fit_pressures(residual, jac, a + 3 * a, start)
         error = achieved(eq) - want
         tol = np.r_[np.full(d, position_tolerance), np.full(a - d, force_tolerance)]
         met, inside = bool(np.all(np.abs(error) <= tol)), self.within_limits(eq)
