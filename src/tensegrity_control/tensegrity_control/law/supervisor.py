@@ -313,9 +313,8 @@ class Supervisor:
         if not (np.all(np.isfinite(position)) and np.all(np.isfinite(force))):
             return 'NaN or infinite entries'
         limit = self.config.force_limit
-        # The muscle forces the demand asks for (least norm, Q^+ f; the rig's mean force:
-        # each muscle the demand itself): each between the pre-load and the limit.
-        muscles = np.linalg.pinv(t.Q) @ force if force.size else force
+        # The muscle forces the demand asks for, each between the pre-load and the limit.
+        muscles = t.muscle_forces(force) if force.size else force
         if force.size and not np.all(
             (muscles >= FORCE_DEMAND_MIN - 1e-9) & (muscles <= limit + 1e-9)
         ):

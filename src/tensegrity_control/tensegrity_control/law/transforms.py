@@ -91,6 +91,7 @@ class Transforms:
         object.__setattr__(self, 'Q', _matrix('Q', Q, (a - d, a)))
         object.__setattr__(self, 'D', _matrix('D', D, (a, a - d)))
         object.__setattr__(self, '_P_pinv', np.linalg.pinv(self.P))
+        object.__setattr__(self, '_Q_pinv', np.linalg.pinv(self.Q))
 
     @property
     def num_actuators(self) -> int:
@@ -115,6 +116,12 @@ class Transforms:
         out = np.zeros(self.num_forces)
         out[0] = mean
         return out
+
+    def muscle_forces(self, force: ArrayLike) -> np.ndarray:
+        """Least-norm muscle forces giving virtual forces ``force``: ``Q^+ force`` (the
+        rig's mean force: each muscle the demand itself).
+        """
+        return self._Q_pinv @ np.asarray(force, dtype=float)
 
     def actuator_displacements(self, position: ArrayLike) -> np.ndarray:
         """Least-norm actuator displacements giving workspace ``position``: ``P^+ position``."""
