@@ -36,7 +36,7 @@ from tensegrity_control.law.transforms import transforms_from_files
 from tensegrity_formfind.scene import SceneLines, force_colours, scene_lines
 from tensegrity_msgs.msg import ControllerState, StructureState
 from tensegrity_pneumatics.kinematics import ActuatedStatics
-from tensegrity_pneumatics.nodes.structure_state import KIND_CODES
+from tensegrity_pneumatics.nodes.structure_state import KIND_CODES, top_plate_pose_message
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.rig.limits import FORCE_LIMIT
@@ -198,7 +198,7 @@ def demand_shape(values: dict) -> DemandShape:
     # the rig's files state the thesis's, the controller node's defaults).
     transforms = transforms_from_files(files) if files else structure_transforms(statics)[0]
     shape = DemandShape(statics, transforms)
-    shape.update(np.zeros(transforms.num_dofs), np.full(transforms.num_forces, 200.0))
+    shape.update(np.zeros(transforms.num_dofs), transforms.force_demand(200.0))
     shape.target = None  # solved once now (scipy loaded), not in the first demand's time
     return shape
 
@@ -215,13 +215,11 @@ class Target:
 
     @classmethod
     def of(cls, target: DemandTarget, statics) -> 'Target':
-        """The drawing of ``target`` on ``statics`` (its members and top plate)."""
-        from scipy.spatial.transform import Rotation
-
+        """The drawing of ``target`` on ``statics`` (its members and top plate: the frame
+        the shape node publishes for a shape, :func:`top_plate_pose_message`).
+        """
         X = target.positions
-        pose = statics.pose(X)
-        origin = statics.neutral[statics.top].mean(axis=0) + pose[:3]
-        axes = Rotation.from_rotvec(pose[3:]).as_matrix().T
+        origin, axes = plate_axes(top_plate_pose_message(statics, X))
         points = X[statics.model.conn].reshape(-1, 3)
         return cls(target, points, origin, axes, X.shape[0])
 
