@@ -98,12 +98,9 @@ def coordinate_names(args) -> tuple[str, ...]:
     """The coordinates of the controller of ``--structure`` (the rig's bend, shear, twist;
     a structure's own: its file's ``control``, or derived).
     """
-    structure = getattr(args, 'structure', 'rig.yaml') or 'rig.yaml'
-    if structure == 'rig.yaml':
-        return DOFS
     from tensegrity_control.analysis.kinematic_transforms import controller_names
 
-    return controller_names(structure)
+    return controller_names(getattr(args, 'structure', None) or 'rig.yaml')
 
 
 def _constant_values(args, names: tuple[str, ...]) -> dict[str, float]:
