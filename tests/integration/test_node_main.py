@@ -72,6 +72,37 @@ def test_node_help_bad_ros_arguments_and_a_missing_file_are_one_line_each(ros_do
     assert 'Traceback' not in text and 'FATAL' not in text
 
 
+def test_a_structure_the_valve_path_cannot_use_is_refused_in_one_line(ros_domain, tmp_path, repo):
+    """The controller and the force lookup given a structure they cannot run: neither
+    starts (exit 2, one line, no traceback), so no command is ever sent and the DAQ or
+    plant holds every valve on its command watchdog
+    (test_daq_node.py, test_plant_node.py: a dead controller)."""
+    import yaml
+
+    from tensegrity_formfind.structure import Structure
+    from tensegrity_formfind.structure_library import resolve_structure
+
+    data = Structure.load(resolve_structure('prism3_muscles.yaml')).to_dict()
+    data['control'] = {'coordinates': ['rz']}  # equal contraction twists it: no prestress
+    twist = tmp_path / 'twist_only.yaml'
+    twist.write_text(yaml.safe_dump(data))
+
+    def refused(*argv, why):
+        out = subprocess.run(list(argv), capture_output=True, text=True, timeout=60)
+        text = out.stdout + out.stderr
+        assert out.returncode == 2 and 'refusing to start' in text and why in text, text
+        assert 'Traceback' not in text and 'FATAL' not in text
+
+    refused('controller', '--ros-args', '-p', f'structure_file:={tmp_path}/none.yaml',
+            why='none.yaml')  # fmt: skip
+    refused('controller', '--ros-args', '-p', f'structure_file:={twist}',
+            why='no force is left to hold the prestress')  # fmt: skip
+    refused('force_lookup', '--ros-args', '--params-file', f'{repo}/config/force_lookup.yaml',
+            '-p', 'structure_file:=prism3_muscles.yaml',
+            '-p', 'zero_lengths:=[0.25, 0.25, 0.25, 0.25]',
+            why='zero_lengths has 4 entries for 3 muscles')  # fmt: skip
+
+
 STUCK = '''
 import sys
 import threading
