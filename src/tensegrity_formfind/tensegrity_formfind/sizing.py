@@ -27,6 +27,9 @@ __all__ = [
     'optimum_strut',
     'optimum_tube_fixed_area',
     'cable_diameter',
+    'strut_with_min_wall',
+    'STEEL_WIRE_ROPE',
+    'MATERIALS',
     'tube_stiffness_to_mass',
     'TubeSize',
     'Material',
@@ -52,6 +55,16 @@ class Material:
 #: Table 3.2 (carbon fibre) and section 3.6.1's aluminium example.
 CARBON_FIBRE = Material(youngs_modulus=135e9, density=1600.0, strength=1.2e9)
 ALUMINIUM = Material(youngs_modulus=69e9, density=2700.0, strength=2.0e8)
+#: Steel wire rope (the rig's 3 mm cables): its modulus on the metallic area (about 120
+#: GPa, Table 5.4's estimate), and 400 MPa allowed (a 1770 MPa wire's rope at about half
+#: its breaking stress over a factor of 2). Ours, for the design family's cables.
+STEEL_WIRE_ROPE = Material(youngs_modulus=120e9, density=7850.0, strength=4.0e8)
+#: The materials a design spec may name.
+MATERIALS = {
+    'carbon_fibre': CARBON_FIBRE,
+    'aluminium': ALUMINIUM,
+    'steel_wire_rope': STEEL_WIRE_ROPE,
+}
 
 
 @dataclass(frozen=True)
@@ -121,6 +134,32 @@ def optimum_tube_fixed_area(area: float, length: float, m: Material) -> TubeSize
     D = (8 * Ks * area * length**2 / (np.pi**4 * m.youngs_modulus)) ** 0.25
     t = area / (np.pi * D)
     return TubeSize(float(D), float(t), float(sheet_buckling_load(t, m)))
+
+
+def strut_with_min_wall(
+    compression: float, length: float, m: Material = CARBON_FIBRE, min_wall: float = 0.0
+) -> TubeSize:
+    """The lightest tube for ``compression`` whose wall is at least ``min_wall`` [m]
+    (what can be made and handled): :func:`optimum_strut` (Fs = Fe = Fc, eqs. 3.44-3.46)
+    where its wall is thick enough, else the ``min_wall`` tube that Euler buckling alone
+    sizes (eq. 3.42 at ``Fe = Fc``: ``D = (8 Fc L^2 / (pi^3 Es t))^(1/3)``), which sheet
+    buckling (eq. 3.39) then no longer limits.
+
+    Examples
+    --------
+    >>> tube = strut_with_min_wall(500.0, 0.65, ALUMINIUM, min_wall=1e-3)
+    >>> round(tube.thickness * 1e3, 2), round(tube.diameter * 1e3, 1)
+    (1.0, 9.2)
+    >>> bool(euler_buckling_load(tube.diameter, tube.thickness, 0.65, ALUMINIUM) >= 499.9)
+    True
+    """
+    if min_wall < 0:
+        raise ValueError(f'min_wall must be >= 0, got {min_wall}')
+    tube = optimum_strut(compression, length, m)
+    if tube.thickness >= min_wall:
+        return tube
+    D = (8 * compression * length**2 / (np.pi**3 * m.youngs_modulus * min_wall)) ** (1 / 3)
+    return TubeSize(float(D), float(min_wall), float(compression))
 
 
 def tube_stiffness_to_mass(load: float, length: float, m: Material = CARBON_FIBRE) -> float:

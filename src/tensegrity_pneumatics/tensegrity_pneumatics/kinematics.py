@@ -670,6 +670,12 @@ class ActuatedStatics:
                 out.append(f'muscle {i}: force {f:.4g} N below {MIN_MUSCLE_FORCE:g} N')
         return out
 
+    def length_slopes(self, eq: StaticEquilibrium) -> np.ndarray:
+        """d(muscle lengths)/d(pressures) along the equilibria (a x a) [m/Pa]; the
+        displacements' (contraction positive) are its negative.
+        """
+        return self._sensitivities(eq)[1]
+
     def force_slopes(self, eq: StaticEquilibrium) -> np.ndarray:
         """d(muscle forces)/d(pressures) along the equilibria (a x a) [N/Pa]."""
         return self._force_slopes(eq, self._sensitivities(eq)[1])

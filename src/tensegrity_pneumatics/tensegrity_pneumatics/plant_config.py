@@ -65,6 +65,11 @@ PLANT_FILE_KEYS = (
     'member_damping_ratio',
     'initial_pressure',
     'node_mass_scale',
+    'strut_density',
+    'strut_diameter',
+    'cable_density',
+    'cable_side',
+    'muscle_mass',
 )
 
 

@@ -25,7 +25,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-__all__ = ['Progress', 'run_cases', 'scheduler_address']
+__all__ = ['CaseEngine', 'Progress', 'run_cases', 'scheduler_address']
 
 #: ``progress(done, total)`` after each finished case (``True``: a tqdm bar).
 Progress = Callable[[int, int], None]
@@ -90,15 +90,69 @@ def run_cases(
     OSError
         When an existing scheduler cannot be reached within ``CONNECT_TIMEOUT``.
     """
-    if workers is not None and workers < 1:
-        raise ValueError(f'workers must be >= 1, got {workers}')
-    report = _Report(progress, len(jobs), desc)
-    try:
-        if scheduler is None:
-            return _pool(fn, jobs, workers, report)
-        return _dask(fn, jobs, workers, scheduler, report)
-    finally:
-        report.close()
+    with CaseEngine(workers, scheduler) as engine:
+        return engine.map(fn, jobs, progress, desc)
+
+
+class CaseEngine:
+    """The engine of :func:`run_cases`, kept open for many batches (a search's
+    generations): ``with CaseEngine(workers, scheduler) as engine: engine.map(fn, jobs)``.
+    Its processes, or its LocalCluster, stop when the ``with`` block ends (a connection to
+    an existing cluster closes; the cluster stays).
+
+    Raises
+    ------
+    ValueError, OSError
+        As :func:`run_cases`.
+    """
+
+    def __init__(self, workers: int | None = None, scheduler: str | None = None):
+        if workers is not None and workers < 1:
+            raise ValueError(f'workers must be >= 1, got {workers}')
+        self.workers, self.scheduler = workers, scheduler
+        self._pool = self._client = self._cluster = None
+
+    def __enter__(self) -> 'CaseEngine':
+        if self.scheduler is None:
+            context = multiprocessing.get_context('spawn')
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context)
+        else:
+            self._client, self._cluster = _dask_client(self.workers, self.scheduler)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+    def map(
+        self,
+        fn: Callable[[Any], Any],
+        jobs: Sequence[Any],
+        progress: bool | Progress = False,
+        desc: str = 'cases',
+    ) -> list:
+        """``[fn(job) for job in jobs]`` on the engine, in the jobs' order."""
+        report = _Report(progress, len(jobs), desc)
+        try:
+            if self._pool is not None:
+                out = []
+                for result in self._pool.map(fn, jobs, chunksize=1):
+                    out.append(result)
+                    report.step()
+                return out
+            from dask.distributed import as_completed
+
+            # pure=False: every job is its own task, even if two jobs are equal
+            futures = self._client.map(fn, list(jobs), pure=False)
+            for _ in as_completed(futures):
+                report.step()
+            return self._client.gather(futures)
+        finally:
+            report.close()
 
 
 class _Report:
@@ -125,40 +179,19 @@ class _Report:
             self.bar.close()
 
 
-def _pool(fn, jobs, workers: int | None, report: _Report) -> list:
-    context = multiprocessing.get_context('spawn')
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        out = []
-        for result in pool.map(fn, jobs, chunksize=1):
-            out.append(result)
-            report.step()
-        return out
-
-
-def _dask(fn, jobs, workers: int | None, scheduler: str, report: _Report) -> list:
+def _dask_client(workers: int | None, scheduler: str):
+    """A Dask client, and the LocalCluster it runs on (None for an existing cluster)."""
     import logging
 
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, LocalCluster
 
-    cluster = None
-    if scheduler == 'local':
-        cluster = LocalCluster(
-            n_workers=workers or os.cpu_count() or 1,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.WARNING,
-        )
-        client = Client(cluster)
-    else:
-        client = Client(scheduler_address(scheduler), timeout=CONNECT_TIMEOUT)
-    try:
-        # pure=False: every job is its own task, even if two jobs are equal
-        futures = client.map(fn, list(jobs), pure=False)
-        for _ in as_completed(futures):
-            report.step()
-        return client.gather(futures)
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    if scheduler != 'local':
+        return Client(scheduler_address(scheduler), timeout=CONNECT_TIMEOUT), None
+    cluster = LocalCluster(
+        n_workers=workers or os.cpu_count() or 1,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.WARNING,
+    )
+    return Client(cluster), cluster
