@@ -78,3 +78,58 @@ def test_a_worker_killed_mid_sweep_loses_nothing(graph, tmp_path):
     local = run_sweep('square10-b04', grid, duration=9.0, workers=2, progress=False)
     _same(local, remote)
     assert len(remote) == 12 and not any('error' in r for r in remote)
+
+
+def _small_study():
+    """The winglet spec at 16 designs a generation for 3 generations (48 designs)."""
+    from dataclasses import replace
+
+    from tensegrity_control.design.design_spec import load_spec
+
+    spec = load_spec('winglet.yaml')
+    return replace(spec, search=replace(spec.search, population=16, generations=3))
+
+
+def _same_front(a, b) -> None:
+    """The same designs judged, in the same order, to the same objectives (round-off:
+    another process's BLAS)."""
+    assert [e.design for e in a.searches['nsga2']] == [e.design for e in b.searches['nsga2']]
+    assert [e.design for e in a.fronts['nsga2']] == [e.design for e in b.fronts['nsga2']]
+    for x, y in zip(a.fronts['nsga2'], b.fronts['nsga2']):
+        assert x.objectives == pytest.approx(y.objectives, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_a_design_study_on_a_cluster_finds_the_local_clusters_front(graph, tmp_path):
+    from tensegrity_control.design.study import run_study
+
+    file, _ = _cluster(graph, tmp_path)
+    spec = _small_study()
+    local = run_study(spec, workers=2, scheduler='local', baseline=False)
+    remote = run_study(spec, scheduler=str(file), baseline=False)
+    assert len(local.searches['nsga2']) >= 40 and local.fronts['nsga2']
+    _same_front(local, remote)
+
+
+@pytest.mark.slow
+def test_a_worker_killed_mid_study_loses_nothing(graph, tmp_path):
+    import threading
+
+    from tensegrity_control.design.study import run_study
+
+    file, workers = _cluster(graph, tmp_path)
+    spec = _small_study()
+    killed = []
+
+    def kill_soon(generation: int, judged: int) -> None:
+        if generation == 1:  # 0.2 s into the second generation's 16 tasks (about 1 s)
+            timer = threading.Timer(0.2, lambda: workers[0].send_signal(signal.SIGKILL))
+            timer.start()
+            killed.append(timer)
+
+    remote = run_study(spec, scheduler=str(file), baseline=False, progress=kill_soon)
+    killed[0].join()
+    assert not workers[0].running()
+    local = run_study(spec, workers=2, scheduler='local', baseline=False)
+    _same_front(local, remote)
+    assert len(remote.searches['nsga2']) == len(local.searches['nsga2'])
