@@ -44,3 +44,41 @@ def test_a_repeated_clock_sends_that_times_demands_again(ros, graph):
     ros.wait(lambda: len(demands) > n, 10, 'the next tick')
     ros.spin_for(0.3)
     assert [_stamp_ns(d) for d in demands[n:]] == [120_000_000]  # a new time: only what is new
+
+
+def test_the_demand_has_as_many_coordinates_as_the_structures_controller(ros, graph):
+    """With structure_file, the default square on the first DOF and the rest held at 0,
+    for a prism whose controller holds its own coordinates (not the rig's three)."""
+    from tensegrity_control.analysis.kinematic_transforms import controller_names
+
+    ns = '/demand_prism'
+    d = len(controller_names('prism3_muscles.yaml'))
+    assert d != 3
+    graph.launch(
+        ['demand_generator', '--ros-args', '-r', f'__ns:={ns}']
+        + ['-p', 'structure_file:=prism3_muscles.yaml', '-p', 'delays:=[0.0]'],
+        name='demand_prism',
+    )
+    demands: list[Demand] = []
+    ros.node.create_subscription(Demand, f'{ns}/demand', demands.append, 100)
+    ros.wait(lambda: len(demands) >= 5, 30, 'demands')
+    assert all(len(m.position) == d for m in demands)
+    assert {m.position[0] for m in demands} <= {0.01, -0.01}  # a square from t = 0
+    assert all(list(m.position[1:]) == [0.0] * (d - 1) for m in demands)
+    assert list(demands[-1].force) == [200.0]
+
+
+def test_more_waves_than_the_controller_has_coordinates_is_one_line(ros_domain):
+    import subprocess
+
+    out = subprocess.run(
+        ['demand_generator', '--ros-args', '-p', 'structure_file:=prism3_muscles.yaml',
+         '-p', 'kinds:=[square, constant, constant]', '-p', 'amplitudes:=[0.01, 0.0, 0.0]',
+         '-p', 'periods:=[3.0, 3.0, 3.0]', '-p', 'offsets:=[0.0, 0.0, 0.0]',
+         '-p', 'delays:=[3.0, 3.0, 3.0]'],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    text = out.stdout + out.stderr
+    assert out.returncode == 2 and 'refusing to start' in text, text
+    assert '3 waves for a controller of 2 position coordinates' in text
+    assert 'Traceback' not in text and 'FATAL' not in text

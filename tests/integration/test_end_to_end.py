@@ -381,6 +381,7 @@ def test_a_twin_fitted_to_a_recorded_run_finds_the_perturbed_plant(ros, graph, r
     )
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
+    assert len(report['errors']['dof_mm']['max']) == 3  # the rig file's own P: 3 coordinates
     values = report['fit']['values']
     assert values['supply_area'] == pytest.approx(0.8 * 0.37e-6, rel=0.05)
     assert values['muscle_damping'] == pytest.approx(225.0, rel=0.05)

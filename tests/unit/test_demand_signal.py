@@ -55,3 +55,16 @@ def test_a_structures_own_coordinates_name_the_demand(capsys):
     assert '--dof twist: the controller has rx, ry' in capsys.readouterr().err
     assert main(['constant', '--set', 'rx5', *prism]) == 2
     assert 'expected NAME=MM' in capsys.readouterr().err
+
+
+def test_waves_for_the_first_dofs_and_the_rest_held_at_zero():
+    from tensegrity_control.demand.demand_signal import DofWave, dof_waves
+
+    waves = dof_waves(4, ['square', 'sine'], [0.01, 0.002], [3.0, 2.0], [0.0, 0.0], [1.0, 0.0])
+    assert [w.kind for w in waves] == ['square', 'sine', 'constant', 'constant']
+    assert waves[2:] == (DofWave(), DofWave()) and waves[1].amplitude == 0.002
+    assert [w.at(10.0) for w in waves[2:]] == [0.0, 0.0]
+    with pytest.raises(ValueError, match='3 waves for a controller of 2'):
+        dof_waves(2, ['square'] * 3, [0.0] * 3, [1.0] * 3, [0.0] * 3, [0.0] * 3)
+    with pytest.raises(ValueError, match='amplitudes 1'):
+        dof_waves(3, ['square', 'sine'], [0.01], [3.0, 2.0], [0.0, 0.0], [1.0, 0.0])

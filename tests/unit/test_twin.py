@@ -115,3 +115,17 @@ def test_the_twin_cli_answers_bad_input_in_one_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and 'the recording has 3 muscles, the plant 4' in err[0], err
     assert main([str(_bag(tmp_path / 'four')), '--out', str(tmp_path / 'out')]) == 0
+
+
+def test_the_dofs_errors_are_in_the_structures_own_coordinates():
+    """The DOFs' errors through the P given (the structure's controller's), for any muscle
+    count: none without one, and a P of another muscle count refused."""
+    rec = _recording(run_scenario(SCENARIOS['square10-b04'], duration=3.0))
+    pred = replay(rec, RIG)
+    assert 'dof_mm' not in prediction_errors(rec, pred)
+    P = np.array([[1.0, -1.0, 0.0, 0.0]])  # one coordinate: muscles 0 against 1
+    errors = prediction_errors(rec, pred, P)
+    expected = np.abs((pred.displacement - rec.displacement)[1:] @ P.T).max(axis=0) * 1e3
+    assert errors['dof_mm']['max'] == pytest.approx(expected.round(5).tolist(), abs=1e-9)
+    with pytest.raises(ValueError, match='does not fit 4 muscles'):
+        prediction_errors(rec, pred, np.ones((2, 3)))

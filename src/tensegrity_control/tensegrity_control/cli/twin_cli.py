@@ -76,18 +76,27 @@ def _figure(rec: Recording, pred, path: Path, title: str) -> None:
     plt.close(fig)
 
 
+def _controller_P(structure, base):
+    """The structure's controller P (its file's, else derived): the DOFs' errors in mm."""
+    from tensegrity_control.analysis.kinematic_transforms import structure_transforms
+    from tensegrity_pneumatics.kinematics import ActuatedStatics
+
+    return structure_transforms(ActuatedStatics.from_structure(structure, base))[0].P
+
+
 def _twin(args, rec: Recording, structure, base):
     """The replay (and with ``--fit`` the fit): the report, the prediction to draw, the
     fit's result (None without ``--fit``). ValueError for a bag that does not match the
     structure (its muscle count).
     """
     prediction = replay(rec, structure, base)
+    P = _controller_P(structure, base)
     report: dict = {
         'samples': len(rec.t),
         'started_from': 'rest'
         if prediction.from_rest
         else "the first sample's pressures (not at rest: the shape is not in the bag)",
-        'errors': prediction_errors(rec, prediction),
+        'errors': prediction_errors(rec, prediction, P),
     }
     result = None
     if args.fit:
@@ -99,7 +108,7 @@ def _twin(args, rec: Recording, structure, base):
             'rms_after': result.rms_after,
         }
         prediction = replay(rec, structure, result.config)
-        report['errors_fitted'] = prediction_errors(rec, prediction)
+        report['errors_fitted'] = prediction_errors(rec, prediction, P)
     return report, prediction, result
 
 
@@ -111,7 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p.add_argument('bag', type=Path)
     p.add_argument('--out', type=Path, help='folder for twin.png and fitted.yaml')
-    p.add_argument('--structure', default='rig.yaml', help='the rig (a path or packaged)')
+    p.add_argument('--structure', default='rig.yaml', help="the recorded structure (a path or packaged); its controller's P gives the DOFs' errors")
     p.add_argument('--params', type=Path, help='plant parameter file to start from')
     p.add_argument('--fit', nargs='+', choices=sorted(FIT_PARAMETERS), metavar='PARAM')
     p.add_argument('--namespace', default='/tensegrity')

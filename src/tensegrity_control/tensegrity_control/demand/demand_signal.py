@@ -14,7 +14,7 @@ import numpy as np
 
 from tensegrity_control.demand.waveforms import WAVEFORMS, waveform
 
-__all__ = ['DofWave', 'DemandSignal']
+__all__ = ['DofWave', 'DemandSignal', 'dof_waves']
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,40 @@ class DofWave:
         if self.kind != 'constant':
             params['delay'] = self.delay
         return float(waveform(self.kind, np.array([t]), **params)[0])
+
+
+def dof_waves(dofs: int, kinds, amplitudes, periods, offsets, delays) -> tuple[DofWave, ...]:
+    """One wave per DOF for a controller of ``dofs`` position coordinates: the given
+    entries (the same number of each, at most ``dofs``) for the first DOFs, and a
+    constant 0 (:class:`DofWave`'s default) for the rest.
+
+    Raises
+    ------
+    ValueError
+        Lists of different lengths, more entries than DOFs, or a bad wave.
+
+    Examples
+    --------
+    >>> [w.kind for w in dof_waves(3, ['square'], [0.01], [3.0], [0.0], [3.0])]
+    ['square', 'constant', 'constant']
+    """
+    lists = {
+        'kinds': kinds,
+        'amplitudes': amplitudes,
+        'periods': periods,
+        'offsets': offsets,
+        'delays': delays,
+    }
+    n = len(kinds)
+    if any(len(v) != n for v in lists.values()):
+        sizes = ', '.join(f'{k} {len(v)}' for k, v in lists.items())
+        raise ValueError(
+            f'kinds, amplitudes, periods, offsets and delays need as many entries each ({sizes})'
+        )
+    if dofs < 1 or n > dofs:
+        raise ValueError(f'{n} waves for a controller of {dofs} position coordinates')
+    given = tuple(DofWave(*wave) for wave in zip(kinds, amplitudes, periods, offsets, delays))
+    return given + tuple(DofWave() for _ in range(dofs - n))
 
 
 @dataclass(frozen=True)

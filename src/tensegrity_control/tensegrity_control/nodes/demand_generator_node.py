@@ -1,8 +1,11 @@
 """``demand_generator``: publishes ``demand`` (Demand) from per-DOF waveforms.
 
-Parameters (SI; one entry per DOF in the array ones): ``kinds`` (constant | step | square |
-sine | ramp), ``amplitudes`` [m], ``periods`` [s], ``offsets`` [m], ``delays`` [s],
-``force`` [N] (virtual force demands), ``rate`` [Hz] (50), ``lead`` [s] (0).
+Parameters (SI): ``kinds`` (constant | step | square | sine | ramp), ``amplitudes`` [m],
+``periods`` [s], ``offsets`` [m], ``delays`` [s] (one entry each for the first DOFs; the
+DOFs after them hold 0), ``force`` [N] (virtual force demands; one entry: the mean force),
+``rate`` [Hz] (50), ``lead`` [s] (0). The number of DOFs is the controller's:
+``structure_file`` (the coordinates of that structure's controller, as the controller's own
+``structure_file`` derives them), else ``num_dofs`` (3, the controller's default).
 
 Time is the simulated time itself with ``use_sim_time`` (a lockstep run starts at 0), else
 the time since the node started. The waveform is sampled on a grid of ``1 / rate``: each
@@ -25,7 +28,7 @@ from rclpy.node import Node
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
-from tensegrity_control.demand.demand_signal import DemandSignal, DofWave
+from tensegrity_control.demand.demand_signal import DemandSignal, dof_waves
 from tensegrity_msgs.msg import Demand
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
@@ -33,14 +36,28 @@ from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 
 PARAMETERS = {
     'kinds': ParameterSpec(
-        ['square', 'constant', 'constant'],
-        'waveform per DOF: constant | step | square | sine | ramp',
+        ['square'],
+        'waveform of each of the first DOFs: constant | step | square | sine | ramp (the '
+        'DOFs after them hold 0)',
         read_only=True,
     ),
-    'amplitudes': ParameterSpec([0.01, 0.0, 0.0], 'amplitude per DOF', 'm', read_only=True),
-    'periods': ParameterSpec([3.0, 3.0, 3.0], 'period per DOF', 's', read_only=True),
-    'offsets': ParameterSpec([0.0, 0.0, 0.0], 'offset per DOF', 'm', read_only=True),
-    'delays': ParameterSpec([3.0, 3.0, 3.0], "start of each DOF's wave", 's', read_only=True),
+    'amplitudes': ParameterSpec([0.01], 'amplitude per DOF', 'm', read_only=True),
+    'periods': ParameterSpec([3.0], 'period per DOF', 's', read_only=True),
+    'offsets': ParameterSpec([0.0], 'offset per DOF', 'm', read_only=True),
+    'delays': ParameterSpec([3.0], "start of each DOF's wave", 's', read_only=True),
+    'structure_file': ParameterSpec(
+        '',
+        "the controller's structure (a path or a packaged name): as many DOFs as its "
+        "controller has; '' = num_dofs",
+        read_only=True,
+    ),
+    'num_dofs': ParameterSpec(
+        3,
+        "number of position DOFs d without structure_file (the controller's num_dofs)",
+        '',
+        (1, 63),
+        read_only=True,
+    ),
     'force': ParameterSpec([200.0], 'virtual force demands', 'N', read_only=True),
     'rate': ParameterSpec(50.0, 'publishing rate', 'Hz', (0.1, 10000.0), read_only=True),
     'lead': ParameterSpec(
@@ -71,19 +88,11 @@ class DemandGeneratorNode(Node):
             v['force'],
             v['rate'],
         )
-        n = len(kinds)
-        if not all(len(x) == n for x in (amps, periods, offsets, delays)):
-            raise ValueError(
-                'kinds, amplitudes, periods, offsets and delays need one entry per DOF'
-            )
         if not rate > 0:
             raise ValueError('rate must be > 0')
+        dofs = self._dofs(v['structure_file'], v['num_dofs'])
         self.signal = DemandSignal(
-            tuple(
-                DofWave(k, a, p, o, d)
-                for k, a, p, o, d in zip(kinds, amps, periods, offsets, delays)
-            ),
-            tuple(force),
+            dof_waves(dofs, kinds, amps, periods, offsets, delays), tuple(force)
         )
         self.publisher = self.create_publisher(Demand, 'demand', 10)
         self.period_ns = int(round(1e9 / rate))
@@ -96,6 +105,17 @@ class DemandGeneratorNode(Node):
             self.create_subscription(Clock, '/clock', self.clock_callback, 100)
         else:
             self.create_timer(1.0 / rate, self.timer_callback)
+
+    @staticmethod
+    def _dofs(structure_file: str, num_dofs: int) -> int:
+        """The controller's position DOFs: its structure's (``structure_file``), else
+        ``num_dofs``.
+        """
+        if not structure_file:
+            return num_dofs
+        from tensegrity_control.analysis.kinematic_transforms import controller_names
+
+        return len(controller_names(structure_file))
 
     def clock_callback(self, msg: Clock) -> None:
         now = time_ns(msg.clock)

@@ -32,7 +32,6 @@ from typing import Sequence
 
 import numpy as np
 
-from tensegrity_control.law.transforms import rig_transforms
 from tensegrity_formfind.structure import Structure
 from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table
@@ -177,9 +176,14 @@ def _start_from(plant: Plant, rec: Recording, sensors: SensorModel) -> bool:
     return False
 
 
-def prediction_errors(rec: Recording, pred: Prediction) -> dict[str, dict[str, list[float]]]:
-    """Per channel RMS and max ``|predicted - recorded|``: bar, mm, N, and the DOFs in mm."""
-    P = rig_transforms().P if rec.pressure.shape[1] == 4 else None
+def prediction_errors(
+    rec: Recording, pred: Prediction, P: np.ndarray | None = None
+) -> dict[str, dict[str, list[float]]]:
+    """Per channel RMS and max ``|predicted - recorded|``: bar, mm, N, and with ``P`` (the
+    controller's, d x a: the structure's own, :func:`structure_transforms`) the DOFs in mm.
+    """
+    if P is not None and np.shape(P)[1:] != (rec.pressure.shape[1],):
+        raise ValueError(f'P {np.shape(P)} does not fit {rec.pressure.shape[1]} muscles')
     series = {
         'pressure_bar': (pred.pressure - rec.pressure) / 1e5,
         'displacement_mm': (pred.displacement - rec.displacement) * 1e3,
