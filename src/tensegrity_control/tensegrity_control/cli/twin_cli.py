@@ -120,7 +120,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p.add_argument('bag', type=Path)
     p.add_argument('--out', type=Path, help='folder for twin.png and fitted.yaml')
-    p.add_argument('--structure', default='rig.yaml', help="the recorded structure (a path or packaged); its controller's P gives the DOFs' errors")
+    p.add_argument(
+        '--structure',
+        default='rig.yaml',
+        help="the recorded structure (a path or packaged); its controller's P: the DOFs' errors",
+    )
     p.add_argument('--params', type=Path, help='plant parameter file to start from')
     p.add_argument('--fit', nargs='+', choices=sorted(FIT_PARAMETERS), metavar='PARAM')
     p.add_argument('--namespace', default='/tensegrity')
