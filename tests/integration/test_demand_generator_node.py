@@ -48,7 +48,8 @@ def test_a_repeated_clock_sends_that_times_demands_again(ros, graph):
 
 def test_the_demand_has_as_many_coordinates_as_the_structures_controller(ros, graph):
     """With structure_file, the default square on the first DOF and the rest held at 0,
-    for a prism whose controller holds its own coordinates (not the rig's three)."""
+    for a prism whose controller holds its own coordinates (not the rig's three): the
+    defaults' constant-0 waves past them are dropped."""
     from tensegrity_control.analysis.kinematic_transforms import controller_names
 
     ns = '/demand_prism'
@@ -56,7 +57,7 @@ def test_the_demand_has_as_many_coordinates_as_the_structures_controller(ros, gr
     assert d != 3
     graph.launch(
         ['demand_generator', '--ros-args', '-r', f'__ns:={ns}']
-        + ['-p', 'structure_file:=prism3_muscles.yaml', '-p', 'delays:=[0.0]'],
+        + ['-p', 'structure_file:=prism3_muscles.yaml', '-p', 'delays:=[0.0, 3.0, 3.0]'],
         name='demand_prism',
     )
     demands: list[Demand] = []
@@ -73,7 +74,7 @@ def test_more_waves_than_the_controller_has_coordinates_is_one_line(ros_domain):
 
     out = subprocess.run(
         ['demand_generator', '--ros-args', '-p', 'structure_file:=prism3_muscles.yaml',
-         '-p', 'kinds:=[square, constant, constant]', '-p', 'amplitudes:=[0.01, 0.0, 0.0]',
+         '-p', 'kinds:=[square, constant, sine]', '-p', 'amplitudes:=[0.01, 0.0, 0.002]',
          '-p', 'periods:=[3.0, 3.0, 3.0]', '-p', 'offsets:=[0.0, 0.0, 0.0]',
          '-p', 'delays:=[3.0, 3.0, 3.0]'],
         capture_output=True, text=True, timeout=60,

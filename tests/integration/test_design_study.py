@@ -4,6 +4,7 @@ workspace sample, with the loads, and through the controller's transforms."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -85,6 +86,18 @@ def test_the_winglet_study_beats_random_sampling_and_its_pick_meets_the_spec(tmp
     transforms, names = structure_transforms(statics)
     assert names == tuple(spec.task.reach)
     assert transforms.P.shape == (len(names), statics.muscle_members.size)
+    assert (out / 'design.png').stat().st_size > 20_000
+
+    # ... and it closes the loop (Part 1): the square wave on its first coordinate, offline
+    code, stdout, stderr, _ = _run(
+        ['tensegrity-scenario', 'square10-b04', '--json', '--structure', files[0],
+         '--params', files[1]], 120,
+    )  # fmt: skip
+    assert code == 0, stderr
+    run = json.loads(stdout)
+    assert not run['limit_cycle']
+    assert set(run['steady_state_error_mm']) == set(names)
+    assert max(run['steady_state_error_mm'].values()) <= run['tolerance_mm']
 
 
 def test_a_bad_spec_is_one_line_and_exit_2(tmp_path):

@@ -64,7 +64,12 @@ def test_waves_for_the_first_dofs_and_the_rest_held_at_zero():
     assert [w.kind for w in waves] == ['square', 'sine', 'constant', 'constant']
     assert waves[2:] == (DofWave(), DofWave()) and waves[1].amplitude == 0.002
     assert [w.at(10.0) for w in waves[2:]] == [0.0, 0.0]
+    rig = (['square', 'constant', 'constant'], [0.01, 0.0, 0.0], [3.0] * 3, [0.0] * 3, [3.0] * 3)
+    assert [w.kind for w in dof_waves(2, *rig)] == ['square', 'constant']  # a 0 dropped
     with pytest.raises(ValueError, match='3 waves for a controller of 2'):
         dof_waves(2, ['square'] * 3, [0.0] * 3, [1.0] * 3, [0.0] * 3, [0.0] * 3)
+    offset = (['square', 'constant'], [0.01, 0.0], [3.0] * 2, [0.0, 0.002], [3.0] * 2)
+    with pytest.raises(ValueError, match='not a constant 0'):
+        dof_waves(1, *offset)  # a 2 mm hold on a coordinate the controller lacks
     with pytest.raises(ValueError, match='amplitudes 1'):
         dof_waves(3, ['square', 'sine'], [0.01], [3.0, 2.0], [0.0, 0.0], [1.0, 0.0])

@@ -25,13 +25,15 @@ def test_the_family_at_the_rigs_sizes_is_the_rig():
     """Two cells of the rig's size with muscles in the bottom cell: rig.yaml's nodes and
     rest lengths (to 1e-9 m: the file's digits), its muscles in the DAQ's order."""
     design = CellStackDesign(2, prestress=200.0, placement=('all', 'none'), **RIG_CELL)
-    s = cell_stack(design, 4.1e6, 1.6e6, 1e4, 2.5e-4, 0.054, 0.125971)
+    s = cell_stack(design, 4.1e6 * 0.6544, 1.6e6 * 0.5667, 1e4, 2.5e-4, 0.054, 0.125971)
     rig = Structure.load(resolve_structure('rig.yaml'))
     assert s.node_labels == rig.node_labels
     assert np.allclose(s.positions, rig.positions, atol=1e-9)
     order = [rig.member_labels.index(m) for m in s.member_labels]
     assert np.allclose(s.rest_lengths, rig.rest_lengths[order], atol=1e-9)
     assert np.array_equal(s.kinds, rig.kinds[order])
+    # E A over each length: the rig's 4.1e6 and 1.6e6 N/m (its cables 566.7 mm to 0.1 mm)
+    assert np.allclose(s.stiffness, rig.stiffness[order], rtol=2e-4)
     assert muscle_labels(design) == ['A0C1', 'B0C1', 'C0A1', 'C0B1']
     assert s.actuation.top == rig.actuation.top
 
@@ -44,7 +46,7 @@ def test_an_affine_cell_keeps_its_prestress():
     _, config, statics = design_statics(spec, design)
     eq = statics.model.equilibrium
     assert eq.converged
-    s = cell_stack(design, 4.1e6, 1.6e6, 1e4, 2.5e-4)
+    s = cell_stack(design, 2.7e6, 0.9e6, 1e4, 2.5e-4)
     assert np.abs(eq.positions - s.positions).max() < 2e-3  # the prestress stretches 1-2 mm
     muscles = s.kinds == 'actuated'
     assert eq.forces[muscles] == pytest.approx(150.0, rel=0.05)

@@ -48,18 +48,23 @@ class DofWave:
 
 def dof_waves(dofs: int, kinds, amplitudes, periods, offsets, delays) -> tuple[DofWave, ...]:
     """One wave per DOF for a controller of ``dofs`` position coordinates: the given
-    entries (the same number of each, at most ``dofs``) for the first DOFs, and a
-    constant 0 (:class:`DofWave`'s default) for the rest.
+    waves (the same number of entries in each list) for the first DOFs and a constant 0
+    (:class:`DofWave`'s default) for the rest; given waves past ``dofs`` are dropped if
+    they are a constant 0 (the rig-sized defaults' last two on a 2-coordinate controller).
 
     Raises
     ------
     ValueError
-        Lists of different lengths, more entries than DOFs, or a bad wave.
+        Lists of different lengths, a wave that is not 0 past the controller's DOFs, or a
+        bad wave.
 
     Examples
     --------
     >>> [w.kind for w in dof_waves(3, ['square'], [0.01], [3.0], [0.0], [3.0])]
     ['square', 'constant', 'constant']
+    >>> len(dof_waves(2, ['square', 'constant', 'constant'], [0.01, 0, 0], [3.0] * 3,
+    ...               [0.0] * 3, [3.0] * 3))
+    2
     """
     lists = {
         'kinds': kinds,
@@ -74,10 +79,15 @@ def dof_waves(dofs: int, kinds, amplitudes, periods, offsets, delays) -> tuple[D
         raise ValueError(
             f'kinds, amplitudes, periods, offsets and delays need as many entries each ({sizes})'
         )
-    if dofs < 1 or n > dofs:
-        raise ValueError(f'{n} waves for a controller of {dofs} position coordinates')
+    if dofs < 1:
+        raise ValueError(f'a controller has at least 1 position coordinate, got {dofs}')
     given = tuple(DofWave(*wave) for wave in zip(kinds, amplitudes, periods, offsets, delays))
-    return given + tuple(DofWave() for _ in range(dofs - n))
+    if any(w.at(0.0) != 0.0 or w.kind != 'constant' for w in given[dofs:]):
+        raise ValueError(
+            f'{n} waves for a controller of {dofs} position coordinates (those past '
+            f'the first {dofs} are not a constant 0)'
+        )
+    return given[:dofs] + tuple(DofWave() for _ in range(dofs - n))
 
 
 @dataclass(frozen=True)

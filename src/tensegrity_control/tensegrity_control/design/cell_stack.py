@@ -26,7 +26,7 @@ import numpy as np
 from tensegrity_formfind.lattice import cell_structure
 from tensegrity_formfind.structure import Structure
 
-__all__ = ['PLACEMENTS', 'CellStackDesign', 'cell_stack', 'muscle_labels']
+__all__ = ['PLACEMENTS', 'CellStackDesign', 'cell_stack', 'longest_strut', 'muscle_labels']
 
 #: A cell's muscle placements: which of its four crossing diagonals are muscles.
 PLACEMENTS = ('none', 'pair_ab', 'pair_c', 'all')
@@ -101,10 +101,17 @@ def muscle_labels(design: CellStackDesign) -> list[str]:
     return [m for k, p in enumerate(design.placement) for m in _cell_muscles(k, p)]
 
 
+def longest_strut(design: CellStackDesign) -> float:
+    """The design's longest strut [m]: the A-B strut (the chord) or one between layers
+    (across the thickness and along the span).
+    """
+    return float(max(design.chord, np.hypot(design.thickness, design.cell_length)))
+
+
 def cell_stack(
     design: CellStackDesign,
-    strut_stiffness: float,
-    cable_stiffness: float,
+    strut_rigidity: float,
+    cable_rigidity: float,
     muscle_stiffness: float,
     cable_shortening: float,
     node_size: float = 0.0,
@@ -116,9 +123,12 @@ def cell_stack(
     Parameters
     ----------
     design : CellStackDesign
-    strut_stiffness, cable_stiffness, muscle_stiffness : float
-        Axial stiffness of every strut, cable and muscle member [N/m] (a muscle's for the
-        neutral shape's form-finding; the plant uses its force table).
+    strut_rigidity, cable_rigidity : float
+        Axial rigidity E A of every strut and cable [N]: each member's stiffness is E A over
+        its own length (a scaled cell's members differ in length).
+    muscle_stiffness : float
+        Each muscle member's axial stiffness [N/m], for the neutral shape's form-finding
+        (the plant uses its force table).
     cable_shortening : float
         How much shorter than the node-centre distance each cable rests [m] (the rig's
         0.25 mm); each muscle rests ``prestress / muscle_stiffness`` short.
@@ -133,13 +143,11 @@ def cell_stack(
     Examples
     --------
     >>> d = CellStackDesign(2, 0.4627, 0.6544, 0.4627, 200.0, ('all', 'none'))
-    >>> s = cell_stack(d, 4.1e6, 1.6e6, 1e4, 2.5e-4)
+    >>> s = cell_stack(d, 4.1e6 * 0.6544, 1.6e6 * 0.5667, 1e4, 2.5e-4)
     >>> int((s.kinds == 'actuated').sum()), s.actuation.top
     (4, ('A2', 'B2', 'C2'))
     """
-    base = cell_structure(
-        design.cells, 1.0, 0.0, 0.0, strut_stiffness, cable_stiffness, fix_layer0=True
-    )
+    base = cell_structure(design.cells, 1.0, 0.0, 0.0, 1.0, 1.0, fix_layer0=True)
     scale = np.array([design.thickness, design.cell_length, design.chord]) / _UNIT_SPANS
     data = base.to_dict()
     for node in data['nodes']:
@@ -158,8 +166,10 @@ def cell_stack(
             m['rest_length'] = length - design.prestress / muscle_stiffness
         elif m['kind'] == 'cable':
             m['rest_length'] = length - cable_shortening
+            m['stiffness'] = cable_rigidity / length
         else:
             m['rest_length'] = length
+            m['stiffness'] = strut_rigidity / length
     n = design.cells
     data.update(
         name=name or f'cell stack: {design.describe()}',

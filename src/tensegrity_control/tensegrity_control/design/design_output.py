@@ -8,6 +8,7 @@ designs as CSV, the front as a figure.
   strut and cable sections, :data:`~tensegrity_pneumatics.plant_config.PLANT_FILE_KEYS`);
 - ``designs.csv``: every design judged, by both searches (mm, N, kg, N/m: the header says);
 - ``front.csv``: the feasible non-dominated designs of each search;
+- ``design.png``: the pick's neutral shape, members coloured by force;
 - ``front.png``: mass against reach margin, one marker per muscle count, the search's
   front against random sampling's, the pick ringed;
 - ``summary.yaml``: the counts, the hypervolumes, the times, the pick and the task.
@@ -21,7 +22,14 @@ from pathlib import Path
 from tensegrity_control.design.design_spec import DesignSpec
 from tensegrity_control.design.evaluation import DesignEvaluation, design_statics
 
-__all__ = ['CSV_COLUMNS', 'write_design', 'write_designs_csv', 'front_figure', 'summary']
+__all__ = [
+    'CSV_COLUMNS',
+    'write_design',
+    'write_designs_csv',
+    'front_figure',
+    'design_figure',
+    'summary',
+]
 
 #: The CSV's columns (units in the names).
 CSV_COLUMNS = (
@@ -118,6 +126,21 @@ def front_figure(fronts: dict[str, list[DesignEvaluation]], pick: DesignEvaluati
     ax.grid(alpha=0.3)
     ax.legend(loc='upper left', bbox_to_anchor=(1.02, 1.0), fontsize=8)
     return fig
+
+
+def design_figure(spec: DesignSpec, pick: DesignEvaluation):
+    """The picked design's neutral shape, members coloured by force (plan and elevations,
+    :func:`tensegrity_formfind.plotting.plot_result`).
+    """
+    import matplotlib
+
+    matplotlib.use('Agg')
+    structure, _, statics = design_statics(spec, pick.design, pick.strut, pick.cable_diameter)
+    del structure
+    d = pick.design
+    return statics.model.equilibrium.plot(
+        title=f'the pick: {d.muscles} muscles, {pick.mass:.2f} kg'
+    )
 
 
 def summary(

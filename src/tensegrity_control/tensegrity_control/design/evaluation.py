@@ -20,10 +20,12 @@ through:
    inverse kinematics (:meth:`~tensegrity_pneumatics.kinematics.ActuatedStatics.inverse`,
    from the programme's pressures): every one must be reached, stable and within the
    limits;
-4. **sizing** (thesis 3.6): one strut tube for the largest compression over the
-   operating point and the targets times ``safety_factor`` (eqs. 3.44-3.46 with a least
-   wall, :func:`~tensegrity_formfind.sizing.strut_with_min_wall`), one cable for the
-   largest tension (eq. 3.47); the design is built again with their stiffness and mass,
+4. **sizing** (thesis 3.6): one strut tube, at the longest strut's length, for the
+   largest compression over the operating point and the targets times ``safety_factor``
+   (eqs. 3.44-3.46 with a least wall,
+   :func:`~tensegrity_formfind.sizing.strut_with_min_wall`), one cable for the largest
+   tension (eq. 3.47); the design is built again with their stiffness (E A over each
+   member's length) and mass,
    and steps 2 and 3 repeat on it;
 5. **stiffness** under the loads: the tip plate's, along each axis the task names
    (:func:`~tensegrity_pneumatics.workspace.plate_stiffness`);
@@ -43,7 +45,7 @@ from itertools import product
 
 import numpy as np
 
-from tensegrity_control.design.cell_stack import CellStackDesign, cell_stack
+from tensegrity_control.design.cell_stack import CellStackDesign, cell_stack, longest_strut
 from tensegrity_control.design.design_spec import DesignSpec
 from tensegrity_formfind.sizing import (
     MATERIALS,
@@ -82,6 +84,10 @@ OBJECTIVES = ('muscles', 'mass', 'negative_margin')
 #: unstable equilibria within the limits (count), limits passed at the operating point and
 #: the targets (count), members past their strength (largest load over capacity, - 1).
 CONSTRAINTS = ('span', 'fitting', 'builds', 'reach', 'stiffness', 'unstable', 'limits', 'strength')
+#: The rig's member rigidities E A [N] (rig.yaml: 4.1e6 N/m over 654.4 mm struts, 1.6e6 N/m
+#: over 566.7 mm cables), the first pass's members before sizing.
+RIG_STRUT_RIGIDITY = 4.1e6 * 0.6544
+RIG_CABLE_RIGIDITY = 1.6e6 * 0.5667
 #: The pressure scale of the reach programme's unknowns [Pa] (bar).
 _BAR = 1.0e5
 #: A failed design's objectives' stand-ins: no muscles' worth of reach, no mass saved.
@@ -194,13 +200,18 @@ def design_statics(
     """
     f = spec.family
     if strut is None or cable is None:
-        strut_k, cable_k = 4.1e6, 1.6e6  # the rig's, for the first pass
+        strut_ea, cable_ea = RIG_STRUT_RIGIDITY, RIG_CABLE_RIGIDITY  # for the first pass
     else:
-        strut_k = MATERIALS[f.strut_material].youngs_modulus * strut.area / design.chord
-        cable_a = np.pi * cable**2 / 4
-        cable_k = MATERIALS[f.cable_material].youngs_modulus * cable_a / design.cell_length
+        strut_ea = MATERIALS[f.strut_material].youngs_modulus * strut.area
+        cable_ea = MATERIALS[f.cable_material].youngs_modulus * np.pi * cable**2 / 4
     structure = cell_stack(
-        design, strut_k, cable_k, f.muscle_stiffness, f.cable_shortening, f.node_size, f.node_mass
+        design,
+        strut_ea,
+        cable_ea,
+        f.muscle_stiffness,
+        f.cable_shortening,
+        f.node_size,
+        f.node_mass,
     )
     config = _member_config(f, strut, cable)
     limits = spec.limits
@@ -276,7 +287,7 @@ def _sizes(spec, compression: float, tension: float, design) -> tuple[TubeSize, 
     f = spec.family
     strut = strut_with_min_wall(
         max(compression, 1.0) * f.safety_factor,
-        design.chord,
+        longest_strut(design),
         MATERIALS[f.strut_material],
         f.min_wall,
     )

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tensegrity_control.design.design_output import (
+    design_figure,
     front_figure,
     summary,
     write_design,
@@ -87,4 +88,7 @@ def write_study(result: StudyResult, out: Path) -> list[Path]:
     written[3].write_text(yaml.safe_dump(info, sort_keys=False))
     if result.pick is not None:
         written += list(write_design(out, result.spec, result.pick))
+        written.append(out / 'design.png')
+        fig = design_figure(result.spec, result.pick)
+        fig.savefig(written[-1], dpi=90)
     return written

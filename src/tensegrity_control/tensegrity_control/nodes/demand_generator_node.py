@@ -5,7 +5,8 @@ Parameters (SI): ``kinds`` (constant | step | square | sine | ramp), ``amplitude
 DOFs after them hold 0), ``force`` [N] (virtual force demands; one entry: the mean force),
 ``rate`` [Hz] (50), ``lead`` [s] (0). The number of DOFs is the controller's:
 ``structure_file`` (the coordinates of that structure's controller, as the controller's own
-``structure_file`` derives them), else ``num_dofs`` (3, the controller's default).
+``structure_file`` derives them), else ``num_dofs``, else as many as ``kinds`` has; waves
+past it must be a constant 0 (the defaults' last two), and are dropped.
 
 Time is the simulated time itself with ``use_sim_time`` (a lockstep run starts at 0), else
 the time since the node started. The waveform is sampled on a grid of ``1 / rate``: each
@@ -36,15 +37,15 @@ from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
 
 PARAMETERS = {
     'kinds': ParameterSpec(
-        ['square'],
-        'waveform of each of the first DOFs: constant | step | square | sine | ramp (the '
-        'DOFs after them hold 0)',
+        ['square', 'constant', 'constant'],
+        'waveform per DOF: constant | step | square | sine | ramp (DOFs past the list hold '
+        "0; constant-0 entries past the controller's DOFs are dropped)",
         read_only=True,
     ),
-    'amplitudes': ParameterSpec([0.01], 'amplitude per DOF', 'm', read_only=True),
-    'periods': ParameterSpec([3.0], 'period per DOF', 's', read_only=True),
-    'offsets': ParameterSpec([0.0], 'offset per DOF', 'm', read_only=True),
-    'delays': ParameterSpec([3.0], "start of each DOF's wave", 's', read_only=True),
+    'amplitudes': ParameterSpec([0.01, 0.0, 0.0], 'amplitude per DOF', 'm', read_only=True),
+    'periods': ParameterSpec([3.0, 3.0, 3.0], 'period per DOF', 's', read_only=True),
+    'offsets': ParameterSpec([0.0, 0.0, 0.0], 'offset per DOF', 'm', read_only=True),
+    'delays': ParameterSpec([3.0, 3.0, 3.0], "start of each DOF's wave", 's', read_only=True),
     'structure_file': ParameterSpec(
         '',
         "the controller's structure (a path or a packaged name): as many DOFs as its "
@@ -52,10 +53,11 @@ PARAMETERS = {
         read_only=True,
     ),
     'num_dofs': ParameterSpec(
-        3,
-        "number of position DOFs d without structure_file (the controller's num_dofs)",
+        0,
+        "number of position DOFs d without structure_file (the controller's num_dofs); "
+        '0 = as many as kinds has',
         '',
-        (1, 63),
+        (0, 63),
         read_only=True,
     ),
     'force': ParameterSpec([200.0], 'virtual force demands', 'N', read_only=True),
@@ -90,7 +92,7 @@ class DemandGeneratorNode(Node):
         )
         if not rate > 0:
             raise ValueError('rate must be > 0')
-        dofs = self._dofs(v['structure_file'], v['num_dofs'])
+        dofs = self._dofs(v['structure_file'], v['num_dofs']) or len(kinds)
         self.signal = DemandSignal(
             dof_waves(dofs, kinds, amps, periods, offsets, delays), tuple(force)
         )
@@ -109,7 +111,7 @@ class DemandGeneratorNode(Node):
     @staticmethod
     def _dofs(structure_file: str, num_dofs: int) -> int:
         """The controller's position DOFs: its structure's (``structure_file``), else
-        ``num_dofs``.
+        ``num_dofs`` (0: as many as the waves).
         """
         if not structure_file:
             return num_dofs
