@@ -29,7 +29,7 @@ def main() -> None:
         for workers in (1, 2):
             with CaseEngine(workers, scheduler) as engine:
                 start = time.perf_counter()
-                judged = len(search_designs(spec, engine).evaluated)
+                judged = len(search_designs(spec, engine))
                 wall = time.perf_counter() - start
             base = base or wall
             share = wall * workers / judged * 1e3

@@ -68,7 +68,7 @@ def write_design(out: Path, spec: DesignSpec, pick: DesignEvaluation) -> tuple[P
     """The picked design's structure and plant files in ``out`` (see the module)."""
     import yaml
 
-    structure, _, _ = design_statics(spec, pick.design, pick.strut, pick.cable_diameter)
+    structure, config, _ = design_statics(spec, pick.design, pick.strut, pick.cable_diameter)
     data = structure.to_dict()
     data['name'] = f'{spec.name}: the picked design'
     data['description'] = pick.design.describe()
@@ -81,7 +81,6 @@ def write_design(out: Path, spec: DesignSpec, pick: DesignEvaluation) -> tuple[P
     )
     structure_file = out / 'design_structure.yaml'
     structure_file.write_text(header + yaml.safe_dump(data, sort_keys=False))
-    _, config, _ = design_statics(spec, pick.design, pick.strut, pick.cable_diameter)
     plant = {
         'plant': {
             'strut_diameter': float(config.strut_diameter),
@@ -135,8 +134,7 @@ def design_figure(spec: DesignSpec, pick: DesignEvaluation):
     import matplotlib
 
     matplotlib.use('Agg')
-    structure, _, statics = design_statics(spec, pick.design, pick.strut, pick.cable_diameter)
-    del structure
+    _, _, statics = design_statics(spec, pick.design, pick.strut, pick.cable_diameter)
     d = pick.design
     return statics.model.equilibrium.plot(
         title=f'the pick: {d.muscles} muscles, {pick.mass:.2f} kg'

@@ -39,7 +39,7 @@ every one is <= 0): :data:`CONSTRAINTS`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from itertools import product
 
@@ -108,7 +108,6 @@ class DesignEvaluation:
     strut: TubeSize | None = None
     cable_diameter: float = float('nan')  # [m]
     message: str = ''
-    extra: dict = field(default_factory=dict)
 
     @property
     def feasible(self) -> bool:
@@ -227,7 +226,7 @@ def design_statics(
     return structure, config, statics
 
 
-def _fitting(spec: DesignSpec, design: CellStackDesign) -> float:
+def _fitting(design: CellStackDesign) -> float:
     """The muscle members' fittings [m] (all four diagonals of a cell are equal)."""
     diagonal = np.hypot(design.cell_length, design.chord / 2)
     return float(diagonal - _base_config().muscle_zero_length)
@@ -262,7 +261,7 @@ def evaluate_design(job: tuple[DesignSpec, CellStackDesign]) -> DesignEvaluation
         return _failed(
             design, 'span', outside, f'the span is {outside * 1e3:.0f} mm outside the task\'s'
         )
-    short = spec.family.min_fitting - _fitting(spec, design)
+    short = spec.family.min_fitting - _fitting(design)
     if short > 0:
         return _failed(design, 'fitting', short, f'the muscle does not fit: {short * 1e3:.0f} mm')
     if design.muscles < len(spec.task.reach) + 1:
@@ -298,7 +297,9 @@ def _sizes(spec, compression: float, tension: float, design) -> tuple[TubeSize, 
 
 
 def _judge(spec, design, strut, cable) -> dict:
-    """Steps 2, 3, 5 and 6 of the module on the design built with these members."""
+    """Steps 2 and 3 of the module on the design built with these members: what sizing
+    needs (the largest loads) and what the verdict judges.
+    """
     structure, config, statics = design_statics(spec, design, strut, cable)
     a = design.muscles
     p0 = operating_pressure(config, design.prestress)
@@ -315,18 +316,17 @@ def _judge(spec, design, strut, cable) -> dict:
         'p0': p0,
         'eq0': eq0,
         'margins': margins,
-        'targets': at_targets,
+        'loaded': loaded,
         'unreached': unreached,
         'compression': float(np.max(-forces[:, struts], initial=0.0)),
         'tension': float(np.max(forces[:, cables], initial=0.0)),
-        'unstable': _unstable_count(spec, statics, loaded),
-        'limits': sum(len(statics.limits_exceeded(eq)) for eq in loaded),
     }
 
 
 def _reach(spec, statics: ActuatedStatics, eq0: StaticEquilibrium):
-    """Each target's reach ``s`` (the linear programme of the module) and the
-    equilibrium at its pressures scaled to the target itself (forward kinematics).
+    """Each target's reach ``s`` (the linear programme of the module), the equilibrium
+    inverse kinematics finds for each target within it, and how many targets are not
+    reached.
     """
     from scipy.optimize import linprog
 
@@ -387,10 +387,15 @@ def _unstable_count(spec, statics: ActuatedStatics, loaded) -> int:
 
 
 def _verdict(spec, design, judged: dict, strut: TubeSize, cable: float) -> DesignEvaluation:
-    """Objectives and constraints from the sized design's judgement."""
+    """Objectives and constraints from the sized design's judgement (steps 5 and 6 here:
+    the first, unsized pass only sizes).
+    """
     f = spec.family
+    statics, loaded = judged['statics'], judged['loaded']
+    unstable = _unstable_count(spec, statics, loaded)
+    limits = sum(len(statics.limits_exceeded(eq)) for eq in loaded)
     margin = float(judged['margins'].min()) - 1.0
-    k = plate_stiffness(judged['statics'], judged['eq0'])
+    k = plate_stiffness(statics, judged['eq0'])
     axes = {'x': 0, 'y': 1, 'z': 2}
     stiff = [1.0 - k[axes[ax]] / need for ax, need in spec.task.stiffness.items()]
     capacity_c = strut.load / f.safety_factor
@@ -400,12 +405,12 @@ def _verdict(spec, design, judged: dict, strut: TubeSize, cable: float) -> Desig
     g = np.array(
         [
             _outside_span(spec, design),
-            f.min_fitting - _fitting(spec, design),
+            f.min_fitting - _fitting(design),
             0.0,
             max(-margin, float(judged['unreached'])),
             max(stiff, default=0.0),
-            float(judged['unstable']),
-            float(judged['limits']),
+            float(unstable),
+            float(limits),
             strength - 1e-3,  # the resized design's loads move a little: 0.1 % allowed
         ]
     )

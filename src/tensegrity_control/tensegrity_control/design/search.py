@@ -20,8 +20,6 @@ the ideal and a reference point 10 % beyond the nadir of everything compared.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from tensegrity_control.design.cell_stack import CellStackDesign
@@ -35,7 +33,6 @@ from tensegrity_control.design.evaluation import (
 from tensegrity_tools.case_runner import CaseEngine
 
 __all__ = [
-    'SearchResult',
     'design_of',
     'search_designs',
     'random_designs',
@@ -46,19 +43,6 @@ __all__ = [
 
 #: The reference point's distance beyond the nadir, as a fraction of the range.
 REFERENCE_OFFSET = 0.1
-
-
-@dataclass
-class SearchResult:
-    """Every design a search judged, in order, and its last population's."""
-
-    evaluated: list[DesignEvaluation]
-    final: list[DesignEvaluation]
-
-    @property
-    def front(self) -> list[DesignEvaluation]:
-        """The feasible non-dominated designs of everything judged."""
-        return feasible_front(self.evaluated)
 
 
 def _variables_of(spec: DesignSpec) -> dict:
@@ -93,12 +77,12 @@ def design_of(values: dict) -> CellStackDesign:
     )
 
 
-def search_designs(spec: DesignSpec, engine: CaseEngine, progress=None) -> SearchResult:
+def search_designs(spec: DesignSpec, engine: CaseEngine, progress=None) -> list[DesignEvaluation]:
     """NSGA-II on the spec's family (population x generations evaluations, seeded by the
     spec's ``search.seed``), with pymoo's mixed-variable operators (simulated binary
     crossover and polynomial mutation on the sizes, rounded on the cell count; uniform
     crossover and random mutation on the placements); ``progress(generation, evaluated)``
-    after each generation.
+    after each generation. Returns every design judged, each once, in the order judged.
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2, binary_tournament
     from pymoo.core.mixed import (
@@ -137,7 +121,7 @@ def search_designs(spec: DesignSpec, engine: CaseEngine, progress=None) -> Searc
         ),
         eliminate_duplicates=same,
     )
-    result = minimize(
+    minimize(
         _Designs(),
         algorithm,
         ('n_gen', spec.search.generations),
@@ -145,8 +129,7 @@ def search_designs(spec: DesignSpec, engine: CaseEngine, progress=None) -> Searc
         callback=callback,
         verbose=False,
     )
-    final = [cache[design_of(x)] for x in result.pop.get('X')]
-    return SearchResult(order, final)
+    return order
 
 
 def _judge_all(engine, spec, designs, cache: dict, order: list) -> list[DesignEvaluation]:

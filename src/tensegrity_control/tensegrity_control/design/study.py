@@ -59,10 +59,10 @@ def run_study(
         start = time.perf_counter()
         found = search_designs(spec, engine, progress)
         seconds['nsga2'] = time.perf_counter() - start
-        searches = {'nsga2': found.evaluated}
+        searches = {'nsga2': found}
         if baseline:
             start = time.perf_counter()
-            searches['random'] = random_designs(spec, engine, len(found.evaluated))
+            searches['random'] = random_designs(spec, engine, len(found))
             seconds['random'] = time.perf_counter() - start
     fronts = {name: feasible_front(evaluated) for name, evaluated in searches.items()}
     hv = dict(zip(fronts, hypervolume(list(fronts.values()))))
