@@ -21,6 +21,9 @@ from tensegrity_msgs.srv import SetValves
 
 NS = '/daq_test'
 REST = [2.0, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, 5.0]
+#: After a command, when its valves are judged [s]: past its arrival and write (one
+#: sample), before the default 50 ms watchdog could close them.
+SETTLE = 0.030
 
 
 class Rig:
@@ -55,6 +58,7 @@ class Rig:
             ros.node.create_subscription(DiagnosticArray, '/diagnostics', self.diags.append, 100),
         ]
         self.commands = ros.node.create_publisher(ValveCommand, f'{NS}/valve/command', 10)
+        self.last_command = time.monotonic()
         ros.wait(lambda: len(self.samples) > 5, 20, 'sensor samples from the daq node')
         ros.wait(lambda: self.commands.get_subscription_count() > 0, 10, 'the daq subscription')
 
@@ -72,6 +76,16 @@ class Rig:
         out = self.outputs()[-1]
         return out['supply'], out['discharge']
 
+    def commanded(self):
+        """The valves in force ``SETTLE`` after the last command of :meth:`command`, from
+        the output log: what the commands did, whatever this process did after publishing
+        (a stall of the test past the 50 ms watchdog would otherwise show it closing them).
+        """
+        at = self.last_command + SETTLE
+        self.ros.spin_for(max(0.0, at - time.monotonic()))
+        out = [o for o in self.outputs() if o['t'] <= at][-1]
+        return out['supply'], out['discharge']
+
     def command(self, u, seconds=0.3, rate=100.0, stamp=None):
         """Publish u at ``rate`` for ``seconds``, each answering the newest sample (as a
         controller does) or stamped ``stamp``; returns the time of the last one."""
@@ -83,6 +97,7 @@ class Rig:
             self.commands.publish(msg)
             last = time.monotonic()
             self.ros.spin_for(1.0 / rate)
+        self.last_command = last
         return last
 
     def error_seen(self, text):
@@ -131,7 +146,7 @@ def test_samples_rate_units_and_status(ros, rig):
 
 def test_commands_drive_valves_and_watchdog_closes_them(ros, rig):
     last = rig.command([1, 0, -1, 0])
-    supply, discharge = rig.valves()
+    supply, discharge = rig.commanded()
     assert supply == [True, False, False, False] and discharge == [False, False, True, False]
     ros.wait(lambda: _closed_at(rig.outputs(), last) is not None, 2, 'the valves to close')
     closed = _closed_at(rig.outputs(), last)
@@ -166,7 +181,7 @@ def test_over_pressure_closes_supply_at_the_daq(ros, rig):
     rig.set_voltages([6.5, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, 5.0])  # 6.5 bar gauge on muscle 0
     ros.wait(lambda: rig.samples[-1].pressure[0] > 6.4e5, 2, 'a sample at 6.5 bar')
     rig.command([1, 1, 0, 0])
-    supply, _ = rig.valves()
+    supply, _ = rig.commanded()
     assert supply == [False, True, False, False]
     ros.wait(lambda: rig.error_seen('over-pressure'), 5, 'over-pressure on /diagnostics')
 
@@ -180,7 +195,7 @@ def test_broken_wire_sets_status_and_diagnostics(ros, rig):
     )
     ros.wait(lambda: rig.error_seen('out of range'), 5, 'the sensor error on /diagnostics')
     rig.command([1, 1, 1, 1])
-    assert rig.valves()[0] == [True, False, True, True]  # that muscle holds
+    assert rig.commanded()[0] == [True, False, True, True]  # that muscle holds
 
 
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
@@ -188,7 +203,7 @@ def test_signal_closes_all_valves_before_exit(ros, graph, tmp_path, repo, sig):
     r = Rig(ros, graph, tmp_path, repo, watchdog_timeout=1.0)
     try:
         r.command([1, -1, 1, -1])
-        assert r.valves()[0] == [True, False, True, False]
+        assert r.commanded()[0] == [True, False, True, False]
         r.proc.send_signal(sig)
         r.proc.popen.wait(timeout=5)
         supply, discharge = r.valves()
@@ -202,7 +217,7 @@ def test_manual_mode_only_moves_through_the_service(ros, graph, tmp_path, repo):
     client = ros.node.create_client(SetValves, f'{NS}/set_valves')
     try:
         r.command([1, 1, 1, 1])
-        assert not any(r.valves()[0])  # topic ignored
+        assert not any(r.commanded()[0])  # topic ignored
         ros.wait_for_service(client, 10, 'set_valves')
         future = client.call_async(SetValves.Request(command=[0, 1, 0, -1], duration=0.3))
         ros.wait(future.done, 5, 'set_valves reply')
@@ -241,11 +256,11 @@ def test_two_commanders_close_everything(ros, graph, rig):
         'the conflict error naming both publishers',
     )
     rig.command([1, 1, 1, 1], seconds=0.3)
-    assert not any(rig.valves()[0])
+    assert not any(rig.commanded()[0])
     other.stop()
     ros.spin_for(0.5)
     rig.command([1, 0, 0, 0], seconds=0.3)
-    assert rig.valves()[0] == [True, False, False, False]
+    assert rig.commanded()[0] == [True, False, False, False]
 
 
 def test_refuses_missing_or_malformed_calibration(graph, tmp_path):
@@ -282,7 +297,7 @@ def test_an_exception_in_acquisition_closes_every_valve_and_ends_the_node(
     r = Rig(ros, graph, tmp_path, repo, watchdog_timeout=1.0)
     try:
         r.command([1, 1, -1, 0])
-        assert r.valves()[0] == [True, True, False, False]
+        assert r.commanded()[0] == [True, True, False, False]
         injected = time.monotonic()
         r.set_voltages(fault.pop('voltages', REST), **fault)
         r.proc.popen.wait(timeout=10)
@@ -297,7 +312,7 @@ def test_an_exception_in_acquisition_closes_every_valve_and_ends_the_node(
 def test_a_board_read_error_closes_the_valves_and_sampling_restarts(ros, rig):
     """A read error (NI -200279, a timeout): valves closed, task restarted, control resumes."""
     rig.command([1, 0, 0, 0])
-    assert rig.valves()[0] == [True, False, False, False]
+    assert rig.commanded()[0] == [True, False, False, False]
     failed = time.monotonic()
     rig.set_voltages(REST, fail=True)
     ros.wait(lambda: rig.error_seen('board: fake board failure'), 5, 'the board fault reported')
@@ -309,14 +324,14 @@ def test_a_board_read_error_closes_the_valves_and_sampling_restarts(ros, rig):
     stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in rig.samples]
     assert np.all(np.diff(stamps) > 0)  # the restarted task is stamped after the old one
     rig.command([0, 1, 0, 0])
-    assert rig.valves()[0] == [False, True, False, False]
+    assert rig.commanded()[0] == [False, True, False, False]
 
 
 def test_a_hung_board_read_closes_the_valves_within_the_read_timeout(ros, rig):
     """The board stops delivering samples (a hung driver): the read times out after
     max(10 samples, 0.1 s), the valves close, the node keeps trying."""
     rig.command([0, 0, 1, 0])
-    assert rig.valves()[0] == [False, False, True, False]
+    assert rig.commanded()[0] == [False, False, True, False]
     hung = time.monotonic()
     rig.set_voltages(REST, stall=True)
     ros.wait(lambda: rig.error_seen('no sample within'), 5, 'the stalled board reported')
