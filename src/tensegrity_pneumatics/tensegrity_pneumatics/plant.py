@@ -19,7 +19,9 @@ Pneumatics per muscle (thesis 6.2): valve mass flow (6.11)-(6.13) through the su
 discharge orifice, each valve opening with a first-order lag, mass continuity (6.1),
 pressure dynamics (6.10) with the volume of (6.14)-(6.15) at the muscle's length; one
 shared supply line (6.16)-(6.19) integrated implicitly (its loss law is infinitely stiff
-at zero flow).
+at zero flow). Each muscle's air through its valves is booked: drawn from the supply and
+let out (:attr:`Plant.supplied_air`, :attr:`Plant.discharged_air`, per muscle in
+``air_io``), the measure of a move's air (:mod:`tensegrity_pneumatics.air_bounds`).
 
 Integration at a fixed step ``dt`` (default 0.2 ms), compiled with numba, second order
 throughout but for the supply line:
@@ -171,6 +173,7 @@ def _advance(
     fitting,
     P_abs,
     m_air,
+    air_io,
     pdot_prev,
     s_sup,
     s_dis,
@@ -246,6 +249,8 @@ def _advance(
                     if leak[j] > 0.0:
                         m_out += _valve_flow(P_abs[j], patm, leak[j], cd, cm, ck, pcr, kk, T)
                     total_in += m_in
+                    air_io[j, 0] += dt * m_in  # from the supply
+                    air_io[j, 1] += dt * m_out  # discharged (and leaked)
                     mdot = m_in - m_out
                     pdot = -kk * P_abs[j] * vdot / vol + kk * rst * mdot / vol
                     m_air[j] += dt * mdot
@@ -434,6 +439,7 @@ class Plant:
         self.air = air_mass(
             self.pressure, volume(L, self.cfg.pneumatics.muscle), self.cfg.pneumatics
         )
+        self.air_io = np.zeros((a, 2))
         self.s_sup = np.zeros(a)
         self.pdot_prev = np.zeros(a)
         self._started = False
@@ -442,6 +448,16 @@ class Plant:
         self.force = np.zeros(a)
         self.length = L.copy()
         self.time = 0.0
+
+    @property
+    def supplied_air(self) -> float:
+        """Air drawn from the supply since :meth:`reset` [kg] (every muscle's supply valve)."""
+        return float(self.air_io[:, 0].sum())
+
+    @property
+    def discharged_air(self) -> float:
+        """Air let out since :meth:`reset` [kg] (discharge valves and leaks)."""
+        return float(self.air_io[:, 1].sum())
 
     def muscle_lengths(self) -> np.ndarray:
         """Length of each muscle itself (member length less its fittings) [m]."""
@@ -496,8 +512,8 @@ class Plant:
         return (
             self.X, self.V, self.A, self.free, self.Minv_free, self.conn, self.kind,
             self.rest, self.stiff, self.damp, self.g_force, self.muscle_index, self.fitting,
-            self.pressure, self.air, self.pdot_prev, self.s_sup, self.s_dis, self.leak,
-            c.dt, self.prm, t.pressures, t.contractions, t.forces, c.ideal_muscles,
+            self.pressure, self.air, self.air_io, self.pdot_prev, self.s_sup, self.s_dis,
+            self.leak, c.dt, self.prm, t.pressures, t.contractions, t.forces, c.ideal_muscles,
             c.ideal_muscle_stiffness, self.force, self.length,
         )  # fmt: skip
 

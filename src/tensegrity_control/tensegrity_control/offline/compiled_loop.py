@@ -46,6 +46,7 @@ class LoopLog:
     muscle_force: np.ndarray  # (n, a) [N]
     displacement: np.ndarray  # (n, a) [m]
     u: np.ndarray  # (n, a) valve commands applied
+    supply_air: np.ndarray  # (n,) air drawn from the supply by the end of each sample [kg]
 
 
 def _limited_demands(demand: np.ndarray, config: ControllerConfig) -> np.ndarray:
@@ -81,7 +82,7 @@ def run_compiled(
     fr = np.ascontiguousarray(force_demand, dtype=float)
     log = LoopLog(
         np.zeros((n, t.num_dofs)), np.zeros(n), np.zeros((n, a)), np.zeros((n, a)),
-        np.zeros((n, a)), np.zeros((n, a), dtype=np.int8),
+        np.zeros((n, a)), np.zeros((n, a), dtype=np.int8), np.zeros(n),
     )  # fmt: skip
     c, cal, tab = plant.cfg, sensors.calibration, estimator.table
     steps = int(round(sample / c.dt))
@@ -103,6 +104,7 @@ def run_compiled(
         config.force_limit, config.pressure_limit,
         # log
         log.feedback, log.force, log.pressure, log.muscle_force, log.displacement, log.u,
+        plant.air_io, log.supply_air,
     )  # fmt: skip
     plant.advanced((n if stop < 0 else stop) * steps, pu)
     return log, stop
@@ -114,7 +116,7 @@ def _closed_loop(
     pg, po, dg, do, v_lo, v_hi, noise,
     EP, EC, EF, zero, nominal, p_lo, p_hi, d_lo, d_hi,
     P, C, Q, D, dr, fr, B, Bf, force_limit, pressure_limit,
-    log_fb, log_force, log_p, log_f, log_d, log_u,
+    log_fb, log_force, log_p, log_f, log_d, log_u, air_io, log_air,
 ):  # fmt: skip
     a = P_abs.size
     nd, nf = P.shape[0], Q.shape[0]
@@ -150,4 +152,5 @@ def _closed_loop(
             first = False
         pu = _advance(cmd, pu, steps - late, first, *plant_state)
         held[:] = cmd
+        log_air[i] = air_io[:, 0].sum()
     return pu, -1

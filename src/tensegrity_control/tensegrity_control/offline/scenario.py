@@ -156,6 +156,9 @@ class ScenarioResult:
     adaptive: bool = False  # the bands adapted (AdaptiveSettings given)
     dof_names: tuple[str, ...] = ()  # the controlled coordinates (the structure's)
     transforms: Transforms | None = None  # the controller's P, C, Q, D
+    supply_air: np.ndarray | None = (
+        None  # (n,) air drawn from the supply by each sample's end [kg]
+    )
 
     def plot(self, out: str | Path) -> list[Path]:
         """Write ``<name>_response.png`` and ``<name>_muscles.png`` into the folder ``out``
@@ -293,6 +296,7 @@ def run_scenario(
                 sc, t, demand, log.feedback, log.force, log.pressure, log.muscle_force,
                 log.displacement, log.u, [''] * n,
             )  # fmt: skip
+            r.supply_air = log.supply_air
     if r is None:
         plant, sensors, estimator = _loop_parts(sc, dt, plant_config, noise_voltage, seed)
         settings = SupervisorSettings(cfg, sample_period=SAMPLE_PERIOD, adaptive=adaptive)
@@ -372,6 +376,7 @@ def _supervised(
     mforce = np.zeros((n, a))
     disp = np.zeros((n, a))
     u_log = np.zeros((n, a), dtype=np.int8)
+    air = np.zeros(n)
     holds = [''] * n
     u, u_time = np.zeros(a, dtype=np.int8), -np.inf
     held = np.zeros(a, dtype=np.int8)  # the valves as each sample finds them
@@ -402,7 +407,9 @@ def _supervised(
         fb[i], force[i], pressure[i], mforce[i], disp[i], u_log[i] = dc, fd[0], p, f, d, applied
         plant.advance_switching(held, applied, command_latency, SAMPLE_PERIOD)
         held = applied
+        air[i] = plant.supplied_air
     r = ScenarioResult(sc, t, demand, fb, force, pressure, mforce, disp, u_log, holds)
+    r.supply_air = air
     r.position_tolerance, r.force_tolerance = bands
     r.band_changes = list(supervisor.bands.changes) if supervisor.bands is not None else []
     return r
@@ -440,6 +447,8 @@ def metrics(r: ScenarioResult) -> dict:
             names=r.dof_names or None,
         )
     )
+    if r.supply_air is not None and r.supply_air.size:
+        out['supply_air_g'] = float(r.supply_air[-1]) * 1e3
     if r.adaptive:
         out['adaptive'] = {
             'final_tolerance_mm': (r.position_tolerance[-1] * 1e3).round(4).tolist(),

@@ -1,0 +1,1 @@
+"""Moves between shapes: their physical limits and the demands that make them (thesis 8.2)."""
