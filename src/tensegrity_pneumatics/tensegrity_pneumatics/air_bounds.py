@@ -24,9 +24,11 @@ muscle, by the model of :mod:`tensegrity_pneumatics.muscle`:
   drawn on by this muscle alone, (6.16)-(6.19)), discharge to the atmosphere for a fall,
   the valve opening with its first-order lag (Table 6.2). :func:`fill_time` integrates
   (6.10) with the volume moving from start to end in proportion to the pressure (the
-  quasi-static path; ``volume_path`` gives another), until the end pressure;
-  :func:`quickest_move` is the slowest muscle's time. The structure's own dynamics and
-  a controller's settling come on top: no plan can beat this.
+  quasi-static path; ``volume_path`` gives another), until the end pressure.
+  :func:`quickest_move` opens every muscle's valve at once, the rising muscles drawing
+  together on the one supply line (whose pressure falls with their total flow), and is
+  the slowest muscle's time. The structure's own dynamics and a controller's settling
+  come on top.
 
 All pressures absolute [Pa], volumes [m^3], masses [kg], times [s].
 """
@@ -188,16 +190,66 @@ def quickest_move(
     v1: ArrayLike,
     params: PneumaticParameters,
     supply_line: bool | None = None,
+    max_time: float = 10.0,
 ) -> tuple[float, np.ndarray]:
-    """The least time [s] of a move of every muscle from (p0, v0) to (p1, v1): the slowest
-    muscle's :func:`fill_time`, and each muscle's.
+    """The least time [s] of a move of every muscle from (p0, v0) to (p1, v1), and each
+    muscle's: every valve commanded open at t = 0 (supply for a rise, discharge for a
+    fall), each closed the moment its muscle reaches its end pressure, the rising muscles
+    drawing together on the one supply line (6.16)-(6.19) (``supply_line``; default
+    ``params.supply_line.enabled``), each volume moving in proportion to its pressure.
+
+    With one muscle it is :func:`fill_time`. Together, the line's pressure falls with their
+    total flow, so muscles filling at once are slower than each alone.
     """
-    args = np.broadcast_arrays(
+    P0, V0, P1, V1 = np.broadcast_arrays(
         *(np.atleast_1d(np.asarray(x, dtype=float)) for x in (p0, v0, p1, v1))
     )
-    times = np.array(
-        [fill_time(*(float(x[j]) for x in args), params, supply_line) for j in range(args[0].size)]
-    )
+    n = P0.size
+    times = np.where(np.abs(P1 - P0) < SAME_PRESSURE, 0.0, np.inf)
+    rise = P1 > P0
+    patm, ps = params.atmospheric_pressure, params.supply_pressure
+    if np.any(np.isinf(times) & ((rise & (P1 >= ps)) | (~rise & (P1 <= patm)))):
+        return float('inf'), np.where(np.isinf(times), np.inf, times)
+    line = params.supply_line.enabled if supply_line is None else supply_line
+    tau, k = params.valve.response_time, params.heat_capacity_ratio
+    rst = params.gas_constant * params.temperature
+    with np.errstate(divide='ignore', invalid='ignore'):
+        slope = np.where(P1 != P0, (V1 - V0) / (P1 - P0), 0.0)
+    areas = np.where(rise, params.valve.supply_area, params.valve.discharge_area)
+    moving = np.isinf(times)
+
+    def rhs(t, y):
+        P, pu, s = y[:n], y[n], y[n + 1 :]
+        up = np.where(rise, pu if line else ps, P)
+        down = np.where(rise, P, patm)
+        flow = np.where(moving, s * mass_flow(up, down, 1.0, params), 0.0) * areas
+        mdot = np.where(rise, flow, -flow)
+        V = V0 + slope * (P - P0)
+        Pdot = k * rst * mdot / V / (1.0 + k * P * slope / V)
+        drawn = float(np.sum(np.where(rise, flow, 0.0)))
+        pudot = upstream_pressure_rate(supply_inflow(pu, params), drawn, params) if line else 0.0
+        sdot = np.where(moving, (1.0 - s) / tau, 0.0) if tau > 0 else np.zeros(n)
+        return np.r_[Pdot, pudot, sdot]
+
+    def arrival(j):
+        def event(t, y):
+            return y[j] - P1[j] if moving[j] else 1.0
+
+        event.terminal = True
+        return event
+
+    y = np.r_[P0, ps, np.zeros(n) if tau > 0 else np.ones(n)]
+    t = 0.0
+    while moving.any() and t < max_time:
+        events = [arrival(j) for j in range(n)]
+        sol = solve_ivp(rhs, (t, max_time), y, events=events, max_step=MAX_STEP, rtol=1e-8)
+        t, y = sol.t[-1], sol.y[:, -1].copy()
+        done = [j for j in range(n) if sol.t_events[j].size and moving[j]]
+        if not done:
+            break
+        for j in done:
+            times[j], moving[j] = sol.t_events[j][0], False
+            y[j], y[n + 1 + j] = P1[j], 0.0  # arrived: its valve closes (at once: a bound)
     return float(times.max()), times
 
 

@@ -449,6 +449,23 @@ class Plant:
         self.length = L.copy()
         self.time = 0.0
 
+    #: The state :meth:`snapshot` keeps (every array the integrator updates, and its clock).
+    _STATE = ('X', 'V', 'A', 'pressure', 'air', 'air_io', 'pdot_prev', 's_sup', 's_dis',
+              'force', 'length')  # fmt: skip
+
+    def snapshot(self) -> dict:
+        """A copy of the plant's state (positions, velocities, pressures, air, valves, the
+        supply line, the clock), for :meth:`restore`: runs from one settled state.
+        """
+        state = {name: getattr(self, name).copy() for name in self._STATE}
+        return state | {'pu': self.pu, 'time': self.time, '_started': self._started}
+
+    def restore(self, state: dict) -> None:
+        """Back to a :meth:`snapshot` (in place: the arrays keep their identity)."""
+        for name in self._STATE:
+            getattr(self, name)[...] = state[name]
+        self.pu, self.time, self._started = state['pu'], state['time'], state['_started']
+
     @property
     def supplied_air(self) -> float:
         """Air drawn from the supply since :meth:`reset` [kg] (every muscle's supply valve)."""

@@ -73,13 +73,16 @@ def run_compiled(
     """Run ``len(demand)`` samples of ``sample`` [s] from the plant's present state, each
     command reaching the valves ``command_latency`` [s] after its sample.
 
+    ``force_demand`` is the virtual force demands, one row for the run or one per sample.
     Returns the log and -1, or, when a sample would make the supervisor hold (a channel
     out of range, an invalid force), the log so far and that sample's index.
     """
     n, a = demand.shape[0], plant.num_muscles
     t = config.transforms
     dr = _limited_demands(np.asarray(demand, dtype=float), config)
-    fr = np.ascontiguousarray(force_demand, dtype=float)
+    fr = np.ascontiguousarray(
+        np.broadcast_to(np.asarray(force_demand, dtype=float), (n, t.num_forces))
+    )
     log = LoopLog(
         np.zeros((n, t.num_dofs)), np.zeros(n), np.zeros((n, a)), np.zeros((n, a)),
         np.zeros((n, a)), np.zeros((n, a), dtype=np.int8), np.zeros(n),
@@ -138,7 +141,7 @@ def _closed_loop(
         if _estimate(EP, EC, EF, p, d, zero, nominal, p_lo, p_hi, d_lo, d_hi, faulty, f, flags):
             return pu, i
         control_law(
-            P, C, Q, D, dr[i], fr, d, f, p, True, B, Bf, force_limit, pressure_limit,
+            P, C, Q, D, dr[i], fr[i], d, f, p, True, B, Bf, force_limit, pressure_limit,
             dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
         )  # fmt: skip
         log_fb[i] = dc

@@ -241,6 +241,7 @@ def run_scenario(
     compiled: bool = True,
     command_latency: float = COMMAND_LATENCY,
     adaptive: AdaptiveSettings | None = None,
+    demands: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> ScenarioResult:
     """Run one scenario offline and compute its metrics.
 
@@ -255,6 +256,9 @@ def run_scenario(
     loop without latency, ``SAMPLE_PERIOD`` the one-sample delay of a DAQ that writes at
     the next sample. ``adaptive`` adapts the dead bands from the scenario's
     (:mod:`tensegrity_control.law.adaptive_dead_band`; the supervised loop runs it).
+    ``demands`` = (positions (n, d) [m], virtual forces (n, f) [N]), one row per sample of
+    the run, replaces the scenario's waves and force (a plan's playback: its delay and the
+    plan's rows, :class:`~tensegrity_control.demand.plan_signal.PlanSignal`).
 
     With ``compiled`` (default) a run without a dropout goes through the compiled loop
     (:mod:`tensegrity_control.offline.compiled_loop`: the same kernels, 10-20 times faster), and
@@ -271,8 +275,16 @@ def run_scenario(
         transforms, names = controller_of(plant)
     else:
         names = _names_for(transforms, plant)
-    demand = _demand(sc, t, names)
-    forces = transforms.force_demand(sc.force)
+    if demands is None:
+        demand = _demand(sc, t, names)
+        forces = np.tile(transforms.force_demand(sc.force), (n, 1))
+    else:
+        demand, forces = (np.asarray(x, dtype=float) for x in demands)
+        if demand.shape != (n, len(names)) or forces.shape != (n, transforms.num_forces):
+            raise ValueError(
+                f'demands for {n} samples of {len(names)} positions and '
+                f'{transforms.num_forces} forces, got {demand.shape} and {forces.shape}'
+            )
     cfg = ControllerConfig(
         position_tolerance=sc.tolerance,
         force_tolerance=sc.force_tolerance,
@@ -280,7 +292,7 @@ def run_scenario(
     )
     r = None
     fast = compiled and sensor_dropout is None and adaptive is None
-    if fast and not _demand_problem(cfg, demand, forces):
+    if fast and not demand_problem(cfg, demand, forces):
         log, stop = run_compiled(
             plant,
             sensors,
@@ -326,11 +338,16 @@ def _names_for(transforms: Transforms, plant: Plant) -> tuple[str, ...]:
     return dof_names(transforms.num_dofs)
 
 
-def _demand_problem(cfg: ControllerConfig, demand: np.ndarray, forces: np.ndarray) -> str:
-    """The supervisor's objection to any of the run's demands ('' if none)."""
+def demand_problem(cfg: ControllerConfig, demand: np.ndarray, forces: np.ndarray) -> str:
+    """The supervisor's objection to any of the run's demands ('' if none): position rows
+    ``demand`` (n, d) [m] with the virtual ``forces`` [N], one row for all or one per row.
+    """
     check = Supervisor(SupervisorSettings(cfg, sample_period=SAMPLE_PERIOD)).demand_problem
-    for row in np.unique(demand, axis=0):
-        problem = check(row, forces)
+    forces = np.broadcast_to(
+        np.asarray(forces, dtype=float), (demand.shape[0], cfg.transforms.num_forces)
+    )
+    for row in np.unique(np.hstack([demand, forces]), axis=0):
+        problem = check(row[: demand.shape[1]], row[demand.shape[1] :])
         if problem:
             return problem
     return ''
@@ -343,10 +360,19 @@ def _loop_parts(
     noise_voltage: float,
     seed: int,
 ) -> tuple[Plant, SensorModel, ForceEstimator]:
-    """A fresh plant at rest, its sensors and the force lookup."""
-    plant = Plant(
-        Structure.load(resolve_structure(sc.structure)), plant_config or PlantConfig(dt=dt)
-    )
+    return loop_parts(sc.structure, plant_config or PlantConfig(dt=dt), noise_voltage, seed)
+
+
+def loop_parts(
+    structure: str,
+    plant_config: PlantConfig | None = None,
+    noise_voltage: float = 0.0,
+    seed: int = 0,
+) -> tuple[Plant, SensorModel, ForceEstimator]:
+    """A fresh plant of ``structure`` (a path or a packaged name) at rest, its sensors
+    (``noise_voltage`` [V], seeded) and the force lookup: the offline loop's parts.
+    """
+    plant = Plant(Structure.load(resolve_structure(structure)), plant_config or PlantConfig())
     a = plant.num_muscles
     sensors = SensorModel(a, noise_voltage, seed)
     estimator = ForceEstimator(default_table(), np.full(a, plant.cfg.muscle_zero_length))
@@ -389,8 +415,11 @@ def _supervised(
                 f'{sc.name}: at t = {t[i]:.2f} s the simulated rig left the '
                 f'sensors\' range ({"; ".join(problems)})'
             )
-        if i == 0 or (demand[i] != demand[i - 1]).any():  # a new demand, as a node gets one
-            supervisor.on_demand(demand[i], forces)
+        changed = (
+            i == 0 or (demand[i] != demand[i - 1]).any() or (forces[i] != forces[i - 1]).any()
+        )
+        if changed:  # a new demand, as a node gets one
+            supervisor.on_demand(demand[i], forces[i])
         delivered = sensor_dropout is None or not (sensor_dropout[0] <= t[i] < sensor_dropout[1])
         commands = [supervisor.on_tick(now)]
         if delivered:

@@ -7,8 +7,9 @@ state in that box is an arrival, so the bounds are the least over the box:
 
 - **least air**: the least supply air of :func:`tensegrity_pneumatics.air_bounds.least_air`
   from the start to an end state in the box;
-- **quickest move**: the least over the box of the slowest muscle's
-  :func:`tensegrity_pneumatics.air_bounds.fill_time`.
+- **quickest move**: the least over the box of
+  :func:`tensegrity_pneumatics.air_bounds.quickest_move` (every valve open from the start,
+  the filling muscles sharing the supply line).
 
 The end states near the demanded one are linear in the demands (the statics' inverse,
 :meth:`~tensegrity_pneumatics.kinematics.ActuatedStatics.holding`, differenced once per
@@ -28,7 +29,7 @@ from scipy.optimize import linprog
 
 from tensegrity_control.law.transforms import Transforms
 from tensegrity_pneumatics import muscle
-from tensegrity_pneumatics.air_bounds import air_change, fill_time
+from tensegrity_pneumatics.air_bounds import air_change, quickest_move
 from tensegrity_pneumatics.kinematics import ActuatedStatics
 
 __all__ = ['MuscleStates', 'MoveBounds', 'held_states', 'move_bounds']
@@ -126,12 +127,7 @@ def _states(statics: ActuatedStatics, eq) -> MuscleStates:
 
 
 def _times(start: MuscleStates, end: MuscleStates, params) -> np.ndarray:
-    return np.array(
-        [
-            fill_time(start.pressure[j], start.volume[j], end.pressure[j], end.volume[j], params)
-            for j in range(start.pressure.size)
-        ]
-    )
+    return quickest_move(start.pressure, start.volume, end.pressure, end.volume, params)[1]
 
 
 def _shifted(end: MuscleStates, ends: list[MuscleStates], weights: np.ndarray, params):
