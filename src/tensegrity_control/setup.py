@@ -29,6 +29,7 @@ setup(
             'tensegrity-stability = tensegrity_control.cli.stability_cli:main',
             'tensegrity-demand = tensegrity_control.cli.demand_cli:main',
             'tensegrity-design = tensegrity_control.cli.design_cli:main',
+            'tensegrity-plan = tensegrity_control.cli.plan_cli:main',
             'demand_generator = tensegrity_control.nodes:demand_generator_main',
             'view = tensegrity_control.nodes:view_main',
             'tensegrity-stability-plots = tensegrity_control.cli.stability_plots_cli:main',

@@ -16,6 +16,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ValveState.msg"
   "msg/PredictionError.msg"
   "msg/StructureState.msg"
+  "msg/AirUse.msg"
   "srv/FormFind.srv"
   "srv/SetValves.srv"
   "srv/Kinematics.srv"

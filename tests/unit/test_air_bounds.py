@@ -139,3 +139,17 @@ def test_the_plants_supply_air_is_the_models_gain_along_its_own_path():
     assert plant.supplied_air == pytest.approx(air_along(P[:, 0], V[:, 0], m), rel=1e-3)
     assert plant.discharged_air == pytest.approx(-air_along(P[:, 1], V[:, 1], m), rel=1e-3)
     assert plant.supplied_air >= float(air_change(P[0, 0], V[0, 0], P[-1, 0], V[-1, 0], m))
+
+
+@pytest.mark.parametrize('line', [False, True])
+def test_one_muscle_alone_moves_as_quickly_together_as_alone(line):
+    """quickest_move of one muscle is fill_time (its own integration), rise and fall; two
+    muscles filling together through the line are slower than either alone."""
+    for p1 in (3.6e5, 2.4e5):
+        alone = fill_time(3e5, 80e-6, p1, 82e-6, PARAMS, supply_line=line)
+        together, each = quickest_move([3e5], [80e-6], [p1], [82e-6], PARAMS, supply_line=line)
+        assert together == pytest.approx(alone, abs=1e-6) and each[0] == together
+    if line:
+        two, _ = quickest_move([3e5] * 2, [80e-6] * 2, [3.6e5] * 2, [82e-6] * 2, PARAMS, True)
+        # (7 % slower here: the line's pressure falls with the doubled flow)
+        assert two > 1.05 * fill_time(3e5, 80e-6, 3.6e5, 82e-6, PARAMS, supply_line=True)

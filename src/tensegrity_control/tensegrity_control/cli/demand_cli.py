@@ -11,6 +11,8 @@ Usage::
                                      # in the running controller's coordinates (its P, Q)
     tensegrity-demand constant --pose 20 nan 0 nan 2 nan --dry-run \
         --controller-config config/controller.yaml config/controller_kinematic.yaml
+    tensegrity-demand plan --plan plan.csv --delay 3    # a tensegrity-plan file: its start
+                                     # for 3 s, then its rows at its own rate, then its last
 
 Without ``--once`` it publishes at ``--rate`` Hz until Ctrl-C (or ``--duration`` s).
 """
@@ -122,8 +124,34 @@ def _constant_values(args, names: tuple[str, ...]) -> dict[str, float]:
     return values
 
 
+def plan_signal(args):
+    """The plan file of ``--plan`` as a signal, its first row at ``--delay``; the publishing
+    rate becomes the plan's own (ValueError: no file, or not a plan for ``--structure``).
+    """
+    from tensegrity_control.demand.plan_signal import PlanSignal
+    from tensegrity_control.planning.plan_file import read_plan
+
+    if args.plan is None:
+        raise ValueError('the plan kind plays a plan file: --plan FILE (tensegrity-plan)')
+    plan = read_plan(args.plan)
+    names = coordinate_names(args)
+    if plan.position.shape[1] != len(names):
+        raise ValueError(
+            f'{args.plan} is for {", ".join(plan.names)}; the controller of '
+            f'{args.structure} has {", ".join(names)}'
+        )
+    args.rate = 1.0 / plan.sample_period
+    return PlanSignal.of(
+        plan.position, plan.force, plan.sample_period, plan.start, plan.start_force, args.delay
+    )
+
+
 def build_signal(args) -> DemandSignal:
     """The demand the arguments describe (ValueError for a contradictory set)."""
+    if args.kind == 'plan':
+        return plan_signal(args)
+    if getattr(args, 'plan', None) is not None:
+        raise ValueError('--plan goes with the plan kind: tensegrity-demand plan --plan FILE')
     names = coordinate_names(args)
     constant = _constant_values(args, names)
     if constant and args.kind != 'constant':
@@ -158,7 +186,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument('kind', choices=['constant', 'step', 'square', 'sine', 'ramp', 'mixed'])
+    p.add_argument('kind', choices=['constant', 'step', 'square', 'sine', 'ramp', 'mixed', 'plan'])
+    p.add_argument('--plan', type=Path, metavar='FILE', help='the plan kind: a plan file')
     p.add_argument(
         '--dof',
         help="the coordinate a wave moves: the rig's bend (default), shear, twist; a "

@@ -8,7 +8,9 @@ The scenarios and their metrics: :mod:`tensegrity_control.offline.scenario`; the
 :mod:`tensegrity_control.offline.sweep`; ``--adaptive`` adapts the dead bands from the
 scenario's (:mod:`tensegrity_control.law.adaptive_dead_band`); ``--adaptive-study N`` runs
 the scenario's demand on N drawn plants, adaptive against fixed bands
-(:mod:`tensegrity_control.offline.adaptive_study`).
+(:mod:`tensegrity_control.offline.adaptive_study`). ``tensegrity-scenario --plan FILE``
+plays a plan file (``tensegrity-plan``) instead
+(:func:`tensegrity_control.planning.plan_playback.play_offline`).
 """
 
 from __future__ import annotations
@@ -36,7 +38,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         description=scenario.__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument('name', choices=sorted(SCENARIOS))
+    p.add_argument('name', nargs='?', choices=sorted(SCENARIOS))
+    p.add_argument(
+        '--plan',
+        type=Path,
+        metavar='FILE',
+        help='play a plan file (tensegrity-plan) instead of a scenario: its start for 3 s, '
+        'its rows, its last row for 3 s; prints the move\'s air, arrival and final error',
+    )
     p.add_argument('--json', action='store_true')
     p.add_argument('--plots', type=Path)
     p.add_argument('--duration', type=float)
@@ -118,6 +127,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(str(exc))
     if args.friction:
         config = replace(config, friction_coulomb=args.friction)
+    if args.plan is not None:
+        return _plan(p, args, config)
+    if args.name is None:
+        p.error('give a scenario NAME, or --plan FILE')
     if args.adaptive_study is not None:
         return _adaptive_study(p, args)
     if args.sweep:
@@ -152,6 +165,45 @@ def main(argv: Sequence[str] | None = None) -> int:
         else '\n'.join(f'{k}: {v}' for k, v in r.metrics.items())
     )
     return 0
+
+
+def _plan(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:
+    """``--plan FILE``: the plan offline on its own structure and bands."""
+    from tensegrity_control.planning.plan_file import read_plan
+    from tensegrity_control.planning.plan_playback import play_offline
+
+    for option in (
+        'name',
+        'sweep',
+        'adaptive_study',
+        'structure',
+        'duration',
+        'adaptive',
+        'noise',
+    ):
+        if getattr(args, option):
+            p.error(f'--plan plays the plan on its own structure: drop {option}')
+    try:
+        r, m = play_offline(read_plan(args.plan), plant_config=config)
+    except ScenarioError as exc:
+        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
+        return 1
+    except (ValueError, OSError) as exc:
+        print(f'tensegrity-scenario: {exc}', file=sys.stderr)
+        return 2
+    if args.plots:
+        r.plot(args.plots)
+    # (The scenario's response metrics read a demand as steps or sines; a plan is neither.)
+    out = {k: r.metrics[k] for k in ('scenario', 'tolerance_mm', 'force_demand_N')}
+    out['move'] = {
+        'supply_air_mg': m.supply_air * 1e6,
+        'arrival_s': m.arrival if m.arrival != float('inf') else None,
+        'final_error_mm': [round(float(e) * 1e3, 4) for e in m.final_error],
+    }
+    print(
+        json.dumps(out, indent=2) if args.json else '\n'.join(f'{k}: {v}' for k, v in out.items())
+    )
+    return 0 if m.arrival != float('inf') else 1
 
 
 def _sweep(p: argparse.ArgumentParser, args, config: PlantConfig) -> int:

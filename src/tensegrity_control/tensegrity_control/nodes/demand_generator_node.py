@@ -6,7 +6,10 @@ DOFs after them hold 0), ``force`` [N] (virtual force demands; one entry: the me
 ``rate`` [Hz] (50), ``lead`` [s] (0). The number of DOFs is the controller's:
 ``structure_file`` (the coordinates of that structure's controller, as the controller's own
 ``structure_file`` derives them), else ``num_dofs``, else as many as ``kinds`` has; waves
-past it must be a constant 0 (the defaults' last two), and are dropped.
+past it must be a constant 0 (the defaults' last two), and are dropped. With
+``plan_file`` (a plan of ``tensegrity-plan``) it plays the plan instead: the plan's start
+demand for ``plan_delay`` [s], then its rows at the plan's own sample rate (``rate`` is
+then the plan's), then its last row.
 
 Time is the simulated time itself with ``use_sim_time`` (a lockstep run starts at 0), else
 the time since the node started. The waveform is sampled on a grid of ``1 / rate``: each
@@ -30,6 +33,7 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
 from tensegrity_control.demand.demand_signal import DemandSignal, dof_waves
+from tensegrity_control.demand.plan_signal import PlanSignal
 from tensegrity_msgs.msg import Demand
 from tensegrity_tools.fields import time_ns
 from tensegrity_tools.node_main import run_node
@@ -61,6 +65,19 @@ PARAMETERS = {
         read_only=True,
     ),
     'force': ParameterSpec([200.0], 'virtual force demands', 'N', read_only=True),
+    'plan_file': ParameterSpec(
+        '',
+        "a plan file (tensegrity-plan) to play instead of the waves: its start demand "
+        "until plan_delay, then its rows at its own sample rate, then its last; '' = waves",
+        read_only=True,
+    ),
+    'plan_delay': ParameterSpec(
+        3.0,
+        "the plan's start demand held this long before its first row",
+        's',
+        (0.0, 3600.0),
+        read_only=True,
+    ),
     'rate': ParameterSpec(50.0, 'publishing rate', 'Hz', (0.1, 10000.0), read_only=True),
     'lead': ParameterSpec(
         0.0,
@@ -92,10 +109,15 @@ class DemandGeneratorNode(Node):
         )
         if not rate > 0:
             raise ValueError('rate must be > 0')
-        dofs = self._dofs(v['structure_file'], v['num_dofs']) or len(kinds)
-        self.signal = DemandSignal(
-            dof_waves(dofs, kinds, amps, periods, offsets, delays), tuple(force)
-        )
+        dofs = self._dofs(v['structure_file'], v['num_dofs'])
+        if v['plan_file']:
+            self.signal = self._plan(v['plan_file'], v['plan_delay'], dofs)
+            rate = 1.0 / self.signal.sample_period  # the plan's own rows, none skipped
+        else:
+            self.signal = DemandSignal(
+                dof_waves(dofs or len(kinds), kinds, amps, periods, offsets, delays),
+                tuple(force),
+            )
         self.publisher = self.create_publisher(Demand, 'demand', 10)
         self.period_ns = int(round(1e9 / rate))
         self.lead_ns = int(round(v['lead'] * 1e9))
@@ -118,6 +140,26 @@ class DemandGeneratorNode(Node):
         from tensegrity_control.analysis.kinematic_transforms import controller_names
 
         return len(controller_names(structure_file))
+
+    @staticmethod
+    def _plan(path: str, delay: float, dofs: int) -> PlanSignal:
+        """The plan file's signal (ValueError: a file that is not a plan, or one for a
+        controller of another number of coordinates than ``dofs``, if known).
+        """
+        from tensegrity_control.planning.plan_file import read_plan
+
+        try:
+            plan = read_plan(path)
+        except OSError as exc:
+            raise ValueError(f'plan_file {path}: {exc}') from None
+        if dofs and plan.position.shape[1] != dofs:
+            raise ValueError(
+                f'plan_file {path} is for {plan.position.shape[1]} coordinates '
+                f'({", ".join(plan.names)}); the controller has {dofs}'
+            )
+        return PlanSignal.of(
+            plan.position, plan.force, plan.sample_period, plan.start, plan.start_force, delay
+        )
 
     def clock_callback(self, msg: Clock) -> None:
         now = time_ns(msg.clock)

@@ -74,20 +74,22 @@ def arrival_index(
     return int(outside[-1] + 1) if outside.size else 0
 
 
-def limit_problem(log: LoopLog, statics: ActuatedStatics) -> str:
-    """The first sample of ``log`` past a limit, said in a line ('' if none): gauge pressure
+def limit_problem(log: LoopLog, statics: ActuatedStatics, start: int = 0) -> str:
+    """The first sample of ``log`` (a loop's log or a scenario's result: the same records)
+    from sample ``start`` on past a limit, said in a line ('' if none): gauge pressure
     above the limit, a muscle beyond its stroke, pulling below 20 N or above the limit.
     """
+    f = log.muscle_force[start:]
     checks = (
-        (log.pressure > statics.pressure_limit + 1.0, 'pressure above the limit'),
-        (np.abs(log.displacement) > statics.stroke, 'beyond the stroke'),
-        (log.muscle_force > statics.force_limit, 'force above the limit'),
-        (log.muscle_force < MIN_MUSCLE_FORCE, f'force below {MIN_MUSCLE_FORCE:g} N'),
+        (log.pressure[start:] > statics.pressure_limit + 1.0, 'pressure above the limit'),
+        (np.abs(log.displacement[start:]) > statics.stroke, 'beyond the stroke'),
+        (f > statics.force_limit, 'force above the limit'),
+        (f < MIN_MUSCLE_FORCE, f'force below {MIN_MUSCLE_FORCE:g} N'),
     )
     for bad, what in checks:
         if bad.any():
             i, j = np.argwhere(bad)[0]
-            return f'muscle {j} {what} at {i * SAMPLE_PERIOD:.2f} s'
+            return f'muscle {j} {what} at {(start + i) * SAMPLE_PERIOD:.2f} s'
     return ''
 
 
@@ -110,7 +112,7 @@ class MoveLoop:
         tolerance: float = 0.4e-3,
         force_tolerance: float = 3.0,
         settle: float = 3.0,
-        horizon: float = 3.0,
+        horizon: float = 1.5,
         plant_config: PlantConfig | None = None,
         command_latency: float = COMMAND_LATENCY,
     ):
@@ -150,12 +152,15 @@ class MoveLoop:
             self.sample, self.latency,
         )  # fmt: skip
 
-    def run(self, positions: np.ndarray, forces: np.ndarray, target: ArrayLike) -> LoopRun:
-        """Run the demand rows from the settled start (the last row held to the horizon),
-        judged against the move's ``target`` [m] and the start's mean force.
+    def run(
+        self, positions: np.ndarray, forces: np.ndarray, target: ArrayLike, tail: float = 1.0
+    ) -> LoopRun:
+        """Run the demand rows from the settled start, then the last row held for ``tail``
+        [s] (at least to the loop's ``horizon``), judged against the move's ``target`` [m]
+        and the start's mean force.
         """
         self.plant.restore(self.snapshot)
-        n = max(self.horizon, positions.shape[0] + int(round(REST_TIME / self.sample)))
+        n = max(self.horizon, positions.shape[0] + int(round(max(tail, REST_TIME) / self.sample)))
         pos = np.vstack([positions, np.tile(positions[-1], (n - positions.shape[0], 1))])
         frc = np.vstack([forces, np.tile(forces[-1], (n - forces.shape[0], 1))])
         if demand_problem(self.config, pos, frc[-1]):

@@ -7,7 +7,8 @@ lookup and controller). Measured per run, from the move's start:
 
 - the supply air [kg], from the plant's valve flows;
 - the arrival time [s]: from then on every channel stays in its band (each position within
-  B of its end demand, the virtual force within Bf);
+  B of its end demand, the virtual forces within Bf;
+  :func:`~tensegrity_control.planning.plan_playback.move_measures`);
 - the final error of each position [m].
 
 :func:`study_move` sets them beside :func:`~tensegrity_control.planning.move_bounds.move_bounds`
@@ -28,13 +29,14 @@ from tensegrity_control.offline.scenario import (
     run_scenario,
 )
 from tensegrity_control.planning.move_bounds import MoveBounds, MuscleStates, move_bounds
+from tensegrity_control.planning.plan_playback import move_measures
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
 from tensegrity_pneumatics import muscle
 from tensegrity_pneumatics.kinematics import ActuatedStatics
 from tensegrity_pneumatics.plant import Plant
 
-__all__ = ['Move', 'MOVES', 'MoveRun', 'run_move', 'arrival_time', 'study_move']
+__all__ = ['Move', 'MOVES', 'MoveRun', 'run_move', 'start_states', 'study_move']
 
 
 @dataclass(frozen=True)
@@ -83,28 +85,19 @@ def _scenario(move: Move, kind: str, duration: float) -> Scenario:
     )  # fmt: skip
 
 
-def arrival_time(r: ScenarioResult, start: int, end: np.ndarray, force: float) -> float:
-    """The time [s] after sample ``start`` from which every channel stays in its band."""
-    B, Bf = r.scenario.tolerance, r.scenario.force_tolerance
-    inside = np.all(np.abs(r.feedback[start:] - end) <= B, axis=1)
-    inside &= np.abs(r.force[start:] - force) <= Bf
-    outside = np.flatnonzero(~inside)
-    if outside.size and outside[-1] == inside.size - 1:
-        return float('inf')
-    return (outside[-1] + 1) * SAMPLE_PERIOD if outside.size else 0.0
-
-
 def run_move(move: Move, method: str = 'step', ramp_time: float = 1.0) -> MoveRun:
     """Run ``move`` closed loop with a ``'step'`` or a ``'ramp'`` over ``ramp_time`` [s]."""
     if method not in ('step', 'ramp'):
         raise ValueError(f"method must be 'step' or 'ramp', got {method!r}")
     r = run_scenario(_scenario(move, method, ramp_time))
     start = int(round(move.settle / SAMPLE_PERIOD))
-    end = np.asarray(move.end, dtype=float)
-    force = float(r.transforms.force_demand(move.force)[0])
-    air = float(r.supply_air[-1] - r.supply_air[start - 1])
+    m = move_measures(
+        r.supply_air, r.feedback, r.muscle_force @ r.transforms.Q.T, start,
+        np.asarray(move.end, dtype=float), r.transforms.force_demand(move.force),
+        move.tolerance, move.force_tolerance,
+    )  # fmt: skip
     label = method if method == 'step' else f'ramp {ramp_time:g} s'
-    return MoveRun(label, air, arrival_time(r, start, end, force), r.feedback[-1] - end, r)
+    return MoveRun(label, m.supply_air, m.arrival, m.final_error, r)
 
 
 def start_states(r: ScenarioResult, start: int, plant: Plant) -> MuscleStates:
@@ -128,30 +121,3 @@ def study_move(move: Move, ramp_times=(0.5, 1.0)) -> tuple[MoveBounds, list[Move
         move.tolerance, move.force_tolerance,
     )  # fmt: skip
     return bounds, runs
-
-
-def table(names=tuple(MOVES)) -> list[str]:
-    """The study's table, one line per run (air in mg, times in s, errors in mm); a run that
-    never settles in its bands has no arrival, and the bounds (for arrivals) do not apply.
-    """
-    lines = ['move         method      air [mg]  x bound  arrival [s]  x bound  max error [mm]']
-    for name in names:
-        bounds, runs = study_move(MOVES[name])
-        lines.append(
-            f'{name:12s} bounds      {bounds.least_air * 1e6:8.1f}           '
-            f'{bounds.quickest:8.3f}'
-        )
-        for r in runs:
-            air = f'{r.supply_air * 1e6:8.1f}  {r.supply_air / bounds.least_air:6.2f}'
-            arrival = (
-                f'{r.arrival:10.2f}  {r.arrival / bounds.quickest:6.2f}'
-                if np.isfinite(r.arrival)
-                else f'{"none":>10s}  {"-":>6s}'
-            )
-            error = np.abs(r.final_error).max() * 1e3
-            lines.append(f'{"":12s} {r.method:10s} {air}  {arrival}  {error:12.3f}')
-    return lines
-
-
-if __name__ == '__main__':
-    print('\n'.join(table()))

@@ -8,6 +8,7 @@
     # sample_period_s: 0.01
     # dofs: [bend, shear, twist]
     # start_m: [0.0, 0.0, 0.0]
+    # start_force_N: [200.0]
     # target_m: [0.008, -0.006, 0.005]
     # mean_force_N: 200.0
     # tolerance_m: 0.0004
@@ -22,7 +23,7 @@ Every header line starts with ``# `` and together they are YAML. The columns are
 from the move's start [s], the position demands [m] (named by the structure's coordinates)
 and the virtual force demands [N]. Numbers are written with 17 significant digits, so a
 file read back gives the same demands to the bit. Whoever plays a plan holds ``start_m``
-before it and its last row after it.
+and ``start_force_N`` before it and its last row after it.
 """
 
 from __future__ import annotations
@@ -61,6 +62,11 @@ class PlanFile:
         return np.asarray(self.header['start_m'], dtype=float)
 
     @property
+    def start_force(self) -> np.ndarray:
+        """The virtual force demands held before the plan [N]."""
+        return np.asarray(self.header['start_force_N'], dtype=float)
+
+    @property
     def sample_period(self) -> float:
         """[s]."""
         return float(self.header['sample_period_s'])
@@ -75,6 +81,7 @@ def _header(plan: Plan) -> dict:
         'sample_period_s': plan.sample_period or 0.01,
         'dofs': list(plan.names),
         'start_m': plan.start.tolist(),
+        'start_force_N': plan.start_force.tolist(),
         'target_m': plan.target.tolist(),
         'mean_force_N': float(plan.mean_force),
         'tolerance_m': float(plan.tolerance),
@@ -119,7 +126,7 @@ def read_plan(path: str | Path) -> PlanFile:
         raise ValueError(f'{path}: the header is not YAML: {exc}') from None
     if not isinstance(header, dict) or header.get('tensegrity plan') != FORMAT_VERSION:
         raise ValueError(f'{path}: not a tensegrity plan file (version {FORMAT_VERSION})')
-    for key in ('dofs', 'start_m', 'sample_period_s', 'mean_force_N'):
+    for key in ('dofs', 'start_m', 'start_force_N', 'sample_period_s', 'mean_force_N'):
         if key not in header:
             raise ValueError(f'{path}: the header has no {key!r}')
     body = [line for line in lines if line and not line.startswith('#')]

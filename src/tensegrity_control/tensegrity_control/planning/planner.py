@@ -29,7 +29,10 @@ virtual forces the controller is asked to hold (eqs. 4.16-4.17). It is built in 
    that another machine's arithmetic, which may move a valve pulse, still arrives)
    within every limit at every sample (pressure, stroke, 20 N to the force limit). The
    plan with the least air, or the earliest arrival, or the least weighted sum of the
-   two (each over its bound), wins: :func:`scipy.optimize.brute` over the grid.
+   two (each over its bound), wins: :func:`scipy.optimize.brute` over the grid. The
+   search's runs hold each plan's end for 1 s; the winner is run again holding it 3 s
+   (:data:`VERIFY_TAIL`) and must still be at rest in its bands, else the next best is
+   taken.
 
 Why a search rather than a gradient-based transcription (CasADi's collocation with IPOPT,
 or SLSQP on a spline): through a relay the closed loop's air and arrival are piecewise
@@ -73,6 +76,10 @@ OBJECTIVES = ('air', 'time')
 #: A plan must end this far inside its bands (as a fraction of B and of Bf), so that it
 #: still arrives where another machine's arithmetic moves a valve pulse.
 END_MARGIN = 0.85
+#: The chosen plan is run again with its last row held this long [s] (the playback's
+#: :data:`~tensegrity_control.planning.plan_playback.AFTER`): it must still be at rest in
+#: its bands, or the next best is taken. The search's own runs hold 1 s.
+VERIFY_TAIL = 3.0
 #: Points along the path for the reduced model's pace.
 PATH_POINTS = 41
 #: The family's grid per objective (module docstring): the least air comes slowly and
@@ -82,7 +89,7 @@ GRIDS = {
     'air': {
         'jump': (0.0, 0.25, 0.5),
         'stretch': (1.0, 1.5, 2.0, 3.0),
-        'undershoot': (-0.25, 0.0, 0.25, 0.5, 0.75),
+        'undershoot': (-0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0),
         'force_undershoot': (0.0, 0.2, 0.4, 0.6),
     },
     'time': {
@@ -115,6 +122,7 @@ class Plan:
     objective: str
     structure: str
     start: np.ndarray  # the position demand held before the move [m]
+    start_force: np.ndarray  # the virtual force demands held before it [N]
     target: np.ndarray  # the end shape's position demand [m]
     mean_force: float  # the end shape's mean muscle force [N]
     tolerance: float  # B [m]
@@ -240,22 +248,32 @@ def plan_move(
         shapes = list(dict.fromkeys(_shapes(GRIDS['air']) + _shapes(GRIDS['time'])))
     runs: dict[int, tuple[LoopRun, tuple]] = {}
 
-    def cost(x) -> float:
-        i = int(round(x[0]))
-        rows = plan_rows(loop.start, target, loop.force, shapes[i], pace, tolerance,
-                         force_tolerance, loop.sample)  # fmt: skip
-        run = loop.run(*rows, target)
-        runs[i] = (run, rows)
+    def cost_of(run: LoopRun) -> float:
         if not run.arrived or not _inside(run, loop, END_MARGIN):
             return np.inf
         if weight is None:
             return run.supply_air if objective == 'air' else run.arrival
         return run.supply_air / bounds.least_air + weight * run.arrival / bounds.quickest
 
-    best = brute(cost, (slice(0, len(shapes), 1),), finish=None)
-    i = int(round(float(np.atleast_1d(best)[0])))
-    run, rows = runs[i]
-    if not (run.arrived and _inside(run, loop, END_MARGIN)):
+    def cost(x) -> float:
+        i = int(round(x[0]))
+        rows = plan_rows(loop.start, target, loop.force, shapes[i], pace, tolerance,
+                         force_tolerance, loop.sample)  # fmt: skip
+        runs[i] = (loop.run(*rows, target), rows)
+        return cost_of(runs[i][0])
+
+    brute(cost, (slice(0, len(shapes), 1),), finish=None)
+    costs = {i: cost_of(run) for i, (run, _) in runs.items()}
+    run = rows = None
+    for i in sorted(costs, key=costs.get):  # the best that still holds over a long run
+        if not np.isfinite(costs[i]):
+            break
+        rows = runs[i][1]
+        run = loop.run(*rows, target, tail=VERIFY_TAIL)
+        if run.arrived and _inside(run, loop, END_MARGIN):
+            break
+        run = None
+    if run is None:
         closest = min(runs.values(), key=lambda r: r[0].worst_error)[0]
         raise ValueError(
             f'no plan of the family arrives within B = {tolerance * 1e3:g} mm and the '
@@ -265,7 +283,8 @@ def plan_move(
     n = rows[0].shape[0]
     return Plan(
         np.arange(n) * loop.sample, rows[0], rows[1], loop.names,
-        objective if weight is None else f'{weight:g}', structure, loop.start.copy(), target,
+        objective if weight is None else f'{weight:g}', structure, loop.start.copy(),
+        loop.force.copy(), target,
         mean_force, tolerance, force_tolerance, shapes[i], bounds,
         {'supply_air_kg': run.supply_air, 'arrival_s': run.arrival,
          'final_error_m': run.final_error.tolist()},

@@ -8,7 +8,9 @@ the nodes and members) for RViz, and ``plant/structure_state`` (StructureState: 
 simulated structure itself, every node and member force and the top plate's pose, at
 ``structure_state_rate`` of the samples, stamped as they are; the shape node's
 ``structure/state`` is the same solved from the sensors at rest, so the two side by side
-show what the statics leave out in motion).
+show what the statics leave out in motion), and ``plant/air`` (AirUse: the air drawn
+from the supply and let out through each muscle's valves since the start, with each
+sample: a move's air is the difference of two).
 
 Modes (parameter ``mode``):
 
@@ -59,7 +61,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from tensegrity_formfind.structure import Structure
 from tensegrity_formfind.structure_library import resolve_structure
-from tensegrity_msgs.msg import MuscleSensors, StructureState, ValveCommand
+from tensegrity_msgs.msg import AirUse, MuscleSensors, StructureState, ValveCommand
 from tensegrity_msgs.msg import ValveState as ValveStateMsg
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_pneumatics.kinematics import ActuatedStatics
@@ -328,6 +330,7 @@ class PlantNode(Node):
         self.statics = ActuatedStatics(self.plant)  # the top plate (kinematics' definition)
         self.pose_pub = loop_publisher(self, PoseStamped, 'plant/top_pose', 10)
         self.structure_pub = loop_publisher(self, StructureState, 'plant/structure_state', 10)
+        self.air_pub = loop_publisher(self, AirUse, 'plant/air', 10)
         self.structure_builder = StructureStateBuilder(self.plant.structure)
         self.command_sub = loop_subscription(
             self, ValveCommand, 'valve/command', self.command_callback, 100
@@ -490,6 +493,7 @@ class PlantNode(Node):
             self.window.sampled(time_ns(stamp))
         self.sensor_pub.publish(msg)
         self.pose_pub.publish(self._top_pose(stamp))
+        self.air_pub.publish(self._air(stamp))
         self.samples_published += 1
         if self.structure_every and self.samples_published % self.structure_every == 0:
             self.structure_pub.publish(self._structure_state(stamp))
@@ -514,6 +518,14 @@ class PlantNode(Node):
             True,  # not judged: a moving structure has no static stability verdict
             top_plate_pose_message(self.statics, p.X),
         )
+
+    def _air(self, stamp) -> AirUse:
+        """The air through the valves since the start, as this sample finds it."""
+        io = self.plant.air_io
+        msg = AirUse(supplied=io[:, 0].tolist(), discharged=io[:, 1].tolist())
+        msg.header.stamp = stamp
+        msg.supplied_total, msg.discharged_total = float(io[:, 0].sum()), float(io[:, 1].sum())
+        return msg
 
     def _top_pose(self, stamp) -> PoseStamped:
         """The top plate at this sample (:func:`top_plate_pose_message`), frame ``world``."""
