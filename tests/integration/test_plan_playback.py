@@ -102,6 +102,9 @@ def test_a_plan_played_by_the_demand_generator_is_its_offline_move(
         supplied, feedback, force, first, np.asarray(h['target_m']), plan.start_force,
         h['tolerance_m'], h['force_tolerance_N'],
     )  # fmt: skip
+    print(f'{objective}: graph air {graph_move.supply_air * 1e6:.3f} mg, arrival '
+          f'{graph_move.arrival:.2f} s; offline {expected.supply_air * 1e6:.3f} mg, '
+          f'{expected.arrival:.2f} s')  # fmt: skip
     assert np.isfinite(expected.arrival) and np.isfinite(graph_move.arrival)
     assert graph_move.supply_air == pytest.approx(expected.supply_air, rel=0.02)
     assert graph_move.arrival == pytest.approx(expected.arrival, rel=0.02)

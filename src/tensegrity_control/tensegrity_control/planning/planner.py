@@ -13,7 +13,7 @@ virtual forces the controller is asked to hold (eqs. 4.16-4.17). It is built in 
    (6.11)-(6.13) with the valve fully open, so the path can be followed no faster than
    ``ds/dt = min_i m'_max,i / |dm_i/ds|`` (:func:`valve_pace`: the time-optimal scaling of
    the path, in closed form). The structure must be stable at every point of the path
-   (its tangent stiffness, checked at the path's quarter points).
+   (its tangent stiffness, checked at :data:`PATH_CHECKS` points along it).
 2. **The plan family and its search on the full plant.** A plan demands a fraction
    ``jump`` of the path at once, follows the rest at ``1 / stretch`` of the valves' pace,
    and ends short of the target by ``undershoot`` of B on each moving position and by
@@ -328,9 +328,15 @@ def _shapes(grid: dict) -> list[PlanShape]:
     return out
 
 
+#: Interior points of the straight path where the held shape must be stable.
+PATH_CHECKS = 9
+
+
 def _check_path(loop: MoveLoop, target: np.ndarray) -> None:
-    """The structure stable at the path's quarter points (held_states checks each)."""
-    for s in (0.25, 0.5, 0.75):
+    """The structure stable, reachable and within its limits at :data:`PATH_CHECKS` points
+    along the path (held_states checks each: positive tangent stiffness, thesis 3.3).
+    """
+    for s in np.linspace(0.0, 1.0, PATH_CHECKS + 2)[1:-1]:
         try:
             held_states(loop.statics, loop.transforms, loop.start + s * (target - loop.start),
                         loop.force)  # fmt: skip
