@@ -128,7 +128,6 @@ def plan_signal(args):
     """The plan file of ``--plan`` as a signal, its first row at ``--delay``; the publishing
     rate becomes the plan's own (ValueError: no file, or not a plan for ``--structure``).
     """
-    from tensegrity_control.demand.plan_signal import PlanSignal
     from tensegrity_control.planning.plan_file import read_plan
 
     if args.plan is None:
@@ -141,9 +140,7 @@ def plan_signal(args):
             f'{args.structure} has {", ".join(names)}'
         )
     args.rate = 1.0 / plan.sample_period
-    return PlanSignal.of(
-        plan.position, plan.force, plan.sample_period, plan.start, plan.start_force, args.delay
-    )
+    return plan.signal(args.delay)
 
 
 def build_signal(args) -> DemandSignal:

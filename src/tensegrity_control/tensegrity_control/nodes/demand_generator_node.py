@@ -157,9 +157,7 @@ class DemandGeneratorNode(Node):
                 f'plan_file {path} is for {plan.position.shape[1]} coordinates '
                 f'({", ".join(plan.names)}); the controller has {dofs}'
             )
-        return PlanSignal.of(
-            plan.position, plan.force, plan.sample_period, plan.start, plan.start_force, delay
-        )
+        return plan.signal(delay)
 
     def clock_callback(self, msg: Clock) -> None:
         now = time_ns(msg.clock)

@@ -156,9 +156,8 @@ class ScenarioResult:
     adaptive: bool = False  # the bands adapted (AdaptiveSettings given)
     dof_names: tuple[str, ...] = ()  # the controlled coordinates (the structure's)
     transforms: Transforms | None = None  # the controller's P, C, Q, D
-    supply_air: np.ndarray | None = (
-        None  # (n,) air drawn from the supply by each sample's end [kg]
-    )
+    # (n,) air drawn from the supply by each sample's end [kg]
+    supply_air: np.ndarray | None = None
 
     def plot(self, out: str | Path) -> list[Path]:
         """Write ``<name>_response.png`` and ``<name>_muscles.png`` into the folder ``out``

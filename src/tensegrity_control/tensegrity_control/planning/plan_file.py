@@ -31,11 +31,15 @@ from __future__ import annotations
 import io
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
 
-from tensegrity_control.planning.planner import Plan
+from tensegrity_control.demand.plan_signal import PlanSignal
+
+if TYPE_CHECKING:  # (the planner pulls in the offline loop: a player needs none of it)
+    from tensegrity_control.planning.planner import Plan
 
 __all__ = ['PlanFile', 'write_plan', 'read_plan', 'FORMAT_VERSION']
 
@@ -71,8 +75,16 @@ class PlanFile:
         """[s]."""
         return float(self.header['sample_period_s'])
 
+    def signal(self, delay: float = 0.0) -> PlanSignal:
+        """The plan as its players play it: its start, then its first row at ``delay`` [s]
+        (ValueError: rows that do not match the header, a delay out of range).
+        """
+        return PlanSignal.of(
+            self.position, self.force, self.sample_period, self.start, self.start_force, delay
+        )
 
-def _header(plan: Plan) -> dict:
+
+def _header(plan: 'Plan') -> dict:
     b = plan.bounds
     return {
         'tensegrity plan': FORMAT_VERSION,
@@ -92,7 +104,7 @@ def _header(plan: Plan) -> dict:
     }
 
 
-def write_plan(plan: Plan, path: str | Path) -> Path:
+def write_plan(plan: 'Plan', path: str | Path) -> Path:
     """Write ``plan`` to ``path`` (the module's format); returns the path."""
     path = Path(path)
     header = yaml.safe_dump(_header(plan), sort_keys=False, default_flow_style=None)

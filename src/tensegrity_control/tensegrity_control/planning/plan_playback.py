@@ -15,14 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tensegrity_control.demand.plan_signal import PlanSignal
 from tensegrity_control.offline.scenario import Scenario, ScenarioResult, run_scenario
 from tensegrity_control.planning.move_loop import arrival_index
 from tensegrity_control.planning.plan_file import PlanFile
 from tensegrity_pneumatics.plant_config import PlantConfig
 from tensegrity_tools.rig.limits import SAMPLE_PERIOD
 
-__all__ = ['MoveMeasures', 'plan_signal', 'play_offline', 'move_measures']
+__all__ = ['MoveMeasures', 'play_offline', 'move_measures']
 
 #: The start held before a plan [s], and the run after its last row [s].
 SETTLE, AFTER = 3.0, 3.0
@@ -35,13 +34,6 @@ class MoveMeasures:
     supply_air: float  # [kg]
     arrival: float  # [s] (inf: not arrived)
     final_error: np.ndarray  # per position [m]
-
-
-def plan_signal(plan: PlanFile, delay: float = SETTLE) -> PlanSignal:
-    """The plan as the demand generator plays it, its first row at ``delay`` [s]."""
-    return PlanSignal.of(
-        plan.position, plan.force, plan.sample_period, plan.start, plan.start_force, delay
-    )
 
 
 def play_offline(
@@ -58,7 +50,7 @@ def play_offline(
             f'the plan is sampled at {plan.sample_period:g} s; the loop at {SAMPLE_PERIOD:g} s'
         )
     h = plan.header
-    signal = plan_signal(plan, settle)
+    signal = plan.signal(settle)
     n = int(round((signal.duration + after) / SAMPLE_PERIOD))
     rows = [signal.at(k * SAMPLE_PERIOD) for k in range(n)]
     demands = (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]))

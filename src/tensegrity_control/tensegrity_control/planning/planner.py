@@ -29,18 +29,18 @@ virtual forces the controller is asked to hold (eqs. 4.16-4.17). It is built in 
    that another machine's arithmetic, which may move a valve pulse, still arrives)
    within every limit at every sample (pressure, stroke, 20 N to the force limit). The
    plan with the least air, or the earliest arrival, or the least weighted sum of the
-   two (each over its bound), wins: :func:`scipy.optimize.brute` over the grid. The
-   search's runs hold each plan's end for 1 s; the winner is run again holding it 3 s
-   (:data:`VERIFY_TAIL`) and must still be at rest in its bands, else the next best is
-   taken.
+   two (each over its bound), wins: an exhaustive search of the grid (a tie goes to the
+   first member). The search's runs hold each plan's end for 1 s; the winner is run again
+   holding it 3 s (:data:`VERIFY_TAIL`) and must still be at rest in its bands, else the
+   next best is taken.
 
-Why a search rather than a gradient-based transcription (CasADi's collocation with IPOPT,
-or SLSQP on a spline): through a relay the closed loop's air and arrival are piecewise
-constant in the demands (a plan changes them only when it adds or removes a valve pulse),
-so their gradients are zero almost everywhere; and where the arrival lands inside the
-dead band, which decides most of the air the bound leaves (the box's corner), is not in
-any quasi-static model. The reduced model sets the pace the family is scaled by; the
-full plant chooses and verifies at once.
+Why an exhaustive search rather than a gradient-based transcription (CasADi's
+collocation with IPOPT, or SLSQP on a spline): through a relay the closed loop's air
+and arrival are piecewise constant in the demands (a plan changes them only when it adds
+or removes a valve pulse), so their gradients are zero almost everywhere; and where the
+arrival lands inside the dead band, which decides most of the air the bound leaves (the
+box's corner), is not in any quasi-static model. The reduced model sets the pace the
+family is scaled by; the full plant chooses and verifies at once.
 """
 
 from __future__ import annotations
@@ -50,7 +50,6 @@ from itertools import product
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brute
 
 from tensegrity_control.planning.move_bounds import (
     MoveBounds,
@@ -246,7 +245,6 @@ def plan_move(
         shapes = _shapes(GRIDS[objective])
     else:
         shapes = list(dict.fromkeys(_shapes(GRIDS['air']) + _shapes(GRIDS['time'])))
-    runs: dict[int, tuple[LoopRun, tuple]] = {}
 
     def cost_of(run: LoopRun) -> float:
         if not run.arrived or not _inside(run, loop, END_MARGIN):
@@ -255,26 +253,22 @@ def plan_move(
             return run.supply_air if objective == 'air' else run.arrival
         return run.supply_air / bounds.least_air + weight * run.arrival / bounds.quickest
 
-    def cost(x) -> float:
-        i = int(round(x[0]))
-        rows = plan_rows(loop.start, target, loop.force, shapes[i], pace, tolerance,
+    tried = []  # (cost, index, rows, run) of every member of the grid
+    for i, shape in enumerate(shapes):
+        rows = plan_rows(loop.start, target, loop.force, shape, pace, tolerance,
                          force_tolerance, loop.sample)  # fmt: skip
-        runs[i] = (loop.run(*rows, target), rows)
-        return cost_of(runs[i][0])
-
-    brute(cost, (slice(0, len(shapes), 1),), finish=None)
-    costs = {i: cost_of(run) for i, (run, _) in runs.items()}
-    run = rows = None
-    for i in sorted(costs, key=costs.get):  # the best that still holds over a long run
-        if not np.isfinite(costs[i]):
+        run = loop.run(*rows, target)
+        tried.append((cost_of(run), i, rows, run))
+    run = None
+    for c, i, rows, _ in sorted(tried, key=lambda x: x[:2]):  # the best that holds longer
+        if not np.isfinite(c):
             break
-        rows = runs[i][1]
         run = loop.run(*rows, target, tail=VERIFY_TAIL)
         if run.arrived and _inside(run, loop, END_MARGIN):
             break
         run = None
     if run is None:
-        closest = min(runs.values(), key=lambda r: r[0].worst_error)[0]
+        closest = min((t[3] for t in tried), key=lambda r: r.worst_error)
         raise ValueError(
             f'no plan of the family arrives within B = {tolerance * 1e3:g} mm and the '
             f'limits ({len(shapes)} tried; the closest ends {closest.worst_error * 1e3:.3f} mm '

@@ -521,10 +521,10 @@ class PlantNode(Node):
 
     def _air(self, stamp) -> AirUse:
         """The air through the valves since the start, as this sample finds it."""
-        io = self.plant.air_io
-        msg = AirUse(supplied=io[:, 0].tolist(), discharged=io[:, 1].tolist())
+        p = self.plant
+        msg = AirUse(supplied=p.air_io[:, 0].tolist(), discharged=p.air_io[:, 1].tolist())
         msg.header.stamp = stamp
-        msg.supplied_total, msg.discharged_total = float(io[:, 0].sum()), float(io[:, 1].sum())
+        msg.supplied_total, msg.discharged_total = p.supplied_air, p.discharged_air
         return msg
 
     def _top_pose(self, stamp) -> PoseStamped:
