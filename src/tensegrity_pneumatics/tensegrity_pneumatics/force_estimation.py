@@ -98,6 +98,36 @@ class ForceEstimator:
         ValueError
             If the arrays do not have one entry per muscle (the whole sample is unusable).
         """
+        a = self.num_muscles
+        faulty = np.zeros(a, dtype=np.bool_)
+        if channel_ok is not None:
+            ok = np.asarray(channel_ok, dtype=bool).ravel()
+            if ok.size != a:
+                raise ValueError(f'channel_ok has {ok.size} entries, expected {a}')
+            faulty = ~ok
+        force, flags = np.empty(a), np.empty(a, dtype=np.uint8)
+        if not self.estimate_into(pressure, displacement, faulty, force, flags):
+            return force, flags, []
+        return force, flags, self.problems(pressure, displacement, faulty)
+
+    def estimate_into(
+        self,
+        pressure: ArrayLike,
+        displacement: ArrayLike,
+        faulty: np.ndarray,
+        force: np.ndarray,
+        flags: np.ndarray,
+    ) -> bool:
+        """:meth:`estimate` into the caller's arrays, for a node's sample path: ``faulty``
+        (bool, per muscle: a channel of it reported a fault) in, ``force`` (float) and
+        ``flags`` (uint8) out. Returns True if any input was invalid (then
+        :meth:`problems` says what, off the sample's path).
+
+        Raises
+        ------
+        ValueError
+            If the arrays do not have one entry per muscle.
+        """
         p = np.asarray(pressure, dtype=float).ravel()
         d = np.asarray(displacement, dtype=float).ravel()
         a = self.num_muscles
@@ -105,26 +135,24 @@ class ForceEstimator:
             raise ValueError(
                 f'sample has {p.size} pressures and {d.size} displacements, expected {a} each'
             )
-        faulty = np.zeros(a, dtype=np.bool_)
-        if channel_ok is not None:
-            ok = np.asarray(channel_ok, dtype=bool).ravel()
-            if ok.size != a:
-                raise ValueError(f'channel_ok has {ok.size} entries, expected {a}')
-            faulty = ~ok
-        force = np.empty(a)
-        flags = np.empty(a, dtype=np.uint8)
         t = self.table
         (p_lo, p_hi), (d_lo, d_hi) = self.pressure_range, self.displacement_range
-        bad = _estimate(
+        return _estimate(
             t.pressures, t.contractions, t.forces, p, d, self.zero_lengths,
             self.nominal_length, p_lo, p_hi, d_lo, d_hi, faulty, force, flags,
         )  # fmt: skip
-        if not bad:
-            return force, flags, []
+
+    def problems(
+        self, pressure: ArrayLike, displacement: ArrayLike, faulty: ArrayLike
+    ) -> list[str]:
+        """What was invalid in a sample, in words (empty if nothing)."""
+        p = np.asarray(pressure, dtype=float).ravel()
+        d = np.asarray(displacement, dtype=float).ravel()
+        (p_lo, p_hi), (d_lo, d_hi) = self.pressure_range, self.displacement_range
         # (NaN fails both comparisons, so it is out of range too.)
         bad_p = ~((p >= p_lo) & (p <= p_hi))
         bad_d = ~((d >= d_lo) & (d <= d_hi))
-        return force, flags, self._problems(faulty, bad_p, bad_d)
+        return self._problems(np.asarray(faulty, dtype=bool), bad_p, bad_d)
 
     def _problems(self, faulty: np.ndarray, bad_p: np.ndarray, bad_d: np.ndarray) -> list[str]:
         problems = []

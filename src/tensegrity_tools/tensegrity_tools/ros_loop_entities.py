@@ -72,14 +72,21 @@ def take_queued(subscription: Subscription) -> list[Any]:
 def take_backlog(
     subscription: Subscription, msg: Any, behind: Callable[[Any], bool]
 ) -> tuple[list[Any], list[Any]]:
-    """``msg`` and the messages queued behind it (:func:`take_queued`), split into
-    ``(superseded, to_handle)``: all of them to handle, in order, unless ``behind(msg)``
-    (the node has fallen so far behind that it would hold ``msg`` anyway; asked only when
-    messages are queued); then only the newest, the older ones superseded.
+    """``(superseded, to_handle)`` for ``msg``: ``([], [msg])`` unless ``behind(msg)``
+    (the node has fallen so far behind that it would hold ``msg`` anyway); then ``msg``
+    and the messages queued behind it (:func:`take_queued`), only the newest to handle,
+    the older ones superseded.
+
+    The queue is looked at only when ``msg`` is behind: on time, the executor hands over
+    the queued messages one by one, each asked in its turn, and the sample's answer is
+    not delayed by a take that finds nothing (a cold call into the middleware at every
+    sample, ``bench/graph_latency.py``).
 
     The one rule of the controller and the force lookup, each with its own ``behind``.
     """
+    if not behind(msg):
+        return [], [msg]
     queued = take_queued(subscription)
-    if not queued or not behind(msg):
-        return [], [msg, *queued]
+    if not queued:
+        return [], [msg]
     return [msg, *queued[:-1]], [queued[-1]]

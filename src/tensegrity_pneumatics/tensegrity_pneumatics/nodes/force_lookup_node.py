@@ -15,6 +15,7 @@ replayed faster than real time) are looked up one by one.
 
 from __future__ import annotations
 
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -110,6 +111,9 @@ class ForceLookupNode(Node):
         # seconds when it compiles. On the first sample instead, the controller would hold
         # for the missing forces of every sample meanwhile.
         self.estimator.estimate([0.0] * num, [0.0] * num)
+        self._out = MuscleForces()
+        self._faulty = np.zeros(num, dtype=np.bool_)
+        self._force, self._flags = np.empty(num), np.empty(num, dtype=np.uint8)
         self.diagnostics = DiagnosticsReporter(self)
         self.diagnostics.set('lookup', OK, 'ok')
         # Keep every sample: reliable KEEP_ALL, so that a busy moment applies back-pressure
@@ -124,12 +128,8 @@ class ForceLookupNode(Node):
         self.get_logger().info(f'{num} muscles, table {table_file or DEFAULT_TABLE_FILE}')
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
-        for one in self._batch(msg):
-            self._look_up(one)
-
-    def _batch(self, msg: MuscleSensors) -> list[MuscleSensors]:
-        """``msg`` and the samples queued behind it, in order; only the newest when ``msg``
-        is more than the stale limit late (the older ones superseded at once).
+        """Answer ``msg`` (or, when fallen behind, the newest queued sample), then the
+        bookkeeping: the answer first, since the controller waits for it.
         """
         now = self.get_clock().now().nanoseconds
         superseded, handled = take_backlog(
@@ -137,37 +137,53 @@ class ForceLookupNode(Node):
             msg,
             lambda m: self.feedback_age.age(time_ns(m.header.stamp), now) > self.stale_ns,
         )
+        for old in superseded:
+            self._superseded(old)
+        problems = [self._look_up(one) for one in handled]
         self.diagnostics.count('lookup', 'samples', len(superseded) + len(handled))
         for one in superseded + handled:
             self.feedback_age.observe(time_ns(one.header.stamp), now, self.stale_ns)
-        for old in superseded:
-            self._superseded(old)
-        return handled
+        for one, problem in zip(handled, problems):
+            self._report(one, problem)
 
-    def _look_up(self, msg: MuscleSensors) -> None:
-        out = MuscleForces()
+    def _look_up(self, msg: MuscleSensors) -> str | None:
+        """Publish the sample's forces; returns what was wrong with it (None: nothing).
+
+        The sample's path only: the faults in words and the diagnostics come after
+        (:meth:`_report`). One output message and its arrays, refilled (publishing copies).
+        """
+        out, faulty = self._out, self._faulty
         out.header = msg.header
-        a = self.estimator.num_muscles
-        status = list(msg.channel_status)
-        channel_ok = None
+        a = faulty.size
+        status = msg.channel_status
         if len(status) == 2 * a:
-            channel_ok = [status[i] == 0 and status[a + i] == 0 for i in range(a)]
+            for i in range(a):
+                faulty[i] = status[i] != 0 or status[a + i] != 0
+        else:
+            faulty[:] = False
         try:
-            force, flags, problems = self.estimator.estimate(
-                msg.pressure, msg.displacement, channel_ok
+            bad = self.estimator.estimate_into(
+                msg.pressure, msg.displacement, faulty, self._force, self._flags
             )
         except ValueError as exc:
             out.force = [float('nan')] * a
             out.flag = [MuscleForces.FLAG_INVALID_INPUT] * a
             self.publisher.publish(out)
-            self._report_invalid(str(exc))
-            return
-        out.force = float64_field(force)
-        out.flag = uint8_field(flags)
+            return str(exc)
+        out.force = float64_field(self._force)
+        out.flag = uint8_field(self._flags)
         self.publisher.publish(out)
-        if problems:
-            self._report_invalid('; '.join(problems))
-        elif any(f & FLAG_CLAMPED for f in flags):
+        return '' if bad else None
+
+    def _report(self, msg: MuscleSensors, problem: str | None) -> None:
+        """The diagnostics of one answered sample (``problem`` from :meth:`_look_up`)."""
+        if problem == '':  # an input out of range or a faulty channel: say which
+            problem = '; '.join(
+                self.estimator.problems(msg.pressure, msg.displacement, self._faulty)
+            )
+        if problem:
+            self._report_invalid(problem)
+        elif any(f & FLAG_CLAMPED for f in self._flags):
             self.diagnostics.count('lookup', 'clamped')
             self.diagnostics.set('lookup', WARN, 'point outside the force table: clamped')
         else:
