@@ -167,17 +167,19 @@ def limit_demand(
     return limited, clamped
 
 
+#: The config's bands for every channel, built once: [(B, Bf, a), (B array, Bf array)].
+_default_bands: list = [None, None]
+
 #: The last call of :func:`limit_demand`: (transforms, max_displacement, demand bytes,
 #: result, clamped).
 _last_limit: tuple = (None, None, None, None, False)
 
 
 @numba.njit(cache=True)
-def _all_finite(*vectors):
-    for v in vectors:
-        for x in v:
-            if not np.isfinite(x):
-                return False
+def _finite(v):
+    for x in v:
+        if not np.isfinite(x):
+            return False
     return True
 
 
@@ -209,9 +211,12 @@ def control_law(
     ``efa = D ef``, ``uc = G(ea)``, ``ud = Gf(efa)`` (bands ``B``, ``Bf``: one per actuator
     channel), ``u = sign(uc + ud)``, then no supply
     where ``fa > force_limit`` (or, with ``use_pressure``, ``pa > pressure_limit``).
-    No checks: :func:`control_step` validates; the offline compiled loop
+    Returns False, computing nothing, if an input is NaN or infinite (then
+    :func:`control_step` says which); no other checks. The offline compiled loop
     (:mod:`tensegrity_control.offline.compiled_loop`) shares this one law.
     """
+    if not (_finite(dr) and _finite(fr) and _finite(da) and _finite(fa) and _finite(pa)):
+        return False
     _matvec(P, da, dc)
     _matvec(Q, fa, fd)
     for i in range(dc.size):
@@ -228,6 +233,7 @@ def control_law(
         blocked[i] = fa[i] > force_limit or (use_pressure and pa[i] > pressure_limit)
         if blocked[i] and u[i] > 0:
             u[i] = 0
+    return True
 
 
 def workspace_feedback(transforms, da: ArrayLike, fa: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -321,29 +327,29 @@ def control_step(
     """
     t = config.transforms
     a, d = t.num_actuators, t.num_dofs
-    inputs = {
-        'position_demand': _vector('position_demand', position_demand, d),
-        'force_demand': _vector('force_demand', force_demand, a - d),
-        'displacement': _vector('displacement', displacement, a),
-        'force': _vector('force', force, a),
-        'pressure': _vector('pressure', pressure, a) if pressure is not None else np.zeros(a),
-    }
-    if not _all_finite(*inputs.values()):
-        for name, value in inputs.items():
-            _checked(name, value, value.size)  # raises, naming the first
-    dr, clamped = limit_demand(inputs['position_demand'], t, config.max_displacement)
-    fr, da, fa, pa = (inputs[k] for k in ('force_demand', 'displacement', 'force', 'pressure'))
+    # One pass of plain steps: on a node's path every call costs ~10x its warm time after
+    # the idle wait between samples (bench/graph_latency.py), so the finite check is the
+    # kernel's and the default bands are built once.
+    dr = _vector('position_demand', position_demand, d)
+    fr = _vector('force_demand', force_demand, a - d)
+    da = _vector('displacement', displacement, a)
+    fa = _vector('force', force, a)
+    pa = _vector('pressure', pressure, a) if pressure is not None else np.zeros(a)
+    B, Bf = _tolerances(config, tolerances, a)
+    limited, clamped = limit_demand(dr, t, config.max_displacement)
     dc, fd, e, ef = np.empty(d), np.empty(a - d), np.empty(d), np.empty(a - d)
     ea, efa = np.empty(a), np.empty(a)
     uc, ud, u = np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.int8)
     blocked = np.empty(a, np.bool_)
-    B, Bf = _tolerances(config, tolerances, a)
-    # (The inputs are finite.)
-    control_law(
-        t.P, t.C, t.Q, t.D, dr, fr, da, fa, pa, pressure is not None, B, Bf,
+    finite = control_law(
+        t.P, t.C, t.Q, t.D, limited, fr, da, fa, pa, pressure is not None, B, Bf,
         config.force_limit, config.pressure_limit, dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
     )  # fmt: skip
-    return ControlOutput(dr, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked, B, Bf)
+    if not finite:
+        names = ('position_demand', 'force_demand', 'displacement', 'force', 'pressure')
+        for name, value in zip(names, (dr, fr, da, fa, pa)):
+            _checked(name, value, value.size)  # raises, naming the first
+    return ControlOutput(limited, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked, B, Bf)
 
 
 def _tolerances(
@@ -351,7 +357,13 @@ def _tolerances(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The per-channel bands: the given ones (checked) or the config's for all."""
     if tolerances is None:
-        return np.full(a, config.position_tolerance), np.full(a, config.force_tolerance)
+        key = (config.position_tolerance, config.force_tolerance, a)
+        if _default_bands[0] != key:
+            bands = np.full(a, key[0]), np.full(a, key[1])
+            for band in bands:
+                band.flags.writeable = False  # shared by every step's output
+            _default_bands[:] = key, bands
+        return _default_bands[1]
     B = _checked('position tolerances', tolerances[0], a)
     Bf = _checked('force tolerances', tolerances[1], a)
     if (B < 0).any() or (Bf < 0).any():

@@ -84,6 +84,10 @@ DEMAND_LEAD_MAX = 1_000_000_000
 
 Log = Callable[[int, str], None]
 
+#: The ``control`` status of a step, and of a step whose demand was clamped.
+_STEP_STATUS = (OK, 'ok')
+_CLAMPED_STATUS = (WARN, 'demand clamped to the muscle stroke')
+
 
 @dataclass(frozen=True)
 class SensorSample:
@@ -256,7 +260,7 @@ class Supervisor:
         self.feedback_age = FeedbackAge()
         self.hold_reason = 'no demand yet'
         self.held_samples = 0  # samples held for the present cause
-        self.steps = 0
+        self.step_status: tuple[int, str] | None = None  # the status a step set last
         self.scheduled: list[tuple[int, int, tuple[np.ndarray, np.ndarray]]] = []
         self._scheduled_count = 0  # insertion order: equal stamps keep their order
         self.demand_reach = -1  # the newest demand stamp received [ns]
@@ -496,7 +500,15 @@ class Supervisor:
         a = self.config.transforms.num_actuators
         if len(sensors.displacement) != a or len(forces.force) != a or len(sensors.pressure) != a:
             return f'feedback for {len(sensors.displacement)} muscles, expected {a}'
-        # Plain Python over a few values: a tenth of numpy's cost for arrays this short.
+        # Plain Python over a few values: a tenth of numpy's cost for arrays this short;
+        # first one pass for the usual sample (a sum is finite only if every term is).
+        total = sum(forces.force) + sum(sensors.displacement) + sum(sensors.pressure)
+        if (
+            not any(sensors.channel_status)  # STATUS_OK is 0
+            and not any(int(f) & FLAG_INVALID_INPUT for f in forces.flag)
+            and math.isfinite(total)
+        ):
+            return ''
         faulty = [i for i, s in enumerate(sensors.channel_status) if s != STATUS_OK]
         if faulty:
             return f'sensor channel(s) {faulty} faulty'
@@ -506,6 +518,7 @@ class Supervisor:
         finite = all(map(math.isfinite, sensors.displacement)) and all(
             map(math.isfinite, sensors.pressure)
         )
+        # (Finite values whose sum overflows pass here, and are stepped.)
         return '' if finite else 'NaN in the sensor sample'
 
     def feedback_problem(self, stamp: int, now: int) -> str:
@@ -527,7 +540,8 @@ class Supervisor:
             self.deferred = (sensors, forces)  # answered once its demand is here
             return None
         self.last_answered = sensors.stamp
-        self._apply_scheduled(sensors.stamp)
+        if self.scheduled:
+            self._apply_scheduled(sensors.stamp)
         old = self.feedback_problem(sensors.stamp, now)
         if old:
             self.status.count('control', 'old_feedback')
@@ -550,7 +564,6 @@ class Supervisor:
         )
         if bands is not None:
             self._adapt(sensors.stamp, out)
-        self.steps += 1
         if self.hold_reason:
             self._log(
                 OK,
@@ -559,13 +572,11 @@ class Supervisor:
             )
             self.hold_reason = ''
             self.held_samples = 0
-        clamped = out.demand_clamped
-        self.status.set(
-            'control',
-            WARN if clamped else OK,
-            'demand clamped to the muscle stroke' if clamped else 'ok',
-            steps=self.steps,
-        )
+        status = _CLAMPED_STATUS if out.demand_clamped else _STEP_STATUS
+        if status is not self.step_status:  # set on a change only: this is every sample
+            self.status.set('control', *status)
+            self.step_status = status
+        self.status.count('control', 'steps')
         return Command(sensors.stamp, out.u, out, '')
 
     def _adapt(self, stamp: int, out: ControlOutput) -> list[BandChange]:
@@ -593,6 +604,7 @@ class Supervisor:
             self.held_samples = 0
         self.held_samples += stamp is not None
         self.hold_reason = reason
+        self.step_status = None
         self.status.set(
             'control', ERROR if 'no demand' not in reason else WARN, f'holding: {reason}'
         )

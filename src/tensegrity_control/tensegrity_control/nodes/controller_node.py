@@ -292,7 +292,6 @@ class ControllerNode(Node):
         sample = SensorSample(
             time_ns(msg.header.stamp), msg.displacement, msg.pressure, msg.channel_status
         )
-        self.watchdog.reset()  # a sample arrived: the stale timer starts again
         self.publish(self.supervisor.on_sensors(sample, now))
         if self.estimator is not None:
             self.publish(self.supervisor.on_forces(self._forces(sample), now))
@@ -346,10 +345,12 @@ class ControllerNode(Node):
         self.publish(self.supervisor.on_forces(forces, now))
 
     def _watchdog(self, settings: SupervisorSettings) -> Timer:
-        """The stale-feedback timer: half the stale limit, restarted by every sensor
-        sample, so it fires only once the samples stop (not at every sample: each wake-up
-        of a Python timer costs about as much as a message); a hold then comes between 1
-        and 1.5 stale limits after the last sample.
+        """The stale-feedback timer: half the stale limit, restarted by every answer
+        (:meth:`publish`, after the command is out: off the sample's path), so it fires
+        only once the answers stop (not at every sample: each wake-up of a Python timer
+        costs about as much as a message); a hold then comes between 1 and 1.5 stale
+        limits after the last answered sample. :meth:`Supervisor.on_tick` judges the
+        sensor stream's own age, so the hold does not depend on when the timer was reset.
         """
         return self.create_timer(settings.stale_ns * 0.5e-9, self.watchdog_callback)
 
@@ -378,6 +379,7 @@ class ControllerNode(Node):
         if command.holding or self.steps >= self.state_every:
             self.steps = 0
             self._publish_state(command, cmd)
+        self.watchdog.reset()  # answered: the stale timer starts again (see _watchdog)
 
     def hold_state_callback(self) -> None:
         """While holding with nothing to answer, the state again, so that it shows why."""

@@ -140,10 +140,11 @@ def _closed_loop(
             return pu, i
         if _estimate(EP, EC, EF, p, d, zero, nominal, p_lo, p_hi, d_lo, d_hi, faulty, f, flags):
             return pu, i
-        control_law(
+        if not control_law(
             P, C, Q, D, dr[i], fr[i], d, f, p, True, B, Bf, force_limit, pressure_limit,
             dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
-        )  # fmt: skip
+        ):  # fmt: skip
+            return pu, i
         log_fb[i] = dc
         log_force[i] = fd[0]
         log_p[i], log_f[i], log_d[i], log_u[i] = p, f, d, u
