@@ -5,7 +5,10 @@ publishes MuscleSensors at the given rate, and times each ValveCommand by the st
 the sample it answers. Prints p50/p99 and the number of samples left unanswered.
 Then the same for a baseline in the same run: the same topology of bare rclpy relays
 (``bench/relay_node.py``: no computation), and the ratio of the two; what the baseline
-takes is rclpy, its executor and Fast DDS on this machine at this moment.
+takes is rclpy, its executor and Fast DDS on this machine at this moment. Up to 200 Hz
+the two are measured together, their samples interleaved (the baseline's half a period
+after the graph's), so that both meet the same machine; above, or throttled, one after
+the other.
 
     python bench/graph_latency.py --rate 100 --seconds 30
     python bench/graph_latency.py --rate 1000 --seconds 30 --no-baseline
@@ -80,65 +83,108 @@ def busy_loop(cpu: int) -> subprocess.Popen:
     )
 
 
+class Chain:
+    """One graph under measurement: its processes, this node's ends of its topics, and
+    what came back (each answer timed by the stamp of the sample it answers)."""
+
+    def __init__(self, node, ns: str, argvs: list[list[str]], wants_demand: bool, args) -> None:
+        from rclpy.qos import QoSProfile
+
+        from tensegrity_msgs.msg import Demand, MuscleForces, MuscleSensors, ValveCommand
+
+        # This node stands in for the DAQ node, so its loop topics are made the same way.
+        from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+
+        self.ns, self.argvs, self.wants_demand = ns, argvs, wants_demand
+        qos = QoSProfile(depth=100)
+        self.sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
+        self.demand = node.create_publisher(Demand, f'{ns}/demand', 10)
+        self.sent: dict[int, float] = {}
+        self.forces_seen: dict[int, float] = {}  # stamp -> when its forces came back
+        self.hops: list[tuple[float, float]] = []  # per answer: (sample -> forces, -> command)
+        self.latency: list[float] = []
+        self.steps: list[bool] = []  # per answer: a valve opened (a control step, not a hold)
+        if args.lookup_only:
+            loop_subscription(node, MuscleForces, f'{ns}/muscle/forces', self.on_answer, qos)
+        else:
+            loop_subscription(node, ValveCommand, f'{ns}/valve/command', self.on_answer, qos)
+            # To tell, for a sample left unanswered, whether its force reached the graph.
+            loop_subscription(
+                node,
+                MuscleForces,
+                f'{ns}/muscle/forces',
+                lambda m: self.forces_seen.setdefault(key(m), time.perf_counter()),
+                qos,
+            )
+        self.out_topic = f'{ns}/muscle/forces' if args.lookup_only else f'{ns}/valve/command'
+        self.readers = 1 if args.lookup_only or args.fused else 2
+        self.procs: list[subprocess.Popen] = []
+
+    def on_answer(self, msg) -> None:
+        k = key(msg)
+        if k in self.sent:
+            now, sent = time.perf_counter(), self.sent.pop(k)
+            self.latency.append(now - sent)
+            self.steps.append(any(getattr(msg, 'command', ())))
+            forces = self.forces_seen.get(k)
+            if forces is not None:  # (the hops as this process sees them: both its reads)
+                self.hops.append((forces - sent, now - forces))
+
+    def ready(self, node) -> bool:
+        return (
+            self.sensors.get_subscription_count() >= self.readers
+            and (not self.wants_demand or self.demand.get_subscription_count() >= 1)
+            and node.count_publishers(self.out_topic) >= 1
+        )
+
+    def clear(self) -> None:
+        self.sent.clear()
+        self.latency.clear()
+        self.steps.clear()
+        self.hops.clear()
+
+
+def key(msg) -> int:
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
 def measure(
     args, ns: str, argvs: list[list[str]], wants_demand: bool, prefix=(), env=None
 ) -> dict:
     """Start the processes, stream samples at the rate, time each answer by its stamp."""
+    return measure_interleaved(args, [(ns, argvs, wants_demand)], prefix, env)[0]
+
+
+def measure_interleaved(args, graphs, prefix=(), env=None) -> list[dict]:
+    """Each of ``graphs`` ((ns, argvs, wants_demand)) at the rate, in the same run: their
+    samples interleaved, each graph's a fraction of a period after the one before, so
+    that every graph meets the same machine (a VM's speed drifts by tens of percent over
+    minutes: graphs measured one after another are measured on different machines).
+    """
     import threading
 
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import QoSProfile
 
-    from tensegrity_msgs.msg import Demand, MuscleForces, MuscleSensors, ValveCommand
-
-    # This node stands in for the DAQ node, so its loop topics are made the same way.
-    from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription
+    from tensegrity_msgs.msg import Demand, MuscleSensors
 
     throttled = args.throttle and not prefix
     cpu = os.cpu_count() - 1
     if throttled:  # the nodes on the last CPU, shared with a busy loop; this process not
         prefix = ('taskset', '-c', str(cpu))
         os.sched_setaffinity(0, set(range(cpu)) or {cpu})
-    procs = launch(argvs, prefix, env)
+    node = rclpy.create_node('latency_bench_' + graphs[0][0].strip('/'))
+    chains = [Chain(node, ns, argvs, wants, args) for ns, argvs, wants in graphs]
+    for chain in chains:
+        chain.procs = launch(chain.argvs, prefix, env)
     hogs = [busy_loop(cpu) for _ in range(args.throttle)] if throttled else []
-    node = rclpy.create_node('latency_bench_' + ns.strip('/'))
-    qos = QoSProfile(depth=100)
-    sensors = loop_publisher(node, MuscleSensors, f'{ns}/muscle/sensors', qos)
-    demand = node.create_publisher(Demand, f'{ns}/demand', 10)
-    sent: dict[int, float] = {}
-    forces_seen: set[int] = set()
-    latency: list[float] = []
-
-    def key(msg) -> int:
-        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-
-    steps: list[bool] = []  # per answer: a valve opened (a control step, not a hold)
-
-    def on_answer(msg) -> None:
-        if key(msg) in sent:
-            latency.append(time.perf_counter() - sent.pop(key(msg)))
-            steps.append(any(getattr(msg, 'command', ())))
-
-    if args.lookup_only:
-        loop_subscription(node, MuscleForces, f'{ns}/muscle/forces', on_answer, qos)
-    else:
-        loop_subscription(node, ValveCommand, f'{ns}/valve/command', on_answer, qos)
-        # To tell, for a sample left unanswered, whether its force reached the graph.
-        loop_subscription(
-            node, MuscleForces, f'{ns}/muscle/forces', lambda m: forces_seen.add(key(m)), qos
-        )
     deadline = time.monotonic() + 30
-    out_topic = f'{ns}/muscle/forces' if args.lookup_only else f'{ns}/valve/command'
-    readers = 1 if args.lookup_only or args.fused else 2
-    while time.monotonic() < deadline and (
-        sensors.get_subscription_count() < readers
-        or (wants_demand and demand.get_subscription_count() < 1)
-        or node.count_publishers(out_topic) < 1
-    ):
+    while time.monotonic() < deadline and not all(c.ready(node) for c in chains):
         rclpy.spin_once(node, timeout_sec=0.05)
     for _ in range(20):
-        demand.publish(Demand(position=[0.0, 0.0, 0.0], force=[200.0]))
+        for chain in chains:
+            if chain.wants_demand:
+                chain.demand.publish(Demand(position=[0.0, 0.0, 0.0], force=[200.0]))
         rclpy.spin_once(node, timeout_sec=0.05)
     period = 1.0 / args.rate
     # Receive in an executor thread (as a node would), publish from this one.
@@ -149,24 +195,27 @@ def measure(
     msg = MuscleSensors(
         pressure=[3e5] * 4,
         displacement=[0.0] * 4,
-        voltage=[3.0] * 4 + [5.0] * 4,
+        voltage=[3.0] * 8,
         channel_status=[0] * 8,
     )
+    offset = period / len(chains)
 
     def stream(count: int) -> int:
-        """Publish ``count`` samples at the rate; returns the first one's stamp [ns]."""
+        """Publish ``count`` samples to each graph at the rate; returns the first one's
+        stamp [ns]."""
         start = time.perf_counter()
         first = 0
         for i in range(count):
-            delay = start + i * period - time.perf_counter()
-            if delay > 0:
-                time.sleep(delay)
-            stamp = node.get_clock().now()
-            msg.header.stamp = stamp.to_msg()
-            sent[stamp.nanoseconds] = time.perf_counter()
-            if i == 0:
-                first = stamp.nanoseconds
-            sensors.publish(msg)
+            for k, chain in enumerate(chains):
+                delay = start + i * period + k * offset - time.perf_counter()
+                if delay > 0:
+                    time.sleep(delay)
+                stamp = node.get_clock().now()
+                msg.header.stamp = stamp.to_msg()
+                chain.sent[stamp.nanoseconds] = time.perf_counter()
+                if i == 0 and k == 0:
+                    first = stamp.nanoseconds
+                chain.sensors.publish(msg)
         return first
 
     # Warm-up: for about the first half second after discovery, DDS may still be matching
@@ -174,10 +223,10 @@ def measure(
     # controller (it holds: stale feedback). Counted apart from the measurement.
     stream(int(args.warmup * args.rate))
     time.sleep(0.2)
-    warmup_unanswered = len(sent)
-    sent.clear()
-    latency.clear()
-    steps.clear()
+    warmup_unanswered = [len(c.sent) for c in chains]
+    for chain in chains:
+        chain.clear()
+    procs = [p for c in chains for p in c.procs]
     cpu0 = [cpu_seconds(p.pid) for p in procs]
     first_stamp = stream(int(args.seconds * args.rate))
     cpu1 = [cpu_seconds(p.pid) for p in procs]
@@ -188,18 +237,32 @@ def measure(
     spinner.join(timeout=5.0)  # before the node goes away under it
     stop(procs)
     node.destroy_node()
-    unanswered = sorted(round((k - first_stamp) / (period * 1e9)) for k in sent)
     samples = int(args.seconds * args.rate)
-    return {
-        'cpu_us_per_sample': {
-            _process_name(a): (c1 - c0) / samples * 1e6 for a, c0, c1 in zip(argvs, cpu0, cpu1)
-        },
-        'stepped': float(np.mean(steps)) if steps else 0.0,
-        'latency_ms': np.array(latency) * 1e3,
-        'unanswered': unanswered,
-        'unanswered_with_force': sum(k in forces_seen for k in sent),
-        'warmup_unanswered': warmup_unanswered,
-    }
+    used = {p.pid: (c1 - c0) / samples * 1e6 for p, c0, c1 in zip(procs, cpu0, cpu1)}
+    return [
+        {
+            'cpu_us_per_sample': {_process_name(a): used[p.pid] for a, p in zip(c.argvs, c.procs)},
+            'stepped': float(np.mean(c.steps)) if c.steps else 0.0,
+            'latency_ms': np.array(c.latency) * 1e3,
+            'hops_ms': np.array(c.hops).reshape(-1, 2) * 1e3,
+            'unanswered': sorted(round((k - first_stamp) / (period * 1e9)) for k in c.sent),
+            'unanswered_with_force': sum(k in c.forces_seen for k in c.sent),
+            'warmup_unanswered': w,
+        }
+        for c, w in zip(chains, warmup_unanswered)
+    ]
+
+
+#: The longest sample period at which graph and baseline are measured one after the other
+#: [s]: at shorter ones (above 200 Hz) two graphs half a period apart would share the CPU
+#: (an answer takes 1-3 ms), and each would measure the other.
+INTERLEAVE_MIN_PERIOD = 5e-3
+
+
+def sequential(args) -> bool:
+    """Whether the baseline is measured after the graph, not interleaved with it: at more
+    than 200 Hz (:data:`INTERLEAVE_MIN_PERIOD`), or throttled (both on the one CPU)."""
+    return bool(args.throttle) or 1.0 / args.rate < INTERLEAVE_MIN_PERIOD
 
 
 def report(name: str, r: dict, args) -> None:
@@ -215,6 +278,13 @@ def report(name: str, r: dict, args) -> None:
         f'{name.split("/")[-1]} {us:.0f} us' for name, us in r['cpu_us_per_sample'].items()
     )
     print(f'  CPU per sample: {cpu}; answers that opened a valve: {100 * r["stepped"]:.1f} %')
+    hops = r['hops_ms']
+    if len(hops):
+        p50, p99 = np.median(hops, axis=0), np.percentile(hops, 99, axis=0)
+        print(
+            f'  hops: sample -> forces p50 {p50[0]:.2f} / p99 {p99[0]:.2f} ms, '
+            f'forces -> command p50 {p50[1]:.2f} / p99 {p99[1]:.2f} ms'
+        )
     if r['unanswered'] and not args.lookup_only:
         print(
             f'  unanswered: {r["unanswered_with_force"]} had their force; '
@@ -281,12 +351,20 @@ def main() -> int:
     import rclpy
 
     rclpy.init(args=[sys.argv[0]])
-    graph = measure(
-        args, '/bench', graph_commands(args, '/bench'), wants_demand=not args.lookup_only
-    )
+    graphs = [('/bench', graph_commands(args, '/bench'), not args.lookup_only)]
+    baseline = ('/baseline', baseline_commands(args, '/baseline'), False)
+    if args.no_baseline:
+        (graph,) = measure_interleaved(args, graphs)
+    elif sequential(args):
+        (graph,), (base,) = (
+            measure_interleaved(args, graphs),
+            measure_interleaved(args, [baseline]),
+        )
+    else:
+        graph, base = measure_interleaved(args, [*graphs, baseline])
+    print(f'baseline {"after the graph" if sequential(args) else "interleaved with the graph"}')
     report('graph', graph, args)
     if not args.no_baseline:
-        base = measure(args, '/baseline', baseline_commands(args, '/baseline'), wants_demand=False)
         report('baseline (bare rclpy relays)', base, args)
         g, b = graph['latency_ms'], base['latency_ms']
         print(

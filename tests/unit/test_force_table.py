@@ -125,6 +125,32 @@ def test_estimator_flags():
     assert contraction_from_displacement(0.03625, 0.25375, 0.29) == pytest.approx(0.25)
 
 
+def test_estimate_into_the_callers_arrays_is_estimate_and_its_problems_come_after():
+    """The node's path (estimate_into, then problems off the path) against estimate."""
+    est = ForceEstimator(default_table(), [0.25375] * 4)
+    force, flags = np.full(4, -1.0), np.full(4, 99, dtype=np.uint8)
+    clean, one_faulty = np.zeros(4, dtype=bool), np.array([False, False, True, False])
+    cases = (
+        ([2e5, 3e5, 4e5, 5e5], [0.0, 0.01, -0.01, 0.02], clean, []),
+        ([2e5, 3e5, 4e5, 5e5], [0.0] * 4, one_faulty, ['faulty channel(s) of muscle(s) [2]']),
+        (
+            [2e5, np.nan, 3e5, 11e5],
+            [0.0] * 4,
+            clean,
+            ['pressure of muscle(s) [1, 3] invalid or outside [-10000, 1.01e+06]'],
+        ),
+    )
+    for p, d, faulty, words in cases:
+        bad = est.estimate_into(p, d, faulty, force, flags)
+        ref_force, ref_flags, ref_problems = est.estimate(p, d, channel_ok=~faulty)
+        np.testing.assert_array_equal(force, ref_force)  # the same kernel, same inputs
+        np.testing.assert_array_equal(flags, ref_flags)
+        assert bad == bool(ref_problems) and est.problems(p, d, faulty) == ref_problems
+        assert ref_problems == words  # the NaN and the 11 bar pressure share one line
+    with pytest.raises(ValueError, match='expected 4'):
+        est.estimate_into([1e5] * 3, [0.0] * 4, clean, force, flags)
+
+
 def test_the_compiled_estimate_is_the_table_lookup_at_the_contraction():
     """The estimator's kernel against the vectorised table and contraction_from_displacement
     (an independent path), on random samples in and out of the sensors' range."""
