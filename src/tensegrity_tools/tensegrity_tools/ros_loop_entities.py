@@ -71,11 +71,11 @@ def take_queued(subscription: Subscription) -> list[Any]:
 
 def take_backlog(
     subscription: Subscription, msg: Any, behind: Callable[[Any], bool]
-) -> tuple[list[Any], list[Any]]:
-    """``(superseded, to_handle)`` for ``msg``: ``([], [msg])`` unless ``behind(msg)``
+) -> tuple[list[Any], Any]:
+    """``(superseded, to_handle)`` for ``msg``: ``([], msg)`` unless ``behind(msg)``
     (the node has fallen so far behind that it would hold ``msg`` anyway); then ``msg``
-    and the messages queued behind it (:func:`take_queued`), only the newest to handle,
-    the older ones superseded.
+    and the messages queued behind it (:func:`take_queued`), the newest to handle, the
+    older ones, oldest first, superseded.
 
     The queue is looked at only when ``msg`` is behind: on time, the executor hands over
     the queued messages one by one, each asked in its turn, and the sample's answer is
@@ -85,8 +85,8 @@ def take_backlog(
     The one rule of the controller and the force lookup, each with its own ``behind``.
     """
     if not behind(msg):
-        return [], [msg]
+        return [], msg
     queued = take_queued(subscription)
     if not queued:
-        return [], [msg]
-    return [msg, *queued[:-1]], [queued[-1]]
+        return [], msg
+    return [msg, *queued[:-1]], queued[-1]

@@ -349,6 +349,7 @@ def control_step(
         names = ('position_demand', 'force_demand', 'displacement', 'force', 'pressure')
         for name, value in zip(names, (dr, fr, da, fa, pa)):
             _checked(name, value, value.size)  # raises, naming the first
+        raise ValueError('position_demand not finite once limited to the stroke')
     return ControlOutput(limited, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked, B, Bf)
 
 

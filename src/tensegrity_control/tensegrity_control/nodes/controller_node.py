@@ -285,8 +285,7 @@ class ControllerNode(Node):
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
         now = self._now()
-        for one in self._batch(msg, self.sensors_sub, now):
-            self._sensors(one, now)
+        self._sensors(self._newest(msg, self.sensors_sub, now), now)
 
     def _sensors(self, msg: MuscleSensors, now: int) -> None:
         sample = SensorSample(
@@ -313,18 +312,18 @@ class ControllerNode(Node):
             force, flags = [float('nan')] * a, [FLAG_INVALID_INPUT] * a
         return ForceSample(sample.stamp, force, flags)
 
-    def _batch(self, msg, subscription, now: int) -> list:
-        """``msg`` and the samples queued behind it, to handle in order; but when ``msg`` is
-        more than the stale limit late (:meth:`Supervisor.behind`) only the newest, the
-        older ones answered with holds at once (:meth:`Supervisor.supersede`): overload
-        degrades to holds, not to a backlog worked through sample by sample.
+    def _newest(self, msg, subscription, now: int):
+        """The sample to handle: ``msg``; but when ``msg`` is more than the stale limit late
+        (:meth:`Supervisor.behind`) the newest queued behind it, the older ones answered
+        with holds at once (:meth:`Supervisor.supersede`): overload degrades to holds, not
+        to a backlog worked through sample by sample.
         """
-        superseded, handled = take_backlog(
+        superseded, newest = take_backlog(
             subscription, msg, lambda m: self.supervisor.behind(time_ns(m.header.stamp), now)
         )
         for old in superseded:
             self._supersede(time_ns(old.header.stamp))
-        return handled
+        return newest
 
     def _supersede(self, stamp: int) -> None:
         """A hold for sample ``stamp`` (a valve command, no controller/state: cheap)."""
@@ -334,8 +333,7 @@ class ControllerNode(Node):
 
     def forces_callback(self, msg: MuscleForces) -> None:
         now = self._now()
-        for one in self._batch(msg, self.forces_sub, now):
-            self._forces_message(one, now)
+        self._forces_message(self._newest(msg, self.forces_sub, now), now)
 
     def _forces_message(self, msg: MuscleForces, now: int) -> None:
         if msg.flag and all(f & FLAG_SUPERSEDED for f in msg.flag):  # the lookup fell behind

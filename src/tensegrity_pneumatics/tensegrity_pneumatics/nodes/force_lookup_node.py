@@ -132,19 +132,18 @@ class ForceLookupNode(Node):
         bookkeeping: the answer first, since the controller waits for it.
         """
         now = self.get_clock().now().nanoseconds
-        superseded, handled = take_backlog(
+        superseded, newest = take_backlog(
             self.sensors_sub,
             msg,
             lambda m: self.feedback_age.age(time_ns(m.header.stamp), now) > self.stale_ns,
         )
         for old in superseded:
             self._superseded(old)
-        problems = [self._look_up(one) for one in handled]
-        self.diagnostics.count('lookup', 'samples', len(superseded) + len(handled))
-        for one in superseded + handled:
+        problem = self._look_up(newest)
+        self.diagnostics.count('lookup', 'samples', len(superseded) + 1)
+        for one in (*superseded, newest):
             self.feedback_age.observe(time_ns(one.header.stamp), now, self.stale_ns)
-        for one, problem in zip(handled, problems):
-            self._report(one, problem)
+        self._report(newest, problem)
 
     def _look_up(self, msg: MuscleSensors) -> str | None:
         """Publish the sample's forces; returns what was wrong with it (None: nothing).
