@@ -545,6 +545,7 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
     the controller ran, the plate went 30 mm astray.)"""
     from geometry_msgs.msg import PoseStamped
     from scipy.spatial.transform import Rotation
+    from std_srvs.srv import Trigger
 
     from tensegrity_formfind.structure import Structure
     from tensegrity_formfind.structure_library import resolve_structure
@@ -570,6 +571,7 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
     )
     poses: list[PoseStamped] = []
     sub = ros.node.create_subscription(PoseStamped, f'{ns}/plant/top_pose', poses.append, 1000)
+    start_client = ros.node.create_client(Trigger, f'{ns}/plant/start')
     try:
         ros.wait_for_subscriber(f'{ns}/demand', 30)  # the controller's (the CLI's only reader)
         cli = graph.launch(
@@ -582,9 +584,16 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
         assert f'transforms of the running {ns}/controller' in cli.log()
         graph.launch(
             ['plant', *common, '-p', 'mode:=lockstep', '-p', 'start_subscribers:=2']
-            + ['-p', 'structure_file:=rig.yaml', '-p', 'stop_at:=8.0'],
+            + ['-p', 'structure_file:=rig.yaml', '-p', 'stop_at:=8.0']
+            + ['-p', 'start_on_trigger:=true'],
             name='plant',
         )
+        # The run takes about a second: started only once the plant's pose writer is
+        # matched to this reader (else a slow discovery misses the run's every pose).
+        ros.wait(lambda: sub.get_publisher_count() > 0, 30, 'the plant/top_pose writer')
+        ros.wait_for_service(start_client, 30, 'plant/start')
+        started = start_client.call_async(Trigger.Request())
+        ros.wait(started.done, 30, 'plant/start answered')
 
         # The lockstep run is fast (about 800 samples a second): a reader can miss poses
         # in the burst (depth 10), never the last one (reliable). Wait for the run's end.
@@ -602,6 +611,7 @@ def test_a_pose_demand_with_kinematic_transforms_brings_the_plant_there(ros, gra
         assert abs(np.degrees(twist - requested[4])) < 0.5, np.degrees(twist)
     finally:
         ros.node.destroy_subscription(sub)
+        ros.node.destroy_client(start_client)
 
 
 @pytest.mark.slow
