@@ -16,7 +16,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 from two_hosts import TwoHosts, two_hosts_unavailable
 
-from tensegrity_control.analysis.response_metrics import response_metrics
+from tensegrity_control.analysis.response_metrics import response_metrics, steady_state_windows
 from tensegrity_msgs.msg import ControllerState, MuscleSensors, ValveCommand
 from tensegrity_tools.bag import read_bag
 
@@ -25,6 +25,7 @@ pytestmark = pytest.mark.skipif(bool(two_hosts_unavailable()), reason=two_hosts_
 NS = '/tensegrity'
 COMMON = ['--ros-args', '-r', f'__ns:={NS}']
 _TAGS = count()
+BF = 3.0  # [N] the force dead band, config/controller.yaml
 
 
 @pytest.fixture
@@ -64,6 +65,24 @@ def _messages(bag, topic, cls):
     return [(m.log_time * 1e-9, deserialize_message(m.data, cls)) for m in read_bag(bag, [topic])]
 
 
+def _settled_plateaus(states: list) -> list:
+    """The controller states of the square wave's complete plateaus from the first one that
+    starts pressurised: the force within 2 Bf of its demand at the plateau's first sample.
+
+    The plateaus before it are the start-up's pressurisation (16 N at 3 bar abs to the
+    200 N demand), which lasts past the wave's first edges when the controller matches the
+    demand generator late (DDS discovery under load: seconds); the plateau the stall cuts
+    short is no steady state either.
+    """
+    demand = np.array([m.position_demand[0] for m in states])
+    edges = np.flatnonzero(np.diff(demand) != 0.0) + 1
+    pressurised = [
+        k for k in edges if abs(states[k].force_feedback[0] - states[k].force_demand[0]) <= 2 * BF
+    ]
+    assert pressurised, 'the structure never came up to its force demand'
+    return states[pressurised[0] : edges[-1]]
+
+
 SQUARE = [
     '-p',
     "kinds:=['square', 'constant', 'constant']",
@@ -96,7 +115,7 @@ def test_a_square_wave_across_the_link_with_the_hosts_clocks_apart(
     _wait_log(rec, f'recording {NS}/muscle/sensors', 60)
     _on(graph, hosts.control, hosts.daq, ['demand_generator', *COMMON, *SQUARE], 'demand')
     _wait_log(rec, f'recording {NS}/demand', 30)
-    time.sleep(7.5)  # the demand generator's 3 s at zero and one and a half periods
+    time.sleep(15.0)  # the demand generator's 3 s at zero, eight edges, and a half plateau
     plant.send_signal(signal.SIGSTOP)  # the rig PC hangs
     time.sleep(0.5)
     plant.send_signal(signal.SIGCONT)
@@ -119,31 +138,35 @@ def test_a_square_wave_across_the_link_with_the_hosts_clocks_apart(
     assert any(t >= hold - 0.002 and not any(c.command) for t, c in commands)  # all held
     # Control resumed after the stall, and the square wave was tracked before it.
     assert any(not s.holding for t, s in states if t > sensors[stall + 1][0] + 0.2)
-    # The square wave, tracked across the link before the stall (the bag's controller
-    # states, the metrics tensegrity-plot computes).
+    # The square wave, tracked across the link before the stall: the bag's controller
+    # states, the metrics tensegrity-plot computes, over the plateaus that were steady
+    # states of the loop (_settled_plateaus).
     before = [m for t, m in states if t < last and not m.holding and len(m.position_demand)]
-    # From the square wave's first edge: the 3 s at zero before it include the start-up's
-    # pressurisation (16 N at 3 bar abs to the 200 N demand), whose length depends on how
-    # the processes came up under load, not on the link.
-    first = next(i for i, m in enumerate(before) if m.position_demand[0] != 0.0)
-    before = before[first:]
+    before = _settled_plateaus(before)
     stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in before])
+    demand = np.array([m.position_demand for m in before])
+    feedback = np.array([m.position_feedback for m in before])
     metrics = response_metrics(
         stamps - stamps[0],
-        np.array([m.position_demand for m in before]),
-        np.array([m.position_feedback for m in before]),
+        demand,
+        feedback,
         np.array([m.force_feedback[0] for m in before]),
         np.array([m.force_demand[0] for m in before]),
         np.array([m.u for m in before]),
     )
-    # The plant writes each answer at its arrival, as the DAQ does (offline with the default
-    # graph's 2 ms: 0.25 mm); here the mean over three plateaus of a real-time run, where in
-    # the band (B = 0.4 mm per muscle: the bend may rest beyond 0.4 mm) each plateau ends
-    # varies with the link's timing: 0.17-0.54 mm, median 0.33, in 30 cases (10 runs x 3
-    # offsets), 27 under the thesis's 0.4 mm. Asserted: tracked within 1.5 B.
+    # Each plateau comes to rest where its relays stop, inside the dead band: B = 0.4 mm
+    # per muscle, so the bend (C = P^T) may rest up to 0.8 mm off. The thesis's 0.4 mm is
+    # the error over the plateaus (the mean of the last fifth of each).
+    rests = [
+        np.abs(feedback[w, 0] - demand[w, 0]).mean() * 1e3 for w in steady_state_windows(demand)
+    ]
     bend = metrics['steady_state_error_mm']['bend']
-    print(f'clock offset {offset:+g} s: bend error {bend} mm')
-    assert bend < 0.6, metrics
+    print(
+        f'clock offset {offset:+g} s: bend error {bend} mm over {len(rests)} plateaus '
+        f'({", ".join(f"{r:.2f}" for r in rests)})'
+    )
+    assert len(rests) >= 4, rests
+    assert bend < 0.4, metrics
     assert np.ptp(np.array([m.position_demand[0] for m in before])) > 0.015  # it moved
 
 
