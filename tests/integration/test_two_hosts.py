@@ -25,7 +25,6 @@ pytestmark = pytest.mark.skipif(bool(two_hosts_unavailable()), reason=two_hosts_
 NS = '/tensegrity'
 COMMON = ['--ros-args', '-r', f'__ns:={NS}']
 _TAGS = count()
-BF = 3.0  # [N] the force dead band, config/controller.yaml
 
 
 @pytest.fixture
@@ -67,7 +66,8 @@ def _messages(bag, topic, cls):
 
 def _settled_plateaus(states: list) -> list:
     """The controller states of the square wave's complete plateaus from the first one that
-    starts pressurised: the force within 2 Bf of its demand at the plateau's first sample.
+    starts pressurised: the force within 2 Bf of its demand at the plateau's first sample (Bf
+    the band the controller ran under, from its state).
 
     The plateaus before it are the start-up's pressurisation (16 N at 3 bar abs to the
     200 N demand), which lasts past the wave's first edges when the controller matches the
@@ -76,11 +76,14 @@ def _settled_plateaus(states: list) -> list:
     """
     demand = np.array([m.position_demand[0] for m in states])
     edges = np.flatnonzero(np.diff(demand) != 0.0) + 1
-    pressurised = [
-        k for k in edges if abs(states[k].force_feedback[0] - states[k].force_demand[0]) <= 2 * BF
-    ]
+    pressurised = [k for k in edges if _pressurised(states[k])]
     assert pressurised, 'the structure never came up to its force demand'
     return states[pressurised[0] : edges[-1]]
+
+
+def _pressurised(state) -> bool:
+    error = abs(state.force_feedback[0] - state.force_demand[0])
+    return error <= 2 * max(state.force_tolerance)
 
 
 SQUARE = [
