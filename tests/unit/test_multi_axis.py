@@ -155,15 +155,27 @@ def test_the_compiled_law_equals_fig_4_18_written_in_numpy(
 
 def test_the_cached_demand_limit_follows_every_change():
     # limit_demand keeps its last answer: a new demand, other transforms or another stroke
-    # are computed afresh, and a caller that edits the answer does not edit the cache.
+    # are computed afresh; the answer is read-only, so no caller edits the cache; a
+    # writeable demand edited in place is a new demand.
     from tensegrity_control.law.transforms import Transforms
 
     t = rig_transforms()
     first, clamped = limit_demand([0.1, 0.0, 0.0], t, 0.03625)
     assert clamped and first[0] == pytest.approx(0.0725)
-    first[0] = 99.0
+    with pytest.raises(ValueError, match='read-only'):
+        first[0] = 99.0
     again, _ = limit_demand([0.1, 0.0, 0.0], t, 0.03625)
     assert again[0] == pytest.approx(0.0725)
+    edited = np.array([0.1, 0.0, 0.0])
+    assert limit_demand(edited, t, 0.03625)[1]
+    edited[0] = 0.01
+    assert limit_demand(edited, t, 0.03625) == (pytest.approx([0.01, 0, 0]), False)
+    unclamped, _ = limit_demand(edited, t, 0.03625)
+    edited[0] = 0.02  # the answer is a copy: editing the demand does not edit it
+    assert unclamped[0] == pytest.approx(0.01)
+    held = np.array([0.1, 0.0, 0.0])
+    held.flags.writeable = False  # a read-only demand (the supervisor's) is known by identity
+    assert limit_demand(held, t, 0.03625)[0] is limit_demand(held, t, 0.03625)[0]
     assert limit_demand([0.1, 0.0, 0.0], t, 0.05)[0][0] == pytest.approx(0.1)
     assert limit_demand([0.01, 0.0, 0.0], t, 0.03625)[0][0] == pytest.approx(0.01)
     doubled = Transforms(2 * t.P, t.C, t.Q, t.D)

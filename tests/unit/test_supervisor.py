@@ -16,7 +16,7 @@ from tensegrity_control.law.supervisor import (
     settings_from_parameters,
 )
 from tensegrity_control.offline.scenario import SCENARIOS, run_scenario
-from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
+from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, FLAG_INVALID_INPUT
 from tensegrity_tools.status import ERROR, OK, WARN
 
 MS = 1_000_000  # ns
@@ -116,6 +116,17 @@ def test_invalid_forces_hold(sup):
     sup.on_sensors(sample(1), now=PERIOD)
     cmd = sup.on_forces(forces(1, force=[200.0, np.nan, 200.0, 200.0]), now=PERIOD)
     assert cmd.holding and 'invalid' in cmd.hold_reason
+
+
+def test_a_clamped_force_steps_and_an_invalid_one_holds_whatever_other_flags_it_has(sup):
+    # Flags other than FLAG_INVALID_INPUT do not stop a step; with it set, any others too,
+    # the step holds (input_fault looks at each flag only once one is set).
+    sup.on_sensors(sample(0), now=0)
+    assert not sup.on_forces(forces(0, flag=(0, FLAG_CLAMPED, 0, 0)), now=0).holding
+    sup.on_sensors(sample(1), now=PERIOD)
+    both = FLAG_CLAMPED | FLAG_INVALID_INPUT
+    cmd = sup.on_forces(forces(1, flag=(FLAG_CLAMPED, 0, 0, both)), now=PERIOD)
+    assert cmd.holding and cmd.hold_reason == 'force of muscle(s) [3] invalid'
 
 
 def test_a_force_that_never_comes_holds_for_its_sample(sup):

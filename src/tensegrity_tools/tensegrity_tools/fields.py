@@ -12,7 +12,7 @@ import array
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['float64_field', 'int8_field', 'uint8_field', 'time_ns']
+__all__ = ['field_buffer', 'float64_field', 'int8_field', 'uint8_field', 'time_ns']
 
 
 def time_ns(stamp) -> int:
@@ -39,3 +39,20 @@ def int8_field(values: ArrayLike) -> array.array:
 def uint8_field(values: ArrayLike) -> array.array:
     """``uint8[]`` field value."""
     return _field(values, 'u1', 'B')
+
+
+def field_buffer(code: str, size: int) -> tuple[array.array, np.ndarray]:
+    """An ``array.array`` field value of type ``code`` (``'d'`` float64, ``'b'`` int8,
+    ``'B'`` uint8) and a numpy view of its memory, for a message refilled every sample:
+    the node (or a compiled kernel) writes into the view and sets the field, with no
+    conversion on the sample's path. The buffer keeps its size (it is exported).
+
+    Examples
+    --------
+    >>> field, view = field_buffer('d', 2)
+    >>> view[:] = 1.5, -2.0
+    >>> field
+    array('d', [1.5, -2.0])
+    """
+    field = array.array(code, bytes(array.array(code).itemsize * size))
+    return field, np.frombuffer(field, dtype=np.dtype(code))

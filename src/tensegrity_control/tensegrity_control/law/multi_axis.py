@@ -15,6 +15,7 @@ negative feedback: a positive error opens the supply valve, which reduces the er
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -101,9 +102,12 @@ def feedback_sign_problem(transforms: Transforms) -> str:
     return ''
 
 
-@dataclass(frozen=True)
-class ControlOutput:
-    """Every signal of one control step (the fields of tensegrity_msgs/ControllerState)."""
+class ControlOutput(NamedTuple):
+    """Every signal of one control step (the fields of tensegrity_msgs/ControllerState).
+
+    A named tuple, not a dataclass: one is built every sample, and a tuple is built in one
+    call (a frozen dataclass sets its 15 fields one by one).
+    """
 
     position_demand: np.ndarray  # delta_r after limiting [m], d
     force_demand: np.ndarray  # f_r [N], a - d
@@ -141,6 +145,10 @@ def limit_demand(
     force loop adds a common mode that P does not see). If the largest exceeds the limit,
     the demand is scaled down along its own direction.
 
+    The last result is kept, read-only (a demand lasts many samples). A read-only demand
+    given again as the same array (the supervisor's) is known by its identity, any
+    other by its bytes.
+
     Returns
     -------
     demand : ndarray
@@ -156,23 +164,26 @@ def limit_demand(
     """
     global _last_limit
     demand = np.asarray(position_demand, dtype=float)
-    key = demand.tobytes()
     hit = _last_limit
-    if hit[0] is transforms and hit[1] == max_displacement and hit[2] == key:
-        return hit[3].copy(), hit[4]  # (a demand lasts many samples: computed once)
+    if hit[0] is transforms and hit[1] == max_displacement:
+        if demand is hit[2] and not demand.flags.writeable:  # cannot have changed
+            return hit[4], hit[5]
+        if hit[3] == demand.tobytes():
+            return hit[4], hit[5]
     needed = np.abs(transforms.actuator_displacements(demand)).max() if demand.size else 0.0
     clamped = not needed <= max_displacement
-    limited = demand * (max_displacement / needed) if clamped else demand
-    _last_limit = (transforms, max_displacement, key, limited.copy(), clamped)
+    limited = demand * (max_displacement / needed) if clamped else demand.copy()
+    limited.flags.writeable = False
+    _last_limit = (transforms, max_displacement, demand, demand.tobytes(), limited, clamped)
     return limited, clamped
 
 
 #: The config's bands for every channel, built once: [(B, Bf, a), (B array, Bf array)].
 _default_bands: list = [None, None]
 
-#: The last call of :func:`limit_demand`: (transforms, max_displacement, demand bytes,
-#: result, clamped).
-_last_limit: tuple = (None, None, None, None, False)
+#: The last call of :func:`limit_demand`: (transforms, max_displacement, demand, its
+#: bytes, the read-only result, clamped).
+_last_limit: tuple = (None, None, None, None, None, False)
 
 
 @numba.njit(cache=True)

@@ -218,6 +218,15 @@ def _same_transforms(a, b) -> bool:
     return all(np.array_equal(getattr(a, m), getattr(b, m)) for m in 'PCQD')
 
 
+def _read_only(values: ArrayLike) -> np.ndarray:
+    """A read-only copy: a demand held for many samples, which no caller can change
+    (:func:`~tensegrity_control.law.multi_axis.limit_demand` then knows it by identity).
+    """
+    out = np.array(values, dtype=float)
+    out.flags.writeable = False
+    return out
+
+
 def _no_log(level: int, text: str) -> None:
     """The default log: nothing."""
 
@@ -362,7 +371,7 @@ class Supervisor:
         force = self._full_force(force)
         if force.size == 0:
             force = self.config.transforms.force_demand(self.settings.default_force_demand)
-        demand = (np.asarray(position, dtype=float), force)
+        demand = (_read_only(position), _read_only(force))
         self.demand_reach = max(self.demand_reach, stamp)
         newest = self.last_sensor_stamp if self.last_sensor_stamp is not None else 0
         if stamp > newest and (newest == 0 or stamp - newest <= DEMAND_LEAD_MAX):
@@ -503,9 +512,10 @@ class Supervisor:
         # Plain Python over a few values: a tenth of numpy's cost for arrays this short;
         # first one pass for the usual sample (a sum is finite only if every term is).
         total = sum(forces.force) + sum(sensors.displacement) + sum(sensors.pressure)
+        flags = forces.flag
         if (
             not any(sensors.channel_status)  # STATUS_OK is 0
-            and not any(int(f) & FLAG_INVALID_INPUT for f in forces.flag)
+            and (not any(flags) or not any(int(f) & FLAG_INVALID_INPUT for f in flags))
             and math.isfinite(total)
         ):
             return ''

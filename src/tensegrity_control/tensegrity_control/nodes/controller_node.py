@@ -44,7 +44,7 @@ from tensegrity_pneumatics.force_estimation import (
     ForceEstimator,
 )
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
-from tensegrity_tools.fields import float64_field, int8_field, time_ns
+from tensegrity_tools.fields import field_buffer, float64_field, int8_field, time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.rig.limits import (
     FORCE_LIMIT,
@@ -57,6 +57,7 @@ from tensegrity_tools.rig.limits import (
     SAMPLE_PERIOD,
     STALE_SAMPLES,
 )
+from tensegrity_tools.ros_clock import NodeClock
 from tensegrity_tools.ros_delivery import wait_acknowledged
 from tensegrity_tools.ros_diagnostics import DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_backlog
@@ -183,6 +184,7 @@ class ControllerNode(Node):
 
     def __init__(self):
         super().__init__('controller')
+        self.clock = NodeClock(self)
         self.values = declare_parameters(self, PARAMETERS)
         if self.values['structure_file']:
             self._take_structure_transforms()  # ValueError, OSError: refuse to start
@@ -195,6 +197,7 @@ class ControllerNode(Node):
 
         self.command_pub = loop_publisher(self, ValveCommand, 'valve/command', 100)
         self._command_msg, self._state_msg = ValveCommand(), ControllerState()
+        self._u_field, self._u = field_buffer('b', settings.config.transforms.num_actuators)
         # depth 100 (1 s): a subscriber that falls behind briefly loses nothing
         self.state_pub = loop_publisher(self, ControllerState, 'controller/state', 100)
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
@@ -281,7 +284,7 @@ class ControllerNode(Node):
 
     def _now(self) -> int:
         """The node's clock [ns] (the sim clock with ``use_sim_time``)."""
-        return self.get_clock().now().nanoseconds
+        return self.clock()
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
         now = self._now()
@@ -336,10 +339,11 @@ class ControllerNode(Node):
         self._forces_message(self._newest(msg, self.forces_sub, now), now)
 
     def _forces_message(self, msg: MuscleForces, now: int) -> None:
-        if msg.flag and all(f & FLAG_SUPERSEDED for f in msg.flag):  # the lookup fell behind
+        flags = msg.flag  # all superseded: the lookup fell behind (first one: a quick no)
+        if flags and flags[0] & FLAG_SUPERSEDED and all(f & FLAG_SUPERSEDED for f in flags):
             self._supersede(time_ns(msg.header.stamp))
             return
-        forces = ForceSample(time_ns(msg.header.stamp), msg.force, msg.flag)
+        forces = ForceSample(time_ns(msg.header.stamp), msg.force, flags)
         self.publish(self.supervisor.on_forces(forces, now))
 
     def _watchdog(self, settings: SupervisorSettings) -> Timer:
@@ -361,10 +365,15 @@ class ControllerNode(Node):
         (logger.error if level >= ERROR else logger.warn if level >= WARN else logger.info)(text)
 
     def _command(self, command: Command) -> ValveCommand:
-        """The command as a message: one message object, refilled (publishing copies it)."""
-        msg = self._command_msg
+        """The command as a message: one message object and its field's buffer, refilled
+        (publishing copies them).
+        """
+        msg, u = self._command_msg, command.u
         _set_stamp(msg.header.stamp, command.stamp)
-        msg.command = int8_field(command.u)
+        if u.size != self._u.size:  # the number of muscles changed
+            self._u_field, self._u = field_buffer('b', u.size)
+        self._u[:] = u
+        msg.command = self._u_field
         return msg
 
     def publish(self, command: Command | None) -> None:

@@ -23,7 +23,7 @@ from tensegrity_msgs.msg import MuscleForces, MuscleSensors
 from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, FLAG_SUPERSEDED, ForceEstimator
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_tools.feedback_age import FeedbackAge
-from tensegrity_tools.fields import float64_field, time_ns, uint8_field
+from tensegrity_tools.fields import field_buffer, time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.rig.limits import (
     MID_STROKE_LENGTH,
@@ -31,6 +31,7 @@ from tensegrity_tools.rig.limits import (
     SAMPLE_PERIOD,
     STALE_SAMPLES,
 )
+from tensegrity_tools.ros_clock import NodeClock
 from tensegrity_tools.ros_diagnostics import ERROR, OK, WARN, DiagnosticsReporter
 from tensegrity_tools.ros_loop_entities import loop_publisher, loop_subscription, take_backlog
 from tensegrity_tools.ros_parameters import ParameterSpec, declare_parameters
@@ -113,7 +114,10 @@ class ForceLookupNode(Node):
         self.estimator.estimate([0.0] * num, [0.0] * num)
         self._out = MuscleForces()
         self._faulty = np.zeros(num, dtype=np.bool_)
-        self._force, self._flags = np.empty(num), np.empty(num, dtype=np.uint8)
+        # The output's fields and views of them, which the lookup kernel fills in place.
+        self._force_field, self._force = field_buffer('d', num)
+        self._flag_field, self._flags = field_buffer('B', num)
+        self.clock = NodeClock(self)
         self.diagnostics = DiagnosticsReporter(self)
         self.diagnostics.set('lookup', OK, 'ok')
         # Keep every sample: reliable KEEP_ALL, so that a busy moment applies back-pressure
@@ -131,7 +135,7 @@ class ForceLookupNode(Node):
         """Answer ``msg`` (or, when fallen behind, the newest queued sample), then the
         bookkeeping: the answer first, since the controller waits for it.
         """
-        now = self.get_clock().now().nanoseconds
+        now = self.clock()
         superseded, newest = take_backlog(
             self.sensors_sub,
             msg,
@@ -169,8 +173,7 @@ class ForceLookupNode(Node):
             out.flag = [MuscleForces.FLAG_INVALID_INPUT] * a
             self.publisher.publish(out)
             return str(exc)
-        out.force = float64_field(self._force)
-        out.flag = uint8_field(self._flags)
+        out.force, out.flag = self._force_field, self._flag_field
         self.publisher.publish(out)
         return '' if bad else None
 
