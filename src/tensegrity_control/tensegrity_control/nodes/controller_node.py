@@ -44,7 +44,7 @@ from tensegrity_pneumatics.force_estimation import (
     ForceEstimator,
 )
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
-from tensegrity_tools.fields import field_buffer, float64_field, int8_field, time_ns
+from tensegrity_tools.fields import float64_field, int8_field, time_ns
 from tensegrity_tools.node_main import run_node
 from tensegrity_tools.rig.limits import (
     FORCE_LIMIT,
@@ -197,7 +197,6 @@ class ControllerNode(Node):
 
         self.command_pub = loop_publisher(self, ValveCommand, 'valve/command', 100)
         self._command_msg, self._state_msg = ValveCommand(), ControllerState()
-        self._u_field, self._u = field_buffer('b', settings.config.transforms.num_actuators)
         # depth 100 (1 s): a subscriber that falls behind briefly loses nothing
         self.state_pub = loop_publisher(self, ControllerState, 'controller/state', 100)
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
@@ -365,15 +364,10 @@ class ControllerNode(Node):
         (logger.error if level >= ERROR else logger.warn if level >= WARN else logger.info)(text)
 
     def _command(self, command: Command) -> ValveCommand:
-        """The command as a message: one message object and its field's buffer, refilled
-        (publishing copies them).
-        """
-        msg, u = self._command_msg, command.u
+        """The command as a message: one message object, refilled (publishing copies it)."""
+        msg = self._command_msg
         _set_stamp(msg.header.stamp, command.stamp)
-        if u.size != self._u.size:  # the number of muscles changed
-            self._u_field, self._u = field_buffer('b', u.size)
-        self._u[:] = u
-        msg.command = self._u_field
+        msg.command = int8_field(command.u)  # (cheaper than a slice into a field buffer)
         return msg
 
     def publish(self, command: Command | None) -> None:
