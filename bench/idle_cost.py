@@ -16,7 +16,10 @@ cold rate. This bench times, with no ROS transport (so no scheduling in the figu
 
 For each idle gap (a sleep before each sample) it prints p50 and p99 in us and the ratio of
 each p50 to the same path back to back (warm) and to the relay's at the same gap. The
-ratios are what carries to another PC; the microseconds are this one's.
+three paths take turns, sample by sample, so that a drift of the machine's speed falls on
+all three alike (one after the other, the relay's p50 at 10 ms ranged over 105-283 us in
+four runs on a VM). The ratios are what carries to another PC; the microseconds are this
+one's.
 
     python bench/idle_cost.py [--samples 400] [--gaps 0,0.5,1,2,5,10]
 """
@@ -39,7 +42,7 @@ from tensegrity_control.law.supervisor import (
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors, ValveCommand
 from tensegrity_pneumatics.force_estimation import ForceEstimator
 from tensegrity_pneumatics.force_table import default_table
-from tensegrity_tools.fields import float64_field, int8_field, uint8_field
+from tensegrity_tools.fields import field_buffer, float64_field, int8_field, uint8_field
 from tensegrity_tools.rig.limits import MID_STROKE_LENGTH, MUSCLE_NOMINAL_LENGTH
 
 PERIOD_NS = 10_000_000
@@ -65,7 +68,9 @@ class Paths:
         )
         self.supervisor = Supervisor(SupervisorSettings())
         self.supervisor.on_demand([0.01, 0.0, 0.0], [200.0])
-        self.forces, self.flags = np.empty(MUSCLES), np.empty(MUSCLES, dtype=np.uint8)
+        # The force lookup node's output fields, which its kernel fills in place.
+        self.force_field, self.forces = field_buffer('d', MUSCLES)
+        self.flag_field, self.flags = field_buffer('B', MUSCLES)
         self.faulty = np.zeros(MUSCLES, dtype=np.bool_)
         self.out = MuscleForces()
         self.command = ValveCommand()
@@ -86,7 +91,7 @@ class Paths:
             m.pressure, m.displacement, self.faulty, self.forces, self.flags
         )
         self.out.header = m.header
-        self.out.force, self.out.flag = float64_field(self.forces), uint8_field(self.flags)
+        self.out.force, self.out.flag = self.force_field, self.flag_field
         serialize_message(self.out)
 
     def controller(self, k: int) -> None:
@@ -102,33 +107,32 @@ class Paths:
         serialize_message(self.command)
 
 
-def _times(path: Callable[[int], object], start: int, n: int, gap_s: float) -> np.ndarray:
-    """Each sample's time [us] after a ``gap_s`` sleep (none: back to back)."""
-    times = np.empty(n)
+def _times(paths: list[Callable[[int], object]], start: int, n: int, gap_s: float) -> np.ndarray:
+    """Each path's time [us] for each of ``n`` samples, the paths taking turns, each
+    after a ``gap_s`` sleep (none: back to back); shape (paths, n)."""
+    times = np.empty((len(paths), n))
     for i in range(n):
-        if gap_s:
-            time.sleep(gap_s)
-        t0 = time.perf_counter_ns()
-        path(start + i)
-        times[i] = (time.perf_counter_ns() - t0) / 1e3
+        for j, path in enumerate(paths):
+            if gap_s:
+                time.sleep(gap_s)
+            t0 = time.perf_counter_ns()
+            path(start + i)
+            times[j, i] = (time.perf_counter_ns() - t0) / 1e3
     return times
 
 
 def main(samples: int, gaps_ms: list[float]) -> None:
     paths = Paths()
     named = {'relay': paths.relay, 'force lookup': paths.lookup, 'controller': paths.controller}
-    k = 0
-    for path in named.values():  # warm up: the compiled law loaded, the tables touched
-        _times(path, k, 2000, 0.0)
-        k += 2000
+    _times(list(named.values()), 0, 2000, 0.0)  # warm up: the law loaded, the tables touched
+    k = 2000
     warm: dict[str, float] = {}
-    print(f'{samples} samples a path and gap; p50 / p99 in us; ratios of the p50s')
+    print(f'{samples} samples a path and gap, the paths in turn; p50 / p99 in us; ratios of p50s')
     for gap in gaps_ms:
-        p50: dict[str, float] = {}
-        for name, path in named.items():
-            t = _times(path, k, samples, gap * 1e-3)
-            k += samples
-            p50[name] = float(np.median(t))
+        times = _times(list(named.values()), k, samples, gap * 1e-3)
+        k += samples
+        p50 = {name: float(np.median(t)) for name, t in zip(named, times)}
+        for name, t in zip(named, times):
             warm.setdefault(name, p50[name])
             extra = f', {p50[name] / p50["relay"]:.2f}x the relay' if name != 'relay' else ''
             print(
