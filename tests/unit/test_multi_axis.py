@@ -176,6 +176,12 @@ def test_the_cached_demand_limit_follows_every_change():
     held = np.array([0.1, 0.0, 0.0])
     held.flags.writeable = False  # a read-only demand (the supervisor's) is known by identity
     assert limit_demand(held, t, 0.03625)[0] is limit_demand(held, t, 0.03625)[0]
+    base = np.array([0.1, 0.0, 0.0])
+    view = base[:]
+    view.flags.writeable = False  # read-only, but its memory is another's: by its bytes
+    assert limit_demand(view, t, 0.03625)[1]
+    base[0] = 0.01
+    assert limit_demand(view, t, 0.03625) == (pytest.approx([0.01, 0, 0]), False)
     assert limit_demand([0.1, 0.0, 0.0], t, 0.05)[0][0] == pytest.approx(0.1)
     assert limit_demand([0.01, 0.0, 0.0], t, 0.03625)[0][0] == pytest.approx(0.01)
     doubled = Transforms(2 * t.P, t.C, t.Q, t.D)

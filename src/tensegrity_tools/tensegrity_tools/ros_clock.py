@@ -1,11 +1,11 @@
 """ROS adapter: a node's clock read on the sample path, in integer nanoseconds.
 
 ``node.get_clock().now().nanoseconds`` builds an rclpy ``Time`` and an rcl time point at
-every read; after the idle wait between two samples that costs 20-45 us, as much as the
-force lookup's own arithmetic (``bench/graph_latency.py``). Without simulated time a
-node's ROS clock *is* the system clock (rcl reads ``CLOCK_REALTIME``, as
-:func:`time.time_ns` does), so that is read directly; with ``use_sim_time`` active, the
-node's clock as before.
+every read; after the idle wait between two samples that cost 46 us in the force lookup
+inside the running graph, and 21 us this way (docs/results.md, "The loop's timing").
+Without simulated time a node's ROS clock *is* the system clock (rcl reads
+``CLOCK_REALTIME``, as :func:`time.time_ns` does), so that is read directly; with
+``use_sim_time`` active, the node's clock as before.
 """
 
 from __future__ import annotations

@@ -145,9 +145,9 @@ def limit_demand(
     force loop adds a common mode that P does not see). If the largest exceeds the limit,
     the demand is scaled down along its own direction.
 
-    The last result is kept, read-only (a demand lasts many samples). A read-only demand
-    given again as the same array (the supervisor's) is known by its identity, any
-    other by its bytes.
+    The last result is kept, read-only (a demand lasts many samples). A demand given
+    again as the same read-only array that owns its memory (the supervisor's) is known by
+    its identity, any other by its bytes.
 
     Returns
     -------
@@ -166,8 +166,8 @@ def limit_demand(
     demand = np.asarray(position_demand, dtype=float)
     hit = _last_limit
     if hit[0] is transforms and hit[1] == max_displacement:
-        if demand is hit[2] and not demand.flags.writeable:  # cannot have changed
-            return hit[4], hit[5]
+        if demand is hit[2] and demand.base is None and not demand.flags.writeable:
+            return hit[4], hit[5]  # a read-only array of its own memory: unchanged
         if hit[3] == demand.tobytes():
             return hit[4], hit[5]
     needed = np.abs(transforms.actuator_displacements(demand)).max() if demand.size else 0.0
