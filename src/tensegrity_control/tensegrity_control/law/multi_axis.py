@@ -165,16 +165,18 @@ def limit_demand(
     global _last_limit
     demand = np.asarray(position_demand, dtype=float)
     hit = _last_limit
-    if hit[0] is transforms and hit[1] == max_displacement:
-        if demand is hit[2] and demand.base is None and not demand.flags.writeable:
-            return hit[4], hit[5]  # a read-only array of its own memory: unchanged
-        if hit[3] == demand.tobytes():
-            return hit[4], hit[5]
+    same = hit[0] is transforms and hit[1] == max_displacement
+    if same and demand is hit[2] and demand.base is None and not demand.flags.writeable:
+        return hit[4], hit[5]  # a read-only array of its own memory: unchanged
+    key = demand.tobytes()
+    if same and hit[3] == key:  # an equal demand (one sent again): known by identity next
+        _last_limit = (transforms, max_displacement, demand, key, hit[4], hit[5])
+        return hit[4], hit[5]
     needed = np.abs(transforms.actuator_displacements(demand)).max() if demand.size else 0.0
     clamped = not needed <= max_displacement
     limited = demand * (max_displacement / needed) if clamped else demand.copy()
     limited.flags.writeable = False
-    _last_limit = (transforms, max_displacement, demand, demand.tobytes(), limited, clamped)
+    _last_limit = (transforms, max_displacement, demand, key, limited, clamped)
     return limited, clamped
 
 
