@@ -107,6 +107,9 @@ def test_invalid_input_flagged_never_a_force(ros, lookup):
     ros.wait(lambda: diags, 5, 'the first /diagnostics message')
     bad_channel = _sample(5)
     bad_channel.channel_status = [0, 0, 0, 0, 0, 0, 1, 0]
+    bad_channel_again, short_status = _sample(7), _sample(8)
+    bad_channel_again.channel_status = [0, 0, 0, 0, 0, 0, 1, 0]
+    short_status.channel_status = [0] * 4
     samples = [
         _sample(1, pressure=(float('nan'), 3e5, 3e5, 3e5)),
         _sample(2, pressure=(3e5, 3e5, 3e5)),  # wrong length
@@ -114,6 +117,8 @@ def test_invalid_input_flagged_never_a_force(ros, lookup):
         _sample(4, displacement=(-0.04, 0.0, 0.0, 0.0)),  # stretched: clamped
         bad_channel,
         _sample(6),  # and it keeps working
+        bad_channel_again,
+        short_status,  # no channel named faulty: muscle 3's fault of sample 7 is gone
     ]
     for k, msg in enumerate(samples, 1):  # one at a time, as a DAQ sends them (a burst
         pub.publish(msg)  # would be superseded but for its newest)
@@ -129,6 +134,8 @@ def test_invalid_input_flagged_never_a_force(ros, lookup):
     assert by_stamp[4].flag[0] == MuscleForces.FLAG_CLAMPED and by_stamp[4].force[0] >= 0
     assert by_stamp[5].flag[2] == MuscleForces.FLAG_INVALID_INPUT
     assert list(by_stamp[6].flag) == [0, 0, 0, 0]
+    assert by_stamp[7].flag[2] == MuscleForces.FLAG_INVALID_INPUT
+    assert list(by_stamp[8].flag) == [0, 0, 0, 0]
     ros.wait(
         lambda: any(
             s.level == DiagnosticStatus.ERROR and 'invalid input' in s.message

@@ -35,3 +35,18 @@ def test_with_sim_time_it_follows_the_clock_topic(ros):
     finally:
         ros.executor.remove_node(node)
         node.destroy_node()
+
+
+def test_it_follows_use_sim_time_set_while_running(ros):
+    from rclpy.parameter import Parameter
+
+    node = ros.rclpy.create_node('sim_switch_probe')
+    try:
+        clock = NodeClock(node)
+        assert abs(clock() - time.time_ns()) < 50_000_000  # the system clock
+        assert node.set_parameters([Parameter('use_sim_time', value=True)])[0].successful
+        assert clock() == node.get_clock().now().nanoseconds == 0  # sim time, no /clock yet
+        assert node.set_parameters([Parameter('use_sim_time', value=False)])[0].successful
+        assert abs(clock() - time.time_ns()) < 50_000_000
+    finally:
+        node.destroy_node()

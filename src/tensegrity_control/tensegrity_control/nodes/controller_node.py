@@ -279,14 +279,10 @@ class ControllerNode(Node):
     # --- callbacks ----------------------------------------------------------------------
     def demand_callback(self, msg: Demand) -> None:
         self.supervisor.on_demand(msg.position, msg.force, time_ns(msg.header.stamp))
-        self.publish(self.supervisor.resume(self._now()))
-
-    def _now(self) -> int:
-        """The node's clock [ns] (the sim clock with ``use_sim_time``)."""
-        return self.clock()
+        self.publish(self.supervisor.resume(self.clock()))
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
-        now = self._now()
+        now = self.clock()
         self._sensors(self._newest(msg, self.sensors_sub, now), now)
 
     def _sensors(self, msg: MuscleSensors, now: int) -> None:
@@ -334,7 +330,7 @@ class ControllerNode(Node):
             self.command_pub.publish(self._command(command))
 
     def forces_callback(self, msg: MuscleForces) -> None:
-        now = self._now()
+        now = self.clock()
         self._forces_message(self._newest(msg, self.forces_sub, now), now)
 
     def _forces_message(self, msg: MuscleForces, now: int) -> None:
@@ -356,7 +352,7 @@ class ControllerNode(Node):
         return self.create_timer(settings.stale_ns * 0.5e-9, self.watchdog_callback)
 
     def watchdog_callback(self) -> None:
-        self.publish(self.supervisor.on_tick(self._now()))
+        self.publish(self.supervisor.on_tick(self.clock()))
 
     # --- output -------------------------------------------------------------------------
     def _log(self, level: int, text: str) -> None:

@@ -114,6 +114,7 @@ class ForceLookupNode(Node):
         self.estimator.estimate([0.0] * num, [0.0] * num)
         self._out = MuscleForces()
         self._faulty = np.zeros(num, dtype=np.bool_)
+        self._faulty_marked = False  # some entry of _faulty is True
         # The output's fields and views of them, which the lookup kernel fills in place.
         self._force_field, self._force = field_buffer('d', num)
         self._flag_field, self._flags = field_buffer('B', num)
@@ -159,11 +160,13 @@ class ForceLookupNode(Node):
         out.header = msg.header
         a = faulty.size
         status = msg.channel_status
-        if len(status) == 2 * a:
+        if len(status) == 2 * a and any(status):  # a faulty channel (the usual sample: none)
             for i in range(a):
                 faulty[i] = status[i] != 0 or status[a + i] != 0
-        else:
+            self._faulty_marked = True
+        elif self._faulty_marked:
             faulty[:] = False
+            self._faulty_marked = False
         try:
             bad = self.estimator.estimate_into(
                 msg.pressure, msg.displacement, faulty, self._force, self._flags
