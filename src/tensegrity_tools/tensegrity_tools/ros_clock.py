@@ -5,11 +5,11 @@ every read; after the idle wait between two samples that cost 46 us in the force
 inside the running graph. Asking the clock whether simulated time is active costs 21 us
 (its handle is locked for each question; timed after a 10 ms idle wait, as
 ``bench/idle_cost.py`` times a sample's path), where :func:`time.time_ns` itself costs
-about 1 us. Without simulated time a node's ROS clock
-*is* the system clock (rcl reads ``CLOCK_REALTIME``, as :func:`time.time_ns` does), so
-that is read directly; with ``use_sim_time`` active, the node's clock as before. Which of
-the two is decided when the clock is made and again whenever ``use_sim_time`` is set (a
-post-set parameter callback), not at every read.
+about 1 us. Without simulated time a node's ROS clock *is* the system clock (rcl reads
+``CLOCK_REALTIME``, as :func:`time.time_ns` does), so that is read directly; with
+``use_sim_time`` active, the node's clock as before. Which of the two is decided when the
+clock is made and again whenever ``use_sim_time`` is set (a post-set parameter callback),
+not at every read.
 """
 
 from __future__ import annotations
@@ -29,9 +29,10 @@ class NodeClock:
         Whose clock (``node.get_clock()``, a ROS clock that follows ``use_sim_time``).
     """
 
+    read: Callable[[], int]  # the clock in force: time.time_ns or the simulated one
+
     def __init__(self, node) -> None:
         self._clock = node.get_clock()
-        self.read: Callable[[], int] = time.time_ns
         self._follow_sim_time()
         node.add_post_set_parameters_callback(self._on_parameters)
 
