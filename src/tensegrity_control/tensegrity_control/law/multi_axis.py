@@ -14,6 +14,7 @@ negative feedback: a positive error opens the supply valve, which reduces the er
 
 from __future__ import annotations
 
+import array
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -28,10 +29,13 @@ __all__ = [
     'ControllerConfig',
     'ControlOutput',
     'control_law',
+    'control_law_if_usual',
     'control_step',
     'feedback_sign_problem',
+    'law_outputs',
     'limit_demand',
     'load_control_law',
+    'prepare_law',
     'valve_bits',
     'workspace_feedback',
 ]
@@ -249,6 +253,52 @@ def control_law(
     return True
 
 
+@numba.njit(cache=True)
+def control_law_if_usual(
+    P, C, Q, D, dr, fr, B, Bf, force_limit, pressure_limit, invalid_flag,
+    da, pa, status, fa, flag, dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
+):  # fmt: skip
+    """:func:`control_law` on a usual sample, all in one compiled call; else False.
+
+    A sample is usual when its displacements ``da``, pressures ``pa`` and forces ``fa``
+    have one entry per actuator (``u.size``), no channel ``status`` is set, no force
+    ``flag`` has ``invalid_flag`` set, and every value is finite: the feedback a
+    :class:`~tensegrity_control.law.supervisor.Supervisor` steps on. Otherwise it returns
+    False having computed nothing, and the caller's own checks say what was wrong. The
+    inputs may be any buffers (a message's ``array.array`` fields); the law is the
+    same compiled :func:`control_law`, with the pressure limit on.
+    """
+    a = u.size
+    if len(da) != a or len(pa) != a or len(fa) != a:
+        return False
+    for s in status:
+        if s != 0:
+            return False
+    for f in flag:
+        if f & invalid_flag:
+            return False
+    return control_law(
+        P, C, Q, D, dr, fr, da, fa, pa, True, B, Bf, force_limit, pressure_limit,
+        dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
+    )  # fmt: skip
+
+
+def prepare_law(config: ControllerConfig, position_demand, force_demand) -> tuple[tuple, bool]:
+    """The arguments of :func:`control_law_if_usual` that last as long as a demand and
+    the config: ``(P, C, Q, D, limited demand, force demand, B, Bf, force limit,
+    pressure limit)``, and whether the demand was clamped (:func:`limit_demand`), as
+    :func:`control_step` computes them with the config's bands.
+    """
+    t = config.transforms
+    a, d = t.num_actuators, t.num_dofs
+    fr = _vector('force_demand', force_demand, a - d)
+    dr = _vector('position_demand', position_demand, d)
+    limited, clamped = limit_demand(dr, t, config.max_displacement)
+    B, Bf = _tolerances(config, None, a)
+    args = (t.P, t.C, t.Q, t.D, limited, fr, B, Bf, config.force_limit, config.pressure_limit)
+    return args, clamped
+
+
 def workspace_feedback(transforms, da: ArrayLike, fa: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """``(P da, Q fa)``: the feedbacks in the workspace, computed as :func:`control_law`
     computes them (its compiled products, not numpy's BLAS, whose kernels sum in another
@@ -262,12 +312,20 @@ def workspace_feedback(transforms, da: ArrayLike, fa: ArrayLike) -> tuple[np.nda
 
 
 def load_control_law(config: ControllerConfig) -> None:
-    """Run :func:`control_law` once, so that numba loads (or compiles) it now: 0.2 s from
-    its cache, seconds to compile, which a node must not spend in its first sample.
+    """Run :func:`control_law` and :func:`control_law_if_usual` once, so that numba loads
+    (or compiles) them now: 0.2 s from its cache, seconds to compile, which a node must not
+    spend in its first sample.
     """
     t = config.transforms
     a, d = t.num_actuators, t.num_dofs
     control_step(config, np.zeros(d), np.full(a - d, 100.0), np.zeros(a), np.full(a, 100.0))
+    # and the usual sample's law on a message's fields (float64[] and uint8[] arrays)
+    law, _ = prepare_law(config, np.zeros(d), np.full(a - d, 100.0))
+    zeros, flags = array.array('d', [0.0] * a), array.array('B', [0] * a)
+    control_law_if_usual(
+        *law, 0, zeros, zeros, array.array('B', [0] * 2 * a), zeros, flags,
+        *law_outputs(a, d),
+    )  # fmt: skip
 
 
 def valve_bits(u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -350,10 +408,7 @@ def control_step(
     pa = _vector('pressure', pressure, a) if pressure is not None else np.zeros(a)
     B, Bf = _tolerances(config, tolerances, a)
     limited, clamped = limit_demand(dr, t, config.max_displacement)
-    dc, fd, e, ef = np.empty(d), np.empty(a - d), np.empty(d), np.empty(a - d)
-    ea, efa = np.empty(a), np.empty(a)
-    uc, ud, u = np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.int8)
-    blocked = np.empty(a, np.bool_)
+    dc, fd, e, ef, ea, efa, uc, ud, u, blocked = law_outputs(a, d)
     finite = control_law(
         t.P, t.C, t.Q, t.D, limited, fr, da, fa, pa, pressure is not None, B, Bf,
         config.force_limit, config.pressure_limit, dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
@@ -364,6 +419,16 @@ def control_step(
             _checked(name, value, value.size)  # raises, naming the first
         raise ValueError('position_demand not finite once limited to the stroke')
     return ControlOutput(limited, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked, B, Bf)
+
+
+def law_outputs(a: int, d: int) -> tuple[np.ndarray, ...]:
+    """Fresh output arrays of :func:`control_law`: ``dc, fd, e, ef, ea, efa`` (float) and
+    ``uc, ud, u`` (int8), ``blocked`` (bool), for ``a`` actuators and ``d`` DOFs.
+    """
+    return (
+        np.empty(d), np.empty(a - d), np.empty(d), np.empty(a - d), np.empty(a), np.empty(a),
+        np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.bool_),
+    )  # fmt: skip
 
 
 def _tolerances(

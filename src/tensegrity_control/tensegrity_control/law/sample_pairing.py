@@ -57,6 +57,10 @@ class SamplePairer(Generic[S, F]):
         self._keep(self._forces, stamp, force)
         return None
 
+    def waiting_sensor(self, stamp: int) -> S | None:
+        """The sensor sample ``stamp`` if it waits for its force (it stays waiting)."""
+        return self._sensors.get(stamp)
+
     def missing_force(self, age: int) -> int | None:
         """Stamp of the oldest sensor sample still unmatched ``age`` ns after the newest one.
 

@@ -32,17 +32,26 @@ control step, no change of the hold state) and steps the newest, so that its
 latency stays bounded on a machine too slow for the sample rate; the partner (sensors or
 forces) of a superseded sample, arriving later, is ignored.
 
+The usual sample (controlling, its sensors waiting when its forces come, nothing faulty,
+nothing old; fields as a node gets them from rclpy) is answered by one compiled call
+(:meth:`Supervisor._usual_step`) instead of the twenty-odd Python steps of the full
+rules, with the same answer, statuses and log: on a node's path each step costs about ten
+times more after the idle wait for the sample than back to back
+(``bench/idle_cost.py``). Anything else goes through the full rules;
+``tests/unit/test_supervisor_usual_step.py`` holds the two to the same answers.
+
 Statuses ``control`` and ``demand`` (levels and counters of ``/diagnostics``) go to a
 :class:`tensegrity_tools.status.StatusBoard`.
 """
 
 from __future__ import annotations
 
+import array
 import bisect
 import math
 import re
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Sequence
+from typing import Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -52,7 +61,14 @@ from tensegrity_control.law.adaptive_dead_band import (
     AdaptiveSettings,
     BandChange,
 )
-from tensegrity_control.law.multi_axis import ControllerConfig, ControlOutput, control_step
+from tensegrity_control.law.multi_axis import (
+    ControllerConfig,
+    ControlOutput,
+    control_law_if_usual,
+    control_step,
+    law_outputs,
+    prepare_law,
+)
 from tensegrity_control.law.sample_pairing import SamplePairer
 from tensegrity_control.law.transforms import transforms_from_parameters
 from tensegrity_pneumatics.force_estimation import FLAG_INVALID_INPUT
@@ -89,8 +105,9 @@ _STEP_STATUS = (OK, 'ok')
 _CLAMPED_STATUS = (WARN, 'demand clamped to the muscle stroke')
 
 
-@dataclass(frozen=True)
-class SensorSample:
+# The three records are named tuples, not frozen dataclasses: one of each is built every
+# sample, and a tuple is built in one call (a frozen dataclass sets its fields one by one).
+class SensorSample(NamedTuple):
     """One sensor sample (the fields of tensegrity_msgs/MuscleSensors)."""
 
     stamp: int  # sample time [ns]
@@ -99,8 +116,7 @@ class SensorSample:
     channel_status: Sequence[int]  # 2a (pressure channels, then displacement); 0 = ok
 
 
-@dataclass(frozen=True)
-class ForceSample:
+class ForceSample(NamedTuple):
     """The forces computed from one sensor sample (tensegrity_msgs/MuscleForces)."""
 
     stamp: int  # the sensor sample's stamp [ns]
@@ -108,8 +124,7 @@ class ForceSample:
     flag: Sequence[int]  # per muscle; FLAG_INVALID_INPUT set = no force
 
 
-@dataclass(frozen=True)
-class Command:
+class Command(NamedTuple):
     """What to publish: a valve command and the controller's state for one sample."""
 
     stamp: int | None  # the sensor sample answered [ns] (None: none seen yet)
@@ -227,6 +242,23 @@ def _read_only(values: ArrayLike) -> np.ndarray:
     return out
 
 
+#: The typecodes of a message's displacement, pressure, channel_status, force and flag.
+_FIELD_TYPECODES = ('d', 'd', 'B', 'd', 'B')
+
+
+def _message_fields(sensors: SensorSample, forces: ForceSample) -> bool:
+    """Whether the feedback's fields are a message's arrays (``array.array`` of the
+    fields' types), which the usual step's compiled law takes as they are.
+    """
+    d, p, s, f, g = (
+        sensors.displacement, sensors.pressure, sensors.channel_status, forces.force, forces.flag
+    )  # fmt: skip
+    return (
+        type(d) is type(p) is type(s) is type(f) is type(g) is array.array
+        and (d.typecode, p.typecode, s.typecode, f.typecode, g.typecode) == _FIELD_TYPECODES
+    )
+
+
 def _no_log(level: int, text: str) -> None:
     """The default log: nothing."""
 
@@ -276,6 +308,8 @@ class Supervisor:
         self.deferred: tuple[SensorSample, ForceSample] | None = None  # awaits its demand
         self.superseded_upto: int | None = None  # the newest stamp answered by supersede
         self.bands = self._new_bands(settings)
+        # (demand, settings, law arguments, clamped, a, d, stale limit) of _usual_step
+        self._usual: tuple | None = None
         self.status.set('control', WARN, 'holding: no demand yet')
 
     @staticmethod
@@ -425,8 +459,77 @@ class Supervisor:
         """The forces of a sample arrived at ``now`` [ns]: a step if its sensor sample is here."""
         if self._was_superseded(forces.stamp):
             return None
+        usual = self._usual_step(forces, now)
+        if usual is not None:
+            return usual
         pair = self.pairer.add_force(forces.stamp, forces)
         return self._step(*pair, now) if pair else None
+
+    def _usual_step(self, forces: ForceSample, now: int) -> Command | None:
+        """The step of a usual sample in one compiled call
+        (:func:`~tensegrity_control.law.multi_axis.control_law_if_usual`), with the same
+        answer, statuses and log as :meth:`_step`; or None, nothing changed, when anything
+        is unusual, for :meth:`_step` to decide.
+
+        Usual: controlling (no hold in force), a demand in force and none scheduled, fixed
+        bands, no ``demand_coverage``; the sample's sensors waiting, newer than every
+        sample answered and not old (:meth:`feedback_problem`); its fields a message's
+        arrays (``array.array``, as rclpy gives them: the types the law was compiled for);
+        the feedback usual (:meth:`input_fault`). On a node's path this is one call where
+        :meth:`_step` takes about twenty Python steps, each paid at the cold rate after
+        the idle wait for the sample (``bench/idle_cost.py``).
+        """
+        stamp = forces.stamp
+        last = self.last_answered
+        if (
+            self.hold_reason
+            or self.scheduled
+            or self.bands is not None
+            or self.demand is None
+            or (last is not None and stamp <= last)
+        ):
+            return None
+        sensors = self.pairer.waiting_sensor(stamp)
+        if sensors is None or not _message_fields(sensors, forces):
+            return None
+        usual = self._usual
+        if usual is None or usual[0] is not self.demand or usual[1] is not self.settings:
+            usual = self._prepare_usual()
+        _, settings, law, clamped, a, d, limit = usual
+        base = self.feedback_age.baseline
+        # (A waiting sample that far behind the newest is forgotten by on_sensors already:
+        # the check stays, as in feedback_problem, in case that ever changes.)
+        if settings.demand_coverage or self.pairer.newest_sensor_stamp - stamp > limit:
+            return None
+        if base is not None and now - stamp - base > limit:
+            return None
+        outputs = law_outputs(a, d)
+        if not control_law_if_usual(
+            *law, FLAG_INVALID_INPUT, sensors.displacement, sensors.pressure,
+            sensors.channel_status, forces.force, forces.flag, *outputs,
+        ):  # fmt: skip
+            return None
+        self.pairer.add_force(stamp, forces)  # the pair: its sensors wait no longer
+        self.last_answered = stamp
+        status = _CLAMPED_STATUS if clamped else _STEP_STATUS
+        if status is not self.step_status:
+            self.status.set('control', *status)
+            self.step_status = status
+        self.status.count('control', 'steps')
+        dc, fd, e, ef, ea, efa, uc, ud, u, blocked = outputs
+        out = ControlOutput(law[4], law[5], dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked,
+                            law[6], law[7])  # fmt: skip
+        return Command(stamp, u, out, '')
+
+    def _prepare_usual(self) -> tuple:
+        """What :meth:`_usual_step` needs of the demand and the settings, computed once."""
+        config = self.config
+        law, clamped = prepare_law(config, *self.demand)
+        t = config.transforms
+        usual = (self.demand, self.settings, law, clamped, t.num_actuators, t.num_dofs,
+                 self.settings.stale_ns)  # fmt: skip
+        self._usual = usual
+        return usual
 
     def supersede(self, stamp: int) -> Command | None:
         """An all-hold answering the sample ``stamp``, for which a newer sample is already
