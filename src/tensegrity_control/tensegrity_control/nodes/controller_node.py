@@ -283,12 +283,14 @@ class ControllerNode(Node):
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
         now = self.clock()
-        self._sensors(self._newest(msg, self.sensors_sub, now), now)
+        stamp = time_ns(msg.header.stamp)
+        if self.supervisor.behind(stamp, now):  # fallen behind: the newest queued instead
+            msg = self._newest(msg, self.sensors_sub, now)
+            stamp = time_ns(msg.header.stamp)
+        self._sensors(msg, stamp, now)
 
-    def _sensors(self, msg: MuscleSensors, now: int) -> None:
-        sample = SensorSample(
-            time_ns(msg.header.stamp), msg.displacement, msg.pressure, msg.channel_status
-        )
+    def _sensors(self, msg: MuscleSensors, stamp: int, now: int) -> None:
+        sample = SensorSample(stamp, msg.displacement, msg.pressure, msg.channel_status)
         self.publish(self.supervisor.on_sensors(sample, now))
         if self.estimator is not None:
             self.publish(self.supervisor.on_forces(self._forces(sample), now))
@@ -312,9 +314,10 @@ class ControllerNode(Node):
 
     def _newest(self, msg, subscription, now: int):
         """The sample to handle: ``msg``; but when ``msg`` is more than the stale limit late
-        (:meth:`Supervisor.behind`) the newest queued behind it, the older ones answered
-        with holds at once (:meth:`Supervisor.supersede`): overload degrades to holds, not
-        to a backlog worked through sample by sample.
+        (:meth:`Supervisor.behind`, which the callbacks ask first, so that an on-time
+        sample costs no more) the newest queued behind it, the older ones answered with
+        holds at once (:meth:`Supervisor.supersede`): overload degrades to holds, not to a
+        backlog worked through sample by sample.
         """
         superseded, newest = take_backlog(
             subscription, msg, lambda m: self.supervisor.behind(time_ns(m.header.stamp), now)
@@ -331,14 +334,18 @@ class ControllerNode(Node):
 
     def forces_callback(self, msg: MuscleForces) -> None:
         now = self.clock()
-        self._forces_message(self._newest(msg, self.forces_sub, now), now)
+        stamp = time_ns(msg.header.stamp)
+        if self.supervisor.behind(stamp, now):  # fallen behind: the newest queued instead
+            msg = self._newest(msg, self.forces_sub, now)
+            stamp = time_ns(msg.header.stamp)
+        self._forces_message(msg, stamp, now)
 
-    def _forces_message(self, msg: MuscleForces, now: int) -> None:
+    def _forces_message(self, msg: MuscleForces, stamp: int, now: int) -> None:
         flags = msg.flag  # all superseded: the lookup fell behind (first one: a quick no)
         if flags and flags[0] & FLAG_SUPERSEDED and all(f & FLAG_SUPERSEDED for f in flags):
-            self._supersede(time_ns(msg.header.stamp))
+            self._supersede(stamp)
             return
-        forces = ForceSample(time_ns(msg.header.stamp), msg.force, flags)
+        forces = ForceSample(stamp, msg.force, flags)
         self.publish(self.supervisor.on_forces(forces, now))
 
     def _watchdog(self, settings: SupervisorSettings) -> Timer:
