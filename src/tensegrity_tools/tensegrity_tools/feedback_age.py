@@ -75,7 +75,8 @@ class FeedbackAge:
             self.baseline = d
         age = d - self.baseline
         if age <= stale:
-            self._old.clear()
+            if self._old:  # (the usual sample: nothing to clear)
+                self._old.clear()
             return age
         self._old.append((stamp, arrival))
         if len(self._old) == self.rebaseline_samples and self._live():

@@ -40,7 +40,10 @@ class StatusBoard:
         self._statuses: dict[str, Status] = {}
 
     def _status(self, name: str) -> Status:
-        return self._statuses.setdefault(name, Status())
+        status = self._statuses.get(name)  # (not setdefault: that builds a Status each call)
+        if status is None:
+            status = self._statuses[name] = Status()
+        return status
 
     def set(self, name: str, level: int, message: str, **values: object) -> bool:
         """Set a status; True when its level or message changed."""

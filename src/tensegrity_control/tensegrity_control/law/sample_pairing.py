@@ -69,6 +69,8 @@ class SamplePairer(Generic[S, F]):
         if self.newest_sensor_stamp is None:
             return None
         limit = self.newest_sensor_stamp - age
+        if not self._sensors or min(self._sensors) > limit:  # (the usual sample: none late)
+            return None
         late = [s for s in self._sensors if s <= limit]
         for s in late:
             del self._sensors[s]

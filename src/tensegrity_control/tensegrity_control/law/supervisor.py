@@ -51,6 +51,7 @@ import bisect
 import math
 import re
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
@@ -177,9 +178,9 @@ class SupervisorSettings:
         if not np.isfinite(self.default_force_demand):
             raise ValueError('default_force_demand must be finite')
 
-    @property
+    @cached_property
     def stale_ns(self) -> int:
-        """The stale limit [ns]."""
+        """The stale limit [ns] (computed once: it is asked several times a sample)."""
         return int(self.stale_samples * self.sample_period * 1e9)
 
 

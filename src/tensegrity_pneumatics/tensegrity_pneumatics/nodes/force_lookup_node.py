@@ -137,11 +137,11 @@ class ForceLookupNode(Node):
         bookkeeping: the answer first, since the controller waits for it.
         """
         now = self.clock()
-        superseded, newest = take_backlog(
-            self.sensors_sub,
-            msg,
-            lambda m: self.feedback_age.age(time_ns(m.header.stamp), now) > self.stale_ns,
-        )
+        superseded, newest = (), msg
+        if self._behind(msg, now):  # asked first: an on-time sample costs no more
+            superseded, newest = take_backlog(
+                self.sensors_sub, msg, lambda m: self._behind(m, now)
+            )
         for old in superseded:
             self._superseded(old)
         problem = self._look_up(newest)
@@ -149,6 +149,12 @@ class ForceLookupNode(Node):
         for one in (*superseded, newest):
             self.feedback_age.observe(time_ns(one.header.stamp), now, self.stale_ns)
         self._report(newest, problem)
+
+    def _behind(self, msg: MuscleSensors, now: int) -> bool:
+        """Whether ``msg``, handled at ``now`` [ns], came later than the stale limit after
+        the best-delivered sample: the lookup has fallen behind (:func:`take_backlog`).
+        """
+        return self.feedback_age.age(time_ns(msg.header.stamp), now) > self.stale_ns
 
     def _look_up(self, msg: MuscleSensors) -> str | None:
         """Publish the sample's forces; returns what was wrong with it (None: nothing).
