@@ -309,7 +309,7 @@ class Supervisor:
         self.deferred: tuple[SensorSample, ForceSample] | None = None  # awaits its demand
         self.superseded_upto: int | None = None  # the newest stamp answered by supersede
         self.bands = self._new_bands(settings)
-        # (demand, settings, law arguments, clamped, a, d, stale limit) of _usual_step
+        # (demand, settings, law arguments, clamped, a, d) of _usual_step
         self._usual: tuple | None = None
         self.status.set('control', WARN, 'holding: no demand yet')
 
@@ -496,7 +496,8 @@ class Supervisor:
         usual = self._usual
         if usual is None or usual[0] is not self.demand or usual[1] is not self.settings:
             usual = self._prepare_usual()
-        _, settings, law, clamped, a, d, limit = usual
+        _, settings, law, clamped, a, d = usual
+        limit = settings.stale_ns
         base = self.feedback_age.baseline
         # (A waiting sample that far behind the newest is forgotten by on_sensors already:
         # the check stays, as in feedback_problem, in case that ever changes.)
@@ -518,8 +519,10 @@ class Supervisor:
             self.step_status = status
         self.status.count('control', 'steps')
         dc, fd, e, ef, ea, efa, uc, ud, u, blocked = outputs
-        out = ControlOutput(law[4], law[5], dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked,
-                            law[6], law[7])  # fmt: skip
+        limited, fr, B, Bf = law[4:8]  # (prepare_law's order)
+        out = ControlOutput(
+            limited, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked, B, Bf
+        )
         return Command(stamp, u, out, '')
 
     def _prepare_usual(self) -> tuple:
@@ -527,8 +530,7 @@ class Supervisor:
         config = self.config
         law, clamped = prepare_law(config, *self.demand)
         t = config.transforms
-        usual = (self.demand, self.settings, law, clamped, t.num_actuators, t.num_dofs,
-                 self.settings.stale_ns)  # fmt: skip
+        usual = (self.demand, self.settings, law, clamped, t.num_actuators, t.num_dofs)
         self._usual = usual
         return usual
 

@@ -283,11 +283,7 @@ class ControllerNode(Node):
 
     def sensors_callback(self, msg: MuscleSensors) -> None:
         now = self.clock()
-        stamp = time_ns(msg.header.stamp)
-        if self.supervisor.behind(stamp, now):  # fallen behind: the newest queued instead
-            msg = self._newest(msg, self.sensors_sub, now)
-            stamp = time_ns(msg.header.stamp)
-        self._sensors(msg, stamp, now)
+        self._sensors(*self._newest(msg, self.sensors_sub, now), now)
 
     def _sensors(self, msg: MuscleSensors, stamp: int, now: int) -> None:
         sample = SensorSample(stamp, msg.displacement, msg.pressure, msg.channel_status)
@@ -312,19 +308,22 @@ class ControllerNode(Node):
             force, flags = [float('nan')] * a, [FLAG_INVALID_INPUT] * a
         return ForceSample(sample.stamp, force, flags)
 
-    def _newest(self, msg, subscription, now: int):
-        """The sample to handle: ``msg``; but when ``msg`` is more than the stale limit late
-        (:meth:`Supervisor.behind`, which the callbacks ask first, so that an on-time
-        sample costs no more) the newest queued behind it, the older ones answered with
-        holds at once (:meth:`Supervisor.supersede`): overload degrades to holds, not to a
-        backlog worked through sample by sample.
+    def _newest(self, msg, subscription, now: int) -> tuple[Any, int]:
+        """The sample to handle and its stamp: ``msg``; but when ``msg`` is more than the
+        stale limit late (:meth:`Supervisor.behind`, asked before the queue is looked at,
+        so that an on-time sample costs no more) the newest queued behind it, the older
+        ones answered with holds at once (:meth:`Supervisor.supersede`): overload degrades
+        to holds, not to a backlog worked through sample by sample.
         """
+        stamp = time_ns(msg.header.stamp)
+        if not self.supervisor.behind(stamp, now):
+            return msg, stamp
         superseded, newest = take_backlog(
             subscription, msg, lambda m: self.supervisor.behind(time_ns(m.header.stamp), now)
         )
         for old in superseded:
             self._supersede(time_ns(old.header.stamp))
-        return newest
+        return newest, time_ns(newest.header.stamp)
 
     def _supersede(self, stamp: int) -> None:
         """A hold for sample ``stamp`` (a valve command, no controller/state: cheap)."""
@@ -334,11 +333,7 @@ class ControllerNode(Node):
 
     def forces_callback(self, msg: MuscleForces) -> None:
         now = self.clock()
-        stamp = time_ns(msg.header.stamp)
-        if self.supervisor.behind(stamp, now):  # fallen behind: the newest queued instead
-            msg = self._newest(msg, self.forces_sub, now)
-            stamp = time_ns(msg.header.stamp)
-        self._forces_message(msg, stamp, now)
+        self._forces_message(*self._newest(msg, self.forces_sub, now), now)
 
     def _forces_message(self, msg: MuscleForces, stamp: int, now: int) -> None:
         flags = msg.flag  # all superseded: the lookup fell behind (first one: a quick no)
