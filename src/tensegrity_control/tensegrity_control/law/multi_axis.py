@@ -30,11 +30,12 @@ __all__ = [
     'ControlOutput',
     'control_law',
     'control_law_if_usual',
+    'control_step_if_usual',
     'control_step',
     'feedback_sign_problem',
-    'law_outputs',
     'limit_demand',
     'load_control_law',
+    'PreparedLaw',
     'prepare_law',
     'valve_bits',
     'workspace_feedback',
@@ -254,40 +255,136 @@ def control_law(
 
 
 @numba.njit(cache=True)
-def control_law_if_usual(
-    P, C, Q, D, dr, fr, B, Bf, force_limit, pressure_limit, invalid_flag,
-    da, pa, status, fa, flag, dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
+def _control_law_fresh(
+    P, C, Q, D, dr, fr, da, fa, pa, use_pressure, B, Bf, force_limit, pressure_limit
 ):  # fmt: skip
-    """:func:`control_law` on a usual sample, all in one compiled call; else False.
-
-    A sample is usual when its displacements ``da``, pressures ``pa`` and forces ``fa``
-    have one entry per actuator (``u.size``), no channel ``status`` is set, no force
-    ``flag`` has ``invalid_flag`` set, and every value is finite: the feedback a
-    :class:`~tensegrity_control.law.supervisor.Supervisor` steps on. Otherwise it returns
-    False having computed nothing, and the caller's own checks say what was wrong. The
-    inputs may be any buffers (a message's ``array.array`` fields); the law is the
-    same compiled :func:`control_law`, with the pressure limit on.
+    """:func:`control_law` into fresh outputs: ``(finite, floats, ints, blocked)``, with
+    ``dc, fd, e, ef, ea, efa`` one after another in ``floats`` and ``uc, ud, u`` in ``ints``
+    (:func:`_control_output` splits them). Three arrays made here, not ten in Python: on a
+    node's path each numpy call from Python costs ~10x its warm time after the idle wait
+    for the sample (``bench/idle_cost.py``).
     """
-    a = u.size
-    if len(da) != a or len(pa) != a or len(fa) != a:
-        return False
-    for s in status:
-        if s != 0:
-            return False
-    for f in flag:
-        if f & invalid_flag:
-            return False
-    return control_law(
-        P, C, Q, D, dr, fr, da, fa, pa, True, B, Bf, force_limit, pressure_limit,
-        dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
+    d, a = P.shape
+    f = a - d
+    floats = np.empty(2 * (d + f + a))
+    ints = np.empty(3 * a, np.int8)
+    blocked = np.empty(a, np.bool_)
+    ok = control_law(
+        P, C, Q, D, dr, fr, da, fa, pa, use_pressure, B, Bf, force_limit, pressure_limit,
+        floats[:d], floats[d:d + f], floats[d + f:2 * d + f], floats[2 * d + f:2 * (d + f)],
+        floats[2 * (d + f):2 * (d + f) + a], floats[2 * (d + f) + a:],
+        ints[:a], ints[a:2 * a], ints[2 * a:], blocked,
+    )  # fmt: skip
+    return ok, floats, ints, blocked
+
+
+def _control_output(
+    limited: np.ndarray,
+    fr: np.ndarray,
+    law: tuple,
+    clamped: bool,
+    B: np.ndarray,
+    Bf: np.ndarray,
+) -> ControlOutput:
+    """The step's signals from :func:`_control_law_fresh`'s ``(finite, floats, ints,
+    blocked)``: views of its arrays, in its order.
+    """
+    _, floats, ints, blocked = law
+    a = blocked.size
+    d = limited.size
+    f = a - d
+    return ControlOutput(
+        limited, fr, floats[:d], floats[d:d + f], floats[d + f:2 * d + f],
+        floats[2 * d + f:2 * (d + f)], floats[2 * (d + f):2 * (d + f) + a],
+        floats[2 * (d + f) + a:], ints[:a], ints[a:2 * a], ints[2 * a:], clamped, blocked,
+        B, Bf,
     )  # fmt: skip
 
 
-def prepare_law(config: ControllerConfig, position_demand, force_demand) -> tuple[tuple, bool]:
-    """The arguments of :func:`control_law_if_usual` that last as long as a demand and
-    the config: ``(P, C, Q, D, limited demand, force demand, B, Bf, force limit,
-    pressure limit)``, and whether the demand was clamped (:func:`limit_demand`), as
-    :func:`control_step` computes them with the config's bands.
+class PreparedLaw(NamedTuple):
+    """What :func:`control_step_if_usual` needs that lasts as long as a demand and the
+    config (:func:`prepare_law`).
+    """
+
+    params: np.ndarray  # P, C, Q, D, demand, force demand, B, Bf, limits: one read-only array
+    num_actuators: int  # a
+    num_dofs: int  # d
+    position_demand: np.ndarray  # delta_r after limiting [m], d
+    force_demand: np.ndarray  # f_r [N], a - d
+    demand_clamped: bool  # the position demand was scaled into range
+    position_tolerance: np.ndarray  # B of each position relay [m], a
+    force_tolerance: np.ndarray  # Bf of each force relay [N], a
+
+
+@numba.njit(cache=True)
+def _unpack_law(params, a, d):
+    """:class:`PreparedLaw`'s ``params`` as :func:`control_law`'s arguments (views)."""
+    f = a - d
+    P = params[: d * a].reshape((d, a))
+    o = d * a
+    C = params[o : o + a * d].reshape((a, d))
+    o += a * d
+    Q = params[o : o + f * a].reshape((f, a))
+    o += f * a
+    D = params[o : o + a * f].reshape((a, f))
+    o += a * f
+    dr, fr = params[o : o + d], params[o + d : o + d + f]
+    o += d + f
+    B, Bf = params[o : o + a], params[o + a : o + 2 * a]
+    return P, C, Q, D, dr, fr, B, Bf, params[o + 2 * a], params[o + 2 * a + 1]
+
+
+@numba.njit(cache=True)
+def control_law_if_usual(params, a, d, invalid_flag, da, pa, status, fa, flag):
+    """:func:`control_law` on a usual sample, all in one compiled call: ``(usual,
+    floats, ints, blocked)`` as :func:`_control_law_fresh`'s, ``usual`` False (the outputs
+    not computed) if the sample is not.
+
+    A sample is usual when its displacements ``da``, pressures ``pa`` and forces ``fa``
+    have one entry per actuator (``a``), no channel ``status`` is set, no force ``flag``
+    has ``invalid_flag`` set, and every value is finite: the feedback a
+    :class:`~tensegrity_control.law.supervisor.Supervisor` steps on; the caller's own
+    checks say what was wrong with any other. The inputs may be any buffers (a message's
+    ``array.array`` fields); the law is the same compiled :func:`control_law`, with the
+    pressure limit on, the rest of its arguments one array (:func:`prepare_law`): a call
+    of nine arguments, not twenty-six (numba checks the type of each, at the cold rate).
+    """
+    P, C, Q, D, dr, fr, B, Bf, force_limit, pressure_limit = _unpack_law(params, a, d)
+    usual = len(da) == a and len(pa) == a and len(fa) == a
+    for s in status:
+        usual = usual and s == 0
+    for x in flag:
+        usual = usual and not x & invalid_flag
+    if not usual:
+        return False, np.empty(0), np.empty(0, np.int8), np.empty(0, np.bool_)
+    return _control_law_fresh(
+        P, C, Q, D, dr, fr, da, fa, pa, True, B, Bf, force_limit, pressure_limit
+    )
+
+
+def control_step_if_usual(
+    law: PreparedLaw, invalid_flag: int, displacement, pressure, status, force, flag
+) -> ControlOutput | None:
+    """:func:`control_step` of a usual sample (:func:`control_law_if_usual`) with the
+    prepared demand and config ``law``, all checks and arithmetic in one compiled call;
+    None, nothing computed, if the sample is not usual.
+    """
+    a, d = law.num_actuators, law.num_dofs
+    out = control_law_if_usual(
+        law.params, a, d, invalid_flag, displacement, pressure, status, force, flag
+    )
+    if not out[0]:
+        return None
+    return _control_output(
+        law.position_demand, law.force_demand, out, law.demand_clamped,
+        law.position_tolerance, law.force_tolerance,
+    )  # fmt: skip
+
+
+def prepare_law(config: ControllerConfig, position_demand, force_demand) -> PreparedLaw:
+    """The demand and the config as :func:`control_step_if_usual` takes them: the
+    demand limited (:func:`limit_demand`), the config's bands, as :func:`control_step`
+    computes them; ValueError for a demand of the wrong size.
     """
     t = config.transforms
     a, d = t.num_actuators, t.num_dofs
@@ -295,8 +392,11 @@ def prepare_law(config: ControllerConfig, position_demand, force_demand) -> tupl
     dr = _vector('position_demand', position_demand, d)
     limited, clamped = limit_demand(dr, t, config.max_displacement)
     B, Bf = _tolerances(config, None, a)
-    args = (t.P, t.C, t.Q, t.D, limited, fr, B, Bf, config.force_limit, config.pressure_limit)
-    return args, clamped
+    limits = [config.force_limit, config.pressure_limit]
+    params = np.concatenate([t.P.ravel(), t.C.ravel(), t.Q.ravel(), t.D.ravel(), limited, fr])
+    params = np.concatenate([params, B, Bf, limits])
+    params.flags.writeable = False  # shared by every step of the demand
+    return PreparedLaw(params, a, d, limited, fr, clamped, B, Bf)
 
 
 def workspace_feedback(transforms, da: ArrayLike, fa: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -320,12 +420,9 @@ def load_control_law(config: ControllerConfig) -> None:
     a, d = t.num_actuators, t.num_dofs
     control_step(config, np.zeros(d), np.full(a - d, 100.0), np.zeros(a), np.full(a, 100.0))
     # and the usual sample's law on a message's fields (float64[] and uint8[] arrays)
-    law, _ = prepare_law(config, np.zeros(d), np.full(a - d, 100.0))
+    law = prepare_law(config, np.zeros(d), np.full(a - d, 100.0))
     zeros, flags = array.array('d', [0.0] * a), array.array('B', [0] * a)
-    control_law_if_usual(
-        *law, 0, zeros, zeros, array.array('B', [0] * 2 * a), zeros, flags,
-        *law_outputs(a, d),
-    )  # fmt: skip
+    control_step_if_usual(law, 0, zeros, zeros, array.array('B', [0] * 2 * a), zeros, flags)
 
 
 def valve_bits(u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -408,27 +505,16 @@ def control_step(
     pa = _vector('pressure', pressure, a) if pressure is not None else np.zeros(a)
     B, Bf = _tolerances(config, tolerances, a)
     limited, clamped = limit_demand(dr, t, config.max_displacement)
-    dc, fd, e, ef, ea, efa, uc, ud, u, blocked = law_outputs(a, d)
-    finite = control_law(
+    law = _control_law_fresh(
         t.P, t.C, t.Q, t.D, limited, fr, da, fa, pa, pressure is not None, B, Bf,
-        config.force_limit, config.pressure_limit, dc, fd, e, ef, ea, efa, uc, ud, u, blocked,
+        config.force_limit, config.pressure_limit,
     )  # fmt: skip
-    if not finite:
+    if not law[0]:
         names = ('position_demand', 'force_demand', 'displacement', 'force', 'pressure')
         for name, value in zip(names, (dr, fr, da, fa, pa)):
             _checked(name, value, value.size)  # raises, naming the first
         raise ValueError('position_demand not finite once limited to the stroke')
-    return ControlOutput(limited, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked, B, Bf)
-
-
-def law_outputs(a: int, d: int) -> tuple[np.ndarray, ...]:
-    """Fresh output arrays of :func:`control_law`: ``dc, fd, e, ef, ea, efa`` (float) and
-    ``uc, ud, u`` (int8), ``blocked`` (bool), for ``a`` actuators and ``d`` DOFs.
-    """
-    return (
-        np.empty(d), np.empty(a - d), np.empty(d), np.empty(a - d), np.empty(a), np.empty(a),
-        np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.int8), np.empty(a, np.bool_),
-    )  # fmt: skip
+    return _control_output(limited, fr, law, clamped, B, Bf)
 
 
 def _tolerances(

@@ -65,9 +65,9 @@ from tensegrity_control.law.adaptive_dead_band import (
 from tensegrity_control.law.multi_axis import (
     ControllerConfig,
     ControlOutput,
-    control_law_if_usual,
+    PreparedLaw,
     control_step,
-    law_outputs,
+    control_step_if_usual,
     prepare_law,
 )
 from tensegrity_control.law.sample_pairing import SamplePairer
@@ -309,8 +309,8 @@ class Supervisor:
         self.deferred: tuple[SensorSample, ForceSample] | None = None  # awaits its demand
         self.superseded_upto: int | None = None  # the newest stamp answered by supersede
         self.bands = self._new_bands(settings)
-        # (demand, settings, law arguments, clamped, a, d) of _usual_step
-        self._usual: tuple | None = None
+        # (demand, settings, the law prepared for them) of _usual_step
+        self._usual: tuple[tuple, SupervisorSettings, PreparedLaw] | None = None
         self.status.set('control', WARN, 'holding: no demand yet')
 
     @staticmethod
@@ -468,7 +468,7 @@ class Supervisor:
 
     def _usual_step(self, forces: ForceSample, now: int) -> Command | None:
         """The step of a usual sample in one compiled call
-        (:func:`~tensegrity_control.law.multi_axis.control_law_if_usual`), with the same
+        (:func:`~tensegrity_control.law.multi_axis.control_step_if_usual`), with the same
         answer, statuses and log as :meth:`_step`; or None, nothing changed, when anything
         is unusual, for :meth:`_step` to decide.
 
@@ -496,7 +496,7 @@ class Supervisor:
         usual = self._usual
         if usual is None or usual[0] is not self.demand or usual[1] is not self.settings:
             usual = self._prepare_usual()
-        _, settings, law, clamped, a, d = usual
+        _, settings, law = usual
         limit = settings.stale_ns
         base = self.feedback_age.baseline
         # (A waiting sample that far behind the newest is forgotten by on_sensors already:
@@ -505,32 +505,24 @@ class Supervisor:
             return None
         if base is not None and now - stamp - base > limit:
             return None
-        outputs = law_outputs(a, d)
-        if not control_law_if_usual(
-            *law, FLAG_INVALID_INPUT, sensors.displacement, sensors.pressure,
-            sensors.channel_status, forces.force, forces.flag, *outputs,
-        ):  # fmt: skip
+        out = control_step_if_usual(
+            law, FLAG_INVALID_INPUT, sensors.displacement, sensors.pressure,
+            sensors.channel_status, forces.force, forces.flag,
+        )  # fmt: skip
+        if out is None:
             return None
         self.pairer.add_force(stamp, forces)  # the pair: its sensors wait no longer
         self.last_answered = stamp
-        status = _CLAMPED_STATUS if clamped else _STEP_STATUS
+        status = _CLAMPED_STATUS if out.demand_clamped else _STEP_STATUS
         if status is not self.step_status:
             self.status.set('control', *status)
             self.step_status = status
         self.status.count('control', 'steps')
-        dc, fd, e, ef, ea, efa, uc, ud, u, blocked = outputs
-        limited, fr, B, Bf = law[4:8]  # (prepare_law's order)
-        out = ControlOutput(
-            limited, fr, dc, fd, e, ef, ea, efa, uc, ud, u, clamped, blocked, B, Bf
-        )
-        return Command(stamp, u, out, '')
+        return Command(stamp, out.u, out, '')
 
-    def _prepare_usual(self) -> tuple:
+    def _prepare_usual(self) -> tuple[tuple, SupervisorSettings, PreparedLaw]:
         """What :meth:`_usual_step` needs of the demand and the settings, computed once."""
-        config = self.config
-        law, clamped = prepare_law(config, *self.demand)
-        t = config.transforms
-        usual = (self.demand, self.settings, law, clamped, t.num_actuators, t.num_dofs)
+        usual = (self.demand, self.settings, prepare_law(self.config, *self.demand))
         self._usual = usual
         return usual
 
