@@ -1,3 +1,5 @@
+import array
+
 import numpy as np
 import pytest
 from scipy.interpolate import RegularGridInterpolator
@@ -126,7 +128,9 @@ def test_estimator_flags():
 
 
 def test_estimate_into_the_callers_arrays_is_estimate_and_its_problems_come_after():
-    """The node's path (estimate_into, then problems off the path) against estimate."""
+    """The node's path (estimate_into, then problems off the path) against estimate; a
+    message's array.array fields give the same as numpy arrays; the return is the OR of
+    the flags set."""
     est = ForceEstimator(default_table(), [0.25375] * 4)
     force, flags = np.full(4, -1.0), np.full(4, 99, dtype=np.uint8)
     clean, one_faulty = np.zeros(4, dtype=bool), np.array([False, False, True, False])
@@ -139,16 +143,28 @@ def test_estimate_into_the_callers_arrays_is_estimate_and_its_problems_come_afte
             clean,
             ['pressure of muscle(s) [1, 3] invalid or outside [-10000, 1.01e+06]'],
         ),
+        ([2e5, 9.5e5, 3e5, 4e5], [0.0, 0.06, 0.0, 0.0], clean, []),  # beyond the table
     )
+    seen = 0
     for p, d, faulty, words in cases:
-        bad = est.estimate_into(p, d, faulty, force, flags)
+        set_flags = est.estimate_into(p, d, faulty, force, flags)
         ref_force, ref_flags, ref_problems = est.estimate(p, d, channel_ok=~faulty)
         np.testing.assert_array_equal(force, ref_force)  # the same kernel, same inputs
         np.testing.assert_array_equal(flags, ref_flags)
-        assert bad == bool(ref_problems) and est.problems(p, d, faulty) == ref_problems
-        assert ref_problems == words  # the NaN and the 11 bar pressure share one line
-    with pytest.raises(ValueError, match='expected 4'):
-        est.estimate_into([1e5] * 3, [0.0] * 4, clean, force, flags)
+        assert set_flags == int(np.bitwise_or.reduce(ref_flags))
+        assert bool(set_flags & FLAG_INVALID_INPUT) == bool(ref_problems)
+        assert est.problems(p, d, faulty) == ref_problems == words  # NaN and 11 bar: one line
+        as_message = est.estimate_into(
+            array.array('d', p), array.array('d', d), faulty, force, flags
+        )
+        assert as_message == set_flags
+        np.testing.assert_array_equal(force, ref_force)
+        np.testing.assert_array_equal(flags, ref_flags)
+        seen |= set_flags
+    assert seen == FLAG_CLAMPED | FLAG_INVALID_INPUT  # each kind of flag came up
+    for short in ([1e5] * 3, array.array('d', [1e5] * 3)):
+        with pytest.raises(ValueError, match='3 pressures and 4 displacements, expected 4'):
+            est.estimate_into(short, [0.0] * 4, clean, force, flags)
 
 
 def test_the_compiled_estimate_is_the_table_lookup_at_the_contraction():

@@ -8,6 +8,7 @@ range, a faulty channel); an invalid input gives a NaN force, never a plausible 
 
 from __future__ import annotations
 
+import array
 from dataclasses import dataclass
 
 import numba
@@ -38,7 +39,7 @@ def _estimate(P, C, F, p, d, zero, nominal, p_lo, p_hi, d_lo, d_hi, faulty, forc
     of range or on a faulty channel gives a NaN force and the INVALID flag.
     """
     bad = False
-    for k in range(p.size):
+    for k in range(len(p)):
         if faulty[k] or not (p_lo <= p[k] <= p_hi) or not (d_lo <= d[k] <= d_hi):
             force[k] = np.nan
             flags[k] = FLAG_INVALID_INPUT
@@ -48,6 +49,42 @@ def _estimate(P, C, F, p, d, zero, nominal, p_lo, p_hi, d_lo, d_hi, faulty, forc
         force[k] = f
         flags[k] = FLAG_CLAMPED if clamped else FLAG_OK
     return bad
+
+
+@numba.njit(cache=True)
+def _estimate_packed(params, n_p, n_c, p, d, faulty, force, flags):
+    """:func:`_estimate` with the table, zero lengths, nominal length and ranges as one
+    array (``ForceEstimator._params``): a call of eight arguments, not fourteen (numba
+    checks the type of each, at the cold rate after the idle wait for a sample). Returns
+    the OR of the flags set, or -1 (nothing computed) if ``p`` or ``d`` does not have one
+    entry per muscle (``faulty.size``). ``p`` and ``d`` may be any float64 buffers (a
+    message's ``array.array`` fields).
+    """
+    a = faulty.size
+    if len(p) != a or len(d) != a:
+        return -1
+    o = n_p + n_c
+    F = params[o : o + n_p * n_c].reshape((n_p, n_c))
+    o += n_p * n_c
+    zero = params[o : o + a]
+    o += a
+    _estimate(
+        params[:n_p], params[n_p:n_p + n_c], F, p, d, zero, params[o], params[o + 1],
+        params[o + 2], params[o + 3], params[o + 4], faulty, force, flags,
+    )  # fmt: skip
+    out = 0
+    for f in flags:
+        out |= f
+    return out
+
+
+def _float64_buffer(values: ArrayLike):
+    """``values`` as :func:`_estimate_packed` takes them: a message's ``array.array('d')``
+    as it is (no conversion on the sample's path), anything else as a float ndarray.
+    """
+    if type(values) is array.array and values.typecode == 'd':
+        return values
+    return np.asarray(values, dtype=float).ravel()
 
 
 @dataclass(frozen=True)
@@ -82,6 +119,13 @@ class ForceEstimator:
             if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
                 raise ValueError(f'{name} must be (low, high) with low < high')
         object.__setattr__(self, 'zero_lengths', z)
+        t = self.table
+        params = np.concatenate(
+            [t.pressures, t.contractions, np.ravel(t.forces), z, [self.nominal_length]]
+        )
+        params = np.concatenate([params, self.pressure_range, self.displacement_range])
+        params.flags.writeable = False
+        object.__setattr__(self, '_params', params)  # (not a field: derived)
 
     @property
     def num_muscles(self) -> int:
@@ -106,7 +150,8 @@ class ForceEstimator:
                 raise ValueError(f'channel_ok has {ok.size} entries, expected {a}')
             faulty = ~ok
         force, flags = np.empty(a), np.empty(a, dtype=np.uint8)
-        if not self.estimate_into(pressure, displacement, faulty, force, flags):
+        set_flags = self.estimate_into(pressure, displacement, faulty, force, flags)
+        if not set_flags & FLAG_INVALID_INPUT:
             return force, flags, []
         return force, flags, self.problems(pressure, displacement, faulty)
 
@@ -117,30 +162,40 @@ class ForceEstimator:
         faulty: np.ndarray,
         force: np.ndarray,
         flags: np.ndarray,
-    ) -> bool:
+    ) -> int:
         """:meth:`estimate` into the caller's arrays, for a node's sample path: ``faulty``
         (bool, per muscle: a channel of it reported a fault) in, ``force`` (float) and
-        ``flags`` (uint8) out. Returns True if any input was invalid (then
-        :meth:`problems` says what, off the sample's path).
+        ``flags`` (uint8) out. Returns the OR of the flags set: ``FLAG_INVALID_INPUT`` if
+        any input was invalid (then :meth:`problems` says what, off the sample's path),
+        ``FLAG_CLAMPED`` if any point was outside the table. A message's ``array.array``
+        fields go to the compiled kernel as they are.
 
         Raises
         ------
         ValueError
             If the arrays do not have one entry per muscle.
         """
-        p = np.asarray(pressure, dtype=float).ravel()
-        d = np.asarray(displacement, dtype=float).ravel()
-        a = self.num_muscles
-        if p.size != a or d.size != a:
-            raise ValueError(
-                f'sample has {p.size} pressures and {d.size} displacements, expected {a} each'
-            )
+        p, d = _float64_buffer(pressure), _float64_buffer(displacement)
         t = self.table
-        (p_lo, p_hi), (d_lo, d_hi) = self.pressure_range, self.displacement_range
-        return _estimate(
-            t.pressures, t.contractions, t.forces, p, d, self.zero_lengths,
-            self.nominal_length, p_lo, p_hi, d_lo, d_hi, faulty, force, flags,
-        )  # fmt: skip
+        out = _estimate_packed(
+            self._params, t.pressures.size, t.contractions.size, p, d, faulty, force, flags
+        )
+        if out < 0:
+            raise ValueError(
+                f'sample has {len(p)} pressures and {len(d)} displacements, '
+                f'expected {self.num_muscles} each'
+            )
+        return out
+
+    def load(self) -> None:
+        """Load (or compile) the kernel now for both kinds of input (a message's
+        ``array.array`` fields, numpy arrays): 0.5 s from numba's cache, seconds when it
+        compiles, which a node must not spend on its first sample.
+        """
+        a = self.num_muscles
+        faulty, force, flags = np.zeros(a, np.bool_), np.empty(a), np.empty(a, np.uint8)
+        for zeros in (array.array('d', bytes(8 * a)), np.zeros(a)):
+            self.estimate_into(zeros, zeros, faulty, force, flags)
 
     def problems(
         self, pressure: ArrayLike, displacement: ArrayLike, faulty: ArrayLike

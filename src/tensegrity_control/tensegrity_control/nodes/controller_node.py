@@ -296,7 +296,7 @@ class ControllerNode(Node):
         a = self.values['num_actuators']
         table = ForceTable.from_csv(self.values['table_file'] or DEFAULT_TABLE_FILE)
         estimator = ForceEstimator(table, [MID_STROKE_LENGTH] * a, MUSCLE_NOMINAL_LENGTH)
-        estimator.estimate([0.0] * a, [0.0] * a)  # load the compiled kernel now
+        estimator.load()  # the compiled kernel, now
         return estimator
 
     def _forces(self, sample: SensorSample) -> ForceSample:

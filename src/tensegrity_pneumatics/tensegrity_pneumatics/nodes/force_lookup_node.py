@@ -20,7 +20,11 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from tensegrity_msgs.msg import MuscleForces, MuscleSensors
-from tensegrity_pneumatics.force_estimation import FLAG_CLAMPED, FLAG_SUPERSEDED, ForceEstimator
+from tensegrity_pneumatics.force_estimation import (
+    FLAG_INVALID_INPUT,
+    FLAG_SUPERSEDED,
+    ForceEstimator,
+)
 from tensegrity_pneumatics.force_table import DEFAULT_TABLE_FILE, ForceTable
 from tensegrity_tools.feedback_age import FeedbackAge
 from tensegrity_tools.fields import field_buffer, time_ns
@@ -111,7 +115,7 @@ class ForceLookupNode(Node):
         # Load (or compile) the lookup kernel before subscribing: 0.5 s from numba's cache,
         # seconds when it compiles. On the first sample instead, the controller would hold
         # for the missing forces of every sample meanwhile.
-        self.estimator.estimate([0.0] * num, [0.0] * num)
+        self.estimator.load()
         self._out = MuscleForces()
         self._faulty = np.zeros(num, dtype=np.bool_)
         self._faulty_marked = False  # some entry of _faulty is True
@@ -121,6 +125,7 @@ class ForceLookupNode(Node):
         self.clock = NodeClock(self)
         self.diagnostics = DiagnosticsReporter(self)
         self.diagnostics.set('lookup', OK, 'ok')
+        self._status_ok = True  # the status is OK: the usual sample leaves it as it is
         # Keep every sample: reliable KEEP_ALL, so that a busy moment applies back-pressure
         # to the writer instead of dropping samples (one output per input at 1 kHz).
         qos = QoSProfile(
@@ -156,8 +161,9 @@ class ForceLookupNode(Node):
         """
         return self.feedback_age.age(time_ns(msg.header.stamp), now) > self.stale_ns
 
-    def _look_up(self, msg: MuscleSensors) -> str | None:
-        """Publish the sample's forces; returns what was wrong with it (None: nothing).
+    def _look_up(self, msg: MuscleSensors) -> str | int:
+        """Publish the sample's forces; returns what was wrong with it: the error's text,
+        or the OR of the flags set (0: nothing).
 
         The sample's path only: the faults in words and the diagnostics come after
         (:meth:`_report`). One output message and its arrays, refilled (publishing copies).
@@ -174,7 +180,7 @@ class ForceLookupNode(Node):
             faulty[:] = False
             self._faulty_marked = False
         try:
-            bad = self.estimator.estimate_into(
+            flags = self.estimator.estimate_into(
                 msg.pressure, msg.displacement, faulty, self._force, self._flags
             )
         except ValueError as exc:
@@ -184,21 +190,27 @@ class ForceLookupNode(Node):
             return str(exc)
         out.force, out.flag = self._force_field, self._flag_field
         self.publisher.publish(out)
-        return '' if bad else None
+        return flags
 
-    def _report(self, msg: MuscleSensors, problem: str | None) -> None:
+    def _report(self, msg: MuscleSensors, problem: str | int) -> None:
         """The diagnostics of one answered sample (``problem`` from :meth:`_look_up`)."""
-        if problem == '':  # an input out of range or a faulty channel: say which
-            problem = '; '.join(
-                self.estimator.problems(msg.pressure, msg.displacement, self._faulty)
+        if problem == 0:  # the usual sample: the status set only when it changes
+            if self._status_ok:
+                return
+            self.diagnostics.set('lookup', OK, 'ok')
+            self._status_ok = True
+            return
+        self._status_ok = False
+        if isinstance(problem, int) and problem & FLAG_INVALID_INPUT:  # say which
+            problem = (
+                '; '.join(self.estimator.problems(msg.pressure, msg.displacement, self._faulty))
+                or 'invalid input'
             )
-        if problem:
+        if isinstance(problem, str):
             self._report_invalid(problem)
-        elif any(f & FLAG_CLAMPED for f in self._flags):
+        else:
             self.diagnostics.count('lookup', 'clamped')
             self.diagnostics.set('lookup', WARN, 'point outside the force table: clamped')
-        else:
-            self.diagnostics.set('lookup', OK, 'ok')
 
     def _superseded(self, msg: MuscleSensors) -> None:
         """One output per input still: NaN forces flagged superseded (the controller holds)."""
