@@ -20,25 +20,28 @@ def time_ns(stamp) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-def _field(values: ArrayLike, dtype: str, code: str) -> array.array:
-    out = array.array(code)
-    out.frombytes(np.ascontiguousarray(values, dtype=dtype).tobytes())
-    return out
+def _field(values: ArrayLike, dtype: np.dtype, code: str) -> array.array:
+    if type(values) is np.ndarray and values.dtype is dtype:  # the usual case: one copy
+        return array.array(code, values.tobytes())
+    return array.array(code, np.ascontiguousarray(values, dtype=dtype).tobytes())
+
+
+_FLOAT64, _INT8, _UINT8 = np.dtype(np.float64), np.dtype(np.int8), np.dtype(np.uint8)
 
 
 def float64_field(values: ArrayLike) -> array.array:
     """``float64[]`` field value."""
-    return _field(values, '<f8', 'd')
+    return _field(values, _FLOAT64, 'd')
 
 
 def int8_field(values: ArrayLike) -> array.array:
     """``int8[]`` field value."""
-    return _field(values, 'i1', 'b')
+    return _field(values, _INT8, 'b')
 
 
 def uint8_field(values: ArrayLike) -> array.array:
     """``uint8[]`` field value."""
-    return _field(values, 'u1', 'B')
+    return _field(values, _UINT8, 'B')
 
 
 def field_buffer(code: str, size: int) -> tuple[array.array, np.ndarray]:
