@@ -24,6 +24,7 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.timer import Timer
+from std_msgs.msg import Header
 
 from tensegrity_control.law.adaptive_dead_band import AdaptiveSettings
 from tensegrity_control.law.multi_axis import load_control_law
@@ -197,6 +198,7 @@ class ControllerNode(Node):
 
         self.command_pub = loop_publisher(self, ValveCommand, 'valve/command', 100)
         self._command_msg, self._state_msg = ValveCommand(), ControllerState()
+        self._header = Header()  # a command's header when it answers no sample handled now
         # depth 100 (1 s): a subscriber that falls behind briefly loses nothing
         self.state_pub = loop_publisher(self, ControllerState, 'controller/state', 100)
         self.create_subscription(Demand, 'demand', self.demand_callback, 10)
@@ -287,9 +289,10 @@ class ControllerNode(Node):
 
     def _sensors(self, msg: MuscleSensors, stamp: int, now: int) -> None:
         sample = SensorSample(stamp, msg.displacement, msg.pressure, msg.channel_status)
-        self.publish(self.supervisor.on_sensors(sample, now))
+        handled = (stamp, msg.header)
+        self.publish(self.supervisor.on_sensors(sample, now), handled)
         if self.estimator is not None:
-            self.publish(self.supervisor.on_forces(self._forces(sample), now))
+            self.publish(self.supervisor.on_forces(self._forces(sample), now), handled)
 
     def _estimator(self) -> ForceEstimator:
         """The force lookup's core, as the force_lookup node builds it by default."""
@@ -341,7 +344,7 @@ class ControllerNode(Node):
             self._supersede(stamp)
             return
         forces = ForceSample(stamp, msg.force, flags)
-        self.publish(self.supervisor.on_forces(forces, now))
+        self.publish(self.supervisor.on_forces(forces, now), (stamp, msg.header))
 
     def _watchdog(self, settings: SupervisorSettings) -> Timer:
         """The stale-feedback timer: half the stale limit, restarted by every answer
@@ -361,18 +364,28 @@ class ControllerNode(Node):
         logger = self.get_logger()
         (logger.error if level >= ERROR else logger.warn if level >= WARN else logger.info)(text)
 
-    def _command(self, command: Command) -> ValveCommand:
-        """The command as a message: one message object, refilled (publishing copies it)."""
+    def _command(self, command: Command, answered: Header | None = None) -> ValveCommand:
+        """The command as a message: one message object, refilled (publishing copies it).
+        Its header is ``answered`` when that is the header of the sample it answers (the
+        sample's own stamp, no conversion), else one of the node's own with its stamp.
+        """
         msg = self._command_msg
-        _set_stamp(msg.header.stamp, command.stamp)
+        if answered is None:
+            answered = self._header
+            _set_stamp(answered.stamp, command.stamp)
+        msg.header = answered
         msg.command = int8_field(command.u)  # (cheaper than a slice into a field buffer)
         return msg
 
-    def publish(self, command: Command | None) -> None:
-        """Publish a command and the controller's state (nothing for None)."""
+    def publish(self, command: Command | None, sample: tuple[int, Header] | None = None) -> None:
+        """Publish a command and the controller's state (nothing for None); ``sample``, the
+        stamp and header of the sample just handled, gives the header if it is the one the
+        command answers.
+        """
         if command is None:
             return
-        cmd = self._command(command)
+        answered = sample[1] if sample is not None and sample[0] == command.stamp else None
+        cmd = self._command(command, answered)
         self.command_pub.publish(cmd)
         self.steps += 1
         if command.holding or self.steps >= self.state_every:
@@ -390,7 +403,7 @@ class ControllerNode(Node):
         cmd = cmd or self._command(command)
         self.last_state_time = time.monotonic()
         state = self._state_msg  # one message object, refilled (publishing copies it)
-        _set_stamp(state.header.stamp, command.stamp)
+        state.header = cmd.header  # (the command's: the same stamp)
         state.u = cmd.command
         state.holding = command.holding
         state.hold_reason = command.hold_reason
