@@ -54,7 +54,7 @@ def _estimate(P, C, F, p, d, zero, nominal, p_lo, p_hi, d_lo, d_hi, faulty, forc
 @numba.njit(cache=True)
 def _estimate_packed(params, n_p, n_c, p, d, faulty, force, flags):
     """:func:`_estimate` with the table, zero lengths, nominal length and ranges as one
-    array (``ForceEstimator._params``): a call of eight arguments, not fourteen (numba
+    array (``ForceEstimator._kernel_table``): a call of eight arguments, not fourteen (numba
     checks the type of each, at the cold rate after the idle wait for a sample). Returns
     the OR of the flags set, or -1 (nothing computed) if ``p`` or ``d`` does not have one
     entry per muscle (``faulty.size``). ``p`` and ``d`` may be any float64 buffers (a
@@ -121,11 +121,12 @@ class ForceEstimator:
         object.__setattr__(self, 'zero_lengths', z)
         t = self.table
         params = np.concatenate(
-            [t.pressures, t.contractions, np.ravel(t.forces), z, [self.nominal_length]]
-        )
-        params = np.concatenate([params, self.pressure_range, self.displacement_range])
+            [t.pressures, t.contractions, np.ravel(t.forces), z, [self.nominal_length],
+             self.pressure_range, self.displacement_range]
+        )  # fmt: skip
         params.flags.writeable = False
-        object.__setattr__(self, '_params', params)  # (not a field: derived)
+        # (not a field: derived) _estimate_packed's first three arguments, built once
+        object.__setattr__(self, '_kernel_table', (params, t.pressures.size, t.contractions.size))
 
     @property
     def num_muscles(self) -> int:
@@ -176,10 +177,7 @@ class ForceEstimator:
             If the arrays do not have one entry per muscle.
         """
         p, d = _float64_buffer(pressure), _float64_buffer(displacement)
-        t = self.table
-        out = _estimate_packed(
-            self._params, t.pressures.size, t.contractions.size, p, d, faulty, force, flags
-        )
+        out = _estimate_packed(*self._kernel_table, p, d, faulty, force, flags)
         if out < 0:
             raise ValueError(
                 f'sample has {len(p)} pressures and {len(d)} displacements, '

@@ -392,9 +392,11 @@ def prepare_law(config: ControllerConfig, position_demand, force_demand) -> Prep
     dr = _vector('position_demand', position_demand, d)
     limited, clamped = limit_demand(dr, t, config.max_displacement)
     B, Bf = _tolerances(config, None, a)
-    limits = [config.force_limit, config.pressure_limit]
-    params = np.concatenate([t.P.ravel(), t.C.ravel(), t.Q.ravel(), t.D.ravel(), limited, fr])
-    params = np.concatenate([params, B, Bf, limits])
+    # (in the order _unpack_law reads)
+    params = np.concatenate(
+        [t.P.ravel(), t.C.ravel(), t.Q.ravel(), t.D.ravel(), limited, fr, B, Bf,
+         [config.force_limit, config.pressure_limit]]
+    )  # fmt: skip
     params.flags.writeable = False  # shared by every step of the demand
     return PreparedLaw(params, a, d, limited, fr, clamped, B, Bf)
 
